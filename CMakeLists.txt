@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.16)
+project(se3ba VERSION 0.1.0 LANGUAGES CXX)
+
+# A plain `cmake` build is a fast one.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(SE3BA_BUILD_TESTS "Build the test suite" ON)
+option(SE3BA_BUILD_APPS "Build ba_solve, ba_compare, bal_tool" ON)
+option(SE3BA_BUILD_BENCH "Build the benchmarks" ON)
+option(SE3BA_MARCH_NATIVE "Compile with -march=native" OFF)
+set(SE3BA_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined")
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Se3baHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(ceres_manifolds)
+add_subdirectory(problems)
+if(SE3BA_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(SE3BA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SE3BA_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(Se3baInstall)

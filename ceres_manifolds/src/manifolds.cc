@@ -1,0 +1,1 @@
+// Ceres SE(3) manifolds (filled by the manifolds work).

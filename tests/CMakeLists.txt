@@ -1,0 +1,8 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_subdirectory(core)
+add_subdirectory(ceres)
+add_subdirectory(problems)
+if(SE3BA_BUILD_APPS)
+  add_subdirectory(apps)
+endif()

@@ -1,0 +1,1 @@
+se3ba_tests(LABEL apps LIBS se3ba::problems)

@@ -1,0 +1,1 @@
+se3ba_tests(LABEL ceres LIBS se3ba::ceres)

@@ -1,0 +1,1 @@
+se3ba_tests(LABEL core LIBS se3ba::core)

@@ -1,0 +1,1 @@
+se3ba_tests(LABEL problems LIBS se3ba::problems)
