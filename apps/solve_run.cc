@@ -1,0 +1,146 @@
+#include "apps/solve_run.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "apps/app_common.h"
+#include "se3ba/problems/atomic_file.h"
+
+namespace se3ba {
+
+ceres::CallbackReturnType TraceCallback::operator()(const ceres::IterationSummary& summary) {
+  TraceRow row;
+  row.iteration = summary.iteration;
+  row.cost = summary.cost;
+  row.cost_change = summary.cost_change;
+  row.gradient_max_norm = summary.gradient_max_norm;
+  row.step_norm = summary.step_norm;
+  row.trust_region_radius = summary.trust_region_radius;
+  row.linear_solver_iterations = summary.linear_solver_iterations;
+  row.cumulative_time_s = summary.cumulative_time_in_seconds;
+  row.step_is_successful = summary.step_is_successful;
+  rows_.push_back(row);
+  if (raise_sigint_at_ >= 0 && summary.iteration == raise_sigint_at_) raise_sigint_for_testing();
+  if (sigint_received()) {
+    interrupted_ = true;
+    return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+  }
+  return ceres::SOLVER_CONTINUE;
+}
+
+SolveResult solve_problem(BaProblem* problem, ceres::Solver::Options options,
+                          int raise_sigint_at) {
+  SolveResult result;
+  result.initial_rms_px = problem->rms_reprojection_error_px();
+  TraceCallback trace(raise_sigint_at);
+  problem->set_ordering(&options);
+  options.callbacks.push_back(&trace);
+  ceres::Solve(options, &problem->problem(), &result.summary);
+  result.trace = trace.rows();
+  result.interrupted = trace.interrupted() || sigint_received();
+  result.final_rms_px = problem->rms_reprojection_error_px();
+  return result;
+}
+
+bool solution_usable(const SolveResult& result) {
+  return result.summary.IsSolutionUsable() && std::isfinite(result.summary.final_cost) &&
+         result.summary.termination_type != ceres::FAILURE && std::isfinite(result.final_rms_px);
+}
+
+int solve_exit_code(const SolveResult& result) {
+  if (result.interrupted) return kExitInterrupted;
+  if (!solution_usable(result)) return kExitSolverFailure;
+  return kExitOk;
+}
+
+namespace {
+
+std::string csv_number(double value) {
+  if (!std::isfinite(value)) return "";
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.10g", value);
+  return buffer;
+}
+
+}  // namespace
+
+void write_trace_csv(const std::string& path, const std::vector<LabelledTrace>& traces,
+                     const std::string& label_column) {
+  write_file_atomically(path, [&](std::ostream& out) {
+    if (!label_column.empty()) out << label_column << ",";
+    out << "iteration,cost,cost_change,gradient_max_norm,step_norm,trust_region_radius,"
+           "linear_solver_iterations,cumulative_time_s,step_is_successful\n";
+    for (const auto& trace : traces) {
+      for (const TraceRow& row : *trace.rows) {
+        if (!label_column.empty()) out << trace.label << ",";
+        out << row.iteration << "," << csv_number(row.cost) << "," << csv_number(row.cost_change)
+            << "," << csv_number(row.gradient_max_norm) << "," << csv_number(row.step_norm) << ","
+            << csv_number(row.trust_region_radius) << "," << row.linear_solver_iterations << ","
+            << csv_number(row.cumulative_time_s) << "," << (row.step_is_successful ? 1 : 0)
+            << "\n";
+      }
+    }
+  });
+}
+
+nlohmann::json finite_or_null(double value) {
+  if (std::isfinite(value)) return value;
+  return nullptr;
+}
+
+nlohmann::json solve_result_json(const SolveResult& result) {
+  const ceres::Solver::Summary& s = result.summary;
+  return {
+      {"problem",
+       {{"num_parameter_blocks", s.num_parameter_blocks},
+        {"num_parameters", s.num_parameters},
+        {"num_effective_parameters", s.num_effective_parameters},
+        {"num_residual_blocks", s.num_residual_blocks},
+        {"num_residuals", s.num_residuals}}},
+      {"initial_cost", finite_or_null(s.initial_cost)},
+      {"final_cost", finite_or_null(s.final_cost)},
+      {"initial_rms_px", finite_or_null(result.initial_rms_px)},
+      {"final_rms_px", finite_or_null(result.final_rms_px)},
+      {"iterations",
+       {{"successful", s.num_successful_steps},
+        {"unsuccessful", s.num_unsuccessful_steps},
+        {"total", s.num_successful_steps + s.num_unsuccessful_steps}}},
+      {"termination",
+       {{"type", ceres::TerminationTypeToString(s.termination_type)},
+        {"message", s.message},
+        {"usable", solution_usable(result)},
+        {"interrupted", result.interrupted}}},
+      {"linear_solver_used", ceres::LinearSolverTypeToString(s.linear_solver_type_used)},
+      {"num_threads_used", s.num_threads_used},
+      {"time_seconds",
+       {{"preprocessor", finite_or_null(s.preprocessor_time_in_seconds)},
+        {"residual_evaluation", finite_or_null(s.residual_evaluation_time_in_seconds)},
+        {"jacobian_evaluation", finite_or_null(s.jacobian_evaluation_time_in_seconds)},
+        {"linear_solver", finite_or_null(s.linear_solver_time_in_seconds)},
+        {"minimizer", finite_or_null(s.minimizer_time_in_seconds)},
+        {"postprocessor", finite_or_null(s.postprocessor_time_in_seconds)},
+        {"total", finite_or_null(s.total_time_in_seconds)}}}};
+}
+
+std::string human_summary(const SolveResult& result) {
+  const ceres::Solver::Summary& s = result.summary;
+  char buffer[512];
+  std::ostringstream out;
+  std::snprintf(buffer, sizeof(buffer), "  cost %.6e -> %.6e   RMS %.4g px -> %.4g px\n",
+                s.initial_cost, s.final_cost, result.initial_rms_px, result.final_rms_px);
+  out << buffer;
+  std::snprintf(buffer, sizeof(buffer),
+                "  %d iterations (%d successful, %d unsuccessful) in %.3f s "
+                "(residuals %.3f s, Jacobians %.3f s, linear solver %.3f s)\n",
+                s.num_successful_steps + s.num_unsuccessful_steps, s.num_successful_steps,
+                s.num_unsuccessful_steps, s.total_time_in_seconds,
+                s.residual_evaluation_time_in_seconds, s.jacobian_evaluation_time_in_seconds,
+                s.linear_solver_time_in_seconds);
+  out << buffer;
+  out << "  termination: " << ceres::TerminationTypeToString(s.termination_type)
+      << (result.interrupted ? " (interrupted by SIGINT)" : "") << ": " << s.message << "\n";
+  return out.str();
+}
+
+}  // namespace se3ba

@@ -1,0 +1,88 @@
+// One Ceres solve of a BaProblem as the tools run it: a per-iteration trace (an
+// IterationCallback that also stops the solve on SIGINT), the exit-code decision, the trace CSV,
+// and the report / human-summary forms of the result.
+#pragma once
+
+#include <ceres/iteration_callback.h>
+#include <ceres/solver.h>
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "se3ba/problems/builder.h"
+
+namespace se3ba {
+
+// One row of --trace: the ceres::IterationSummary fields of one iteration.
+struct TraceRow {
+  int iteration = 0;
+  double cost = 0;
+  double cost_change = 0;
+  double gradient_max_norm = 0;
+  double step_norm = 0;
+  double trust_region_radius = 0;
+  int linear_solver_iterations = 0;
+  double cumulative_time_s = 0;  // wall time since Solve() was called
+  bool step_is_successful = false;
+};
+
+// Records every iteration; returns SOLVER_TERMINATE_SUCCESSFULLY once SIGINT was received (Ceres
+// then keeps the last accepted iterate). raise_sigint_at >= 0 raises SIGINT at that iteration
+// (test hook for the Ctrl-C path).
+class TraceCallback : public ceres::IterationCallback {
+ public:
+  explicit TraceCallback(int raise_sigint_at = -1) : raise_sigint_at_(raise_sigint_at) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override;
+  const std::vector<TraceRow>& rows() const { return rows_; }
+  bool interrupted() const { return interrupted_; }
+
+ private:
+  int raise_sigint_at_;
+  bool interrupted_ = false;
+  std::vector<TraceRow> rows_;
+};
+
+struct SolveResult {
+  ceres::Solver::Summary summary;
+  std::vector<TraceRow> trace;
+  double initial_rms_px = 0;
+  double final_rms_px = 0;
+  bool interrupted = false;
+};
+
+// Solves `problem` in place with `options` (its ordering is set by BaProblem::set_ordering; a
+// TraceCallback is added).
+SolveResult solve_problem(BaProblem* problem, ceres::Solver::Options options,
+                          int raise_sigint_at = -1);
+
+// True when the solution can be used: Ceres says so, the final cost is finite and the solve did
+// not end in FAILURE.
+bool solution_usable(const SolveResult& result);
+
+// kExitInterrupted if interrupted, kExitSolverFailure if !solution_usable, else kExitOk
+// (CONVERGENCE, or NO_CONVERGENCE at an iteration/time limit with a usable solution).
+int solve_exit_code(const SolveResult& result);
+
+// Writes the trace CSV atomically. Columns: [label_column,] iteration, cost, cost_change,
+// gradient_max_norm, step_norm, trust_region_radius, linear_solver_iterations,
+// cumulative_time_s, step_is_successful. Non-finite values are written as empty fields.
+struct LabelledTrace {
+  std::string label;
+  const std::vector<TraceRow>* rows;
+};
+void write_trace_csv(const std::string& path, const std::vector<LabelledTrace>& traces,
+                     const std::string& label_column = "");
+
+// The figures of a solve for --report: costs, RMS, iterations successful/unsuccessful,
+// termination, time split (residual / Jacobian evaluation, linear solver, total), problem sizes.
+nlohmann::json solve_result_json(const SolveResult& result);
+
+// A few lines for a human: costs, RMS px, iterations, time, termination.
+std::string human_summary(const SolveResult& result);
+
+// A finite double as is; non-finite as JSON null (JSON has no NaN).
+nlohmann::json finite_or_null(double value);
+
+}  // namespace se3ba

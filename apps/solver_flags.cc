@@ -1,0 +1,169 @@
+#include "apps/solver_flags.h"
+
+#include <gflags/gflags.h>
+
+#include <cmath>
+
+#include "apps/app_common.h"
+
+// ---- Defaults: the one place they are set (a benchmark issue may retune them). ----
+DEFINE_string(linear_solver, "sparse_schur",
+              "dense_qr, dense_normal_cholesky, sparse_normal_cholesky, dense_schur, "
+              "sparse_schur, iterative_schur, cgnr");
+DEFINE_string(preconditioner, "jacobi",
+              "identity, jacobi, schur_jacobi, cluster_jacobi, cluster_tridiagonal "
+              "(used by iterative linear solvers)");
+DEFINE_string(trust_region_strategy, "levenberg_marquardt", "levenberg_marquardt or dogleg");
+DEFINE_string(dogleg, "traditional_dogleg", "traditional_dogleg or subspace_dogleg");
+DEFINE_string(sparse_linear_algebra_library, "suite_sparse",
+              "suite_sparse, eigen_sparse, accelerate_sparse or cx_sparse (as built into Ceres)");
+DEFINE_int32(num_iterations, 50, "Maximum number of solver iterations.");
+DEFINE_int32(num_threads, 1, "Number of threads.");
+DEFINE_double(max_solver_time, 1e32, "Maximum solve time in seconds.");
+DEFINE_double(function_tolerance, 1e-6, "Solver::Options::function_tolerance.");
+DEFINE_double(gradient_tolerance, 1e-10, "Solver::Options::gradient_tolerance.");
+DEFINE_double(parameter_tolerance, 1e-8, "Solver::Options::parameter_tolerance.");
+DEFINE_bool(nonmonotonic_steps, false, "Trust-region algorithm can use nonmonotonic steps.");
+DEFINE_bool(inner_iterations, false, "Use inner iterations (Ceres' non-linear refinement).");
+
+DEFINE_string(convention, "world-to-camera",
+              "world-to-camera (the camera block stores T_cam_world, as BAL does) or camera-pose "
+              "(it stores the camera's pose T_world_cam)");
+DEFINE_string(update, "left", "left (e^eps * x) or right (x * e^eps), for the manifold "
+              "parameterizations");
+DEFINE_string(loss, "none", "none, huber, cauchy or soft_l1");
+DEFINE_double(loss_scale, 1.0, "Scale of the robust loss, in pixels.");
+DEFINE_bool(fix_intrinsics, false, "Hold every camera's f, k1, k2 constant.");
+DEFINE_string(camera_model, "bal", "bal (f, k1, k2, as BAL files store) or pinhole");
+
+namespace se3ba {
+namespace {
+
+template <typename Enum>
+Enum parse_ceres_enum(const std::string& flag, const std::string& value,
+                      bool (*parse)(std::string, Enum*), const std::string& valid) {
+  Enum result;
+  if (!parse(value, &result)) {
+    throw UsageError("--" + flag + "=" + value + " is not a valid value; expected one of: " + valid);
+  }
+  return result;
+}
+
+void require(bool ok, const std::string& flag, const std::string& what) {
+  if (!ok) throw UsageError("--" + flag + " " + what);
+}
+
+}  // namespace
+
+ceres::Solver::Options solver_options_from_flags() {
+  ceres::Solver::Options options;
+  options.linear_solver_type = parse_ceres_enum<ceres::LinearSolverType>(
+      "linear_solver", FLAGS_linear_solver, ceres::StringToLinearSolverType,
+      "dense_qr, dense_normal_cholesky, sparse_normal_cholesky, dense_schur, sparse_schur, "
+      "iterative_schur, cgnr");
+  options.preconditioner_type = parse_ceres_enum<ceres::PreconditionerType>(
+      "preconditioner", FLAGS_preconditioner, ceres::StringToPreconditionerType,
+      "identity, jacobi, schur_jacobi, cluster_jacobi, cluster_tridiagonal");
+  options.trust_region_strategy_type = parse_ceres_enum<ceres::TrustRegionStrategyType>(
+      "trust_region_strategy", FLAGS_trust_region_strategy,
+      ceres::StringToTrustRegionStrategyType, "levenberg_marquardt, dogleg");
+  options.dogleg_type = parse_ceres_enum<ceres::DoglegType>(
+      "dogleg", FLAGS_dogleg, ceres::StringToDoglegType, "traditional_dogleg, subspace_dogleg");
+  options.sparse_linear_algebra_library_type =
+      parse_ceres_enum<ceres::SparseLinearAlgebraLibraryType>(
+          "sparse_linear_algebra_library", FLAGS_sparse_linear_algebra_library,
+          ceres::StringToSparseLinearAlgebraLibraryType,
+          "suite_sparse, eigen_sparse, accelerate_sparse, cx_sparse, no_sparse");
+  require(FLAGS_num_iterations >= 0, "num_iterations", "must be >= 0");
+  require(FLAGS_num_threads >= 1, "num_threads", "must be >= 1");
+  require(FLAGS_max_solver_time > 0, "max_solver_time", "must be > 0 seconds");
+  require(FLAGS_function_tolerance >= 0, "function_tolerance", "must be >= 0");
+  require(FLAGS_gradient_tolerance >= 0, "gradient_tolerance", "must be >= 0");
+  require(FLAGS_parameter_tolerance >= 0, "parameter_tolerance", "must be >= 0");
+  options.max_num_iterations = FLAGS_num_iterations;
+  options.num_threads = FLAGS_num_threads;
+  options.max_solver_time_in_seconds = FLAGS_max_solver_time;
+  options.function_tolerance = FLAGS_function_tolerance;
+  options.gradient_tolerance = FLAGS_gradient_tolerance;
+  options.parameter_tolerance = FLAGS_parameter_tolerance;
+  options.use_nonmonotonic_steps = FLAGS_nonmonotonic_steps;
+  options.use_inner_iterations = FLAGS_inner_iterations;
+  std::string error;
+  if (!options.IsValid(&error)) throw UsageError("invalid solver options: " + error);
+  return options;
+}
+
+Parameterization parse_parameterization_flag(const std::string& value, const std::string& flag) {
+  try {
+    return parse_parameterization(value);
+  } catch (const InputError& e) {
+    throw UsageError("--" + flag + "=" + value + ": " + e.what());
+  }
+}
+
+UpdateSide parse_update_side(const std::string& value) {
+  if (value == "left") return UpdateSide::kLeft;
+  if (value == "right") return UpdateSide::kRight;
+  throw UsageError("--update=" + value + " is not a valid value; expected left or right");
+}
+
+std::string update_side_name(UpdateSide side) { return side == UpdateSide::kLeft ? "left" : "right"; }
+
+BuildOptions build_options_from_flags(Parameterization parameterization) {
+  BuildOptions options;
+  options.parameterization = parameterization;
+  try {
+    options.convention = parse_convention(FLAGS_convention);
+  } catch (const InputError& e) {
+    throw UsageError("--convention=" + FLAGS_convention + ": " + e.what());
+  }
+  options.update = parse_update_side(FLAGS_update);
+  try {
+    options.camera_model = parse_camera_model(FLAGS_camera_model);
+  } catch (const InputError& e) {
+    throw UsageError("--camera_model=" + FLAGS_camera_model + ": " + e.what());
+  }
+  if (FLAGS_loss != "none" && FLAGS_loss != "huber" && FLAGS_loss != "cauchy" &&
+      FLAGS_loss != "soft_l1") {
+    throw UsageError("--loss=" + FLAGS_loss +
+                     " is not a valid value; expected none, huber, cauchy or soft_l1");
+  }
+  require(std::isfinite(FLAGS_loss_scale) && FLAGS_loss_scale > 0, "loss_scale", "must be > 0");
+  options.loss = FLAGS_loss;
+  options.loss_scale = FLAGS_loss_scale;
+  options.fix_intrinsics = FLAGS_fix_intrinsics;
+  return options;
+}
+
+nlohmann::json solver_options_json(const ceres::Solver::Options& options) {
+  nlohmann::json json = {
+      {"linear_solver", ceres::LinearSolverTypeToString(options.linear_solver_type)},
+      {"preconditioner", ceres::PreconditionerTypeToString(options.preconditioner_type)},
+      {"trust_region_strategy",
+       ceres::TrustRegionStrategyTypeToString(options.trust_region_strategy_type)},
+      {"dogleg", ceres::DoglegTypeToString(options.dogleg_type)},
+      {"sparse_linear_algebra_library", ceres::SparseLinearAlgebraLibraryTypeToString(
+                                            options.sparse_linear_algebra_library_type)},
+      {"num_iterations", options.max_num_iterations},
+      {"num_threads", options.num_threads},
+      {"function_tolerance", options.function_tolerance},
+      {"gradient_tolerance", options.gradient_tolerance},
+      {"parameter_tolerance", options.parameter_tolerance},
+      {"nonmonotonic_steps", options.use_nonmonotonic_steps},
+      {"inner_iterations", options.use_inner_iterations}};
+  // 1e32 is Ceres' "no limit"; keep the figure finite and plain.
+  json["max_solver_time"] = options.max_solver_time_in_seconds;
+  return json;
+}
+
+nlohmann::json build_options_json(const BuildOptions& options) {
+  return {{"parameterization", to_string(options.parameterization)},
+          {"convention", to_string(options.convention)},
+          {"update", update_side_name(options.update)},
+          {"camera_model", to_string(options.camera_model)},
+          {"loss", options.loss},
+          {"loss_scale", options.loss_scale},
+          {"fix_intrinsics", options.fix_intrinsics}};
+}
+
+}  // namespace se3ba

@@ -1,0 +1,37 @@
+// The solver and model flags ba_solve and ba_compare share (gflags; names as in Ceres'
+// examples/bundle_adjuster.cc where it has them), their parsing into ceres::Solver::Options and
+// BuildOptions, and their JSON form for reports. The defaults live in solver_flags.cc, in one
+// place (DEFINE_* block at its top).
+#pragma once
+
+#include <ceres/solver.h>
+
+#include <nlohmann/json.hpp>
+
+#include "se3ba/problems/builder.h"
+
+namespace se3ba {
+
+// Solver::Options from --linear_solver, --preconditioner, --trust_region_strategy, --dogleg,
+// --sparse_linear_algebra_library, --num_iterations, --num_threads, --max_solver_time,
+// --function_tolerance, --gradient_tolerance, --parameter_tolerance, --nonmonotonic_steps,
+// --inner_iterations. Throws UsageError naming the flag and the valid values on a bad value.
+ceres::Solver::Options solver_options_from_flags();
+
+// BuildOptions from --convention, --update, --loss, --loss_scale, --fix_intrinsics,
+// --camera_model, with the given parameterization. Throws UsageError naming the flag.
+BuildOptions build_options_from_flags(Parameterization parameterization);
+
+// Parses a --parameterization value; throws UsageError naming `flag` and the valid names.
+Parameterization parse_parameterization_flag(const std::string& value,
+                                             const std::string& flag = "parameterization");
+
+// "left" | "right" ↔ UpdateSide; parse throws UsageError naming --update.
+UpdateSide parse_update_side(const std::string& value);
+std::string update_side_name(UpdateSide side);
+
+// The options a report records.
+nlohmann::json solver_options_json(const ceres::Solver::Options& options);
+nlohmann::json build_options_json(const BuildOptions& options);
+
+}  // namespace se3ba

@@ -1,0 +1,148 @@
+// Manifold Plus, PlusJacobian and RightMultiplyByPlusJacobian of se3ba's SE(3) manifolds against
+// Ceres' ProductManifold<EuclideanManifold<3>, QuaternionManifold> (the usual way Ceres users
+// parameterize a pose), ns per call; fails a benchmark that allocates.
+#include <benchmark/benchmark.h>
+#include <ceres/manifold.h>
+#include <ceres/product_manifold.h>
+
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "bench_common.h"
+#include "se3ba/ceres/manifolds.h"
+#include "se3ba/core/conversions.h"
+#include "se3ba/core/lie.h"
+#include "se3ba/core/matrix_ops.h"
+
+namespace se3ba::bench {
+namespace {
+
+constexpr int kPoses = 256;
+
+struct Case {
+  std::unique_ptr<ceres::Manifold> manifold;
+  std::vector<double> x;      // kPoses ambient points
+  std::vector<double> delta;  // kPoses tangent increments
+};
+
+std::vector<PoseMat> random_poses() {
+  std::mt19937 rng(42);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<PoseMat> poses;
+  for (int i = 0; i < kPoses; ++i) {
+    Vec6 v;
+    for (int k = 0; k < 6; ++k) v[k] = n(rng);
+    poses.push_back(se3_exp(v));
+  }
+  return poses;
+}
+
+Case make_case(const std::string& which) {
+  Case c;
+  const auto poses = random_poses();
+  if (which == "ceres_product_quat") {
+    c.manifold = std::make_unique<
+        ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::QuaternionManifold>>();
+  } else {
+    c.manifold = make_se3_manifold(which, UpdateSide::kLeft);
+  }
+  const int n = c.manifold->AmbientSize();
+  for (const auto& T : poses) {
+    if (n == 12) {
+      const Vec12 v = vec(T);
+      c.x.insert(c.x.end(), v.data(), v.data() + 12);
+    } else {
+      const PoseQuat p = to_quat(T);  // [x y z qr qx qy qz]
+      if (which == "eigen_quat") {
+        const double e[7] = {p[0], p[1], p[2], p[4], p[5], p[6], p[3]};
+        c.x.insert(c.x.end(), e, e + 7);
+      } else {
+        c.x.insert(c.x.end(), p.data(), p.data() + 7);
+      }
+    }
+  }
+  std::mt19937 rng(7);
+  std::normal_distribution<double> d(0.0, 1e-2);
+  for (int i = 0; i < kPoses * 6; ++i) c.delta.push_back(d(rng));
+  return c;
+}
+
+void BM_Plus(benchmark::State& state, std::string which) {
+  const Case c = make_case(which);
+  const int n = c.manifold->AmbientSize();
+  std::vector<double> out(n);
+  long allocations = 0;
+  for (auto _ : state) {
+    AllocationCounter counter;
+    for (int i = 0; i < kPoses; ++i) {
+      c.manifold->Plus(&c.x[i * n], &c.delta[i * 6], out.data());
+      benchmark::DoNotOptimize(out.data());
+    }
+    allocations += counter.count();
+  }
+  state.counters["ns_per_call"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * kPoses),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  if (allocations != 0) state.SkipWithError("Plus allocated memory");
+}
+
+void BM_PlusJacobian(benchmark::State& state, std::string which) {
+  const Case c = make_case(which);
+  const int n = c.manifold->AmbientSize();
+  std::vector<double> J(n * 6);
+  long allocations = 0;
+  for (auto _ : state) {
+    AllocationCounter counter;
+    for (int i = 0; i < kPoses; ++i) {
+      c.manifold->PlusJacobian(&c.x[i * n], J.data());
+      benchmark::DoNotOptimize(J.data());
+    }
+    allocations += counter.count();
+  }
+  state.counters["ns_per_call"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * kPoses),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  if (allocations != 0) state.SkipWithError("PlusJacobian allocated memory");
+}
+
+// Two residual rows (one reprojection residual block), as Ceres' evaluator calls it.
+void BM_RightMultiplyByPlusJacobian(benchmark::State& state, std::string which) {
+  const Case c = make_case(which);
+  const int n = c.manifold->AmbientSize();
+  std::vector<double> ambient(2 * n), tangent(2 * 6);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> d(0.0, 1.0);
+  for (double& a : ambient) a = d(rng);
+  long allocations = 0;
+  for (auto _ : state) {
+    AllocationCounter counter;
+    for (int i = 0; i < kPoses; ++i) {
+      c.manifold->RightMultiplyByPlusJacobian(&c.x[i * n], 2, ambient.data(), tangent.data());
+      benchmark::DoNotOptimize(tangent.data());
+    }
+    allocations += counter.count();
+  }
+  state.counters["ns_per_call"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * kPoses),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  if (allocations != 0) state.SkipWithError("RightMultiplyByPlusJacobian allocated memory");
+}
+
+}  // namespace
+}  // namespace se3ba::bench
+
+int main(int argc, char** argv) {
+  for (const char* which : {"matrix", "quat", "eigen_quat", "decoupled", "ceres_product_quat"}) {
+    benchmark::RegisterBenchmark((std::string("BM_Plus/") + which).c_str(), se3ba::bench::BM_Plus,
+                                 std::string(which));
+    benchmark::RegisterBenchmark((std::string("BM_PlusJacobian/") + which).c_str(),
+                                 se3ba::bench::BM_PlusJacobian, std::string(which));
+    benchmark::RegisterBenchmark((std::string("BM_RightMultiplyByPlusJacobian/") + which).c_str(),
+                                 se3ba::bench::BM_RightMultiplyByPlusJacobian, std::string(which));
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

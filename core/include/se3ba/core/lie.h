@@ -1,0 +1,351 @@
+// SO(3) and SE(3) as Lie groups: hat/vee, exp/log, left/right Jacobians, adjoint, and
+// re-orthonormalization. Header-only templates on the scalar T (double or ceres::Jet).
+//
+// Conventions:
+//   so(3) vector ω ∈ R³, [ω]× as in [Blanco10, (9.7)]; θ = |ω|.
+//   se(3) vector v = [t; ω] ∈ R⁶, translation FIRST   [Blanco10, (9.18)]
+//   hat_se3(v) = A(v) = [[ω]× t; 0 0]                  [Blanco10, (9.19)]
+//   Left Jacobian:  exp(v + δ) ≈ exp(J_l(v)·δ)·exp(v);  right: exp(v + δ) ≈ exp(v)·exp(J_r(v)·δ).
+//   J_r(v) = J_l(−v).
+// Every θ-dependent coefficient (sinθ/θ, (1−cosθ)/θ², (θ−sinθ)/θ³, ...) is evaluated from θ² with a
+// Taylor series near θ = 0, so values are accurate to ~1e-15 there and Jets keep correct first
+// derivatives at θ = 0 (no sqrt of 0 on the Taylor path). so3_log uses the symmetric part of R
+// for θ > π/2, so it stays accurate (and NaN-free) up to and including θ = π.
+//
+// Sources:
+//   [Blanco10]  J.L. Blanco, "A tutorial on SE(3) transformation parameterizations and
+//               on-manifold optimization", Tech. report, Univ. of Malaga, 2010 (rev. 2013).
+//   [Barfoot17] T.D. Barfoot, "State Estimation for Robotics", Cambridge Univ. Press, 2017,
+//               §7.1.5 (SE(3) Jacobian, Q block (7.86)) and §7.1.3 (adjoint).
+//   [Sola18]    J. Solà, J. Deray, D. Atchuthan, "A micro Lie theory for state estimation in
+//               robotics", arXiv:1812.01537, 2018 (SO(3) Jacobians (143)-(146)).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <cmath>
+
+#include "se3ba/core/types.h"
+
+namespace se3ba {
+
+namespace lie_detail {
+
+// θ² below which every coefficient uses its Taylor series (θ < 0.1). The series are truncated
+// after the θ⁸ term, so the truncation error is < 1e-10·θ^10-coefficient, far below 1e-16.
+constexpr double kTaylorThetaSq = 1e-2;
+
+// sinθ/θ = 1 − θ²/6 + θ⁴/120 − …   [Blanco10, (9.15)]
+template <typename T>
+T sinc(const T& theta_sq) {
+  using std::sin;
+  using std::sqrt;
+  if (theta_sq < kTaylorThetaSq) {
+    const T& x = theta_sq;
+    return T(1.0) - x / 6.0 * (T(1.0) - x / 20.0 * (T(1.0) - x / 42.0 * (T(1.0) - x / 72.0 * (T(1.0) - x / 110.0))));
+  }
+  const T theta = sqrt(theta_sq);
+  return sin(theta) / theta;
+}
+
+// (1 − cosθ)/θ² = 1/2 − θ²/24 + θ⁴/720 − …   [Blanco10, (9.15), (9.22)]
+template <typename T>
+T one_minus_cos_over_sq(const T& theta_sq) {
+  using std::sin;
+  using std::sqrt;
+  if (theta_sq < kTaylorThetaSq) {
+    const T& x = theta_sq;
+    return T(0.5) * (T(1.0) - x / 12.0 * (T(1.0) - x / 30.0 * (T(1.0) - x / 56.0 * (T(1.0) - x / 90.0 * (T(1.0) - x / 132.0)))));
+  }
+  const T theta = sqrt(theta_sq);
+  const T s = sin(theta / 2.0);
+  return T(2.0) * s * s / theta_sq;  // 1 − cosθ = 2 sin²(θ/2): no cancellation
+}
+
+// (θ − sinθ)/θ³ = 1/6 − θ²/120 + θ⁴/5040 − …   [Blanco10, (9.22)]
+template <typename T>
+T theta_minus_sin_over_cube(const T& theta_sq) {
+  using std::sin;
+  using std::sqrt;
+  if (theta_sq < kTaylorThetaSq) {
+    const T& x = theta_sq;
+    return (T(1.0) - x / 20.0 * (T(1.0) - x / 42.0 * (T(1.0) - x / 72.0 * (T(1.0) - x / 110.0 * (T(1.0) - x / 156.0))))) / 6.0;
+  }
+  const T theta = sqrt(theta_sq);
+  return (theta - sin(theta)) / (theta_sq * theta);
+}
+
+// (1 − (θ/2)·cot(θ/2))/θ² = 1/12 + θ²/720 + θ⁴/30240 + …, the W² coefficient of J_l⁻¹.
+// Valid for θ < 2π.   [Sola18, (146)], [Barfoot17, (7.37)]
+template <typename T>
+T jl_inverse_coeff(const T& theta_sq) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  if (theta_sq < kTaylorThetaSq) {
+    const T& x = theta_sq;
+    return T(1.0 / 12.0) + x * (T(1.0 / 720.0) + x * (T(1.0 / 30240.0) + x * (T(1.0 / 1209600.0) + x * T(1.0 / 47900160.0))));
+  }
+  const T theta = sqrt(theta_sq);
+  const T half = theta / 2.0;
+  return (T(1.0) - half * cos(half) / sin(half)) / theta_sq;
+}
+
+// (θ² + 2cosθ − 2)/(2θ⁴) = 1/24 − θ²/720 + θ⁴/40320 − …   [Barfoot17, (7.86b)]
+template <typename T>
+T q_coeff3(const T& theta_sq) {
+  using std::cos;
+  using std::sqrt;
+  if (theta_sq < kTaylorThetaSq) {
+    const T& x = theta_sq;
+    return T(1.0 / 24.0) - x * (T(1.0 / 720.0) - x * (T(1.0 / 40320.0) - x * (T(1.0 / 3628800.0) - x * T(1.0 / 479001600.0))));
+  }
+  const T theta = sqrt(theta_sq);
+  return (theta_sq + T(2.0) * cos(theta) - T(2.0)) / (T(2.0) * theta_sq * theta_sq);
+}
+
+// (2θ + θcosθ − 3sinθ)/(2θ⁵) = 1/120 − θ²/2520 + θ⁴/120960 − …   [Barfoot17, (7.86b)]
+template <typename T>
+T q_coeff4(const T& theta_sq) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  if (theta_sq < kTaylorThetaSq) {
+    const T& x = theta_sq;
+    return T(1.0 / 120.0) - x * (T(1.0 / 2520.0) - x * (T(1.0 / 120960.0) - x * (T(1.0 / 9979200.0) - x * T(1.0 / 1245404160.0))));
+  }
+  const T theta = sqrt(theta_sq);
+  return (T(2.0) * theta + theta * cos(theta) - T(3.0) * sin(theta)) /
+         (T(2.0) * theta_sq * theta_sq * theta);
+}
+
+// asin(x)/x = 1 + x²/6 + 3x⁴/40 + 5x⁶/112 + 35x⁸/1152 (used by so3_log for θ → 0, x = sinθ).
+template <typename T>
+T asin_over_x(const T& x_sq) {
+  const T& y = x_sq;
+  return T(1.0) + y * (T(1.0 / 6.0) + y * (T(3.0 / 40.0) + y * (T(5.0 / 112.0) + y * T(35.0 / 1152.0))));
+}
+
+}  // namespace lie_detail
+
+// [w]× : the skew-symmetric matrix with [w]×·a = w × a   [Blanco10, (9.7)]
+template <typename T>
+Mat3T<T> hat(const Vec3T<T>& w) {
+  Mat3T<T> W;
+  W << T(0.0), -w[2], w[1],  //
+      w[2], T(0.0), -w[0],   //
+      -w[1], w[0], T(0.0);
+  return W;
+}
+
+// Inverse of hat (reads the lower-triangle entries; W must be skew-symmetric)   [Blanco10, (9.7)]
+template <typename T>
+Vec3T<T> vee(const Mat3T<T>& W) {
+  return Vec3T<T>(W(2, 1), W(0, 2), W(1, 0));
+}
+
+// A(v) = [[ω]× t; 0 0] for v = [t; ω]   [Blanco10, (9.18)-(9.19)]
+template <typename T>
+Mat4T<T> hat_se3(const Vec6T<T>& v) {
+  Mat4T<T> X = Mat4T<T>::Zero();
+  X.template topLeftCorner<3, 3>() = hat<T>(v.template tail<3>());
+  X.template topRightCorner<3, 1>() = v.template head<3>();
+  return X;
+}
+
+// Inverse of hat_se3: v = [t; ω]   [Blanco10, (9.18)-(9.19)]
+template <typename T>
+Vec6T<T> vee_se3(const Mat4T<T>& X) {
+  Vec6T<T> v;
+  v.template head<3>() = X.template topRightCorner<3, 1>();
+  v.template tail<3>() = vee<T>(Mat3T<T>(X.template topLeftCorner<3, 3>()));
+  return v;
+}
+
+// Rodrigues: e^[ω]× = I + (sinθ/θ)[ω]× + ((1−cosθ)/θ²)[ω]×²   [Blanco10, (9.15)]
+template <typename T>
+Mat3T<T> so3_exp(const Vec3T<T>& w) {
+  const T theta_sq = w.squaredNorm();
+  const Mat3T<T> W = hat<T>(w);
+  return Mat3T<T>::Identity() + lie_detail::sinc(theta_sq) * W +
+         lie_detail::one_minus_cos_over_sq(theta_sq) * (W * W);
+}
+
+// ln: SO(3) → so(3), θ ∈ [0, π]   [Blanco10, (9.16)-(9.17)]
+// With s = vee(R − Rᵀ)/2 = sinθ·n and c = (tr R − 1)/2 = cosθ:
+//   θ ≤ π/2: ω = (θ/sinθ)·s, θ = atan2(|s|, c) (Taylor of asin(x)/x near θ = 0);
+//   θ > π/2: n from the symmetric part, (R + Rᵀ)/2 − c·I = (1 − c)·n·nᵀ (largest diagonal),
+//            sign from n·s ≥ 0, θ = atan2(n·s, c). At θ = π either sign is correct.
+template <typename T>
+Vec3T<T> so3_log(const Mat3T<T>& R) {
+  using std::atan2;
+  using std::sqrt;
+  const Vec3T<T> s(T(0.5) * (R(2, 1) - R(1, 2)), T(0.5) * (R(0, 2) - R(2, 0)),
+                   T(0.5) * (R(1, 0) - R(0, 1)));
+  const T c = T(0.5) * (R.trace() - T(1.0));
+  if (c > T(0.0)) {
+    const T x_sq = s.squaredNorm();
+    if (x_sq < T(1e-4)) return lie_detail::asin_over_x(x_sq) * s;
+    const T x = sqrt(x_sq);
+    return (atan2(x, c) / x) * s;
+  }
+  const Mat3T<T> B = (T(0.5) * (R + R.transpose()) - c * Mat3T<T>::Identity()) / (T(1.0) - c);
+  int k = 0;
+  if (B(1, 1) > B(k, k)) k = 1;
+  if (B(2, 2) > B(k, k)) k = 2;
+  Vec3T<T> n = B.col(k) / sqrt(B(k, k));
+  n.normalize();
+  T sin_theta = n.dot(s);
+  if (sin_theta < T(0.0)) {
+    n = -n;
+    sin_theta = -sin_theta;
+  }
+  return atan2(sin_theta, c) * n;
+}
+
+// J_l(ω) = I + ((1−cosθ)/θ²)[ω]× + ((θ−sinθ)/θ³)[ω]×²  (= V of [Blanco10, (9.22)])
+// exp(ω + δ) ≈ exp(J_l(ω)·δ)·exp(ω)   [Sola18, (144)], [Barfoot17, (7.77a)]
+template <typename T>
+Mat3T<T> so3_left_jacobian(const Vec3T<T>& w) {
+  const T theta_sq = w.squaredNorm();
+  const Mat3T<T> W = hat<T>(w);
+  return Mat3T<T>::Identity() + lie_detail::one_minus_cos_over_sq(theta_sq) * W +
+         lie_detail::theta_minus_sin_over_cube(theta_sq) * (W * W);
+}
+
+// J_l(ω)⁻¹ = I − ½[ω]× + ((1 − (θ/2)cot(θ/2))/θ²)[ω]×², θ < 2π   [Sola18, (146)]
+template <typename T>
+Mat3T<T> so3_left_jacobian_inverse(const Vec3T<T>& w) {
+  const T theta_sq = w.squaredNorm();
+  const Mat3T<T> W = hat<T>(w);
+  return Mat3T<T>::Identity() - T(0.5) * W + lie_detail::jl_inverse_coeff(theta_sq) * (W * W);
+}
+
+// J_r(ω) = J_l(−ω) = I − ((1−cosθ)/θ²)[ω]× + ((θ−sinθ)/θ³)[ω]×²   [Sola18, (143)]
+template <typename T>
+Mat3T<T> so3_right_jacobian(const Vec3T<T>& w) {
+  return so3_left_jacobian<T>(Vec3T<T>(-w));
+}
+
+// J_r(ω)⁻¹ = J_l(−ω)⁻¹ = I + ½[ω]× + ((1 − (θ/2)cot(θ/2))/θ²)[ω]×²   [Sola18, (145)]
+template <typename T>
+Mat3T<T> so3_right_jacobian_inverse(const Vec3T<T>& w) {
+  return so3_left_jacobian_inverse<T>(Vec3T<T>(-w));
+}
+
+// e^v = [e^[ω]× | V·t], V = J_l(ω)   [Blanco10, (9.21)-(9.22)]
+template <typename T>
+PoseMatT<T> se3_exp(const Vec6T<T>& v) {
+  const Vec3T<T> t = v.template head<3>();
+  const Vec3T<T> w = v.template tail<3>();
+  const T theta_sq = w.squaredNorm();
+  const Mat3T<T> W = hat<T>(w);
+  const Mat3T<T> W2 = W * W;
+  const T b = lie_detail::one_minus_cos_over_sq(theta_sq);
+  PoseMatT<T> m;
+  m.template leftCols<3>() = Mat3T<T>::Identity() + lie_detail::sinc(theta_sq) * W + b * W2;
+  m.col(3) = (Mat3T<T>::Identity() + b * W + lie_detail::theta_minus_sin_over_cube(theta_sq) * W2) * t;
+  return m;
+}
+
+// ln: SE(3) → se(3): ω = ln(R), t = V(ω)⁻¹·m.col(3), v = [t; ω]   [Blanco10, (9.21)-(9.23)]
+template <typename T>
+Vec6T<T> se3_log(const PoseMatT<T>& m) {
+  const Vec3T<T> w = so3_log<T>(Mat3T<T>(m.template leftCols<3>()));
+  Vec6T<T> v;
+  v.template head<3>() = so3_left_jacobian_inverse<T>(w) * m.col(3);
+  v.template tail<3>() = w;
+  return v;
+}
+
+namespace lie_detail {
+
+// Q(ρ, φ) block of the SE(3) left Jacobian, ρ = t, φ = ω   [Barfoot17, (7.86b)]
+template <typename T>
+Mat3T<T> se3_q_block(const Vec3T<T>& rho, const Vec3T<T>& phi) {
+  const T theta_sq = phi.squaredNorm();
+  const Mat3T<T> P = hat<T>(phi);
+  const Mat3T<T> Rh = hat<T>(rho);
+  const Mat3T<T> PR = P * Rh;
+  const Mat3T<T> RP = Rh * P;
+  const Mat3T<T> PRP = PR * P;
+  const Mat3T<T> PPR = P * PR;
+  const Mat3T<T> RPP = RP * P;
+  return T(0.5) * Rh + theta_minus_sin_over_cube(theta_sq) * (PR + RP + PRP) +
+         q_coeff3(theta_sq) * (PPR + RPP - T(3.0) * PRP) +
+         q_coeff4(theta_sq) * (PRP * P + P * PRP);
+}
+
+}  // namespace lie_detail
+
+// J_l(v) = [[J_l(ω), Q(t, ω)]; [0, J_l(ω)]] for v = [t; ω]:
+// exp(v + δ) ≈ exp(J_l(v)·δ)·exp(v)   [Barfoot17, (7.85)-(7.86)]
+template <typename T>
+MatT<T, 6, 6> se3_left_jacobian(const Vec6T<T>& v) {
+  const Vec3T<T> t = v.template head<3>();
+  const Vec3T<T> w = v.template tail<3>();
+  const Mat3T<T> J = so3_left_jacobian<T>(w);
+  MatT<T, 6, 6> J_l;
+  J_l.template topLeftCorner<3, 3>() = J;
+  J_l.template topRightCorner<3, 3>() = lie_detail::se3_q_block<T>(t, w);
+  J_l.template bottomLeftCorner<3, 3>().setZero();
+  J_l.template bottomRightCorner<3, 3>() = J;
+  return J_l;
+}
+
+// J_l(v)⁻¹ = [[J⁻¹, −J⁻¹·Q·J⁻¹]; [0, J⁻¹]], J = J_l(ω)   [Barfoot17, (7.95)]
+template <typename T>
+MatT<T, 6, 6> se3_left_jacobian_inverse(const Vec6T<T>& v) {
+  const Vec3T<T> t = v.template head<3>();
+  const Vec3T<T> w = v.template tail<3>();
+  const Mat3T<T> J_inv = so3_left_jacobian_inverse<T>(w);
+  MatT<T, 6, 6> J_l_inv;
+  J_l_inv.template topLeftCorner<3, 3>() = J_inv;
+  J_l_inv.template topRightCorner<3, 3>() = -J_inv * lie_detail::se3_q_block<T>(t, w) * J_inv;
+  J_l_inv.template bottomLeftCorner<3, 3>().setZero();
+  J_l_inv.template bottomRightCorner<3, 3>() = J_inv;
+  return J_l_inv;
+}
+
+// J_r(v) = J_l(−v): exp(v + δ) ≈ exp(v)·exp(J_r(v)·δ)   [Barfoot17, (7.87)]
+template <typename T>
+MatT<T, 6, 6> se3_right_jacobian(const Vec6T<T>& v) {
+  return se3_left_jacobian<T>(Vec6T<T>(-v));
+}
+
+// J_r(v)⁻¹ = J_l(−v)⁻¹   [Barfoot17, (7.87)]
+template <typename T>
+MatT<T, 6, 6> se3_right_jacobian_inverse(const Vec6T<T>& v) {
+  return se3_left_jacobian_inverse<T>(Vec6T<T>(-v));
+}
+
+// Ad_T = [[R, [t]×·R]; [0, R]] for v = [t; ω]: T·e^v·T⁻¹ = e^(Ad_T·v)   [Barfoot17, (7.48)]
+template <typename T>
+MatT<T, 6, 6> se3_adjoint(const PoseMatT<T>& m) {
+  const Mat3T<T> R = m.template leftCols<3>();
+  const Vec3T<T> t = m.col(3);
+  MatT<T, 6, 6> Ad;
+  Ad.template topLeftCorner<3, 3>() = R;
+  Ad.template topRightCorner<3, 3>() = hat<T>(t) * R;
+  Ad.template bottomLeftCorner<3, 3>().setZero();
+  Ad.template bottomRightCorner<3, 3>() = R;
+  return Ad;
+}
+
+// Replaces the R block by the nearest rotation in the Frobenius norm, U·diag(1,1,det(U·Vᵀ))·Vᵀ
+// from the SVD R = U·S·Vᵀ; the translation is kept. Precondition: R not rank-deficient.
+template <typename T>
+PoseMatT<T> orthonormalize(const PoseMatT<T>& m) {
+  const Mat3T<T> R = m.template leftCols<3>();
+  const Eigen::JacobiSVD<Mat3T<T>> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3T<T> U = svd.matrixU();
+  const Mat3T<T>& V = svd.matrixV();
+  if ((U * V.transpose()).determinant() < T(0.0)) U.col(2) = -U.col(2);
+  PoseMatT<T> out;
+  out.template leftCols<3>() = U * V.transpose();
+  out.col(3) = m.col(3);
+  return out;
+}
+
+}  // namespace se3ba

@@ -1,0 +1,138 @@
+// Reprojection cost functions for bundle adjustment: one hand-written analytic
+// ceres::SizedCostFunction per pose parameterization and convention, plus the autodiff baseline
+// of Ceres' own bundle_adjuster example.
+//
+// Every cost has three parameter blocks, in this order:
+//   pose        the stored camera block (ambient size, parameterization.h),
+//   intrinsics  BAL [f, k1, k2] (3) or pinhole [fx, fy, cx, cy] (4),
+//   point       [x y z] in the world frame (3),
+// and a 2-vector residual r = predicted − observed, in pixels.
+// Conventions: kWorldToCamera p_cam = D ⊕ p (10.17); kCameraPose p_cam = p ⊖ D (10.20). [Blanco10]
+// Jacobians are with respect to the AMBIENT parameters of each block; for the manifold
+// parameterizations Ceres multiplies them by the manifold's PlusJacobian.
+// Evaluate allocates nothing, fills any subset of the requested Jacobians (null pointers are
+// skipped) and returns false when the point has P_z == 0 (no projection).
+#pragma once
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/rotation.h>
+#include <ceres/sized_cost_function.h>
+
+#include <memory>
+
+#include "se3ba/core/types.h"
+#include "se3ba/problems/camera_models.h"
+#include "se3ba/problems/parameterization.h"
+
+namespace se3ba {
+
+// Common base: the observation, and the block sizes <pose, intrinsics, point = 3>.
+template <int kPoseSize, int kIntrinsicsSize>
+class ReprojectionCost : public ceres::SizedCostFunction<2, kPoseSize, kIntrinsicsSize, 3> {
+ public:
+  explicit ReprojectionCost(const Vec2& observed) : observed_(observed) {}
+  const Vec2& observed() const { return observed_; }
+
+ protected:
+  Vec2 observed_;
+};
+
+// BAL model, pose [x y z yaw pitch roll] (x + δ update).
+// D ⊕ p: (3.2)-(3.3); p ⊖ D: (4.3).   [Blanco10]
+template <Convention C>
+class BalYPRCost final : public ReprojectionCost<6, 3> {
+ public:
+  using ReprojectionCost::ReprojectionCost;
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+};
+
+// BAL model, pose [x y z qr qx qy qz] with q normalized inside the cost, so the Jacobian
+// includes (1.7); used by `quat` (x + δ) and `quat_manifold`. D ⊕ p: (3.8)-(3.10);
+// p ⊖ D: (4.4)-(4.5).   [Blanco10]
+template <Convention C>
+class BalQuatCost final : public ReprojectionCost<7, 3> {
+ public:
+  using ReprojectionCost::ReprojectionCost;
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+};
+
+// BAL model, pose vec([R|t]) (12, column-major [r1; r2; r3; t]); used by `se3` and
+// `se3_decoupled`. d(D⊕p)/d vec(D) = [p_x·I, p_y·I, p_z·I, I] (7.14);
+// d(p⊖D)/d vec(D) = [I ⊗ (p − t)ᵀ | −Rᵀ] (7.18).   [Blanco10]
+template <Convention C>
+class BalSE3Cost final : public ReprojectionCost<12, 3> {
+ public:
+  using ReprojectionCost::ReprojectionCost;
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+};
+
+// BAL model, pose [x y z qr qx qy qz] kept unit by the SE(3) manifold (`se3_quat`): q is NOT
+// normalized, R(q) is the homogeneous quadratic form (2.19), so the ambient Jacobian is
+// d(R(q)·p)/dq = 2·[w·p + v×p | (v·p)·I + v·pᵀ − p·vᵀ − w·[p]×]   (q = [w; v]).   [Blanco10]
+template <Convention C>
+class BalSE3QuatCost final : public ReprojectionCost<7, 3> {
+ public:
+  using ReprojectionCost::ReprojectionCost;
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+};
+
+// Pinhole model of Appendix A (intrinsics [fx, fy, cx, cy], camera looks down +z), pose
+// vec([R|t]) (12): h(D⊕p) (A.6)-(A.8) and h(p⊖D) (A.11)-(A.13), w.r.t. vec(D).   [Blanco10]
+template <Convention C>
+class PinholeSE3Cost final : public ReprojectionCost<12, 4> {
+ public:
+  using ReprojectionCost::ReprojectionCost;
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+};
+
+// The autodiff baseline: Ceres' bundle_adjuster SnavelyReprojectionError with the camera split
+// into pose [angle-axis(3), t(3)] and intrinsics [f, k1, k2]. kWorldToCamera: P = R(aa)·X + t
+// (BAL's storage); kCameraPose: the block is the camera pose, P = R(aa)ᵀ·(X − t).
+template <Convention C>
+class BalAngleAxisError {
+ public:
+  explicit BalAngleAxisError(const Vec2& observed) : observed_(observed) {}
+
+  template <typename T>
+  bool operator()(const T* pose, const T* intrinsics, const T* point, T* residuals) const {
+    const Vec3T<T> p_world(point[0], point[1], point[2]);
+    Vec3T<T> p_cam;
+    if constexpr (C == Convention::kWorldToCamera) {
+      p_cam = bal_world_to_camera(pose, p_world);
+    } else {
+      const T aa_inverse[3] = {-pose[0], -pose[1], -pose[2]};
+      const Vec3T<T> d(p_world[0] - pose[3], p_world[1] - pose[4], p_world[2] - pose[5]);
+      ceres::AngleAxisRotatePoint(aa_inverse, d.data(), p_cam.data());
+    }
+    if (p_cam.z() == T(0.0)) return false;
+    const Eigen::Matrix<T, 2, 1> uv = bal_project_camera_point(p_cam, intrinsics);
+    residuals[0] = uv[0] - T(observed_[0]);
+    residuals[1] = uv[1] - T(observed_[1]);
+    return true;
+  }
+
+  // AutoDiffCostFunction<BalAngleAxisError, 2, 6, 3, 3>.
+  static std::unique_ptr<ceres::CostFunction> create(const Vec2& observed) {
+    return std::make_unique<ceres::AutoDiffCostFunction<BalAngleAxisError, 2, 6, 3, 3>>(
+        new BalAngleAxisError(observed));
+  }
+
+ private:
+  Vec2 observed_;
+};
+
+// The cost of one observation for a parameterization, convention and camera model:
+//   se3, se3_decoupled → BalSE3Cost (kBal) / PinholeSE3Cost (kPinhole);  se3_quat → BalSE3QuatCost;
+//   quat, quat_manifold → BalQuatCost;  ypr → BalYPRCost;  angle_axis_autodiff → BalAngleAxisError.
+// Throws InvalidValueError for the pinhole model with a non-matrix parameterization.
+std::unique_ptr<ceres::CostFunction> make_reprojection_cost(Parameterization parameterization,
+                                                            Convention convention,
+                                                            CameraModel camera_model,
+                                                            const Vec2& observed);
+
+}  // namespace se3ba

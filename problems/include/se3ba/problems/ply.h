@@ -1,0 +1,20 @@
+// ASCII PLY export of a BAL scene (camera centres and points), viewable in MeshLab/CloudCompare.
+#pragma once
+
+#include <string>
+
+#include "se3ba/core/types.h"
+#include "se3ba/problems/scene.h"
+
+namespace se3ba {
+
+// Centre of a BAL camera in world coordinates: C = −Rᵀ·t, R = R(angle_axis) (world-to-camera).
+Vec3 bal_camera_center(const BalCamera& camera);
+
+// Writes an ASCII PLY point cloud: one vertex per camera centre (green, 0 255 0) followed by one
+// per point (white), each "x y z red green blue" with float coordinates and uchar colours.
+// Written atomically (write_file_atomically); throws FileFormatError for non-finite values,
+// FileIoError on I/O failure.
+void write_ply(const std::string& path, const BalScene& scene);
+
+}  // namespace se3ba

@@ -1,0 +1,260 @@
+#include "se3ba/problems/builder.h"
+
+#include <ceres/loss_function.h>
+#include <ceres/ordered_groups.h>
+#include <ceres/product_manifold.h>
+#include <ceres/rotation.h>
+
+#include <cmath>
+#include <limits>
+
+#include "se3ba/core/conversions.h"
+#include "se3ba/core/errors.h"
+#include "se3ba/core/matrix_ops.h"
+
+namespace se3ba {
+namespace {
+
+PoseMat bal_camera_to_matrix(const BalCamera& camera) {
+  Mat3 R;
+  ceres::AngleAxisToRotationMatrix(camera.angle_axis.data(), R.data());  // column-major
+  PoseMat T;
+  T << R, camera.t;
+  return T;
+}
+
+std::unique_ptr<ceres::LossFunction> make_loss(const std::string& name, double scale) {
+  if (!(scale > 0.0) || !std::isfinite(scale)) {
+    throw InvalidValueError("loss_scale must be finite and > 0, got " + std::to_string(scale));
+  }
+  if (name == "none") return nullptr;
+  if (name == "huber") return std::make_unique<ceres::HuberLoss>(scale);
+  if (name == "cauchy") return std::make_unique<ceres::CauchyLoss>(scale);
+  if (name == "soft_l1") return std::make_unique<ceres::SoftLOneLoss>(scale);
+  throw InvalidValueError("unknown loss '" + name + "'; expected one of: none, huber, cauchy, soft_l1");
+}
+
+void check_indices(const std::vector<int>& indices, int size, const char* what) {
+  for (int i : indices) {
+    if (i < 0 || i >= size) {
+      throw InvalidValueError(std::string("fixed ") + what + " index " + std::to_string(i) +
+                              " out of range [0, " + std::to_string(size) + ")");
+    }
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<ceres::Manifold> make_pose_manifold(Parameterization parameterization,
+                                                    UpdateSide update) {
+  switch (parameterization) {
+    case Parameterization::kSE3:
+      return make_se3_manifold("matrix", update);
+    case Parameterization::kSE3Quat:
+      return make_se3_manifold("quat", update);
+    case Parameterization::kSE3Decoupled:
+      return make_se3_manifold("decoupled", update);
+    case Parameterization::kQuatManifold:
+      return std::make_unique<
+          ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::QuaternionManifold>>();
+    case Parameterization::kQuat:
+    case Parameterization::kYPR:
+    case Parameterization::kAngleAxisAutodiff:
+      return nullptr;
+  }
+  return nullptr;
+}
+
+void store_world_to_camera(const PoseMat& T_cam_world, Parameterization parameterization,
+                           Convention convention, double* block) {
+  const PoseMat D =
+      convention == Convention::kWorldToCamera ? T_cam_world : PoseMat(inverse(T_cam_world));
+  switch (parameterization) {
+    case Parameterization::kSE3:
+    case Parameterization::kSE3Decoupled:
+      Eigen::Map<Vec12>{block} = vec(D);
+      return;
+    case Parameterization::kSE3Quat:
+    case Parameterization::kQuat:
+    case Parameterization::kQuatManifold:
+      Eigen::Map<PoseQuat>{block} = to_quat(D);
+      return;
+    case Parameterization::kYPR:
+      Eigen::Map<PoseYPR>{block} = to_ypr(D);
+      return;
+    case Parameterization::kAngleAxisAutodiff: {
+      const Mat3 R = D.leftCols<3>();
+      ceres::RotationMatrixToAngleAxis(R.data(), block);
+      Eigen::Map<Vec3>{block + 3} = D.col(3);
+      return;
+    }
+  }
+}
+
+PoseMat load_world_to_camera(const double* block, Parameterization parameterization,
+                             Convention convention) {
+  PoseMat D;
+  switch (parameterization) {
+    case Parameterization::kSE3:
+    case Parameterization::kSE3Decoupled:
+      D = unvec(Vec12(Eigen::Map<const Vec12>(block)));
+      break;
+    case Parameterization::kSE3Quat:
+    case Parameterization::kQuat:
+    case Parameterization::kQuatManifold:
+      D = to_matrix(PoseQuat(Eigen::Map<const PoseQuat>(block)));
+      break;
+    case Parameterization::kYPR:
+      D = to_matrix(PoseYPR(Eigen::Map<const PoseYPR>(block)));
+      break;
+    case Parameterization::kAngleAxisAutodiff: {
+      Mat3 R;
+      ceres::AngleAxisToRotationMatrix(block, R.data());
+      D << R, Eigen::Map<const Vec3>(block + 3);
+      break;
+    }
+  }
+  return convention == Convention::kWorldToCamera ? D : PoseMat(inverse(D));
+}
+
+PoseMat flip_bal_pinhole_frame(const PoseMat& T_cam_world) {
+  PoseMat flipped = T_cam_world;
+  flipped.bottomRows<2>() *= -1.0;  // F = diag(1, −1, −1) on the left
+  return flipped;
+}
+
+BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
+    : options_(options),
+      num_cameras_(scene.num_cameras()),
+      num_points_(scene.num_points()),
+      observations_(scene.observations) {
+  const Parameterization param = options_.parameterization;
+  const bool pinhole = options_.camera_model == CameraModel::kPinhole;
+  if (pinhole && param != Parameterization::kSE3 && param != Parameterization::kSE3Decoupled) {
+    throw InvalidValueError("the pinhole camera model needs the se3 or se3_decoupled "
+                            "parameterization, not " + to_string(param));
+  }
+  loss_ = make_loss(options_.loss, options_.loss_scale);
+  check_indices(options_.fixed_cameras, num_cameras_, "camera");
+  check_indices(options_.fixed_points, num_points_, "point");
+  for (size_t i = 0; i < observations_.size(); ++i) {
+    const BalObservation& o = observations_[i];
+    if (o.camera < 0 || o.camera >= num_cameras_ || o.point < 0 || o.point >= num_points_) {
+      throw InvalidValueError("observation " + std::to_string(i) + " refers to camera " +
+                              std::to_string(o.camera) + ", point " + std::to_string(o.point) +
+                              " (scene has " + std::to_string(num_cameras_) + " cameras, " +
+                              std::to_string(num_points_) + " points)");
+    }
+  }
+
+  // Parameter storage, converted from BAL's world-to-camera angle-axis.
+  poses_.resize(static_cast<size_t>(num_cameras_) * pose_ambient_size());
+  intrinsics_.resize(static_cast<size_t>(num_cameras_) * intrinsics_size());
+  for (int i = 0; i < num_cameras_; ++i) {
+    const BalCamera& camera = scene.cameras[i];
+    PoseMat T_cam_world = bal_camera_to_matrix(camera);
+    double* k = intrinsics_block(i);
+    if (pinhole) {
+      T_cam_world = flip_bal_pinhole_frame(T_cam_world);
+      k[0] = camera.f, k[1] = camera.f, k[2] = 0.0, k[3] = 0.0;
+    } else {
+      k[0] = camera.f, k[1] = camera.k1, k[2] = camera.k2;
+    }
+    store_world_to_camera(T_cam_world, param, options_.convention, pose_block(i));
+  }
+  points_.resize(static_cast<size_t>(num_points_) * 3);
+  for (int j = 0; j < num_points_; ++j) Eigen::Map<Vec3>{point_block(j)} = scene.points[j];
+
+  // The problem: one residual block per observation; manifold and loss owned here.
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_ = std::make_unique<ceres::Problem>(problem_options);
+  pose_manifold_ = make_pose_manifold(param, options_.update);
+  for (const BalObservation& o : observations_) {
+    const Vec2 uv = pinhole ? Vec2(o.uv.x(), -o.uv.y()) : o.uv;
+    problem_->AddResidualBlock(
+        make_reprojection_cost(param, options_.convention, options_.camera_model, uv).release(),
+        loss_.get(), pose_block(o.camera), intrinsics_block(o.camera), point_block(o.point));
+  }
+  for (int i = 0; i < num_cameras_; ++i) {
+    if (!problem_->HasParameterBlock(pose_block(i))) continue;  // camera without observations
+    if (pose_manifold_) problem_->SetManifold(pose_block(i), pose_manifold_.get());
+    if (options_.fix_intrinsics) problem_->SetParameterBlockConstant(intrinsics_block(i));
+  }
+  for (int i : options_.fixed_cameras) {
+    if (!problem_->HasParameterBlock(pose_block(i))) continue;
+    problem_->SetParameterBlockConstant(pose_block(i));
+    problem_->SetParameterBlockConstant(intrinsics_block(i));
+  }
+  for (int j : options_.fixed_points) {
+    if (problem_->HasParameterBlock(point_block(j))) {
+      problem_->SetParameterBlockConstant(point_block(j));
+    }
+  }
+}
+
+BaProblem::~BaProblem() = default;
+
+void BaProblem::set_ordering(ceres::Solver::Options* options) const {
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (int j = 0; j < num_points_; ++j) {
+    double* point = const_cast<double*>(point_block(j));
+    if (problem_->HasParameterBlock(point)) ordering->AddElementToGroup(point, 0);
+  }
+  for (int i = 0; i < num_cameras_; ++i) {
+    double* pose = const_cast<double*>(pose_block(i));
+    if (!problem_->HasParameterBlock(pose)) continue;
+    ordering->AddElementToGroup(pose, 1);
+    ordering->AddElementToGroup(const_cast<double*>(intrinsics_block(i)), 1);
+  }
+  options->linear_solver_ordering = ordering;
+}
+
+PoseMat BaProblem::camera_world_to_camera(int camera) const {
+  const PoseMat T =
+      load_world_to_camera(pose_block(camera), options_.parameterization, options_.convention);
+  return options_.camera_model == CameraModel::kPinhole ? flip_bal_pinhole_frame(T) : T;
+}
+
+BalScene BaProblem::to_scene() const {
+  BalScene scene;
+  scene.cameras.resize(num_cameras_);
+  for (int i = 0; i < num_cameras_; ++i) {
+    BalCamera& camera = scene.cameras[i];
+    const PoseMat T = camera_world_to_camera(i);
+    const Mat3 R = T.leftCols<3>();
+    ceres::RotationMatrixToAngleAxis(R.data(), camera.angle_axis.data());
+    camera.t = T.col(3);
+    const double* k = intrinsics_block(i);
+    if (options_.camera_model == CameraModel::kPinhole) {
+      camera.f = 0.5 * (k[0] + k[1]);
+      camera.k1 = camera.k2 = 0.0;
+    } else {
+      camera.f = k[0], camera.k1 = k[1], camera.k2 = k[2];
+    }
+  }
+  scene.points.resize(num_points_);
+  for (int j = 0; j < num_points_; ++j) scene.points[j] = Eigen::Map<const Vec3>(point_block(j));
+  scene.observations = observations_;
+  return scene;
+}
+
+double BaProblem::evaluate_cost(bool apply_loss) const {
+  ceres::Problem::EvaluateOptions evaluate_options;
+  evaluate_options.apply_loss_function = apply_loss;
+  double cost = 0.0;
+  if (!problem_->Evaluate(evaluate_options, &cost, nullptr, nullptr, nullptr)) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return cost;
+}
+
+double BaProblem::rms_reprojection_error_px() const {
+  if (observations_.empty()) return 0.0;
+  return std::sqrt(2.0 * evaluate_cost(false) / static_cast<double>(observations_.size()));
+}
+
+double BaProblem::cost() const { return evaluate_cost(true); }
+
+}  // namespace se3ba

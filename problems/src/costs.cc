@@ -1,0 +1,293 @@
+#include "se3ba/problems/costs.h"
+
+#include <Eigen/Geometry>  // cross()
+
+#include "se3ba/core/compose.h"
+#include "se3ba/core/errors.h"
+#include "se3ba/core/projection.h"
+#include "se3ba/core/quaternion.h"
+
+namespace se3ba {
+namespace {
+
+template <int N>
+using RowMat2 = Eigen::Matrix<double, 2, N, Eigen::RowMajor>;
+
+// ---- camera models: uv, J_uv_pcam (2×3), J_uv_intrinsics (row-major buffer) -------------
+
+// q = −P/P_z, r = 1 + k1·|q|² + k2·|q|⁴, uv = f·r·q.   [Agarwal10]
+// duv/dq = f·(r·I + 2(k1 + 2k2·|q|²)·q·qᵀ);  dq/dP = −(1/P_z)·[I₂ | q].
+struct BalModel {
+  static bool project(const Vec3& p_cam, const double* k, Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                      double* J_uv_k) {
+    if (p_cam.z() == 0.0) return false;
+    const double inv_z = 1.0 / p_cam.z();
+    const Vec2 q(-p_cam.x() * inv_z, -p_cam.y() * inv_z);
+    const double s = q.squaredNorm();
+    const double r = 1.0 + s * (k[1] + k[2] * s);
+    const double fr = k[0] * r;
+    *uv = fr * q;
+    if (J_uv_pcam != nullptr) {
+      const Mat2 J_uv_q = fr * Mat2::Identity() + (2.0 * k[0] * (k[1] + 2.0 * k[2] * s)) * q * q.transpose();
+      J_uv_pcam->leftCols<2>() = -inv_z * J_uv_q;
+      J_uv_pcam->col(2) = -inv_z * (J_uv_q * q);
+    }
+    if (J_uv_k != nullptr) {
+      Eigen::Map<RowMat2<3>> J(J_uv_k);
+      J.col(0) = r * q;
+      J.col(1) = (k[0] * s) * q;
+      J.col(2) = (k[0] * s * s) * q;
+    }
+    return true;
+  }
+};
+
+// uv = [cx + fx·x/z, cy + fy·y/z] (A.2), J_uv_pcam (A.3);  J_uv_k = [x/z 0 1 0; 0 y/z 0 1].
+struct PinholeModel {
+  static bool project(const Vec3& p_cam, const double* k, Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                      double* J_uv_k) {
+    if (p_cam.z() == 0.0) return false;
+    *uv = project_pinhole(p_cam, PinholeIntrinsics{k[0], k[1], k[2], k[3]}, J_uv_pcam);
+    if (J_uv_k != nullptr) {
+      const double inv_z = 1.0 / p_cam.z();
+      Eigen::Map<RowMat2<4>> J(J_uv_k);
+      J << p_cam.x() * inv_z, 0.0, 1.0, 0.0,  //
+          0.0, p_cam.y() * inv_z, 0.0, 1.0;
+    }
+    return true;
+  }
+};
+
+// ---- pose models: p_cam and the chain J_uv_pcam·J_pcam_{pose,point} ----------------------
+// transform() computes p_cam (and what the Jacobians need when with_jacobians);
+// jacobians() writes J_uv_pose (2×ambient) and J_uv_point (2×3), row-major, either may be null.
+
+// Pose blocks whose Jacobians come from core (YPR, normalized quaternion).
+template <typename PoseT, Convention C>
+struct CorePose {
+  static constexpr int kSize = PoseT::RowsAtCompileTime;
+  Vec3 p_cam;
+  Mat<3, kSize> J_pcam_pose;
+  Mat3 J_pcam_point;
+
+  void transform(const double* pose, const Vec3& p_world, bool with_jacobians) {
+    const PoseT D = Eigen::Map<const PoseT>(pose);
+    if constexpr (C == Convention::kWorldToCamera) {
+      // D ⊕ p
+      p_cam = compose_point(D, p_world, with_jacobians ? &J_pcam_pose : nullptr,
+                            with_jacobians ? &J_pcam_point : nullptr);
+    } else {
+      // p ⊖ D
+      p_cam = inverse_compose_point(p_world, D, with_jacobians ? &J_pcam_point : nullptr,
+                                    with_jacobians ? &J_pcam_pose : nullptr);
+    }
+  }
+
+  void jacobians(const Mat<2, 3>& J_uv_pcam, double* J_uv_pose, double* J_uv_point) const {
+    if (J_uv_pose != nullptr) Eigen::Map<RowMat2<kSize>>{J_uv_pose} = J_uv_pcam * J_pcam_pose;
+    if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_pcam * J_pcam_point;
+  }
+};
+
+// vec([R|t]) storage, inline: p_cam = R·p + t or Rᵀ·(p − t); no trigonometry.
+template <Convention C>
+struct MatrixPose {
+  static constexpr int kSize = 12;
+  Vec3 p_cam;
+  Mat3 R;
+  Vec3 a;  // world-to-camera: p;  camera-pose: p − t
+
+  void transform(const double* pose, const Vec3& p_world, bool /*with_jacobians*/) {
+    R = Eigen::Map<const Mat3>(pose);
+    const Eigen::Map<const Vec3> t(pose + 9);
+    if constexpr (C == Convention::kWorldToCamera) {
+      a = p_world;
+      p_cam = R * a + t;
+    } else {
+      a = p_world - t;
+      p_cam = R.transpose() * a;
+    }
+  }
+
+  void jacobians(const Mat<2, 3>& J_uv_pcam, double* J_uv_pose, double* J_uv_point) const {
+    if constexpr (C == Convention::kWorldToCamera) {
+      // (7.14): d(D⊕p)/d vec(D) = [p_x·I, p_y·I, p_z·I, I];  (7.13): d/dp = R
+      if (J_uv_pose != nullptr) {
+        Eigen::Map<RowMat2<12>> J(J_uv_pose);
+        for (int k = 0; k < 3; ++k) J.block<2, 3>(0, 3 * k) = a[k] * J_uv_pcam;
+        J.block<2, 3>(0, 9) = J_uv_pcam;
+      }
+      if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_pcam * R;
+    } else {
+      // (7.18): d(p⊖D)/d vec(D) = [I ⊗ (p − t)ᵀ | −Rᵀ];  (7.16): d/dp = Rᵀ
+      const Mat<2, 3> J_uv_p = J_uv_pcam * R.transpose();
+      if (J_uv_pose != nullptr) {
+        Eigen::Map<RowMat2<12>> J(J_uv_pose);
+        for (int k = 0; k < 3; ++k) J.block<2, 3>(0, 3 * k) = J_uv_pcam.col(k) * a.transpose();
+        J.block<2, 3>(0, 9) = -J_uv_p;
+      }
+      if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_p;
+    }
+  }
+};
+
+// [t; q] with q unit (kept so by the manifold), R(q) the quadratic form (2.19), q = [w; v]:
+//   R(q)·a = (w² − v·v)·a + 2v·(v·a) + 2w·(v×a);  R(q)ᵀ·a = R(q*)·a with q* = [w; −v].
+template <Convention C>
+struct UnitQuatPose {
+  static constexpr int kSize = 7;
+  Vec3 p_cam;
+  Mat3 R;
+  Mat<3, 4> J_pcam_q;
+
+  void transform(const double* pose, const Vec3& p_world, bool with_jacobians) {
+    const Eigen::Map<const Vec3> t(pose);
+    const Quat q(pose[3], pose[4], pose[5], pose[6]);
+    R = quat_to_rotation(q);
+    const double w = q[0];
+    Vec3 a;
+    Vec3 v = q.tail<3>();
+    if constexpr (C == Convention::kWorldToCamera) {
+      a = p_world;
+      p_cam = R * a + t;
+    } else {
+      a = p_world - t;
+      p_cam = R.transpose() * a;
+      v = -v;  // q*
+    }
+    if (!with_jacobians) return;
+    // d(R(q)·a)/dw = 2(w·a + v×a);  d/dv = 2((v·a)·I + v·aᵀ − a·vᵀ − w·[a]×)
+    Mat3 a_hat;
+    a_hat << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+    J_pcam_q.col(0) = 2.0 * (w * a + v.cross(a));
+    J_pcam_q.rightCols<3>() =
+        2.0 * (v.dot(a) * Mat3::Identity() + v * a.transpose() - a * v.transpose() - w * a_hat);
+    if constexpr (C == Convention::kCameraPose) J_pcam_q.rightCols<3>() *= -1.0;  // dv*/dv = −I
+  }
+
+  void jacobians(const Mat<2, 3>& J_uv_pcam, double* J_uv_pose, double* J_uv_point) const {
+    const Mat<2, 3> J_uv_p =
+        C == Convention::kWorldToCamera ? Mat<2, 3>(J_uv_pcam * R) : Mat<2, 3>(J_uv_pcam * R.transpose());
+    if (J_uv_pose != nullptr) {
+      Eigen::Map<RowMat2<7>> J(J_uv_pose);
+      J.leftCols<3>() = C == Convention::kWorldToCamera ? Mat<2, 3>(J_uv_pcam) : Mat<2, 3>(-J_uv_p);
+      J.rightCols<4>() = J_uv_pcam * J_pcam_q;
+    }
+    if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_p;
+  }
+};
+
+// r = h(p_cam(pose, point), intrinsics) − observed, with the requested Jacobians.
+template <class Pose, class Camera>
+bool evaluate_reprojection(const Vec2& observed, double const* const* parameters,
+                           double* residuals, double** jacobians) {
+  double* J_uv_pose = jacobians != nullptr ? jacobians[0] : nullptr;
+  double* J_uv_k = jacobians != nullptr ? jacobians[1] : nullptr;
+  double* J_uv_point = jacobians != nullptr ? jacobians[2] : nullptr;
+  const bool chain = J_uv_pose != nullptr || J_uv_point != nullptr;
+
+  Pose pose;
+  pose.transform(parameters[0], Vec3(parameters[2][0], parameters[2][1], parameters[2][2]), chain);
+  Vec2 uv;
+  Mat<2, 3> J_uv_pcam;
+  if (!Camera::project(pose.p_cam, parameters[1], &uv, chain ? &J_uv_pcam : nullptr, J_uv_k)) {
+    return false;
+  }
+  residuals[0] = uv[0] - observed[0];
+  residuals[1] = uv[1] - observed[1];
+  if (chain) pose.jacobians(J_uv_pcam, J_uv_pose, J_uv_point);
+  return true;
+}
+
+}  // namespace
+
+template <Convention C>
+bool BalYPRCost<C>::Evaluate(double const* const* parameters, double* residuals,
+                             double** jacobians) const {
+  return evaluate_reprojection<CorePose<PoseYPR, C>, BalModel>(observed_, parameters, residuals,
+                                                               jacobians);
+}
+
+template <Convention C>
+bool BalQuatCost<C>::Evaluate(double const* const* parameters, double* residuals,
+                              double** jacobians) const {
+  return evaluate_reprojection<CorePose<PoseQuat, C>, BalModel>(observed_, parameters, residuals,
+                                                                jacobians);
+}
+
+template <Convention C>
+bool BalSE3Cost<C>::Evaluate(double const* const* parameters, double* residuals,
+                             double** jacobians) const {
+  return evaluate_reprojection<MatrixPose<C>, BalModel>(observed_, parameters, residuals,
+                                                        jacobians);
+}
+
+template <Convention C>
+bool BalSE3QuatCost<C>::Evaluate(double const* const* parameters, double* residuals,
+                                 double** jacobians) const {
+  return evaluate_reprojection<UnitQuatPose<C>, BalModel>(observed_, parameters, residuals,
+                                                          jacobians);
+}
+
+template <Convention C>
+bool PinholeSE3Cost<C>::Evaluate(double const* const* parameters, double* residuals,
+                                 double** jacobians) const {
+  return evaluate_reprojection<MatrixPose<C>, PinholeModel>(observed_, parameters, residuals,
+                                                            jacobians);
+}
+
+template class BalYPRCost<Convention::kWorldToCamera>;
+template class BalYPRCost<Convention::kCameraPose>;
+template class BalQuatCost<Convention::kWorldToCamera>;
+template class BalQuatCost<Convention::kCameraPose>;
+template class BalSE3Cost<Convention::kWorldToCamera>;
+template class BalSE3Cost<Convention::kCameraPose>;
+template class BalSE3QuatCost<Convention::kWorldToCamera>;
+template class BalSE3QuatCost<Convention::kCameraPose>;
+template class PinholeSE3Cost<Convention::kWorldToCamera>;
+template class PinholeSE3Cost<Convention::kCameraPose>;
+
+namespace {
+
+template <Convention C>
+std::unique_ptr<ceres::CostFunction> make_cost(Parameterization parameterization,
+                                               CameraModel camera_model, const Vec2& observed) {
+  const bool matrix_storage = parameterization == Parameterization::kSE3 ||
+                              parameterization == Parameterization::kSE3Decoupled;
+  if (camera_model == CameraModel::kPinhole) {
+    if (!matrix_storage) {
+      throw InvalidValueError("the pinhole camera model is implemented for the se3 and "
+                              "se3_decoupled parameterizations only, not " +
+                              to_string(parameterization));
+    }
+    return std::make_unique<PinholeSE3Cost<C>>(observed);
+  }
+  switch (parameterization) {
+    case Parameterization::kSE3:
+    case Parameterization::kSE3Decoupled:
+      return std::make_unique<BalSE3Cost<C>>(observed);
+    case Parameterization::kSE3Quat:
+      return std::make_unique<BalSE3QuatCost<C>>(observed);
+    case Parameterization::kQuat:
+    case Parameterization::kQuatManifold:
+      return std::make_unique<BalQuatCost<C>>(observed);
+    case Parameterization::kYPR:
+      return std::make_unique<BalYPRCost<C>>(observed);
+    case Parameterization::kAngleAxisAutodiff:
+      return BalAngleAxisError<C>::create(observed);
+  }
+  throw InvalidValueError("unknown parameterization");
+}
+
+}  // namespace
+
+std::unique_ptr<ceres::CostFunction> make_reprojection_cost(Parameterization parameterization,
+                                                            Convention convention,
+                                                            CameraModel camera_model,
+                                                            const Vec2& observed) {
+  return convention == Convention::kWorldToCamera
+             ? make_cost<Convention::kWorldToCamera>(parameterization, camera_model, observed)
+             : make_cost<Convention::kCameraPose>(parameterization, camera_model, observed);
+}
+
+}  // namespace se3ba

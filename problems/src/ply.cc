@@ -1,0 +1,68 @@
+// ASCII PLY export of camera centres and points.
+#include "se3ba/problems/ply.h"
+
+#include <ceres/rotation.h>
+
+#include <charconv>
+#include <cmath>
+#include <string>
+
+#include "se3ba/problems/atomic_file.h"
+
+namespace se3ba {
+namespace {
+
+void append_coordinate(std::string* line, double v) {
+  char text[32];
+  const auto result =
+      std::to_chars(text, text + sizeof(text), v, std::chars_format::general, /*precision=*/9);
+  line->append(text, result.ptr);
+}
+
+void append_vertex(std::string* out, const Vec3& p, const char* colour) {
+  for (int i = 0; i < 3; ++i) {
+    append_coordinate(out, p[i]);
+    *out += ' ';
+  }
+  *out += colour;
+  *out += '\n';
+}
+
+}  // namespace
+
+Vec3 bal_camera_center(const BalCamera& camera) {
+  // C = −Rᵀ·t, and Rᵀ = R(−angle_axis).
+  const Vec3 minus_angle_axis = -camera.angle_axis;
+  Vec3 rt_t;
+  ceres::AngleAxisRotatePoint(minus_angle_axis.data(), camera.t.data(), rt_t.data());
+  return -rt_t;
+}
+
+void write_ply(const std::string& path, const BalScene& scene) {
+  std::string text;
+  text.reserve(64 * (scene.cameras.size() + scene.points.size()) + 256);
+  text += "ply\nformat ascii 1.0\ncomment se3ba: camera centres (green) then points (white)\n";
+  text += "element vertex " + std::to_string(scene.cameras.size() + scene.points.size()) + "\n";
+  text +=
+      "property float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  for (std::size_t i = 0; i < scene.cameras.size(); ++i) {
+    const Vec3 c = bal_camera_center(scene.cameras[i]);
+    if (!c.allFinite()) {
+      throw FileFormatError(path + ": camera " + std::to_string(i) +
+                            ": centre is not finite (NaN/Inf in angle-axis or t)");
+    }
+    append_vertex(&text, c, "0 255 0");
+  }
+  for (std::size_t i = 0; i < scene.points.size(); ++i) {
+    if (!scene.points[i].allFinite()) {
+      throw FileFormatError(path + ": point " + std::to_string(i) + ": not finite (NaN/Inf)");
+    }
+    append_vertex(&text, scene.points[i], "255 255 255");
+  }
+  write_file_atomically(path, [&](std::ostream& out) {
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  });
+}
+
+}  // namespace se3ba

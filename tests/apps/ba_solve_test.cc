@@ -1,0 +1,381 @@
+// ba_solve end to end: the shipped scenes, every parameterization, the report, trace and
+// outputs, and each bad-input case with its exit code and message.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/app_common.h"
+#include "apps/process.h"
+#include "se3ba/problems/bal_io.h"
+#include "se3ba/problems/generator.h"
+#include "se3ba/problems/parameterization.h"
+#include "se3ba/problems/ply.h"
+
+namespace se3ba {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+class BaSolveTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("se3ba_ba_solve_" + std::string(info->name()) + "_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  static ProcessResult solve(std::vector<std::string> args) {
+    args.insert(args.begin(), SE3BA_BA_SOLVE);
+    args.push_back("--progress=false");
+    return run_process(args);
+  }
+
+  // A small perturbed ring scene written to the temp dir.
+  std::string small_scene() const {
+    GeneratorOptions g;
+    g.layout = "ring";
+    g.num_cameras = 5;
+    g.num_points = 80;
+    g.seed = 7;
+    BalScene scene = generate_scene(g);
+    PerturbOptions p;
+    p.rotation_sigma = 1.0;
+    p.translation_sigma = 0.05;
+    p.point_sigma = 0.05;
+    perturb_scene(&scene, p);
+    const std::string file = path("small.txt");
+    write_bal(file, scene);
+    return file;
+  }
+
+  fs::path dir_;
+};
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> shipped_scenes() {
+  std::vector<std::string> scenes;
+  for (const auto& entry : fs::directory_iterator(SE3BA_DATA_DIR)) {
+    const std::string name = entry.path().string();
+    if (entry.path().extension() == ".txt" || name.size() > 8 &&
+                                                   name.compare(name.size() - 8, 8, ".txt.bz2") == 0) {
+      scenes.push_back(name);
+    }
+  }
+  std::sort(scenes.begin(), scenes.end());
+  return scenes;
+}
+
+// A "nan" or "inf" token (any case, any sign) in a text output; JSON's null is fine.
+bool has_non_finite_token(const std::string& text) {
+  std::string token;
+  for (std::size_t i = 0; i <= text.size(); ++i) {
+    const char c = i < text.size() ? text[i] : ' ';
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+') {
+      token += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      continue;
+    }
+    while (!token.empty() && (token[0] == '-' || token[0] == '+')) token.erase(0, 1);
+    if (token == "nan" || token == "inf" || token == "infinity") return true;
+    token.clear();
+  }
+  return false;
+}
+
+TEST_F(BaSolveTest, ShipsAtLeastANadirAndARingScene) {
+  const std::vector<std::string> scenes = shipped_scenes();
+  const auto has = [&](const std::string& word) {
+    return std::any_of(scenes.begin(), scenes.end(), [&](const std::string& s) {
+      return fs::path(s).filename().string().find(word) != std::string::npos;
+    });
+  };
+  EXPECT_TRUE(has("nadir"));
+  EXPECT_TRUE(has("ring"));
+}
+
+TEST_F(BaSolveTest, SolvesEveryShippedSceneAndLowersTheCost) {
+  for (const std::string& scene : shipped_scenes()) {
+    SCOPED_TRACE(scene);
+    const ProcessResult r =
+        solve({"--input=" + scene, "--report=" + path("report.json"),
+               "--trace=" + path("trace.csv"), "--output=" + path("solved.txt"),
+               "--initial_ply=" + path("initial.ply"), "--final_ply=" + path("final.ply")});
+    ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+    const nlohmann::json report = read_json(path("report.json"));
+    EXPECT_LT(report["final_cost"].get<double>(), report["initial_cost"].get<double>());
+    EXPECT_LT(report["final_rms_px"].get<double>(), report["initial_rms_px"].get<double>());
+    EXPECT_EQ(report["exit_code"], 0);
+    EXPECT_EQ(report["parameterization"], "se3");
+    EXPECT_FALSE(report["machine"]["cpu_model"].get<std::string>().empty());
+    EXPECT_GE(report["machine"]["num_cores"].get<int>(), 1);
+    EXPECT_FALSE(report["machine"]["se3ba_version"].get<std::string>().empty());
+    EXPECT_TRUE(report["machine"].contains("se3ba_commit"));
+    for (const char* key : {"residual_evaluation", "jacobian_evaluation", "linear_solver",
+                            "total"}) {
+      EXPECT_GE(report["time_seconds"][key].get<double>(), 0.0) << key;
+    }
+    EXPECT_GE(report["iterations"]["successful"].get<int>(), 1);
+    EXPECT_TRUE(report["iterations"].contains("unsuccessful"));
+    EXPECT_TRUE(report["termination"]["usable"].get<bool>());
+    EXPECT_EQ(report["solver_options"]["linear_solver"], "SPARSE_SCHUR");
+
+    const BalScene input = read_bal(scene);
+    EXPECT_EQ(report["input"]["num_observations"], input.num_observations());
+    const BalScene solved = read_bal(path("solved.txt"));
+    EXPECT_EQ(solved.num_cameras(), input.num_cameras());
+    EXPECT_EQ(solved.num_points(), input.num_points());
+
+    const std::string trace = read_text(path("trace.csv"));
+    std::istringstream lines(trace);
+    std::string header, line;
+    std::getline(lines, header);
+    EXPECT_EQ(header,
+              "iteration,cost,cost_change,gradient_max_norm,step_norm,trust_region_radius,"
+              "linear_solver_iterations,cumulative_time_s,step_is_successful");
+    int rows = 0;
+    while (std::getline(lines, line)) {
+      ++rows;
+      EXPECT_EQ(std::count(line.begin(), line.end(), ','), 8) << line;
+    }
+    EXPECT_EQ(rows, report["iterations"]["total"].get<int>() + 1);  // + iteration 0
+    for (const char* file : {"report.json", "trace.csv", "solved.txt", "final.ply"}) {
+      EXPECT_FALSE(has_non_finite_token(read_text(path(file)))) << file;
+    }
+    EXPECT_TRUE(fs::exists(path("initial.ply")));
+    // The human summary and Ceres' per-iteration line are on stdout.
+    EXPECT_THAT(r.output, HasSubstr("termination:"));
+  }
+}
+
+TEST_F(BaSolveTest, EveryParameterizationAndConventionLowersTheCost) {
+  const std::string scene = small_scene();
+  for (Parameterization p : kAllParameterizations) {
+    for (Convention c : kAllConventions) {
+      SCOPED_TRACE(to_string(p) + " " + to_string(c));
+      const ProcessResult r = solve({"--input=" + scene, "--parameterization=" + to_string(p),
+                                     "--convention=" + to_string(c),
+                                     "--report=" + path("report.json")});
+      ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+      const nlohmann::json report = read_json(path("report.json"));
+      EXPECT_LT(report["final_cost"].get<double>(), report["initial_cost"].get<double>());
+      EXPECT_EQ(report["parameterization"], to_string(p));
+      EXPECT_EQ(report["model"]["convention"], to_string(c));
+    }
+  }
+}
+
+TEST_F(BaSolveTest, RightUpdateLossAndDenseSolverRun) {
+  const std::string scene = small_scene();
+  const ProcessResult r =
+      solve({"--input=" + scene, "--update=right", "--loss=huber", "--loss_scale=2",
+             "--linear_solver=dense_schur", "--trust_region_strategy=dogleg", "--fix_intrinsics",
+             "--report=" + path("report.json")});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+  const nlohmann::json report = read_json(path("report.json"));
+  EXPECT_EQ(report["model"]["update"], "right");
+  EXPECT_EQ(report["model"]["loss"], "huber");
+  EXPECT_EQ(report["solver_options"]["linear_solver"], "DENSE_SCHUR");
+  EXPECT_EQ(report["solver_options"]["trust_region_strategy"], "DOGLEG");
+}
+
+TEST_F(BaSolveTest, PerturbationFlagsPerturbTheStart) {
+  const std::string scene = shipped_scenes().front();
+  ASSERT_EQ(solve({"--input=" + scene, "--num_iterations=0", "--report=" + path("a.json")})
+                .exit_code,
+            kExitOk);
+  ASSERT_EQ(solve({"--input=" + scene, "--num_iterations=0", "--rotation_sigma=2",
+                   "--random_seed=3", "--report=" + path("b.json")})
+                .exit_code,
+            kExitOk);
+  EXPECT_GT(read_json(path("b.json"))["initial_cost"].get<double>(),
+            read_json(path("a.json"))["initial_cost"].get<double>());
+  EXPECT_EQ(read_json(path("b.json"))["perturbation"]["rotation_sigma_deg"], 2.0);
+}
+
+TEST_F(BaSolveTest, IterationLimitWithUsableSolutionExitsZero) {
+  const ProcessResult r =
+      solve({"--input=" + small_scene(), "--num_iterations=1", "--report=" + path("r.json")});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+  EXPECT_EQ(read_json(path("r.json"))["termination"]["type"], "NO_CONVERGENCE");
+}
+
+TEST_F(BaSolveTest, CompressedOutputReadsBack) {
+  const std::string scene = small_scene();
+  ASSERT_EQ(solve({"--input=" + scene, "--output=" + path("out.txt.bz2")}).exit_code, kExitOk);
+  const BalScene solved = read_bal(path("out.txt.bz2"));
+  EXPECT_EQ(solved.num_points(), read_bal(scene).num_points());
+}
+
+TEST_F(BaSolveTest, CovarianceJsonStatesGaugeFrameAndOrder) {
+  const std::string scene = small_scene();
+  for (const std::string gauge : {"fix_first_camera", "null_space"}) {
+    SCOPED_TRACE(gauge);
+    const ProcessResult r =
+        solve({"--input=" + scene, "--fix_intrinsics", "--covariance=" + path("cov.json"),
+               "--covariance_gauge=" + gauge, "--report=" + path("report.json")});
+    ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+    const nlohmann::json cov = read_json(path("cov.json"));
+    EXPECT_EQ(cov["gauge"]["type"], gauge);
+    EXPECT_FALSE(cov["gauge"]["description"].get<std::string>().empty());
+    EXPECT_THAT(cov["conventions"]["se3"].get<std::string>(), HasSubstr("[t; w]"));
+    EXPECT_THAT(cov["conventions"]["ypr"].get<std::string>(), HasSubstr("yaw pitch roll"));
+    EXPECT_THAT(cov["conventions"]["quat"].get<std::string>(), HasSubstr("qr qx qy qz"));
+    ASSERT_EQ(cov["cameras"].size(), 5u);
+    for (const auto& cam : cov["cameras"]) {
+      EXPECT_EQ(cam["ypr"]["covariance"].size(), 6u);
+      EXPECT_EQ(cam["ypr"]["covariance"][0].size(), 6u);
+      EXPECT_EQ(cam["quat"]["covariance"].size(), 7u);
+      EXPECT_EQ(cam["se3"]["covariance"].size(), 6u);
+      EXPECT_EQ(cam["tangent"]["covariance"].size(), 6u);
+      const bool zero = cam["held_by_gauge"].get<bool>();
+      EXPECT_EQ(zero, gauge == "fix_first_camera" && cam["camera"] == 0);
+      EXPECT_EQ(cam["se3"]["covariance"][0][0].get<double>() > 0, !zero);
+    }
+    EXPECT_TRUE(read_json(path("report.json"))["covariance"]["ok"].get<bool>());
+  }
+}
+
+TEST_F(BaSolveTest, CovarianceRestrictsToASubsetAndSaysSo) {
+  const ProcessResult r =
+      solve({"--input=" + small_scene(), "--covariance=" + path("cov.json"),
+             "--covariance_cameras=1,2,4", "--covariance_max_cameras=2"});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("restricted"));
+  const nlohmann::json cov = read_json(path("cov.json"));
+  EXPECT_TRUE(cov["restricted"].get<bool>());
+  ASSERT_EQ(cov["cameras"].size(), 2u);
+  EXPECT_EQ(cov["cameras"][0]["camera"], 1);
+  EXPECT_EQ(cov["cameras"][1]["camera"], 2);
+}
+
+TEST_F(BaSolveTest, CovarianceRefusesNullSpaceOnATooLargeProblem) {
+  const ProcessResult r =
+      solve({"--input=" + small_scene(), "--covariance=" + path("cov.json"),
+             "--covariance_gauge=null_space", "--covariance_max_dense_parameters=50"});
+  EXPECT_EQ(r.exit_code, kExitBadInput) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("null_space"));
+  EXPECT_FALSE(fs::exists(path("cov.json")));
+}
+
+TEST_F(BaSolveTest, SigintStopsTheSolveWritesOutputsAndExitsFive) {
+  const ProcessResult r =
+      solve({"--input=" + small_scene(), "--debug_raise_sigint_at_iteration=1",
+             "--report=" + path("report.json"), "--output=" + path("out.txt"),
+             "--function_tolerance=0", "--gradient_tolerance=0", "--parameter_tolerance=0"});
+  EXPECT_EQ(r.exit_code, kExitInterrupted) << r.output;
+  const nlohmann::json report = read_json(path("report.json"));
+  EXPECT_TRUE(report["termination"]["interrupted"].get<bool>());
+  EXPECT_EQ(report["iterations"]["total"], 1);
+  EXPECT_EQ(report["exit_code"], kExitInterrupted);
+  EXPECT_TRUE(fs::exists(path("out.txt")));
+}
+
+TEST_F(BaSolveTest, SolverFailureExitsThreeAndWritesNoSolution) {
+  // A point at camera 0's centre has P_z = 0: its residual cannot be evaluated.
+  GeneratorOptions g;
+  g.num_cameras = 4;
+  g.num_points = 30;
+  BalScene scene = generate_scene(g);
+  scene.points[scene.observations[0].point] = bal_camera_center(scene.cameras[scene.observations[0].camera]);
+  write_bal(path("bad.txt"), scene);
+  const ProcessResult r = solve({"--input=" + path("bad.txt"), "--output=" + path("out.txt"),
+                                 "--report=" + path("report.json")});
+  EXPECT_EQ(r.exit_code, kExitSolverFailure) << r.output;
+  EXPECT_FALSE(fs::exists(path("out.txt")));
+  const nlohmann::json report = read_json(path("report.json"));
+  EXPECT_EQ(report["termination"]["type"], "FAILURE");
+  EXPECT_FALSE(has_non_finite_token(read_text(path("report.json"))));
+}
+
+TEST_F(BaSolveTest, MissingInputFileIsAnIoError) {
+  const ProcessResult r = solve({"--input=" + path("nope.txt")});
+  EXPECT_EQ(r.exit_code, kExitIoError);
+  EXPECT_THAT(r.output, HasSubstr("nope.txt"));
+}
+
+TEST_F(BaSolveTest, MalformedFileIsBadInputNamingFileAndLine) {
+  {
+    std::ofstream out(path("broken.txt"));
+    out << "2 3 1\n0 0 1.0 abc\n";
+  }
+  const ProcessResult r = solve({"--input=" + path("broken.txt")});
+  EXPECT_EQ(r.exit_code, kExitBadInput);
+  EXPECT_THAT(r.output, HasSubstr("broken.txt"));
+  EXPECT_THAT(r.output, HasSubstr("line"));
+}
+
+TEST_F(BaSolveTest, UnknownFlagValuesAreBadInputNamingTheFlag) {
+  const std::string scene = small_scene();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--linear_solver=fancy", "linear_solver"},
+      {"--preconditioner=magic", "preconditioner"},
+      {"--trust_region_strategy=teleport", "trust_region_strategy"},
+      {"--parameterization=euler", "parameterization"},
+      {"--convention=sideways", "convention"},
+      {"--update=middle", "update"},
+      {"--loss=l7", "loss"},
+      {"--camera_model=fisheye", "camera_model"},
+      {"--covariance_gauge=free", "covariance_gauge"},
+      {"--num_threads=0", "num_threads"},
+      {"--num_iterations=many", "num_iterations"},
+      {"--no_such_flag=1", "no_such_flag"}};
+  for (const auto& [flag, name] : cases) {
+    SCOPED_TRACE(flag);
+    const ProcessResult r =
+        solve({"--input=" + scene, flag, "--covariance=" + path("c.json")});
+    EXPECT_EQ(r.exit_code, kExitBadInput) << r.output;
+    EXPECT_THAT(r.output, HasSubstr(name));
+  }
+}
+
+TEST_F(BaSolveTest, MissingInputFlagIsBadInput) {
+  const ProcessResult r = solve({});
+  EXPECT_EQ(r.exit_code, kExitBadInput);
+  EXPECT_THAT(r.output, HasSubstr("--input"));
+}
+
+TEST_F(BaSolveTest, RefusesToOverwriteItsInput) {
+  const std::string scene = small_scene();
+  const std::string before = read_text(scene);
+  const ProcessResult r = solve({"--input=" + scene, "--output=" + scene});
+  EXPECT_EQ(r.exit_code, kExitBadInput);
+  EXPECT_THAT(r.output, HasSubstr("overwrite"));
+  EXPECT_EQ(read_text(scene), before);
+}
+
+TEST_F(BaSolveTest, UnwritableOutputIsAnIoError) {
+  const ProcessResult r =
+      solve({"--input=" + small_scene(), "--report=" + path("no/such/dir/report.json")});
+  EXPECT_EQ(r.exit_code, kExitIoError) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("report.json"));
+}
+
+TEST_F(BaSolveTest, HelpExitsZero) {
+  const ProcessResult r = run_process({SE3BA_BA_SOLVE, "--helpshort"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr("--parameterization"));
+}
+
+}  // namespace
+}  // namespace se3ba

@@ -1,0 +1,28 @@
+# ctest driver: every `// [readme:NAME]` block of main.cc appears verbatim in README.md, so the
+# README's embedding code is the code this test suite compiles and runs.
+# Inputs: -DSOURCE=main.cc -DREADME=README.md
+file(READ ${SOURCE} src)
+file(READ ${README} readme)
+string(REGEX MATCHALL "// \\[readme:[a-z-]+\\]" markers "${src}")
+list(LENGTH markers n)
+if(n EQUAL 0)
+  message(FATAL_ERROR "no readme snippets in ${SOURCE}")
+endif()
+foreach(m ${markers})
+  string(REGEX REPLACE "// \\[readme:([a-z-]+)\\]" "\\1" name "${m}")
+  string(FIND "${src}" "// [readme:${name}]\n" begin)
+  string(FIND "${src}" "// [/readme:${name}]" end)
+  math(EXPR begin "${begin} + 13")
+  string(LENGTH "${name}" len)
+  math(EXPR begin "${begin} + ${len}")
+  math(EXPR count "${end} - ${begin}")
+  string(SUBSTRING "${src}" ${begin} ${count} block)
+  # Compare with the common indentation removed, line by line.
+  string(REGEX REPLACE "\n[ ]+" "\n" block "\n${block}")
+  string(REGEX REPLACE "\n[ ]+" "\n" flat_readme "\n${readme}")
+  string(FIND "${flat_readme}" "${block}" found)
+  if(found EQUAL -1)
+    message(FATAL_ERROR "README.md does not contain snippet '${name}' of ${SOURCE} verbatim:\n${block}")
+  endif()
+  message(STATUS "snippet ${name}: in README")
+endforeach()
