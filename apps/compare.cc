@@ -29,14 +29,25 @@ std::string gnuplot_quote(const std::string& s) {
 
 }  // namespace
 
+std::vector<double> iterate_costs(const std::vector<TraceRow>& trace) {
+  std::vector<double> costs;
+  double current = trace.empty() ? 0.0 : trace.front().cost;
+  for (const TraceRow& row : trace) {
+    if (row.iteration == 0 || row.step_is_successful) current = row.cost;
+    costs.push_back(current);
+  }
+  return costs;
+}
+
 Reach first_reach(const std::vector<TraceRow>& trace, double target, double rel_tol) {
   Reach reach;
   if (!std::isfinite(target)) return reach;
-  for (const TraceRow& row : trace) {
-    if (std::isfinite(row.cost) && row.cost <= target * (1 + rel_tol)) {
+  const std::vector<double> costs = iterate_costs(trace);
+  for (std::size_t i = 0; i < trace.size(); ++i) {
+    if (std::isfinite(costs[i]) && costs[i] <= target * (1 + rel_tol)) {
       reach.reached = true;
-      reach.iteration = row.iteration;
-      reach.time_s = row.cumulative_time_s;
+      reach.iteration = trace[i].iteration;
+      reach.time_s = trace[i].cumulative_time_s;
       return reach;
     }
   }
@@ -88,36 +99,50 @@ std::string summary_markdown(const std::vector<CompareRun>& runs, const std::str
 std::string gnuplot_script(const std::vector<CompareRun>& runs, const std::string& x,
                            const std::string& title, const std::string& svg_path) {
   const bool by_time = x == "time";
+  const double best = best_final_cost(runs);
   std::ostringstream out;
   out.precision(12);
+  // Per run: x, cost, (cost − best)/best (the excess; rows where it is not positive are dropped
+  // from the lower panel by gnuplot's log scale).
   for (std::size_t i = 0; i < runs.size(); ++i) {
     out << "$run" << i << " << EOD\n";
-    for (const TraceRow& row : runs[i].result.trace) {
-      if (!(row.cost > 0) || !std::isfinite(row.cost) || !std::isfinite(row.cumulative_time_s)) {
+    const std::vector<TraceRow>& trace = runs[i].result.trace;
+    const std::vector<double> costs = iterate_costs(trace);
+    for (std::size_t k = 0; k < trace.size(); ++k) {
+      const double cost = costs[k];
+      if (!(cost > 0) || !std::isfinite(cost) || !std::isfinite(trace[k].cumulative_time_s)) {
         continue;  // log scale: only positive, finite costs
       }
-      out << (by_time ? row.cumulative_time_s : static_cast<double>(row.iteration)) << " "
-          << row.cost << "\n";
+      const double excess = std::isfinite(best) ? (cost - best) / best : 0.0;
+      out << (by_time ? trace[k].cumulative_time_s : static_cast<double>(trace[k].iteration))
+          << " " << cost << " " << (excess > 0 ? excess : 0.0) << "\n";
     }
     out << "EOD\n";
   }
-  out << "set terminal svg size 900,560 dynamic enhanced font 'Helvetica,13' background rgb "
+  const auto plot_all = [&](int column) {
+    std::ostringstream plot;
+    plot << "plot ";
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      if (i > 0) plot << ", \\\n     ";
+      plot << "$run" << i << " using 1:($" << column << " > 0 ? $" << column
+           << " : NaN) with linespoints pointsize 0.5 linewidth 1.5 title "
+           << gnuplot_quote(runs[i].name);
+    }
+    if (runs.empty()) plot << "NaN notitle";
+    plot << "\n";
+    return plot.str();
+  };
+  out << "set terminal svg size 900,760 dynamic enhanced font 'Helvetica,13' background rgb "
          "'white'\n";
   out << "set output " << gnuplot_quote(svg_path) << "\n";
-  out << "set title " << gnuplot_quote(title) << " noenhanced\n";
+  out << "set multiplot layout 2,1 title " << gnuplot_quote(title) << " noenhanced\n";
   out << "set logscale y\nset format y '10^{%L}'\nset grid\nset key outside right top noenhanced\n";
   out << "set xlabel " << (by_time ? "'wall time (s)'" : "'iteration'") << "\n";
   out << "set ylabel 'cost  (1/2 sum |r|^2, px^2)'\n";
-  out << "plot ";
-  bool first = true;
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    if (!first) out << ", \\\n     ";
-    first = false;
-    out << "$run" << i << " using 1:2 with linespoints pointsize 0.6 title "
-        << gnuplot_quote(runs[i].name);
-  }
-  if (runs.empty()) out << "NaN notitle";
-  out << "\nunset output\n";
+  out << plot_all(2);
+  out << "set ylabel '(cost - best final) / best final'\n";
+  out << plot_all(3);
+  out << "unset multiplot\nunset output\n";
   return out.str();
 }
 

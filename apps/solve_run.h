@@ -15,7 +15,8 @@
 
 namespace se3ba {
 
-// One row of --trace: the ceres::IterationSummary fields of one iteration.
+// One row of --trace: the ceres::IterationSummary fields of one iteration. As Ceres reports it,
+// `cost` of an unsuccessful (rejected) step is the rejected candidate's cost.
 struct TraceRow {
   int iteration = 0;
   double cost = 0;

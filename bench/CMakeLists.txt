@@ -11,3 +11,8 @@ foreach(_b bench_costs bench_manifolds bench_core)
     target_link_libraries(${_b} PRIVATE se3ba_bench_common se3ba_warnings)
   endif()
 endforeach()
+
+if(TARGET se3ba_apps)
+  add_executable(bench_solve bench_solve.cc)
+  target_link_libraries(bench_solve PRIVATE se3ba_apps se3ba_warnings)
+endif()

@@ -7,5 +7,5 @@ bash scripts/install_deps.sh
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$BUILD_DIR" -j"$(nproc)" --target ba_solve
 mkdir -p out
-"$BUILD_DIR"/apps/ba_solve --input=data/ring-20-2000.txt --output=out/solved.txt \
+"$BUILD_DIR"/apps/ba_solve --input=data/ring-10-500.txt --output=out/solved.txt \
   --report=out/report.json --trace=out/trace.csv "$@"

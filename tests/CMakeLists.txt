@@ -23,3 +23,6 @@ set_tests_properties(consumer_find_package consumer_add_subdirectory readme_snip
   PROPERTIES LABELS consumer TIMEOUT 900)
 # The two consumer builds each compile se3ba's headers; run them one at a time.
 set_tests_properties(consumer_find_package consumer_add_subdirectory PROPERTIES RUN_SERIAL TRUE)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robustness/CMakeLists.txt)
+  add_subdirectory(robustness)
+endif()

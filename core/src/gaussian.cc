@@ -78,7 +78,7 @@ GaussianPoseQuat to_quat(const GaussianPoseYPR& p) {
   check(p, "to_quat(GaussianPoseYPR)");
   Mat<7, 6> J_q_ypr;
   GaussianPoseQuat out;
-  out.mean = to_quat(p.mean, &J_q_ypr);      // (2.3)-(2.6)
+  out.mean = to_quat(p.mean, &J_q_ypr);       // (2.3)-(2.6)
   out.cov = propagate<7, 6>(J_q_ypr, p.cov);  // (2.7)
   return out;
 }

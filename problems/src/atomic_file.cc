@@ -96,8 +96,8 @@ class Bz2OutBuf : public std::streambuf {
       stream_.avail_out = static_cast<unsigned int>(out_.size());
       const int rc = BZ2_bzCompress(&stream_, action);
       if (rc < 0) {
-        throw FileIoError(path_ + ": bzip2 compression failed (libbz2 error " +
-                          std::to_string(rc) + ")");
+        throw FileIoError(path_ + ": bzip2 compression failed (libbz2 error " + std::to_string(rc) +
+                          ")");
       }
       const std::size_t produced = out_.size() - stream_.avail_out;
       sink_->write(out_.data(), static_cast<std::streamsize>(produced));
@@ -122,8 +122,7 @@ void write_file_atomically(const std::string& path,
   write_file_atomically(path, write, Compression::kNone);
 }
 
-void write_file_atomically(const std::string& path,
-                           const std::function<void(std::ostream&)>& write,
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write,
                            Compression compression) {
   namespace fs = std::filesystem;
   if (path.empty()) throw FileIoError("cannot write a file with an empty path");

@@ -173,8 +173,9 @@ class Bz2Source : public ByteSource {
       case BZ_MEM_ERROR:
         throw FileIoError(path_ + ": out of memory while decompressing bzip2 data");
       case BZ_UNEXPECTED_EOF:
-        throw FileFormatError(path_ + ": corrupt bz2 stream: the compressed data ends early "
-                                      "(truncated file?)");
+        throw FileFormatError(path_ +
+                              ": corrupt bz2 stream: the compressed data ends early "
+                              "(truncated file?)");
       case BZ_DATA_ERROR_MAGIC:
         throw FileFormatError(path_ + ": corrupt bz2 stream: bad stream header (expected 'BZh')");
       case BZ_DATA_ERROR:
@@ -239,6 +240,7 @@ class Tokenizer {
   }
 
   long line() const { return line_; }  // line of the last token (or of the end of the data)
+  long last_token_line() const { return last_token_line_; }  // 0 before the first token
   const std::string& path() const { return path_; }
 
   void report_done() const {
@@ -267,6 +269,7 @@ class Tokenizer {
     *begin = buffer_.data() + pos_;
     *end = buffer_.data() + i;
     pos_ = i;
+    last_token_line_ = line_;
     return true;
   }
 
@@ -300,6 +303,7 @@ class Tokenizer {
   std::size_t end_ = 0;
   bool eof_ = false;
   long line_ = 1;
+  long last_token_line_ = 0;
   double last_fraction_ = 0.0;
 };
 
@@ -376,18 +380,20 @@ class BalParser {
   }
 
   [[noreturn]] void fail(const Field& what, const std::string& expected) const {
-    throw FileFormatError(tokens_->path() + ":" + std::to_string(tokens_->line()) + ": " + what.str() +
-                          ": expected " + expected + ", got '" + printable(begin_, end_) + "'");
+    throw FileFormatError(tokens_->path() + ":" + std::to_string(tokens_->line()) + ": " +
+                          what.str() + ": expected " + expected + ", got '" +
+                          printable(begin_, end_) + "'");
   }
 
  private:
   void next_token(const Field& what) {
     if (!tokens_->next(&begin_, &end_)) {
-      throw FileFormatError(tokens_->path() + ":" + std::to_string(tokens_->line()) +
+      const long line = std::max(1L, tokens_->last_token_line());
+      throw FileFormatError(tokens_->path() + ":" + std::to_string(line) +
                             ": unexpected end of file: expected " + what.str() +
-                            (header_summary_.empty() ? std::string()
-                                                     : " (the header promises " + header_summary_ +
-                                                           ")"));
+                            (header_summary_.empty()
+                                 ? std::string()
+                                 : " (the header promises " + header_summary_ + ")"));
     }
   }
 
@@ -484,7 +490,8 @@ void write_bal_text(std::ostream& out, const BalScene& scene) {
 }
 
 bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 [[noreturn]] void invalid(const std::string& name, const std::string& what) {
@@ -557,8 +564,8 @@ BalScene read_bal(const std::string& path, const std::function<void(double fract
                           std::to_string(min_bytes) + " bytes, but the file has only " +
                           std::to_string(file_size) + " bytes (truncated file or bad header)");
   }
-  const std::int64_t budget = (file_size > 0 ? static_cast<std::int64_t>(file_size) : 1 << 20) *
-                              (bz2 ? kMaxBz2Ratio : 1);
+  const std::int64_t budget =
+      (file_size > 0 ? static_cast<std::int64_t>(file_size) : 1 << 20) * (bz2 ? kMaxBz2Ratio : 1);
   BalScene scene;
   scene.observations.reserve(static_cast<std::size_t>(
       std::min<std::int64_t>(num_observations, budget / kMinBytesPerObservation)));
@@ -576,12 +583,15 @@ BalScene read_bal(const std::string& path, const std::function<void(double fract
     scene.observations.push_back(o);
   }
   static const char* const kCameraFields[9] = {
-      "angle-axis x", "angle-axis y", "angle-axis z", "translation x", "translation y",
-      "translation z", "focal length f", "radial distortion k1", "radial distortion k2"};
+      "angle-axis x",   "angle-axis y",         "angle-axis z",
+      "translation x",  "translation y",        "translation z",
+      "focal length f", "radial distortion k1", "radial distortion k2"};
   for (long long j = 0; j < num_cameras; ++j) {
     double v[9];
-    for (int k = 0; k < 9; ++k) v[k] = parser.read_value({kCameraFields[k], "camera", j});
-    if (v[6] == 0.0) parser.fail({kCameraFields[6], "camera", j}, "a non-zero focal length");
+    for (int k = 0; k < 9; ++k) {
+      v[k] = parser.read_value({kCameraFields[k], "camera", j});
+      if (k == 6 && v[k] == 0.0) parser.fail({kCameraFields[k], "camera", j}, "a non-zero value");
+    }
     BalCamera c;
     c.angle_axis = Vec3(v[0], v[1], v[2]);
     c.t = Vec3(v[3], v[4], v[5]);
@@ -623,11 +633,10 @@ void validate_scene(const BalScene& scene, const std::string& name) {
   for (int j = 0; j < num_cameras; ++j) {
     const BalCamera& c = scene.cameras[static_cast<std::size_t>(j)];
     const std::string id = "camera " + std::to_string(j) + ": ";
-    const double v[9] = {c.angle_axis[0], c.angle_axis[1], c.angle_axis[2], c.t[0], c.t[1],
-                         c.t[2],          c.f,             c.k1,            c.k2};
-    static const char* const kFields[9] = {"angle_axis[0]", "angle_axis[1]", "angle_axis[2]",
-                                           "t[0]",          "t[1]",          "t[2]",
-                                           "f",             "k1",            "k2"};
+    const double v[9] = {
+        c.angle_axis[0], c.angle_axis[1], c.angle_axis[2], c.t[0], c.t[1], c.t[2], c.f, c.k1, c.k2};
+    static const char* const kFields[9] = {
+        "angle_axis[0]", "angle_axis[1]", "angle_axis[2]", "t[0]", "t[1]", "t[2]", "f", "k1", "k2"};
     int bad = 0;
     if (!all_finite(v, 9, &bad)) invalid(name, id + kFields[bad] + " is not finite (NaN/Inf)");
     if (c.f == 0.0) invalid(name, id + "focal length f is 0, expected non-zero");

@@ -116,6 +116,9 @@ void validate(const GeneratorOptions& o) {
   if (!(std::isfinite(o.image_half_size) && o.image_half_size >= 0)) {
     bad_option("image_half_size must be finite and >= 0");
   }
+  if (!(std::isfinite(o.max_depth) && o.max_depth >= 0)) {
+    bad_option("max_depth must be finite and >= 0");
+  }
   if (!(o.min_track >= 1 && std::ceil(o.min_track) <= o.num_cameras)) {
     bad_option("min_track must be in [1, num_cameras]");
   }
@@ -149,6 +152,7 @@ BalScene generate_scene(const GeneratorOptions& options) {
 
   const double half = options.image_half_size > 0 ? options.image_half_size : 0.8 * options.focal;
   const double min_depth = 0.05 * options.scale;
+  const double max_depth = options.max_depth > 0 ? options.max_depth : 3.0 * options.scale;
   const std::size_t min_track = static_cast<std::size_t>(std::ceil(options.min_track));
   std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<std::pair<int, Vec2>> seen;
@@ -170,7 +174,7 @@ BalScene generate_scene(const GeneratorOptions& options) {
                                     c.t[0],          c.t[1],          c.t[2]};
       const double intrinsics[3] = {c.f, c.k1, c.k2};
       const Vec3 p_cam = bal_world_to_camera<double>(extrinsics, p_world);
-      if (-p_cam.z() < min_depth) continue;
+      if (-p_cam.z() < min_depth || -p_cam.z() > max_depth) continue;
       const double r2 = p_cam.head<2>().squaredNorm() / (p_cam.z() * p_cam.z());
       // d/dr [r·(1 + k1 r² + k2 r⁴)] > 0: beyond that the distortion folds the image over.
       if (1.0 + 3.0 * c.k1 * r2 + 5.0 * c.k2 * r2 * r2 <= 0.0) continue;

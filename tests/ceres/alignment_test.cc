@@ -44,7 +44,8 @@ struct AlignmentResidual {
     } else {  // vec([R | t])
       out = compose_point(Eigen::Map<const PoseMatT<T>>(x).eval(), p);
     }
-    Eigen::Map<Vec3T<T>>(residual) = out - q_.cast<T>();
+    Eigen::Map<Vec3T<T>> r(residual);
+    r = out - q_.cast<T>();
     return true;
   }
 
@@ -61,9 +62,11 @@ class AnalyticAlignmentCost final : public ceres::SizedCostFunction<3, 12> {
     const PoseMat m = Eigen::Map<const PoseMat>(parameters[0]);
     Mat<3, 12> J_out_m;
     const Vec3 out = compose_point(m, p_, &J_out_m);
-    Eigen::Map<Vec3>(residuals) = out - q_;
+    Eigen::Map<Vec3> r(residuals);
+    r = out - q_;
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, 3, 12, Eigen::RowMajor>>(jacobians[0]) = J_out_m;
+      Eigen::Map<Eigen::Matrix<double, 3, 12, Eigen::RowMajor>> J_r_x(jacobians[0]);
+      J_r_x = J_out_m;
     }
     return true;
   }

@@ -22,7 +22,6 @@
 #include <limits>
 #include <random>
 #include <sstream>
-#include <cstdio>
 
 #include "common/numeric_diff.h"
 #include "se3ba/core/compose.h"
@@ -130,8 +129,8 @@ struct Moments {
 
 // Sample moments of y = f(x), x ~ N(mean, cov); offsets taken from ref by diff(y, ref).
 template <int M, int N, typename F, typename D>
-Moments<M> monte_carlo(const Vec<N>& mean, const Mat<N, N>& cov, F&& f, const Vec<M>& ref,
-                       D&& diff, unsigned seed) {
+Moments<M> monte_carlo(const Vec<N>& mean, const Mat<N, N>& cov, F&& f, const Vec<M>& ref, D&& diff,
+                       unsigned seed) {
   std::mt19937 rng(seed);
   GaussianSampler<N> sample(mean, cov);
   Vec<M> sum = Vec<M>::Zero();
@@ -149,7 +148,8 @@ Moments<M> monte_carlo(const Vec<N>& mean, const Mat<N, N>& cov, F&& f, const Ve
 
 template <int M>
 Vec<M> variance_scale(const Mat<M, M>& lin, const Mat<M, M>& mc, double floor_fraction) {
-  const double floor = floor_fraction * std::max(lin.diagonal().maxCoeff(), mc.diagonal().maxCoeff());
+  const double floor =
+      floor_fraction * std::max(lin.diagonal().maxCoeff(), mc.diagonal().maxCoeff());
   return lin.diagonal().cwiseMax(mc.diagonal()).cwiseMax(floor);
 }
 
@@ -164,7 +164,6 @@ template <int M>
   const Vec<M> s_mean = variance_scale<M>(lin_cov, mc.cov, 1e-2);
   const double mean_err = (mc.mean_offset.array() / s_mean.array().sqrt()).abs().maxCoeff();
   const double frob = (lin_cov - mc.cov).norm() / mc.cov.norm();
-  std::fprintf(stderr, "DBG cov_err %.4f frob %.4f mean_err %.4f\n", cov_err, frob, mean_err);
   if (cov_err <= kCovTol && mean_err <= kMeanTol && frob <= kCovTol) {
     return ::testing::AssertionSuccess();
   }
@@ -174,8 +173,8 @@ template <int M>
          << frob << ", scaled mean error " << mean_err << " (tol " << kMeanTol << ")\n"
          << "propagated cov:\n"
          << lin_cov.format(fmt) << "\nMonte-Carlo cov:\n"
-         << mc.cov.format(fmt) << "\nMonte-Carlo mean - propagated mean: "
-         << mc.mean_offset.transpose();
+         << mc.cov.format(fmt)
+         << "\nMonte-Carlo mean - propagated mean: " << mc.mean_offset.transpose();
 }
 
 template <int N1, int N2>
@@ -234,8 +233,8 @@ TEST(GaussianTest, ToQuatMatchesMonteCarlo) {
     if (!away_from_sign_flip(out.mean)) continue;
     ++checked;
     const auto mc = monte_carlo<7, 6>(
-        g.mean, g.cov, [](const Vec6& x) { return to_quat(PoseYPR(x)); }, out.mean,
-        diff_plain<7>, kSeed + trial);
+        g.mean, g.cov, [](const Vec6& x) { return to_quat(PoseYPR(x)); }, out.mean, diff_plain<7>,
+        kSeed + trial);
     ASSERT_TRUE(moments_agree<7>(out.cov, mc)) << describe(g);
     // The unit-norm direction carries no variance.
     const Vec4 q = out.mean.tail<4>();
@@ -405,8 +404,8 @@ TEST(GaussianTest, InverseQuatMatchesMonteCarloWithNonUnitQuaternion) {
     if (!away_from_sign_flip(out.mean)) continue;
     ++checked;
     const auto mc = monte_carlo<7, 7>(
-        g.mean, g.cov, [](const Vec7& x) { return inverse(PoseQuat(x)); }, out.mean,
-        diff_plain<7>, kSeed + trial);
+        g.mean, g.cov, [](const Vec7& x) { return inverse(PoseQuat(x)); }, out.mean, diff_plain<7>,
+        kSeed + trial);
     ASSERT_TRUE(moments_agree<7>(out.cov, mc)) << describe(g);
   }
   EXPECT_GT(checked, 0) << "every trial was skipped";
@@ -530,8 +529,7 @@ TEST(GaussianTest, ComposePointInverseComposePointAgreeForExactPose) {
     const GaussianPoint a = random_gaussian_point(rng);
     const GaussianPoint back = compose_point(p, inverse_compose_point(a, p));
     ASSERT_LT((back.mean - a.mean).norm(), 1e-9) << describe(p) << "\n" << describe(a);
-    ASSERT_LT((back.cov - a.cov).norm(), 1e-9 * a.cov.norm()) << describe(p) << "\n"
-                                                              << describe(a);
+    ASSERT_LT((back.cov - a.cov).norm(), 1e-9 * a.cov.norm()) << describe(p) << "\n" << describe(a);
   }
 }
 
@@ -612,8 +610,8 @@ TEST(GaussianTest, TangentToYprMatchesMonteCarlo) {
     if (!away_from_gimbal_lock(out.mean)) continue;
     ++checked;
     const auto mc = monte_carlo<6, 6>(
-        Vec6::Zero(), cov_eps, [&](const Vec6& eps) { return to_ypr(exp_times(eps, T)); },
-        out.mean, diff_ypr, kSeed + trial);
+        Vec6::Zero(), cov_eps, [&](const Vec6& eps) { return to_ypr(exp_times(eps, T)); }, out.mean,
+        diff_ypr, kSeed + trial);
     ASSERT_TRUE(moments_agree<6>(out.cov, mc)) << "T =\n" << T << "\ncov_eps\n" << cov_eps;
   }
   EXPECT_GT(checked, 0) << "every trial was skipped";

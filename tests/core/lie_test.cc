@@ -71,11 +71,11 @@ Vec6 random_twist(std::mt19937& rng, double lo = 0.0, double hi = kPi - 0.1) {
   return v;
 }
 
-// Angles used by every "all regimes" test: exactly 0, tiny, around the Taylor threshold (0.1),
-// generic, and near π.
+// Angles used by every "all regimes" test: exactly 0, tiny, around the Taylor threshold
+// (θ = 0.5, lie_detail::kTaylorThetaSq = 0.25), generic, and near π.
 const std::vector<double>& special_angles() {
   static const std::vector<double> angles = {0.0,  1e-12, 1e-9,  1e-8,  1e-6, 1e-4, 1e-2,
-                                             0.0999999, 0.1, 0.1000001, 0.5, 1.5, 2.5, 3.0};
+                                             0.1, 0.4999999, 0.5, 0.5000001, 1.5, 2.5, 3.0};
   return angles;
 }
 
@@ -372,15 +372,16 @@ TEST(So3Jacobians, JetDerivativeMatchesCentralDiff) {
 }
 
 TEST(So3Jacobians, ContinuousAcrossTaylorThreshold) {
-  // Values and Jet derivatives on both sides of θ = 0.1 (θ² = 1e-2) agree.
+  // Values and Jet derivatives on both sides of the Taylor threshold θ² = kTaylorThetaSq agree.
+  const double threshold = std::sqrt(lie_detail::kTaylorThetaSq);
   std::mt19937 rng(kSeed);
   using J3 = ceres::Jet<double, 3>;
   for (int i = 0; i < 20; ++i) {
     const Vec3 n = random_unit(rng);
-    // The closest pair of angles on either side of θ² = 1e-2 (the true values differ by ~1e-17).
-    double s_lo = 0.1, s_hi = 0.1;
-    while ((s_lo * n).squaredNorm() >= 1e-2) s_lo = std::nextafter(s_lo, 0.0);
-    while ((s_hi * n).squaredNorm() < 1e-2) s_hi = std::nextafter(s_hi, 1.0);
+    // The closest pair of angles on either side of the threshold (true values differ by ~1e-16).
+    double s_lo = threshold, s_hi = threshold;
+    while ((s_lo * n).squaredNorm() >= lie_detail::kTaylorThetaSq) s_lo = std::nextafter(s_lo, 0.0);
+    while ((s_hi * n).squaredNorm() < lie_detail::kTaylorThetaSq) s_hi = std::nextafter(s_hi, 1.0);
     const Vec3 w_lo = s_lo * n, w_hi = s_hi * n;
     ASSERT_TRUE(near(so3_exp(w_lo), so3_exp(w_hi), 1e-15));
     ASSERT_TRUE(near(so3_left_jacobian(w_lo), so3_left_jacobian(w_hi), 1e-15));
@@ -388,7 +389,8 @@ TEST(So3Jacobians, ContinuousAcrossTaylorThreshold) {
     Vec6 v_lo, v_hi;
     v_lo << random_vec3(rng, 2.0), w_lo;
     v_hi << v_lo.head<3>(), w_hi;
-    ASSERT_TRUE(near(se3_left_jacobian(v_lo), se3_left_jacobian(v_hi), 1e-14));
+    ASSERT_TRUE(near(se3_left_jacobian(v_lo), se3_left_jacobian(v_hi), 3e-15));
+    ASSERT_TRUE(near(se3_left_jacobian_inverse(v_lo), se3_left_jacobian_inverse(v_hi), 3e-15));
     Vec3T<J3> j_lo, j_hi;
     for (int k = 0; k < 3; ++k) {
       j_lo[k] = J3(w_lo[k], k);

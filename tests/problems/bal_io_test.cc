@@ -208,8 +208,10 @@ TEST(ReadBal, AcceptsAnyWhitespacePlusSignsAndExponents) {
   // Same scene with CRLF line ends, tabs, a leading '+' and an upper-case exponent.
   std::string crlf;
   for (const char c : text) {
-    if (c == '\n') crlf += "\r\n";
-    else crlf += c;
+    if (c == '\n')
+      crlf += "\r\n";
+    else
+      crlf += c;
   }
   crlf.replace(crlf.find("1.5"), 3, "+1.5E0");
   crlf.replace(crlf.find(' '), 1, "\t\t");
@@ -232,8 +234,15 @@ TEST(ReadBal, RejectsTruncatedFile) {
 }
 
 TEST(ReadBal, RejectsFileTruncatedInsideObservations) {
-  expect_format_error("truncated_obs.txt", "2 3 4\n0 0 1.5 -2.5\n1 0 3",
+  // Padded so that the file is long enough for its header (see the next test).
+  expect_format_error("truncated_obs.txt", "2 3 4\n0 0 1.5 -2.5\n1 0 3" + std::string(100, ' '),
                       {":3:", "unexpected end of file", "v (pixel y) of observation 1"});
+}
+
+TEST(ReadBal, RejectsFileShorterThanItsHeaderRequiresBeforeParsing) {
+  expect_format_error(
+      "short.txt", "2 3 4\n0 0 1.5 -2.5\n1 0 3",
+      {":1:", "2 cameras, 3 points, 4 observations", "need at least 86 bytes", "only 24 bytes"});
 }
 
 TEST(ReadBal, RejectsNonNumericToken) {
@@ -246,8 +255,7 @@ TEST(ReadBal, RejectsNonNumericToken) {
 TEST(ReadBal, RejectsNumberWithTrailingCharacters) {
   std::string text = kTinyBal;
   text.replace(text.find("500"), 3, "500px");
-  expect_format_error("suffix.txt", text,
-                      {":12:", "focal length f of camera 0", "got '500px'"});
+  expect_format_error("suffix.txt", text, {":12:", "focal length f of camera 0", "got '500px'"});
 }
 
 TEST(ReadBal, RejectsNegativeIndex) {
@@ -280,7 +288,7 @@ TEST(ReadBal, RejectsNonIntegerIndex) {
 
 TEST(ReadBal, RejectsTrailingData) {
   expect_format_error("trailing.txt", std::string(kTinyBal) + "7\n",
-                      {":32:", "expected end of file", "got '7'", "disagree"});
+                      {":33:", "expected end of file", "got '7'", "disagree"});
 }
 
 TEST(ReadBal, RejectsHeaderPromisingMoreObservationsThanPresent) {
@@ -325,10 +333,11 @@ TEST(ReadBal, RejectsAbsurdHeaderCountsInBz2WithoutAllocatingForThem) {
   std::string text = kTinyBal;
   text.replace(0, 5, "1000000000 1000000000 1000000000");
   const std::string path = temp_path("absurd.txt.bz2");
-  write_file_atomically(path, [&](std::ostream& out) { out << text; }, Compression::kBzip2);
+  write_file_atomically(
+      path, [&](std::ostream& out) { out << text; }, Compression::kBzip2);
   g_largest_allocation = 0;
   g_track_allocations = true;
-  expect_error<FileFormatError>([&] { read_bal(path); }, {path, "unexpected end of file"});
+  expect_error<FileFormatError>([&] { read_bal(path); }, {path, "observation 4", "got '0.01'"});
   g_track_allocations = false;
   EXPECT_LT(g_largest_allocation.load(), std::size_t{4} << 20);
 }
@@ -345,12 +354,12 @@ TEST(ReadBal, RejectsCountsBeyondIntRange) {
 TEST(ReadBal, RejectsNaN) {
   std::string text = kTinyBal;
   text.replace(text.find("0.5\n-12"), 3, "nan");
-  expect_format_error("nan.txt", text, {":29:", "Y of point 1", "NaN/Inf", "got 'nan'"});
+  expect_format_error("nan.txt", text, {":28:", "Y of point 1", "NaN/Inf", "got 'nan'"});
 }
 
 TEST(ReadBal, RejectsInf) {
   std::string text = kTinyBal;
-  text.replace(text.find("3 4\n"), 1, "-inf");
+  text.replace(text.find("1 0 3 4"), 5, "1 0 -inf");
   expect_format_error("inf.txt", text, {":3:", "u (pixel x) of observation 1", "NaN/Inf"});
 }
 
@@ -364,7 +373,7 @@ TEST(ReadBal, RejectsZeroFocalLength) {
   std::string text = kTinyBal;
   text.replace(text.find("400"), 3, "0.0");
   expect_format_error("zero_focal.txt", text,
-                      {":21:", "focal length f of camera 1", "non-zero", "got '0.0'"});
+                      {":21:", "focal length f of camera 1", "non-zero value", "got '0.0'"});
 }
 
 TEST(ReadBal, RejectsOverlongToken) {
@@ -432,15 +441,16 @@ TEST(ReadBal, RejectsTruncatedBz2Stream) {
 
 TEST(ReadBal, RejectsEmptyBz2Stream) {
   const std::string path = temp_path("empty.txt.bz2");
-  write_file_atomically(path, [](std::ostream&) {}, Compression::kBzip2);
+  write_file_atomically(
+      path, [](std::ostream&) {}, Compression::kBzip2);
   expect_error<FileFormatError>([&] { read_bal(path); }, {path, "empty file"});
 }
 
 TEST(ReadBal, DetectsBz2ByMagicNotByName) {
   const BalScene scene = read_bal(write_text("tiny.txt", kTinyBal));
   const std::string path = temp_path("compressed_but_named.txt");
-  write_file_atomically(path, [&](std::ostream& out) { write_bal(out, scene); },
-                        Compression::kBzip2);
+  write_file_atomically(
+      path, [&](std::ostream& out) { write_bal(out, scene); }, Compression::kBzip2);
   ASSERT_EQ(read_bytes(path).substr(0, 3), "BZh");
   EXPECT_TRUE(scenes_bit_identical(read_bal(path), scene));
 }
@@ -451,10 +461,10 @@ TEST(ReadBal, ReadsConcatenatedBz2Streams) {
   const std::size_t split = text.find("-0.01");
   const std::string a = temp_path("part_a.bz2");
   const std::string b = temp_path("part_b.bz2");
-  write_file_atomically(a, [&](std::ostream& out) { out << text.substr(0, split); },
-                        Compression::kBzip2);
-  write_file_atomically(b, [&](std::ostream& out) { out << text.substr(split); },
-                        Compression::kBzip2);
+  write_file_atomically(
+      a, [&](std::ostream& out) { out << text.substr(0, split); }, Compression::kBzip2);
+  write_file_atomically(
+      b, [&](std::ostream& out) { out << text.substr(split); }, Compression::kBzip2);
   const std::string both = write_text("two_streams.txt.bz2", read_bytes(a) + read_bytes(b));
   EXPECT_TRUE(scenes_bit_identical(read_bal(both), read_bal(write_text("tiny.txt", kTinyBal))));
 }
@@ -469,8 +479,8 @@ TEST(ReadBal, RejectsGarbageAfterBz2Stream) {
 
 TEST(ReadBal, ProgressIsNonDecreasingAndEndsAtOne) {
   GeneratorOptions options;
-  options.num_cameras = 20;
-  options.num_points = 2000;  // ~40000 observations, about 1.6 MB of text: several chunks
+  options.num_cameras = 10;
+  options.num_points = 1500;  // 15000 observations, about 0.6 MB of text: several chunks
   const BalScene scene = generate_scene(options);
   for (const std::string name : {"progress.txt", "progress.txt.bz2"}) {
     const std::string path = temp_path(name);

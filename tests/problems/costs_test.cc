@@ -34,6 +34,11 @@ struct CostCase {
   UpdateSide update;
 };
 
+void PrintTo(const CostCase& c, std::ostream* os) {
+  *os << to_string(c.parameterization) << ' ' << to_string(c.convention) << ' '
+      << to_string(c.camera_model) << (c.update == UpdateSide::kLeft ? " left" : " right");
+}
+
 std::string case_name(const ::testing::TestParamInfo<CostCase>& info) {
   std::string name = to_string(info.param.parameterization) + "_" +
                      to_string(info.param.convention) + "_" +
@@ -300,13 +305,24 @@ TEST_P(CostTest, PassesGradientCheckerWithManifold) {
     const Config config = random_config(rng, c, trial);
     const auto f = cost(config.observed);
     ceres::NumericDiffOptions numeric_diff_options;
+    // Ridders' first step is 2^5 × this × |x|: the default 1e-2 reaches ~1 rad, far enough to
+    // swing the point towards P_z = 0 and derail the extrapolation.
+    numeric_diff_options.ridders_relative_initial_step_size = 1e-4;
     const ceres::GradientChecker checker(f.get(), &manifolds, numeric_diff_options);
     const double* parameters[3] = {config.pose.data(), config.intrinsics.data(),
                                    config.p_world.data()};
     ceres::GradientChecker::ProbeResults results;
-    ASSERT_TRUE(checker.Probe(parameters, 1e-6, &results))
-        << "trial " << trial << " seed " << kSeed << "\n" << describe(config) << "\n"
-        << results.error_log;
+    checker.Probe(parameters, 1e-7, &results);
+    ASSERT_TRUE(results.return_value) << describe(config) << "\n" << results.error_log;
+    // Probe's own verdict is element-wise relative, which near-zero entries (1e-5 next to 1e3,
+    // or 1e-15 from rounding) cannot pass; judge each tangent block relative to its size.
+    for (int b = 0; b < 3; ++b) {
+      const Eigen::MatrixXd& user = results.local_jacobians[b];
+      const Eigen::MatrixXd& numeric = results.local_numeric_jacobians[b];
+      ASSERT_LT(testing::relative_error(user, numeric), 1e-7)
+          << "block " << b << " trial " << trial << " seed " << kSeed << "\n"
+          << describe(config) << "\n" << results.error_log;
+    }
     ASSERT_EQ(results.local_jacobians[0].cols(), pose_tangent_size(c.parameterization));
   }
 }
@@ -344,7 +360,7 @@ TEST_P(CostTest, AnySubsetOfJacobiansGivesTheSameValues) {
     {
       Vec2 r;
       ASSERT_TRUE(f->Evaluate(parameters, r.data(), nullptr));
-      ASSERT_EQ(r, full.residuals);
+      ASSERT_LE((r - full.residuals).norm(), 1e-12 * std::max(1.0, full.residuals.norm()));
     }
     for (int mask = 0; mask < 8; ++mask) {
       Evaluation part = full;
@@ -356,7 +372,9 @@ TEST_P(CostTest, AnySubsetOfJacobiansGivesTheSameValues) {
       }
       Vec2 r;
       ASSERT_TRUE(f->Evaluate(parameters, r.data(), J.data()));
-      ASSERT_EQ(r, full.residuals) << "mask " << mask;
+      // Autodiff evaluates the residual-only case in plain doubles: same value up to rounding.
+      ASSERT_LE((r - full.residuals).norm(), 1e-12 * std::max(1.0, full.residuals.norm()))
+          << "mask " << mask;
       for (int b = 0; b < 3; ++b) {
         if (mask & (1 << b)) {
           ASSERT_EQ(part.jacobians[b], full.jacobians[b]) << "mask " << mask;

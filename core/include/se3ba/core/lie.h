@@ -24,7 +24,9 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <array>
 #include <cmath>
+#include <cstddef>
 
 #include "se3ba/core/types.h"
 
@@ -32,89 +34,113 @@ namespace se3ba {
 
 namespace lie_detail {
 
-// θ² below which every coefficient uses its Taylor series (θ < 0.1). The series are truncated
-// after the θ⁸ term, so the truncation error is < 1e-10·θ^10-coefficient, far below 1e-16.
-constexpr double kTaylorThetaSq = 1e-2;
+// θ² below which every coefficient uses its Taylor series in x = θ² (θ < 0.5). Each series keeps
+// enough terms that the first omitted one is < 1e-18 at the threshold; above it the closed forms
+// lose at most ~2e-16 to cancellation (checked against 40-digit arithmetic).
+constexpr double kTaylorThetaSq = 0.25;
 
-// sinθ/θ = 1 − θ²/6 + θ⁴/120 − …   [Blanco10, (9.15)]
+// c[0] + x·(c[1] + x·(c[2] + …))
+template <typename T, std::size_t N>
+T horner(const T& x, const std::array<double, N>& c) {
+  T r(c[N - 1]);
+  for (std::size_t i = N - 1; i-- > 0;) r = r * x + c[i];
+  return r;
+}
+
+// sinθ/θ = Σ (−1)^k x^k/(2k+1)!   [Blanco10, (9.15)]
 template <typename T>
 T sinc(const T& theta_sq) {
   using std::sin;
   using std::sqrt;
-  if (theta_sq < kTaylorThetaSq) {
-    const T& x = theta_sq;
-    return T(1.0) - x / 6.0 * (T(1.0) - x / 20.0 * (T(1.0) - x / 42.0 * (T(1.0) - x / 72.0 * (T(1.0) - x / 110.0))));
-  }
+  static constexpr std::array<double, 8> kC = {1.0,
+                                               -1.0 / 6.0,
+                                               1.0 / 120.0,
+                                               -1.0 / 5040.0,
+                                               1.0 / 362880.0,
+                                               -1.0 / 39916800.0,
+                                               1.0 / 6227020800.0,
+                                               -1.0 / 1307674368000.0};
+  if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   return sin(theta) / theta;
 }
 
-// (1 − cosθ)/θ² = 1/2 − θ²/24 + θ⁴/720 − …   [Blanco10, (9.15), (9.22)]
+// (1 − cosθ)/θ² = Σ (−1)^k x^k/(2k+2)!   [Blanco10, (9.15), (9.22)]
 template <typename T>
 T one_minus_cos_over_sq(const T& theta_sq) {
   using std::sin;
   using std::sqrt;
-  if (theta_sq < kTaylorThetaSq) {
-    const T& x = theta_sq;
-    return T(0.5) * (T(1.0) - x / 12.0 * (T(1.0) - x / 30.0 * (T(1.0) - x / 56.0 * (T(1.0) - x / 90.0 * (T(1.0) - x / 132.0)))));
-  }
+  static constexpr std::array<double, 8> kC = {1.0 / 2.0,
+                                               -1.0 / 24.0,
+                                               1.0 / 720.0,
+                                               -1.0 / 40320.0,
+                                               1.0 / 3628800.0,
+                                               -1.0 / 479001600.0,
+                                               1.0 / 87178291200.0,
+                                               -1.0 / 20922789888000.0};
+  if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   const T s = sin(theta / 2.0);
   return T(2.0) * s * s / theta_sq;  // 1 − cosθ = 2 sin²(θ/2): no cancellation
 }
 
-// (θ − sinθ)/θ³ = 1/6 − θ²/120 + θ⁴/5040 − …   [Blanco10, (9.22)]
+// (θ − sinθ)/θ³ = Σ_{k≥1} (−1)^(k+1) x^(k−1)/(2k+1)!   [Blanco10, (9.22)]
 template <typename T>
 T theta_minus_sin_over_cube(const T& theta_sq) {
   using std::sin;
   using std::sqrt;
-  if (theta_sq < kTaylorThetaSq) {
-    const T& x = theta_sq;
-    return (T(1.0) - x / 20.0 * (T(1.0) - x / 42.0 * (T(1.0) - x / 72.0 * (T(1.0) - x / 110.0 * (T(1.0) - x / 156.0))))) / 6.0;
-  }
+  static constexpr std::array<double, 7> kC = {
+      1.0 / 6.0,          -1.0 / 120.0,         1.0 / 5040.0,          -1.0 / 362880.0,
+      1.0 / 39916800.0,   -1.0 / 6227020800.0,  1.0 / 1307674368000.0};
+  if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   return (theta - sin(theta)) / (theta_sq * theta);
 }
 
-// (1 − (θ/2)·cot(θ/2))/θ² = 1/12 + θ²/720 + θ⁴/30240 + …, the W² coefficient of J_l⁻¹.
-// Valid for θ < 2π.   [Sola18, (146)], [Barfoot17, (7.37)]
+// (1 − (θ/2)·cot(θ/2))/θ² = Σ_{k≥1} |B_2k|/(2k)!·x^(k−1) (Bernoulli numbers), the [ω]×²
+// coefficient of J_l⁻¹. Valid for θ < 2π.   [Sola18, (146)], [Barfoot17, (7.37)]
 template <typename T>
 T jl_inverse_coeff(const T& theta_sq) {
   using std::cos;
   using std::sin;
   using std::sqrt;
-  if (theta_sq < kTaylorThetaSq) {
-    const T& x = theta_sq;
-    return T(1.0 / 12.0) + x * (T(1.0 / 720.0) + x * (T(1.0 / 30240.0) + x * (T(1.0 / 1209600.0) + x * T(1.0 / 47900160.0))));
-  }
+  static constexpr std::array<double, 8> kC = {1.0 / 12.0,
+                                               1.0 / 720.0,
+                                               1.0 / 30240.0,
+                                               1.0 / 1209600.0,
+                                               1.0 / 47900160.0,
+                                               691.0 / 1307674368000.0,
+                                               1.0 / 74724249600.0,
+                                               3617.0 / 10670622842880000.0};
+  if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   const T half = theta / 2.0;
   return (T(1.0) - half * cos(half) / sin(half)) / theta_sq;
 }
 
-// (θ² + 2cosθ − 2)/(2θ⁴) = 1/24 − θ²/720 + θ⁴/40320 − …   [Barfoot17, (7.86b)]
+// (θ² + 2cosθ − 2)/(2θ⁴) = Σ_{k≥2} (−1)^k x^(k−2)/(2k)!   [Barfoot17, (7.86b)]
 template <typename T>
 T q_coeff3(const T& theta_sq) {
   using std::cos;
   using std::sqrt;
-  if (theta_sq < kTaylorThetaSq) {
-    const T& x = theta_sq;
-    return T(1.0 / 24.0) - x * (T(1.0 / 720.0) - x * (T(1.0 / 40320.0) - x * (T(1.0 / 3628800.0) - x * T(1.0 / 479001600.0))));
-  }
+  static constexpr std::array<double, 7> kC = {
+      1.0 / 24.0,          -1.0 / 720.0,          1.0 / 40320.0,          -1.0 / 3628800.0,
+      1.0 / 479001600.0,   -1.0 / 87178291200.0,  1.0 / 20922789888000.0};
+  if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   return (theta_sq + T(2.0) * cos(theta) - T(2.0)) / (T(2.0) * theta_sq * theta_sq);
 }
 
-// (2θ + θcosθ − 3sinθ)/(2θ⁵) = 1/120 − θ²/2520 + θ⁴/120960 − …   [Barfoot17, (7.86b)]
+// (2θ + θcosθ − 3sinθ)/(2θ⁵) = Σ_{k≥2} (−1)^k (k−1) x^(k−2)/(2k+1)!   [Barfoot17, (7.86b)]
 template <typename T>
 T q_coeff4(const T& theta_sq) {
   using std::cos;
   using std::sin;
   using std::sqrt;
-  if (theta_sq < kTaylorThetaSq) {
-    const T& x = theta_sq;
-    return T(1.0 / 120.0) - x * (T(1.0 / 2520.0) - x * (T(1.0 / 120960.0) - x * (T(1.0 / 9979200.0) - x * T(1.0 / 1245404160.0))));
-  }
+  static constexpr std::array<double, 7> kC = {
+      1.0 / 120.0,          -1.0 / 2520.0,          1.0 / 120960.0,         -1.0 / 9979200.0,
+      1.0 / 1245404160.0,   -1.0 / 217945728000.0,  1.0 / 50812489728000.0};
+  if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   return (T(2.0) * theta + theta * cos(theta) - T(3.0) * sin(theta)) /
          (T(2.0) * theta_sq * theta_sq * theta);

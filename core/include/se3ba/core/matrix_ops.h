@@ -54,6 +54,15 @@ Eigen::Matrix<double, M * N, M * N> commutation_matrix() {
 
 namespace matrix_ops_detail {
 
+// Makes T non-deduced in a parameter, so callers may pass nullptr for an optional Jacobian
+// (T is deduced from the pose/point arguments only).
+template <typename T>
+struct NonDeduced {
+  using type = T;
+};
+template <typename T>
+using NonDeducedT = typename NonDeduced<T>::type;
+
 // The 4×4 homogeneous matrix of [R | t].
 template <typename T>
 Mat4T<T> homogeneous(const PoseMatT<T>& m) {
@@ -69,8 +78,9 @@ Mat4T<T> homogeneous(const PoseMatT<T>& m) {
 // d vec(AB)/d vec(A) = T_Bᵀ ⊗ I₃ (T_B the 4×4 of B)   [Blanco10, (7.11)]
 // d vec(AB)/d vec(B) = I₄ ⊗ R_A                       [Blanco10, (7.12)]
 template <typename T>
-PoseMatT<T> compose(const PoseMatT<T>& A, const PoseMatT<T>& B, MatT<T, 12, 12>* J_AB_A = nullptr,
-                    MatT<T, 12, 12>* J_AB_B = nullptr) {
+PoseMatT<T> compose(const PoseMatT<T>& A, const PoseMatT<T>& B,
+                    matrix_ops_detail::NonDeducedT<MatT<T, 12, 12>>* J_AB_A = nullptr,
+                    matrix_ops_detail::NonDeducedT<MatT<T, 12, 12>>* J_AB_B = nullptr) {
   const Mat3T<T> R_A = A.template leftCols<3>();
   if (J_AB_A) {
     *J_AB_A = kron(matrix_ops_detail::homogeneous<T>(B).transpose(), Mat3T<T>::Identity());
@@ -85,8 +95,9 @@ PoseMatT<T> compose(const PoseMatT<T>& A, const PoseMatT<T>& B, MatT<T, 12, 12>*
 // m ⊕ a = R·a + t   [Blanco10, §7.3.2]
 // d/d vec(m) = [aᵀ 1] ⊗ I₃ (7.14);  d/da = R (7.13)   [Blanco10]
 template <typename T>
-Vec3T<T> compose_point(const PoseMatT<T>& m, const Vec3T<T>& a, MatT<T, 3, 12>* J_out_m = nullptr,
-                       Mat3T<T>* J_out_a = nullptr) {
+Vec3T<T> compose_point(const PoseMatT<T>& m, const Vec3T<T>& a,
+                       matrix_ops_detail::NonDeducedT<MatT<T, 3, 12>>* J_out_m = nullptr,
+                       matrix_ops_detail::NonDeducedT<Mat3T<T>>* J_out_a = nullptr) {
   const Mat3T<T> R = m.template leftCols<3>();
   if (J_out_m) {
     MatT<T, 1, 4> a_h;
@@ -100,7 +111,8 @@ Vec3T<T> compose_point(const PoseMatT<T>& m, const Vec3T<T>& a, MatT<T, 3, 12>* 
 // Fast inverse m⁻¹ = [Rᵀ | −Rᵀ·t]   [Blanco10, (6.5)]
 // d vec(m⁻¹)/d vec(m) = [[T₃,₃, 0₉ₓ₃]; [−(I₃ ⊗ tᵀ), −Rᵀ]]   [Blanco10, (7.15)] (block size fixed)
 template <typename T>
-PoseMatT<T> inverse(const PoseMatT<T>& m, MatT<T, 12, 12>* J_inv_m = nullptr) {
+PoseMatT<T> inverse(const PoseMatT<T>& m,
+                    matrix_ops_detail::NonDeducedT<MatT<T, 12, 12>>* J_inv_m = nullptr) {
   const Mat3T<T> R = m.template leftCols<3>();
   const Vec3T<T> t = m.col(3);
   if (J_inv_m) {
@@ -119,7 +131,8 @@ PoseMatT<T> inverse(const PoseMatT<T>& m, MatT<T, 12, 12>* J_inv_m = nullptr) {
 // d/da = Rᵀ (7.16);  d/d vec(m) = [I₃ ⊗ (a − t)ᵀ | −Rᵀ] (7.17)-(7.18)   [Blanco10]
 template <typename T>
 Vec3T<T> inverse_compose_point(const Vec3T<T>& a, const PoseMatT<T>& m,
-                               Mat3T<T>* J_out_a = nullptr, MatT<T, 3, 12>* J_out_m = nullptr) {
+                               matrix_ops_detail::NonDeducedT<Mat3T<T>>* J_out_a = nullptr,
+                               matrix_ops_detail::NonDeducedT<MatT<T, 3, 12>>* J_out_m = nullptr) {
   const Mat3T<T> R = m.template leftCols<3>();
   const Vec3T<T> d = a - m.col(3);
   if (J_out_a) *J_out_a = R.transpose();

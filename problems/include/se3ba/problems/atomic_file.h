@@ -20,8 +20,7 @@ enum class Compression { kNone, kBzip2 };
 
 // As above; with kBzip2 what `write` writes is bzip2-compressed (libbz2, block size 900k) on its
 // way to the file, so the file is a .bz2 that `bzip2 -d` and read_bal read.
-void write_file_atomically(const std::string& path,
-                           const std::function<void(std::ostream&)>& write,
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write,
                            Compression compression);
 
 }  // namespace se3ba

@@ -23,7 +23,8 @@ namespace se3ba {
 // and what was expected; a missing, unreadable or directory path throws FileIoError.
 // `progress`, when set, is called with the fraction of the (compressed) file consumed so far,
 // non-decreasing, ending with 1.0.
-BalScene read_bal(const std::string& path, const std::function<void(double fraction)>& progress = {});
+BalScene read_bal(const std::string& path,
+                  const std::function<void(double fraction)>& progress = {});
 
 // Writes `scene` as BAL text, bzip2-compressed when `path` ends in ".bz2", atomically (see
 // write_file_atomically). Values are printed in the shortest form that reads back to the same

@@ -27,9 +27,11 @@ struct GeneratorOptions {
   double k1 = 0, k2 = 0;     // BAL radial distortion
   double min_track = 2;      // each point is observed by at least ceil(min_track) cameras
   uint32_t seed = 1;
-  // A projection is observed only if it lies in front of the camera (depth >= 0.05·scale), inside
-  // |u|, |v| <= image_half_size pixels (0 means 0.8·focal) and where the distortion is monotonic.
+  // A projection is observed only if it lies in front of the camera at a depth in
+  // [0.05·scale, max_depth] (0 means 3·scale), inside |u|, |v| <= image_half_size pixels (0 means
+  // 0.8·focal), and where the distortion is monotonic.
   double image_half_size = 0;
+  double max_depth = 0;
   double scale = 10;  // scene size (ring radius, nadir height), world units
   // The world axis that is "up" in the layouts above: "z", or "x" (the scene is relabelled by the
   // cyclic permutation (x, y, z) → (y, z, x)). With "x", nadir cameras have pitch −90° in the

@@ -1,0 +1,206 @@
+// End-to-end runner: solves one BAL scene with every parameterization and with the autodiff
+// baseline, interleaving the runs (A B C … A B C …) so drift on a noisy machine hits all alike,
+// at each requested thread count, and prints medians and ratios to the baseline of: time per
+// iteration, Jacobian-evaluation time, linear-solver time, time and iterations to reach within
+// 1e-4 and 1e-6 (relative) of the best known cost, final cost, peak RSS.
+//
+//   bench_solve --bench_input=../shared/data/bal/problem-49-7776-pre.txt --bench_reps=5
+//
+// The candidates use ba_solve's default solver options (apps/solver_flags.cc) unless solver flags
+// are given; the baseline uses Ceres' bundle_adjuster options (sparse_schur, jacobi, LM).
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "apps/solve_run.h"
+#include "apps/solver_flags.h"
+#include "se3ba/problems/bal_io.h"
+#include "se3ba/problems/builder.h"
+#include "se3ba/problems/generator.h"
+
+DEFINE_string(bench_input, "", "BAL scene; empty: generate one with --bench_generate_*");
+DEFINE_int32(bench_reps, 5, "Runs per candidate (interleaved)");
+DEFINE_string(bench_threads, "1,2", "Thread counts to measure");
+DEFINE_string(bench_parameterizations, "se3,se3_quat,se3_decoupled,quat,quat_manifold,ypr",
+              "Candidates (ba_solve defaults); the baseline angle_axis_autodiff is always run");
+DEFINE_double(bench_best_cost, 0, "Best known cost; 0: found by a 500-iteration se3 solve");
+DEFINE_string(bench_generate_layout, "ring", "Generated scene layout (no --bench_input)");
+DEFINE_int32(bench_generate_cameras, 50, "Generated scene cameras");
+DEFINE_int32(bench_generate_points, 5000, "Generated scene points");
+
+namespace se3ba {
+namespace {
+
+struct RunFigures {
+  double seconds_per_iteration, jacobian_s, linear_solver_s, total_s, final_cost;
+  double time_1e4 = NAN, time_1e6 = NAN;
+  int iterations_1e4 = -1, iterations_1e6 = -1, iterations = 0;
+};
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }),
+          v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+ceres::Solver::Options baseline_options(int threads) {
+  ceres::Solver::Options o;  // Ceres' examples/bundle_adjuster.cc choices
+  o.linear_solver_type = ceres::SPARSE_SCHUR;
+  o.preconditioner_type = ceres::JACOBI;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  o.max_num_iterations = 50;
+  o.num_threads = threads;
+  return o;
+}
+
+RunFigures run_once(const BalScene& scene, Parameterization p, ceres::Solver::Options options,
+                    double best_cost) {
+  BuildOptions build;
+  build.parameterization = p;
+  BaProblem problem(scene, build);
+  options.minimizer_progress_to_stdout = false;
+  options.logging_type = ceres::SILENT;
+  const SolveResult r = solve_problem(&problem, options);
+  RunFigures f;
+  const auto& s = r.summary;
+  f.iterations = static_cast<int>(s.iterations.size()) - 1;
+  f.total_s = s.total_time_in_seconds;
+  f.seconds_per_iteration = s.minimizer_time_in_seconds / std::max(1, f.iterations);
+  f.jacobian_s = s.jacobian_evaluation_time_in_seconds;
+  f.linear_solver_s = s.linear_solver_time_in_seconds;
+  f.final_cost = s.final_cost;
+  for (const TraceRow& row : r.trace) {
+    if (f.iterations_1e4 < 0 && row.cost <= best_cost * (1 + 1e-4)) {
+      f.iterations_1e4 = row.iteration;
+      f.time_1e4 = row.cumulative_time_s;
+    }
+    if (f.iterations_1e6 < 0 && row.cost <= best_cost * (1 + 1e-6)) {
+      f.iterations_1e6 = row.iteration;
+      f.time_1e6 = row.cumulative_time_s;
+    }
+  }
+  return f;
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+int run() {
+  BalScene scene;
+  std::string scene_name = FLAGS_bench_input;
+  if (!FLAGS_bench_input.empty()) {
+    scene = read_bal(FLAGS_bench_input);
+  } else {
+    GeneratorOptions g;
+    g.layout = FLAGS_bench_generate_layout;
+    g.num_cameras = FLAGS_bench_generate_cameras;
+    g.num_points = FLAGS_bench_generate_points;
+    scene = generate_scene(g);
+    PerturbOptions perturb;
+    perturb.rotation_sigma = 1.0;
+    perturb.translation_sigma = 0.1;
+    perturb.point_sigma = 0.1;
+    perturb_scene(&scene, perturb);
+    scene_name = "generated " + g.layout + " " + std::to_string(g.num_cameras) + "x" +
+                 std::to_string(g.num_points);
+  }
+  std::printf("scene: %s (%d cameras, %d points, %d observations)\n", scene_name.c_str(),
+              scene.num_cameras(), scene.num_points(), scene.num_observations());
+
+  double best_cost = FLAGS_bench_best_cost;
+  if (best_cost <= 0) {
+    ceres::Solver::Options o = solver_options_from_flags();
+    o.max_num_iterations = 500;
+    o.function_tolerance = 1e-12;
+    o.parameter_tolerance = 1e-14;
+    o.gradient_tolerance = 1e-14;
+    best_cost = run_once(scene, Parameterization::kSE3, o, 0).final_cost;
+    const double baseline_best =
+        run_once(scene, Parameterization::kAngleAxisAutodiff,
+                 [&] { auto b = baseline_options(1); b.max_num_iterations = 500;
+                       b.function_tolerance = 1e-12; b.parameter_tolerance = 1e-14;
+                       b.gradient_tolerance = 1e-14; return b; }(), 0).final_cost;
+    best_cost = std::min(best_cost, baseline_best);
+  }
+  std::printf("best known cost: %.7e\n", best_cost);
+
+  std::vector<std::string> candidates = split(FLAGS_bench_parameterizations);
+  const std::string kBaseline = "angle_axis_autodiff (Ceres example options)";
+  for (const std::string& threads_str : split(FLAGS_bench_threads)) {
+    const int threads = std::stoi(threads_str);
+    std::map<std::string, std::vector<RunFigures>> runs;
+    for (int rep = 0; rep < FLAGS_bench_reps; ++rep) {
+      runs[kBaseline].push_back(
+          run_once(scene, Parameterization::kAngleAxisAutodiff, baseline_options(threads),
+                   best_cost));
+      for (const std::string& c : candidates) {
+        ceres::Solver::Options o = solver_options_from_flags();
+        o.num_threads = threads;
+        runs[c].push_back(run_once(scene, parse_parameterization(c), o, best_cost));
+      }
+    }
+    auto med = [&](const std::string& name, auto field) {
+      std::vector<double> v;
+      for (const RunFigures& f : runs[name]) v.push_back(field(f));
+      return median(v);
+    };
+    const auto per_iter = [](const RunFigures& f) { return f.seconds_per_iteration; };
+    const auto jac_per_iter = [](const RunFigures& f) {
+      return f.jacobian_s / std::max(1, f.iterations + 1);
+    };
+    const auto ls_per_iter = [](const RunFigures& f) {
+      return f.linear_solver_s / std::max(1, f.iterations);
+    };
+    const auto t4 = [](const RunFigures& f) { return f.time_1e4; };
+    const auto t6 = [](const RunFigures& f) { return f.time_1e6; };
+    const auto i4 = [](const RunFigures& f) { return double(f.iterations_1e4); };
+    const auto i6 = [](const RunFigures& f) { return double(f.iterations_1e6); };
+    const auto fc = [](const RunFigures& f) { return f.final_cost; };
+    std::printf("\n### %d thread(s), medians of %d interleaved runs (ratio = candidate / baseline)\n\n",
+                threads, FLAGS_bench_reps);
+    std::printf("| run | ms/iter | ratio | Jacobian ms/eval | ratio | linear solver ms/iter | "
+                "ratio | s to 1e-4 | ratio | iters to 1e-4 | s to 1e-6 | ratio | iters to 1e-6 "
+                "| final cost |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::vector<std::string> rows = {kBaseline};
+    rows.insert(rows.end(), candidates.begin(), candidates.end());
+    for (const std::string& name : rows) {
+      auto ratio = [&](auto field) { return med(name, field) / med(kBaseline, field); };
+      std::printf("| %s | %.2f | %.3f | %.2f | %.3f | %.2f | %.3f | %.3f | %.3f | %.0f | %.3f | "
+                  "%.3f | %.0f | %.7e |\n",
+                  name.c_str(), 1e3 * med(name, per_iter), ratio(per_iter),
+                  1e3 * med(name, jac_per_iter), ratio(jac_per_iter), 1e3 * med(name, ls_per_iter),
+                  ratio(ls_per_iter), med(name, t4), ratio(t4), med(name, i4), med(name, t6),
+                  ratio(t6), med(name, i6), med(name, fc));
+    }
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf("\npeak RSS of this runner: %.1f MiB\n", usage.ru_maxrss / 1024.0);
+  return 0;
+}
+
+}  // namespace
+}  // namespace se3ba
+
+int main(int argc, char** argv) {
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  google::InitGoogleLogging(argv[0]);
+  return se3ba::run();
+}

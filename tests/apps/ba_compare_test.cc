@@ -1,0 +1,151 @@
+// ba_compare end to end on the shipped nadir scene: every file is written and parses, the
+// gimbal-lock claim of the README holds, and bad input gives its exit code and message.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/app_common.h"
+#include "apps/process.h"
+
+namespace se3ba {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+const std::string kNadir = std::string(SE3BA_DATA_DIR) + "/nadir-16-300.txt";
+const char* kAll = "ypr,quat,quat_manifold,se3,se3_decoupled,angle_axis_autodiff";
+
+class BaCompareTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("se3ba_ba_compare_" + std::string(info->name()) + "_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string out(const std::string& name) const { return (dir_ / name).string(); }
+
+  static ProcessResult compare(std::vector<std::string> args) {
+    args.insert(args.begin(), SE3BA_BA_COMPARE);
+    return run_process(args);
+  }
+
+  fs::path dir_;
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// parameterization → rows of trace.csv.
+std::map<std::string, int> trace_rows(const std::string& csv) {
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line.rfind("parameterization,iteration,cost,", 0), 0u) << line;
+  std::map<std::string, int> rows;
+  while (std::getline(lines, line)) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 9) << line;
+    ++rows[line.substr(0, line.find(','))];
+  }
+  return rows;
+}
+
+TEST_F(BaCompareTest, WritesEveryFileForEveryParameterizationOnTheNadirScene) {
+  const ProcessResult r =
+      compare({"--input=" + kNadir, "--out_dir=" + dir_.string(), "--fix_intrinsics",
+               std::string("--parameterizations=") + kAll});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+  const std::map<std::string, int> rows = trace_rows(read_text(out("trace.csv")));
+  const std::string summary = read_text(out("summary.md"));
+  EXPECT_THAT(summary, HasSubstr("| parameterization | final cost | RMS px | iterations |"));
+  const nlohmann::json report = nlohmann::json::parse(read_text(out("report.json")));
+  ASSERT_EQ(report["runs"].size(), 6u);
+  for (const std::string name :
+       {"ypr", "quat", "quat_manifold", "se3", "se3_decoupled", "angle_axis_autodiff"}) {
+    EXPECT_GE(rows.count(name) ? rows.at(name) : 0, 2) << name;
+    EXPECT_THAT(summary, HasSubstr("| " + name + " |"));
+  }
+  for (const auto& run : report["runs"]) {
+    EXPECT_LT(run["final_cost"].get<double>(), run["initial_cost"].get<double>());
+  }
+  for (const char* plot : {"cost_vs_iteration.svg", "cost_vs_time.svg"}) {
+    const std::string svg = read_text(out(plot));
+    EXPECT_THAT(svg, HasSubstr("<svg")) << plot;
+    EXPECT_THAT(svg, HasSubstr("se3_decoupled")) << plot;
+  }
+  // Only the outputs: no temporary left behind.
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    ++files;
+    EXPECT_NE(entry.path().filename().string()[0], '.') << entry.path();
+  }
+  EXPECT_EQ(files, 5);
+}
+
+// The README's claim ([Blanco10, §10.1]): at pitch −90° (the shipped nadir scene) YPR needs
+// many more iterations than the on-manifold se3 and does not get within 1e-6 of the best cost.
+TEST_F(BaCompareTest, YprStrugglesAtGimbalLockWhereTheManifoldDoesNot) {
+  const ProcessResult r = compare({"--input=" + kNadir, "--out_dir=" + dir_.string(),
+                                   "--fix_intrinsics", "--parameterizations=ypr,se3",
+                                   "--gnuplot="});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+  const nlohmann::json report = nlohmann::json::parse(read_text(out("report.json")));
+  const auto& ypr = report["runs"][0];
+  const auto& se3 = report["runs"][1];
+  ASSERT_EQ(ypr["parameterization"], "ypr");
+  const double best = report["best_final_cost"].get<double>();
+  EXPECT_GT(ypr["iterations"]["total"].get<int>(), 3 * se3["iterations"]["total"].get<int>());
+  EXPECT_GT(ypr["final_cost"].get<double>(), best * (1 + 1e-6));
+  EXPECT_EQ(se3["termination"]["type"], "CONVERGENCE");
+}
+
+TEST_F(BaCompareTest, WithoutGnuplotSaysSoAndWritesCsvAndSummary) {
+  const ProcessResult r = compare({"--input=" + kNadir, "--out_dir=" + dir_.string(),
+                                   "--parameterizations=se3", "--gnuplot=/nonexistent/gnuplot"});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("gnuplot not found"));
+  EXPECT_TRUE(fs::exists(out("trace.csv")));
+  EXPECT_TRUE(fs::exists(out("summary.md")));
+  EXPECT_FALSE(fs::exists(out("cost_vs_iteration.svg")));
+}
+
+TEST_F(BaCompareTest, BadInputGivesItsExitCodeAndNamesTheProblem) {
+  struct Case {
+    std::vector<std::string> args;
+    int code;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"--input=" + kNadir, "--out_dir=" + dir_.string(), "--parameterizations=se3,euler"},
+       kExitBadInput, "euler"},
+      {{"--input=" + kNadir}, kExitBadInput, "--out_dir"},
+      {{"--out_dir=" + dir_.string()}, kExitBadInput, "--input"},
+      {{"--input=" + kNadir, "--out_dir=" + dir_.string(), "--linear_solver=fancy"},
+       kExitBadInput, "linear_solver"},
+      {{"--input=/nonexistent/scene.txt", "--out_dir=" + dir_.string()}, kExitIoError,
+       "/nonexistent/scene.txt"},
+      {{"--input=" + kNadir, "--out_dir=/proc/se3ba_cannot_create"}, kExitIoError,
+       "se3ba_cannot_create"}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args.back());
+    const ProcessResult r = compare(c.args);
+    EXPECT_EQ(r.exit_code, c.code) << r.output;
+    EXPECT_THAT(r.output, HasSubstr(c.message));
+  }
+}
+
+}  // namespace
+}  // namespace se3ba

@@ -1,0 +1,287 @@
+// Camera covariances (apps/covariance.h) against a Monte-Carlo estimate: re-solve a tiny
+// synthetic scene with resampled observation noise in the same gauge and compare the sample
+// covariance of the camera poses with the prediction; plus the invariances the estimate must
+// have (parameterization, convention) and its limits.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <ceres/solver.h>
+
+#include <Eigen/Cholesky>
+#include <random>
+
+#include "apps/app_common.h"
+#include "apps/covariance.h"
+#include "se3ba/core/conversions.h"
+#include "se3ba/core/lie.h"
+#include "se3ba/core/matrix_ops.h"
+#include "se3ba/problems/generator.h"
+#include "se3ba/problems/parameterization.h"
+
+namespace se3ba {
+namespace {
+
+constexpr uint32_t kSeed = 20240;
+constexpr double kPixelSigma = 0.5;
+constexpr int kTrials = 50;
+
+BalScene tiny_scene(bool noise_free = true) {
+  GeneratorOptions g;
+  g.layout = "ring";
+  g.num_cameras = 5;
+  g.num_points = 60;
+  g.pixel_noise = noise_free ? 0.0 : kPixelSigma;
+  g.seed = 11;
+  return generate_scene(g);
+}
+
+BuildOptions build(Parameterization p, bool fix_intrinsics = true,
+                   Convention c = Convention::kWorldToCamera) {
+  BuildOptions options;
+  options.parameterization = p;
+  options.convention = c;
+  options.fix_intrinsics = fix_intrinsics;
+  return options;
+}
+
+ceres::Solver::Options quiet_solver() {
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_SCHUR;
+  options.max_num_iterations = 50;
+  options.function_tolerance = 1e-14;
+  options.gradient_tolerance = 1e-14;
+  options.parameter_tolerance = 1e-12;
+  options.logging_type = ceres::SILENT;
+  return options;
+}
+
+PoseMat T_world_cam(const BaProblem& problem, int camera) {
+  return inverse(problem.camera_world_to_camera(camera));
+}
+
+::testing::AssertionResult IsSymmetricPsd(const Eigen::MatrixXd& m) {
+  if (!m.allFinite()) return ::testing::AssertionFailure() << "not finite:\n" << m;
+  if ((m - m.transpose()).norm() > 1e-9 * (1 + m.norm())) {
+    return ::testing::AssertionFailure() << "not symmetric:\n" << m;
+  }
+  const double min_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues().minCoeff();
+  if (min_eig < -1e-9 * (1 + m.norm())) {
+    return ::testing::AssertionFailure() << "eigenvalue " << min_eig << " < 0:\n" << m;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(CovarianceTest, MatchesMonteCarloResolvesInTheSameGauge) {
+  const BalScene truth = tiny_scene();
+  const BuildOptions options = build(Parameterization::kSE3);
+  CovarianceOptions cov_options;
+  cov_options.pixel_sigma = kPixelSigma;
+  const CovarianceResult predicted = estimate_camera_covariances(truth, options, cov_options);
+  ASSERT_EQ(predicted.cameras.size(), 5u);
+  const int n = truth.num_cameras();
+
+  std::mt19937 rng(kSeed);
+  std::normal_distribution<double> noise(0.0, kPixelSigma);
+  std::vector<std::vector<Vec6>> eps(n), ypr(n);
+  for (int trial = 0; trial < kTrials; ++trial) {
+    BalScene noisy = truth;
+    for (BalObservation& o : noisy.observations) o.uv += Vec2(noise(rng), noise(rng));
+    BaProblem problem(noisy, options);
+    const auto keep = apply_gauge_fixing(&problem, predicted.gauge);
+    ceres::Solver::Options solver = quiet_solver();
+    problem.set_ordering(&solver);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem.problem(), &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable()) << "trial " << trial << ": " << summary.BriefReport();
+    for (int i = 0; i < n; ++i) {
+      const PoseMat T = T_world_cam(problem, i);
+      eps[i].push_back(se3_log(compose(T, inverse(predicted.cameras[i].T_world_cam))));
+      ypr[i].push_back(to_ypr(T) - predicted.cameras[i].ypr.mean);
+    }
+  }
+
+  // Whitened squared error εᵀ·Σ⁻¹·ε averages 6 (the dimension) when Σ is right.
+  const auto mean_mahalanobis = [&](const std::vector<std::vector<Vec6>>& samples, bool use_ypr) {
+    double sum = 0;
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      if (predicted.cameras[i].held_by_gauge) continue;
+      const Mat6 cov = use_ypr ? predicted.cameras[i].ypr.cov : predicted.cameras[i].se3_cov;
+      const Eigen::LDLT<Mat6> ldlt(cov);
+      for (const Vec6& e : samples[i]) sum += e.dot(ldlt.solve(e)), ++count;
+    }
+    return sum / count;
+  };
+  EXPECT_NEAR(mean_mahalanobis(eps, false), 6.0, 1.5);
+  EXPECT_NEAR(mean_mahalanobis(ypr, true), 6.0, 1.5);
+
+  // And per component: the sample variances match the predicted ones.
+  for (int i = 0; i < n; ++i) {
+    const CameraCovariance& cam = predicted.cameras[i];
+    if (cam.held_by_gauge) {
+      for (const Vec6& e : eps[i]) EXPECT_LT(e.norm(), 1e-9);
+      continue;
+    }
+    Mat6 sample = Mat6::Zero();
+    for (const Vec6& e : eps[i]) sample += e * e.transpose() / kTrials;
+    for (int k = 0; k < 6; ++k) {
+      const double ratio = sample(k, k) / cam.se3_cov(k, k);
+      EXPECT_GT(ratio, 0.4) << "camera " << i << " component " << k << "\nsample\n"
+                            << sample << "\npredicted\n" << cam.se3_cov;
+      EXPECT_LT(ratio, 2.2) << "camera " << i << " component " << k << "\nsample\n"
+                            << sample << "\npredicted\n" << cam.se3_cov;
+    }
+  }
+}
+
+TEST(CovarianceTest, EveryParameterizationAndConventionGivesTheSameSe3Covariance) {
+  // The pose covariance is a property of the estimator, not of the coordinates it is solved in.
+  const BalScene scene = tiny_scene(/*noise_free=*/false);
+  const CovarianceOptions cov_options;
+  const CovarianceResult reference =
+      estimate_camera_covariances(scene, build(Parameterization::kSE3, false), cov_options);
+  for (Parameterization p : kAllParameterizations) {
+    for (Convention c : kAllConventions) {
+      SCOPED_TRACE(to_string(p) + " " + to_string(c));
+      const CovarianceResult result =
+          estimate_camera_covariances(scene, build(p, false, c), cov_options);
+      ASSERT_EQ(result.cameras.size(), reference.cameras.size());
+      EXPECT_EQ(result.gauge.point, reference.gauge.point);
+      for (std::size_t i = 0; i < result.cameras.size(); ++i) {
+        const Mat6& a = result.cameras[i].se3_cov;
+        const Mat6& b = reference.cameras[i].se3_cov;
+        EXPECT_LE((a - b).norm(), 1e-5 * b.norm() + 1e-14) << "camera " << i << "\n" << a
+                                                             << "\nvs se3\n" << b;
+        EXPECT_TRUE(IsSymmetricPsd(result.cameras[i].tangent_cov));
+        EXPECT_EQ(result.cameras[i].tangent_cov.rows(), 6);  // quat: its manifold, see the header
+      }
+    }
+  }
+}
+
+TEST(CovarianceTest, GaugeCameraIsHeldAndOthersArePositiveDefinite) {
+  const CovarianceResult result =
+      estimate_camera_covariances(tiny_scene(false), build(Parameterization::kSE3), {});
+  EXPECT_EQ(result.algorithm, "SPARSE_QR");
+  for (const CameraCovariance& cam : result.cameras) {
+    EXPECT_EQ(cam.held_by_gauge, cam.camera == result.gauge.camera);
+    if (cam.held_by_gauge) {
+      EXPECT_EQ(cam.se3_cov.norm(), 0.0);
+      continue;
+    }
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat6>(cam.se3_cov).eigenvalues().minCoeff(), 0.0);
+    EXPECT_TRUE(IsSymmetricPsd(cam.ypr.cov));
+    EXPECT_TRUE(IsSymmetricPsd(cam.quat.cov));
+    // The 7×7 quaternion covariance has no component along the unit quaternion.
+    const Vec4 q = cam.quat.mean.tail<4>();
+    EXPECT_LT((cam.quat.cov.bottomRightCorner<4, 4>() * q).norm(), 1e-9 * cam.quat.cov.norm());
+  }
+}
+
+TEST(CovarianceTest, NullSpaceGaugeGivesSymmetricPsdCovariancesForEveryCamera) {
+  CovarianceOptions options;
+  options.gauge = CovarianceGauge::kNullSpace;
+  const CovarianceResult result =
+      estimate_camera_covariances(tiny_scene(false), build(Parameterization::kSE3), options);
+  EXPECT_EQ(result.algorithm, "DENSE_SVD");
+  ASSERT_EQ(result.cameras.size(), 5u);
+  for (const CameraCovariance& cam : result.cameras) {
+    EXPECT_FALSE(cam.held_by_gauge);
+    EXPECT_TRUE(IsSymmetricPsd(cam.se3_cov));
+    EXPECT_GT(cam.se3_cov.trace(), 0.0);
+  }
+}
+
+TEST(CovarianceTest, PixelSigmaScalesTheCovarianceQuadratically) {
+  const BalScene scene = tiny_scene(false);
+  CovarianceOptions one, two;
+  two.pixel_sigma = 2.0;
+  const auto a = estimate_camera_covariances(scene, build(Parameterization::kYPR), one);
+  const auto b = estimate_camera_covariances(scene, build(Parameterization::kYPR), two);
+  EXPECT_LE((b.cameras[2].se3_cov - 4 * a.cameras[2].se3_cov).norm(),
+            1e-9 * b.cameras[2].se3_cov.norm());
+  EXPECT_GT(a.a_posteriori_sigma_px, 0.2);
+  EXPECT_LT(a.a_posteriori_sigma_px, 1.0);  // the scene's noise is 0.5 px
+}
+
+TEST(CovarianceTest, RestrictsToMaxCamerasAndSaysSo) {
+  CovarianceOptions options;
+  options.cameras = {4, 1, 3};
+  options.max_cameras = 2;
+  const CovarianceResult result =
+      estimate_camera_covariances(tiny_scene(false), build(Parameterization::kSE3), options);
+  EXPECT_TRUE(result.restricted);
+  EXPECT_THAT(result.restriction_note, ::testing::HasSubstr("first 2"));
+  ASSERT_EQ(result.cameras.size(), 2u);
+  EXPECT_EQ(result.cameras[0].camera, 1);
+  EXPECT_EQ(result.cameras[1].camera, 3);
+}
+
+TEST(CovarianceTest, RefusesTooLargeProblemsAndUnknownCameras) {
+  const BalScene scene = tiny_scene(false);
+  CovarianceOptions dense;
+  dense.gauge = CovarianceGauge::kNullSpace;
+  dense.max_dense_parameters = 100;
+  EXPECT_THROW(estimate_camera_covariances(scene, build(Parameterization::kSE3), dense),
+               UsageError);
+  CovarianceOptions sparse;
+  sparse.max_sparse_parameters = 100;
+  EXPECT_THROW(estimate_camera_covariances(scene, build(Parameterization::kSE3), sparse),
+               UsageError);
+  CovarianceOptions missing;
+  missing.cameras = {7};
+  EXPECT_THROW(estimate_camera_covariances(scene, build(Parameterization::kSE3), missing),
+               UsageError);
+  BaProblem problem(scene, build(Parameterization::kSE3));
+  EXPECT_THROW(check_covariance_feasible(&problem, dense), UsageError);
+  EXPECT_NO_THROW(check_covariance_feasible(&problem, CovarianceOptions{}));
+}
+
+TEST(CovarianceTest, RankDeficientGaugeFixedProblemIsACovarianceError) {
+  // Free intrinsics of a camera that sees only two points: f, k1, k2 are not all observable.
+  BalScene scene = tiny_scene(false);
+  std::vector<BalObservation> kept;
+  int seen_by_4 = 0;
+  for (const BalObservation& o : scene.observations) {
+    if (o.camera == 4 && ++seen_by_4 > 1) continue;
+    kept.push_back(o);
+  }
+  scene.observations = kept;
+  EXPECT_THROW(estimate_camera_covariances(scene, build(Parameterization::kSE3, false), {}),
+               CovarianceError);
+}
+
+TEST(CovarianceTest, ChooseGaugeFixingHoldsTheLongestTrackAlongItsLargestOffset) {
+  const BalScene scene = tiny_scene(false);
+  const GaugeFixing gauge = choose_gauge_fixing(scene);
+  EXPECT_EQ(gauge.camera, 0);
+  std::vector<int> track(scene.num_points(), 0);
+  for (const BalObservation& o : scene.observations) ++track[o.point];
+  EXPECT_EQ(track[gauge.point], *std::max_element(track.begin(), track.end()));
+  const Vec3 offset = scene.points[gauge.point] - bal_camera_center(scene.cameras[0]);
+  EXPECT_EQ(std::abs(offset[gauge.coordinate]), offset.cwiseAbs().maxCoeff());
+  EXPECT_THROW(choose_gauge_fixing(BalScene{}), UsageError);
+}
+
+TEST(CovarianceTest, JsonStatesGaugeFrameAndComponentOrder) {
+  const BuildOptions options = build(Parameterization::kYPR);
+  const CovarianceResult result = estimate_camera_covariances(tiny_scene(false), options, {});
+  const nlohmann::json json = covariance_json(result, options);
+  EXPECT_EQ(json["gauge"]["type"], "fix_first_camera");
+  EXPECT_EQ(json["gauge"]["fixed_point"], result.gauge.point);
+  EXPECT_THAT(json["conventions"]["tangent"].get<std::string>(),
+              ::testing::HasSubstr("yaw"));
+  EXPECT_THAT(json["conventions"]["se3"].get<std::string>(), ::testing::HasSubstr("world frame"));
+  EXPECT_EQ(json["cameras"][1]["quat"]["covariance"].size(), 7u);
+  EXPECT_EQ(json["cameras"][1]["ypr"]["mean"].size(), 6u);
+  EXPECT_DOUBLE_EQ(json["cameras"][1]["se3"]["covariance"][2][3].get<double>(),
+                   result.cameras[1].se3_cov(2, 3));
+  EXPECT_THAT(json["conventions"]["tangent"].get<std::string>(),
+              ::testing::HasSubstr(native_tangent_description(options)));
+  EXPECT_EQ(parse_covariance_gauge("null_space"), CovarianceGauge::kNullSpace);
+  EXPECT_EQ(to_string(CovarianceGauge::kFixFirstCamera), "fix_first_camera");
+  EXPECT_THROW(parse_covariance_gauge("none"), UsageError);
+}
+
+}  // namespace
+}  // namespace se3ba

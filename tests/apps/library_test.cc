@@ -1,0 +1,302 @@
+// The apps' shared library: flag parsing into Ceres and build options, list splitting, the
+// same-file guard, machine description, trace CSV, JSON writing, the comparison's analysis and
+// gnuplot script, and the subprocess runner.
+#include <gflags/gflags.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "apps/app_common.h"
+#include "apps/compare.h"
+#include "apps/perturb_flags.h"
+#include "apps/process.h"
+#include "apps/solve_run.h"
+#include "apps/solver_flags.h"
+
+DECLARE_string(linear_solver);
+DECLARE_string(preconditioner);
+DECLARE_int32(num_iterations);
+DECLARE_int32(num_threads);
+DECLARE_string(convention);
+DECLARE_string(update);
+DECLARE_string(loss);
+DECLARE_double(loss_scale);
+DECLARE_double(rotation_sigma);
+
+namespace se3ba {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("se3ba_apps_lib_" + std::string(info->name()) + "_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  ~TempDir() { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+ private:
+  fs::path dir_;
+};
+
+TEST(SolverFlagsTest, DefaultsAreSparseSchurJacobiLevenbergMarquardt) {
+  gflags::FlagSaver saver;
+  const ceres::Solver::Options options = solver_options_from_flags();
+  EXPECT_EQ(options.linear_solver_type, ceres::SPARSE_SCHUR);
+  EXPECT_EQ(options.preconditioner_type, ceres::JACOBI);
+  EXPECT_EQ(options.trust_region_strategy_type, ceres::LEVENBERG_MARQUARDT);
+  EXPECT_EQ(options.max_num_iterations, 50);
+  EXPECT_EQ(options.num_threads, 1);
+  const nlohmann::json json = solver_options_json(options);
+  EXPECT_EQ(json["linear_solver"], "SPARSE_SCHUR");
+  EXPECT_EQ(json["num_iterations"], 50);
+}
+
+TEST(SolverFlagsTest, ParsesValuesCaseInsensitivelyAndRejectsUnknownOnes) {
+  gflags::FlagSaver saver;
+  FLAGS_linear_solver = "Dense_Schur";
+  FLAGS_num_iterations = 7;
+  EXPECT_EQ(solver_options_from_flags().linear_solver_type, ceres::DENSE_SCHUR);
+  EXPECT_EQ(solver_options_from_flags().max_num_iterations, 7);
+  FLAGS_linear_solver = "quantum";
+  try {
+    solver_options_from_flags();
+    FAIL() << "no UsageError";
+  } catch (const UsageError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--linear_solver=quantum"));
+    EXPECT_THAT(e.what(), HasSubstr("sparse_schur"));
+  }
+  FLAGS_linear_solver = "sparse_schur";
+  FLAGS_num_threads = 0;
+  EXPECT_THROW(solver_options_from_flags(), UsageError);
+}
+
+TEST(SolverFlagsTest, BuildOptionsFromFlags) {
+  gflags::FlagSaver saver;
+  FLAGS_convention = "camera-pose";
+  FLAGS_update = "right";
+  FLAGS_loss = "cauchy";
+  FLAGS_loss_scale = 3;
+  const BuildOptions options = build_options_from_flags(Parameterization::kSE3Quat);
+  EXPECT_EQ(options.parameterization, Parameterization::kSE3Quat);
+  EXPECT_EQ(options.convention, Convention::kCameraPose);
+  EXPECT_EQ(options.update, UpdateSide::kRight);
+  EXPECT_EQ(options.loss, "cauchy");
+  const nlohmann::json json = build_options_json(options);
+  EXPECT_EQ(json["parameterization"], "se3_quat");
+  EXPECT_EQ(json["convention"], "camera-pose");
+  EXPECT_EQ(json["update"], "right");
+  FLAGS_loss = "l0";
+  EXPECT_THROW(build_options_from_flags(Parameterization::kSE3), UsageError);
+  FLAGS_loss = "none";
+  FLAGS_loss_scale = -1;
+  EXPECT_THROW(build_options_from_flags(Parameterization::kSE3), UsageError);
+}
+
+TEST(SolverFlagsTest, ParameterizationAndUpdateSideNames) {
+  EXPECT_EQ(parse_parameterization_flag("ypr"), Parameterization::kYPR);
+  try {
+    parse_parameterization_flag("euler", "parameterizations");
+    FAIL() << "no UsageError";
+  } catch (const UsageError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--parameterizations=euler"));
+  }
+  EXPECT_EQ(parse_update_side("left"), UpdateSide::kLeft);
+  EXPECT_EQ(update_side_name(UpdateSide::kRight), "right");
+  EXPECT_THROW(parse_update_side("up"), UsageError);
+}
+
+TEST(PerturbFlagsTest, SigmasAndSeed) {
+  gflags::FlagSaver saver;
+  EXPECT_FALSE(perturbs(perturb_options_from_flags()));
+  FLAGS_rotation_sigma = 0.5;
+  const PerturbOptions options = perturb_options_from_flags();
+  EXPECT_TRUE(perturbs(options));
+  EXPECT_EQ(perturb_options_json(options)["rotation_sigma_deg"], 0.5);
+  FLAGS_rotation_sigma = -1;
+  EXPECT_THROW(perturb_options_from_flags(), UsageError);
+}
+
+TEST(AppCommonTest, SplitListTrimsAndDropsEmptyItems) {
+  EXPECT_EQ(split_list(" a, b,,c "), (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_TRUE(split_list("").empty());
+}
+
+TEST(AppCommonTest, SameFileGuardComparesCanonicalPaths) {
+  TempDir dir;
+  { std::ofstream(dir.path("in.txt")) << "x"; }
+  EXPECT_THROW(check_not_same_file(dir.path("in.txt"), dir.path("./in.txt"), "output"),
+               UsageError);
+  EXPECT_NO_THROW(check_not_same_file(dir.path("in.txt"), dir.path("out.txt"), "output"));
+  EXPECT_NO_THROW(check_not_same_file(dir.path("in.txt"), "", "output"));
+}
+
+TEST(AppCommonTest, MachineDescription) {
+  EXPECT_GE(num_cores(), 1);
+  EXPECT_FALSE(cpu_model().empty());
+  const nlohmann::json json = machine_json();
+  EXPECT_EQ(json["num_cores"], num_cores());
+  EXPECT_TRUE(json.contains("se3ba_version"));
+  EXPECT_TRUE(json.contains("se3ba_commit"));
+}
+
+TEST(AppCommonTest, RunToolMapsExceptionsToExitCodes) {
+  EXPECT_EQ(run_tool("t", [] { return 7; }), 7);
+  EXPECT_EQ(run_tool("t", []() -> int { throw FileIoError("x"); }), kExitIoError);
+  EXPECT_EQ(run_tool("t", []() -> int { throw FileFormatError("x"); }), kExitBadInput);
+  EXPECT_EQ(run_tool("t", []() -> int { throw UsageError("x"); }), kExitBadInput);
+  EXPECT_EQ(run_tool("t", []() -> int { throw std::logic_error("x"); }), kExitInternalError);
+}
+
+TEST(AppCommonTest, ReadProgressOnlyForLargeFiles) {
+  TempDir dir;
+  { std::ofstream(dir.path("f.txt")) << std::string(100, 'x'); }
+  EXPECT_FALSE(make_read_progress(dir.path("f.txt")));
+  EXPECT_TRUE(make_read_progress(dir.path("f.txt"), 10));
+}
+
+TEST(AppCommonTest, WriteJsonFileWritesNullForNonFinite) {
+  TempDir dir;
+  write_json_file(dir.path("a.json"), {{"x", 1.5}, {"y", finite_or_null(std::nan(""))}});
+  const nlohmann::json back = nlohmann::json::parse(read_text(dir.path("a.json")));
+  EXPECT_EQ(back["x"], 1.5);
+  EXPECT_TRUE(back["y"].is_null());
+  EXPECT_THROW(write_json_file(dir.path("no/dir/a.json"), {}), FileIoError);
+}
+
+std::vector<TraceRow> make_trace(const std::vector<std::pair<double, bool>>& costs) {
+  std::vector<TraceRow> trace;
+  for (std::size_t i = 0; i < costs.size(); ++i) {
+    TraceRow row;
+    row.iteration = static_cast<int>(i);
+    row.cost = costs[i].first;
+    row.step_is_successful = costs[i].second;
+    row.cumulative_time_s = 0.5 * i;
+    trace.push_back(row);
+  }
+  return trace;
+}
+
+TEST(TraceTest, CsvHasOneRowPerIterationAndNoNonFiniteNumber) {
+  TempDir dir;
+  std::vector<TraceRow> trace = make_trace({{10, false}, {5, true}});
+  trace[1].trust_region_radius = std::numeric_limits<double>::infinity();
+  write_trace_csv(dir.path("t.csv"), {{"a", &trace}, {"b", &trace}}, "run");
+  const std::string csv = read_text(dir.path("t.csv"));
+  EXPECT_EQ(csv.rfind("run,iteration,cost,", 0), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
+  EXPECT_THAT(csv, HasSubstr("b,1,5,"));
+  EXPECT_THAT(csv, ::testing::Not(HasSubstr("inf")));
+}
+
+TEST(TraceTest, CallbackRecordsIterations) {
+  TraceCallback callback;
+  ceres::IterationSummary summary;
+  summary.iteration = 3;
+  summary.cost = 2.5;
+  summary.step_is_successful = true;
+  EXPECT_EQ(callback(summary), ceres::SOLVER_CONTINUE);
+  ASSERT_EQ(callback.rows().size(), 1u);
+  EXPECT_EQ(callback.rows()[0].iteration, 3);
+  EXPECT_EQ(callback.rows()[0].cost, 2.5);
+  EXPECT_FALSE(callback.interrupted());
+}
+
+TEST(CompareTest, IterateCostsKeepTheAcceptedCostOverRejectedSteps) {
+  const auto costs = iterate_costs(make_trace({{10, false}, {12, false}, {4, true}, {9, false}}));
+  EXPECT_EQ(costs, (std::vector<double>{10, 10, 4, 4}));
+}
+
+TEST(CompareTest, FirstReachFindsTheFirstIterateWithinTheTolerance) {
+  const auto trace = make_trace({{10, false}, {1.01, true}, {1.000001, true}, {1.0, true}});
+  const Reach r2 = first_reach(trace, 1.0, 1e-2);
+  EXPECT_TRUE(r2.reached);
+  EXPECT_EQ(r2.iteration, 1);
+  EXPECT_EQ(r2.time_s, 0.5);
+  EXPECT_EQ(first_reach(trace, 1.0, 1e-5).iteration, 2);
+  EXPECT_FALSE(first_reach(trace, 0.5, 1e-6).reached);
+  EXPECT_FALSE(first_reach(trace, std::nan(""), 1e-6).reached);
+}
+
+CompareRun fake_run(const std::string& name, double final_cost, bool usable = true) {
+  CompareRun run;
+  run.name = name;
+  run.result.trace = make_trace({{100, false}, {final_cost, true}});
+  run.result.summary.initial_cost = 100;
+  run.result.summary.final_cost = final_cost;
+  run.result.summary.termination_type = usable ? ceres::CONVERGENCE : ceres::FAILURE;
+  run.result.summary.num_successful_steps = 1;
+  run.result.final_rms_px = 0.5;
+  return run;
+}
+
+TEST(CompareTest, BestFinalCostIgnoresFailedRuns) {
+  // Summary::IsSolutionUsable needs a non-FAILURE termination.
+  const std::vector<CompareRun> runs = {fake_run("a", 2.0), fake_run("b", 1.0, false),
+                                        fake_run("c", 1.5)};
+  EXPECT_EQ(best_final_cost(runs), 1.5);
+  EXPECT_TRUE(std::isnan(best_final_cost({})));
+}
+
+TEST(CompareTest, SummaryTableHasARowPerRun) {
+  const std::string md =
+      summary_markdown({fake_run("ypr", 2.0), fake_run("se3", 1.0)}, "# heading");
+  EXPECT_EQ(md.rfind("# heading", 0), 0u);
+  EXPECT_THAT(md, HasSubstr("| parameterization | final cost |"));
+  EXPECT_THAT(md, HasSubstr("| ypr | 2.000000000e+00 |"));
+  EXPECT_THAT(md, HasSubstr("| se3 | 1.000000000e+00 | 0.5000 | 1 | 1 |"));
+}
+
+TEST(CompareTest, GnuplotScriptPlotsEveryRunOnLogScales) {
+  const std::string script =
+      gnuplot_script({fake_run("ypr", 2.0), fake_run("se3", 1.0)}, "time", "t", "/x/out.svg");
+  EXPECT_THAT(script, HasSubstr("set terminal svg"));
+  EXPECT_THAT(script, HasSubstr("set output '/x/out.svg'"));
+  EXPECT_THAT(script, HasSubstr("set logscale y"));
+  EXPECT_THAT(script, HasSubstr("title 'ypr'"));
+  EXPECT_THAT(script, HasSubstr("title 'se3'"));
+  EXPECT_THAT(script, HasSubstr("wall time"));
+}
+
+TEST(CompareTest, RenderPlotWritesAnSvgWhenGnuplotIsThere) {
+  if (find_executable("gnuplot").empty()) GTEST_SKIP() << "gnuplot not installed";
+  TempDir dir;
+  render_plot("gnuplot", {fake_run("se3", 1.0)}, "iteration", "t", dir.path("p.svg"));
+  EXPECT_THAT(read_text(dir.path("p.svg")), HasSubstr("<svg"));
+  EXPECT_THROW(render_plot("false", {fake_run("se3", 1.0)}, "iteration", "t", dir.path("q.svg")),
+               FileIoError);
+  EXPECT_FALSE(fs::exists(dir.path("q.svg")));
+}
+
+TEST(ProcessTest, RunsAndCapturesOutputAndStatus) {
+  const ProcessResult ok = run_process({"sh", "-c", "echo out; echo err 1>&2; exit 3"});
+  EXPECT_EQ(ok.exit_code, 3);
+  EXPECT_THAT(ok.output, HasSubstr("out"));
+  EXPECT_THAT(ok.output, HasSubstr("err"));
+  EXPECT_EQ(run_process({"sh", "-c", "kill -INT $$"}).exit_code, 128 + SIGINT);
+  EXPECT_EQ(run_process({"/nonexistent/program"}).exit_code, -1);
+  EXPECT_FALSE(find_executable("sh").empty());
+  EXPECT_TRUE(find_executable("se3ba-no-such-program").empty());
+}
+
+}  // namespace
+}  // namespace se3ba

@@ -1,0 +1,553 @@
+// Tests of parameterization.h (names, sizes) and builder.h (pose storage conversions, BaProblem:
+// storage, manifolds, options, cost and RMS against the BAL reference, to_scene, ordering,
+// pinhole conversion).
+#include "se3ba/problems/builder.h"
+
+#include <ceres/loss_function.h>
+#include <ceres/ordered_groups.h>
+#include <ceres/rotation.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/numeric_diff.h"
+#include "se3ba/core/quaternion.h"
+#include "se3ba/problems/generator.h"
+
+namespace se3ba {
+namespace {
+
+using testing::kSeed;
+
+// ---- parameterization.h ------------------------------------------------------------------
+
+TEST(ParameterizationNames, AreTheDocumentedOnesAndRoundTrip) {
+  const std::vector<std::string> names = {"se3",  "se3_quat",      "se3_decoupled",
+                                          "quat", "quat_manifold", "ypr",
+                                          "angle_axis_autodiff"};
+  ASSERT_EQ(std::size(kAllParameterizations), names.size());
+  for (size_t i = 0; i < names.size(); ++i) {
+    EXPECT_EQ(to_string(kAllParameterizations[i]), names[i]);
+    EXPECT_EQ(parse_parameterization(names[i]), kAllParameterizations[i]);
+  }
+  EXPECT_EQ(to_string(Convention::kWorldToCamera), "world-to-camera");
+  EXPECT_EQ(to_string(Convention::kCameraPose), "camera-pose");
+  for (Convention c : kAllConventions) EXPECT_EQ(parse_convention(to_string(c)), c);
+  EXPECT_EQ(to_string(CameraModel::kBal), "bal");
+  EXPECT_EQ(to_string(CameraModel::kPinhole), "pinhole");
+  for (CameraModel m : {CameraModel::kBal, CameraModel::kPinhole}) {
+    EXPECT_EQ(parse_camera_model(to_string(m)), m);
+  }
+}
+
+TEST(ParameterizationNames, ParseRejectsUnknownNamesListingTheValidOnes) {
+  try {
+    parse_parameterization("SE3");
+    FAIL() << "no exception";
+  } catch (const InvalidValueError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'SE3'"), std::string::npos) << what;
+    for (Parameterization p : kAllParameterizations) {
+      EXPECT_NE(what.find(to_string(p)), std::string::npos) << what;
+    }
+  }
+  try {
+    parse_convention("world_to_camera");
+    FAIL() << "no exception";
+  } catch (const InvalidValueError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera-pose"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_camera_model(""), InvalidValueError);
+}
+
+TEST(ParameterizationSizes, MatchTheDesignTable) {
+  struct Row {
+    Parameterization p;
+    int ambient, tangent;
+    bool manifold, side;
+  };
+  const Row rows[] = {{Parameterization::kYPR, 6, 6, false, false},
+                      {Parameterization::kQuat, 7, 7, false, false},
+                      {Parameterization::kQuatManifold, 7, 6, true, false},
+                      {Parameterization::kSE3, 12, 6, true, true},
+                      {Parameterization::kSE3Quat, 7, 6, true, true},
+                      {Parameterization::kSE3Decoupled, 12, 6, true, true},
+                      {Parameterization::kAngleAxisAutodiff, 6, 6, false, false}};
+  for (const Row& r : rows) {
+    EXPECT_EQ(pose_ambient_size(r.p), r.ambient) << to_string(r.p);
+    EXPECT_EQ(pose_tangent_size(r.p), r.tangent) << to_string(r.p);
+    EXPECT_EQ(has_manifold(r.p), r.manifold) << to_string(r.p);
+    EXPECT_EQ(has_update_side(r.p), r.side) << to_string(r.p);
+    for (UpdateSide side : {UpdateSide::kLeft, UpdateSide::kRight}) {
+      const auto manifold = make_pose_manifold(r.p, side);
+      ASSERT_EQ(manifold != nullptr, r.manifold) << to_string(r.p);
+      if (manifold) {
+        EXPECT_EQ(manifold->AmbientSize(), r.ambient);
+        EXPECT_EQ(manifold->TangentSize(), r.tangent);
+      }
+    }
+  }
+  EXPECT_EQ(intrinsics_size(CameraModel::kBal), 3);
+  EXPECT_EQ(intrinsics_size(CameraModel::kPinhole), 4);
+}
+
+// ---- pose storage conversions --------------------------------------------------------------
+
+PoseMat random_pose(std::mt19937& rng) {
+  PoseMat T;
+  T << quat_to_rotation(testing::random_quat(rng)), testing::random_vec3(rng, 5.0);
+  return T;
+}
+
+TEST(PoseStorage, StoreThenLoadGivesTheSameWorldToCamera) {
+  std::mt19937 rng(kSeed);
+  for (int trial = 0; trial < 50; ++trial) {
+    const PoseMat T = random_pose(rng);
+    for (Parameterization p : kAllParameterizations) {
+      for (Convention c : kAllConventions) {
+        std::vector<double> block(pose_ambient_size(p));
+        store_world_to_camera(T, p, c, block.data());
+        const PoseMat back = load_world_to_camera(block.data(), p, c);
+        ASSERT_LT(testing::relative_error(back, T), 1e-12)
+            << to_string(p) << " " << to_string(c) << "\nT=\n" << T << "\nback=\n" << back;
+      }
+    }
+  }
+}
+
+TEST(PoseStorage, CameraPoseStoresTheInverse) {
+  std::mt19937 rng(kSeed);
+  const PoseMat T = random_pose(rng);
+  Vec12 wc, cp;
+  store_world_to_camera(T, Parameterization::kSE3, Convention::kWorldToCamera, wc.data());
+  store_world_to_camera(T, Parameterization::kSE3, Convention::kCameraPose, cp.data());
+  const Mat3 R = T.leftCols<3>();
+  EXPECT_LT(testing::relative_error(wc.head<9>(), Eigen::Map<const Vec<9>>(R.data())), 1e-15);
+  const Mat3 Rt = R.transpose();
+  EXPECT_LT(testing::relative_error(cp.head<9>(), Eigen::Map<const Vec<9>>(Rt.data())), 1e-15);
+  EXPECT_LT(testing::relative_error(cp.tail<3>(), -Rt * T.col(3)), 1e-14);
+  // the camera centre of a camera-pose block is the BAL camera centre −Rᵀt
+}
+
+TEST(PoseStorage, QuaternionsAreStoredUnitAndCanonical) {
+  std::mt19937 rng(kSeed);
+  for (int trial = 0; trial < 20; ++trial) {
+    const PoseMat T = random_pose(rng);
+    for (Convention c : kAllConventions) {
+      PoseQuat block;
+      store_world_to_camera(T, Parameterization::kSE3Quat, c, block.data());
+      ASSERT_NEAR(block.tail<4>().norm(), 1.0, 1e-14);
+      ASSERT_GE(block[3], 0.0);
+    }
+  }
+}
+
+TEST(FlipBalPinholeFrame, IsARotationByPiAboutXAndItsOwnInverse) {
+  std::mt19937 rng(kSeed);
+  const PoseMat T = random_pose(rng);
+  const PoseMat F = flip_bal_pinhole_frame(T);
+  EXPECT_LT(testing::relative_error(flip_bal_pinhole_frame(F), T), 1e-16);
+  const Mat3 RF = F.leftCols<3>();
+  EXPECT_NEAR(RF.determinant(), 1.0, 1e-12);
+  EXPECT_EQ(F.row(0), T.row(0));
+  EXPECT_EQ(F.row(1), -T.row(1));
+  EXPECT_EQ(F.row(2), -T.row(2));
+}
+
+// ---- BaProblem -----------------------------------------------------------------------------
+
+BalScene test_scene(double k1 = 0.02, double k2 = 0.001) {
+  GeneratorOptions options;
+  options.num_cameras = 5;
+  options.num_points = 40;
+  options.k1 = k1;
+  options.k2 = k2;
+  options.seed = kSeed;
+  BalScene scene = generate_scene(options);
+  PerturbOptions perturb;
+  perturb.rotation_sigma = 0.5;
+  perturb.translation_sigma = 0.05;
+  perturb.point_sigma = 0.05;
+  perturb.seed = kSeed;
+  perturb_scene(&scene, perturb);
+  return scene;
+}
+
+// The BAL residual of every observation, straight from camera_models.h.
+std::vector<Vec2> reference_residuals(const BalScene& scene) {
+  std::vector<Vec2> residuals;
+  for (const BalObservation& o : scene.observations) {
+    const BalCamera& c = scene.cameras[o.camera];
+    const double camera[6] = {c.angle_axis[0], c.angle_axis[1], c.angle_axis[2],
+                              c.t[0],          c.t[1],          c.t[2]};
+    const double k[3] = {c.f, c.k1, c.k2};
+    residuals.push_back(
+        bal_project_camera_point(bal_world_to_camera(camera, scene.points[o.point]), k) - o.uv);
+  }
+  return residuals;
+}
+
+PoseMat bal_world_to_camera_matrix(const BalCamera& c) {
+  Mat3 R;
+  ceres::AngleAxisToRotationMatrix(c.angle_axis.data(), R.data());
+  PoseMat T;
+  T << R, c.t;
+  return T;
+}
+
+std::vector<double> problem_residuals(BaProblem* problem) {
+  ceres::Problem::EvaluateOptions options;
+  options.apply_loss_function = false;
+  std::vector<double> residuals;
+  EXPECT_TRUE(problem->problem().Evaluate(options, nullptr, &residuals, nullptr, nullptr));
+  return residuals;
+}
+
+struct BuildCase {
+  Parameterization parameterization;
+  Convention convention;
+  UpdateSide update;
+  CameraModel camera_model;
+};
+
+void PrintTo(const BuildCase& c, std::ostream* os) {
+  *os << to_string(c.parameterization) << ' ' << to_string(c.convention) << ' '
+      << (c.update == UpdateSide::kLeft ? "left " : "right ") << to_string(c.camera_model);
+}
+
+std::vector<BuildCase> all_build_cases() {
+  std::vector<BuildCase> cases;
+  for (Parameterization p : kAllParameterizations) {
+    for (Convention c : kAllConventions) {
+      cases.push_back({p, c, UpdateSide::kLeft, CameraModel::kBal});
+      if (has_update_side(p)) cases.push_back({p, c, UpdateSide::kRight, CameraModel::kBal});
+    }
+  }
+  return cases;
+}
+
+std::string build_case_name(const ::testing::TestParamInfo<BuildCase>& info) {
+  std::string name = to_string(info.param.parameterization) + "_" +
+                     to_string(info.param.convention) +
+                     (info.param.update == UpdateSide::kLeft ? "_left" : "_right");
+  for (char& ch : name) {
+    if (ch == '-') ch = '_';
+  }
+  return name;
+}
+
+class BaProblemTest : public ::testing::TestWithParam<BuildCase> {
+ protected:
+  BuildOptions options() const {
+    BuildOptions o;
+    o.parameterization = GetParam().parameterization;
+    o.convention = GetParam().convention;
+    o.update = GetParam().update;
+    o.camera_model = GetParam().camera_model;
+    return o;
+  }
+};
+
+TEST_P(BaProblemTest, CostAndRmsMatchTheBalReference) {
+  const BalScene scene = test_scene();
+  const BaProblem problem(scene, options());
+  double sum_sq = 0.0;
+  for (const Vec2& r : reference_residuals(scene)) sum_sq += r.squaredNorm();
+  ASSERT_GT(sum_sq, 0.0);
+  EXPECT_NEAR(problem.cost(), 0.5 * sum_sq, 1e-9 * sum_sq);
+  EXPECT_NEAR(problem.rms_reprojection_error_px(), std::sqrt(sum_sq / scene.num_observations()),
+              1e-9 * std::sqrt(sum_sq));
+}
+
+TEST_P(BaProblemTest, ResidualsAreInObservationOrder) {
+  const BalScene scene = test_scene();
+  BaProblem problem(scene, options());
+  const std::vector<double> residuals = problem_residuals(&problem);
+  const std::vector<Vec2> expected = reference_residuals(scene);
+  ASSERT_EQ(residuals.size(), 2 * expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) {
+    ASSERT_LT(testing::relative_error(Vec2(residuals[2 * i], residuals[2 * i + 1]), expected[i]),
+              1e-9)
+        << "observation " << i;
+  }
+}
+
+TEST_P(BaProblemTest, ToSceneReturnsTheInputScene) {
+  const BalScene scene = test_scene();
+  const BaProblem problem(scene, options());
+  const BalScene back = problem.to_scene();
+  ASSERT_EQ(back.num_cameras(), scene.num_cameras());
+  ASSERT_EQ(back.num_points(), scene.num_points());
+  ASSERT_EQ(back.num_observations(), scene.num_observations());
+  for (int i = 0; i < scene.num_cameras(); ++i) {
+    const BalCamera &a = scene.cameras[i], &b = back.cameras[i];
+    ASSERT_LT(testing::relative_error(bal_world_to_camera_matrix(b), bal_world_to_camera_matrix(a)),
+              1e-12)
+        << "camera " << i;
+    ASSERT_LT(testing::relative_error(problem.camera_world_to_camera(i),
+                                      bal_world_to_camera_matrix(a)),
+              1e-12);
+    ASSERT_EQ(b.f, a.f);
+    ASSERT_EQ(b.k1, a.k1);
+    ASSERT_EQ(b.k2, a.k2);
+  }
+  for (int j = 0; j < scene.num_points(); ++j) ASSERT_EQ(back.points[j], scene.points[j]);
+  for (int k = 0; k < scene.num_observations(); ++k) {
+    ASSERT_EQ(back.observations[k].camera, scene.observations[k].camera);
+    ASSERT_EQ(back.observations[k].point, scene.observations[k].point);
+    ASSERT_EQ(back.observations[k].uv, scene.observations[k].uv);
+  }
+}
+
+TEST_P(BaProblemTest, BlocksHaveTheParameterizationsSizesAndManifold) {
+  const BalScene scene = test_scene();
+  BaProblem problem(scene, options());
+  const Parameterization p = GetParam().parameterization;
+  ceres::Problem& cp = problem.problem();
+  EXPECT_EQ(problem.num_cameras(), scene.num_cameras());
+  EXPECT_EQ(problem.num_points(), scene.num_points());
+  EXPECT_EQ(cp.NumResidualBlocks(), scene.num_observations());
+  EXPECT_EQ(problem.pose_ambient_size(), pose_ambient_size(p));
+  EXPECT_EQ(problem.pose_tangent_size(), pose_tangent_size(p));
+  for (int i = 0; i < scene.num_cameras(); ++i) {
+    ASSERT_EQ(cp.ParameterBlockSize(problem.pose_block(i)), pose_ambient_size(p));
+    ASSERT_EQ(cp.ParameterBlockTangentSize(problem.pose_block(i)), pose_tangent_size(p));
+    ASSERT_EQ(cp.GetManifold(problem.pose_block(i)) != nullptr, has_manifold(p));
+    ASSERT_EQ(cp.ParameterBlockSize(problem.intrinsics_block(i)), 3);
+    ASSERT_FALSE(cp.IsParameterBlockConstant(problem.pose_block(i)));
+  }
+  EXPECT_EQ(cp.NumParameterBlocks(), 2 * scene.num_cameras() + scene.num_points());
+}
+
+TEST_P(BaProblemTest, OrderingEliminatesPointsFirst) {
+  const BalScene scene = test_scene();
+  BaProblem problem(scene, options());
+  ceres::Solver::Options solver_options;
+  problem.set_ordering(&solver_options);
+  const auto& ordering = *solver_options.linear_solver_ordering;
+  EXPECT_EQ(ordering.NumElements(), problem.problem().NumParameterBlocks());
+  EXPECT_EQ(ordering.NumGroups(), 2);
+  for (int j = 0; j < scene.num_points(); ++j) {
+    ASSERT_EQ(ordering.GroupId(problem.point_block(j)), 0);
+  }
+  for (int i = 0; i < scene.num_cameras(); ++i) {
+    ASSERT_EQ(ordering.GroupId(problem.pose_block(i)), 1);
+    ASSERT_EQ(ordering.GroupId(problem.intrinsics_block(i)), 1);
+  }
+}
+
+TEST_P(BaProblemTest, ASolveMovesTheSceneAndLowersTheCost) {
+  const BalScene scene = test_scene();
+  BaProblem problem(scene, options());
+  const double before = problem.cost();
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
+  solver_options.max_num_iterations = 5;
+  problem.set_ordering(&solver_options);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem.problem(), &summary);
+  ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
+  EXPECT_LT(problem.cost(), 0.1 * before);
+  EXPECT_NEAR(problem.cost(), summary.final_cost, 1e-9 * before);
+  // to_scene() reflects the solved parameters.
+  const BaProblem rebuilt(problem.to_scene(), options());
+  EXPECT_NEAR(rebuilt.cost(), problem.cost(), 1e-8 * before);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllParameterizations, BaProblemTest, ::testing::ValuesIn(all_build_cases()),
+                         build_case_name);
+
+TEST(BaProblemOptions, FixIntrinsicsHoldsEveryIntrinsicsBlock) {
+  const BalScene scene = test_scene();
+  BuildOptions options;
+  options.fix_intrinsics = true;
+  BaProblem problem(scene, options);
+  for (int i = 0; i < scene.num_cameras(); ++i) {
+    EXPECT_TRUE(problem.problem().IsParameterBlockConstant(problem.intrinsics_block(i)));
+    EXPECT_FALSE(problem.problem().IsParameterBlockConstant(problem.pose_block(i)));
+  }
+}
+
+TEST(BaProblemOptions, FixedCamerasAndPointsAreConstant) {
+  const BalScene scene = test_scene();
+  BuildOptions options;
+  options.fixed_cameras = {0, 2};
+  options.fixed_points = {1, 5};
+  BaProblem problem(scene, options);
+  const ceres::Problem& p = problem.problem();
+  for (int i = 0; i < scene.num_cameras(); ++i) {
+    const bool fixed = i == 0 || i == 2;
+    EXPECT_EQ(p.IsParameterBlockConstant(problem.pose_block(i)), fixed) << i;
+    EXPECT_EQ(p.IsParameterBlockConstant(problem.intrinsics_block(i)), fixed) << i;
+  }
+  for (int j = 0; j < scene.num_points(); ++j) {
+    EXPECT_EQ(p.IsParameterBlockConstant(problem.point_block(j)), j == 1 || j == 5) << j;
+  }
+}
+
+TEST(BaProblemOptions, BadOptionsThrowInvalidValueError) {
+  const BalScene scene = test_scene();
+  auto build = [&](auto&& edit) {
+    BuildOptions options;
+    edit(options);
+    return BaProblem(scene, options);
+  };
+  EXPECT_THROW(build([](BuildOptions& o) { o.loss = "tukey"; }), InvalidValueError);
+  EXPECT_THROW(build([](BuildOptions& o) { o.loss = "huber", o.loss_scale = 0.0; }),
+               InvalidValueError);
+  EXPECT_THROW(build([](BuildOptions& o) { o.loss_scale = std::nan(""); }), InvalidValueError);
+  EXPECT_THROW(build([](BuildOptions& o) { o.fixed_cameras = {-1}; }), InvalidValueError);
+  EXPECT_THROW(build([&](BuildOptions& o) { o.fixed_cameras = {scene.num_cameras()}; }),
+               InvalidValueError);
+  EXPECT_THROW(build([&](BuildOptions& o) { o.fixed_points = {scene.num_points()}; }),
+               InvalidValueError);
+  EXPECT_THROW(build([](BuildOptions& o) {
+                 o.camera_model = CameraModel::kPinhole;
+                 o.parameterization = Parameterization::kYPR;
+               }),
+               InvalidValueError);
+  BalScene broken = scene;
+  broken.observations[3].point = scene.num_points();
+  EXPECT_THROW(BaProblem(broken, BuildOptions()), InvalidValueError);
+  broken = scene;
+  broken.observations[0].camera = -1;
+  EXPECT_THROW(BaProblem(broken, BuildOptions()), InvalidValueError);
+}
+
+TEST(BaProblemOptions, LossIsAppliedAsCeresDefinesIt) {
+  BalScene scene = test_scene();
+  scene.observations[0].uv += Vec2(40.0, -30.0);  // an outlier
+  const std::vector<Vec2> residuals = reference_residuals(scene);
+  const double scale = 2.0;
+  const std::vector<std::pair<std::string, std::shared_ptr<ceres::LossFunction>>> losses = {
+      {"none", nullptr},
+      {"huber", std::make_shared<ceres::HuberLoss>(scale)},
+      {"cauchy", std::make_shared<ceres::CauchyLoss>(scale)},
+      {"soft_l1", std::make_shared<ceres::SoftLOneLoss>(scale)}};
+  for (const auto& [name, loss] : losses) {
+    BuildOptions options;
+    options.loss = name;
+    options.loss_scale = scale;
+    const BaProblem problem(scene, options);
+    double expected = 0.0;
+    for (const Vec2& r : residuals) {
+      double rho[3] = {r.squaredNorm(), 1.0, 0.0};
+      if (loss) loss->Evaluate(r.squaredNorm(), rho);
+      expected += 0.5 * rho[0];
+    }
+    EXPECT_NEAR(problem.cost(), expected, 1e-9 * expected) << name;
+    double sum_sq = 0.0;
+    for (const Vec2& r : residuals) sum_sq += r.squaredNorm();
+    EXPECT_NEAR(problem.rms_reprojection_error_px(), std::sqrt(sum_sq / residuals.size()), 1e-9)
+        << name << ": the RMS ignores the loss";
+  }
+}
+
+TEST(BaProblemOptions, CameraWithoutObservationsIsKeptButNotInTheProblem) {
+  BalScene scene = test_scene();
+  BalCamera extra;
+  extra.angle_axis = Vec3(0.1, 0.2, 0.3);
+  extra.t = Vec3(1, 2, 3);
+  extra.f = 321;
+  scene.cameras.push_back(extra);
+  BuildOptions options;
+  options.fixed_cameras = {scene.num_cameras() - 1};
+  BaProblem problem(scene, options);
+  const int last = scene.num_cameras() - 1;
+  EXPECT_FALSE(problem.problem().HasParameterBlock(problem.pose_block(last)));
+  ceres::Solver::Options solver_options;
+  problem.set_ordering(&solver_options);
+  EXPECT_EQ(solver_options.linear_solver_ordering->NumElements(),
+            problem.problem().NumParameterBlocks());
+  const BalScene back = problem.to_scene();
+  ASSERT_EQ(back.num_cameras(), scene.num_cameras());
+  EXPECT_EQ(back.cameras[last].f, 321);
+  EXPECT_LT(testing::relative_error(back.cameras[last].angle_axis, extra.angle_axis), 1e-14);
+}
+
+TEST(BaProblemOptions, MovedProblemKeepsItsBlocks) {
+  const BalScene scene = test_scene();
+  BaProblem original(scene, BuildOptions());
+  const double cost = original.cost();
+  double* pose = original.pose_block(1);
+  BaProblem moved(std::move(original));
+  EXPECT_EQ(moved.pose_block(1), pose);
+  EXPECT_TRUE(moved.problem().HasParameterBlock(pose));
+  EXPECT_EQ(moved.cost(), cost);
+}
+
+// ---- pinhole model from a BAL scene --------------------------------------------------------
+
+class PinholeFromBalTest : public ::testing::TestWithParam<BuildCase> {};
+
+TEST_P(PinholeFromBalTest, ResidualsAreTheBalOnesWithVFlipped) {
+  const BalScene scene = test_scene(0.0, 0.0);  // the pinhole model has no distortion
+  BuildOptions options;
+  options.parameterization = GetParam().parameterization;
+  options.convention = GetParam().convention;
+  options.update = GetParam().update;
+  BaProblem bal(scene, options);
+  options.camera_model = CameraModel::kPinhole;
+  BaProblem pinhole(scene, options);
+  const std::vector<double> r_bal = problem_residuals(&bal);
+  const std::vector<double> r_pin = problem_residuals(&pinhole);
+  ASSERT_EQ(r_bal.size(), r_pin.size());
+  for (size_t i = 0; i < r_bal.size(); i += 2) {
+    const double scale = std::max(1.0, std::abs(r_bal[i]) + std::abs(r_bal[i + 1]));
+    ASSERT_NEAR(r_pin[i], r_bal[i], 1e-9 * scale) << "observation " << i / 2;
+    ASSERT_NEAR(r_pin[i + 1], -r_bal[i + 1], 1e-9 * scale) << "observation " << i / 2;
+  }
+  EXPECT_NEAR(pinhole.cost(), bal.cost(), 1e-9 * bal.cost());
+  EXPECT_NEAR(pinhole.rms_reprojection_error_px(), bal.rms_reprojection_error_px(), 1e-9);
+  EXPECT_EQ(pinhole.intrinsics_size(), 4);
+  const double* k = pinhole.intrinsics_block(0);
+  EXPECT_EQ(k[0], scene.cameras[0].f);
+  EXPECT_EQ(k[1], scene.cameras[0].f);
+  EXPECT_EQ(k[2], 0.0);
+  EXPECT_EQ(k[3], 0.0);
+}
+
+TEST_P(PinholeFromBalTest, ToSceneUndoesTheFrameFlip) {
+  const BalScene scene = test_scene(0.0, 0.0);
+  BuildOptions options;
+  options.parameterization = GetParam().parameterization;
+  options.convention = GetParam().convention;
+  options.camera_model = CameraModel::kPinhole;
+  const BaProblem pinhole(scene, options);
+  const BalScene back = pinhole.to_scene();
+  for (int i = 0; i < scene.num_cameras(); ++i) {
+    ASSERT_LT(testing::relative_error(bal_world_to_camera_matrix(back.cameras[i]),
+                                      bal_world_to_camera_matrix(scene.cameras[i])),
+              1e-12);
+    ASSERT_LT(testing::relative_error(pinhole.camera_world_to_camera(i),
+                                      bal_world_to_camera_matrix(scene.cameras[i])),
+              1e-12);
+    ASSERT_EQ(back.cameras[i].f, scene.cameras[i].f);
+    ASSERT_EQ(back.cameras[i].k1, 0.0);
+    ASSERT_EQ(back.cameras[i].k2, 0.0);
+  }
+  for (int k = 0; k < scene.num_observations(); ++k) {
+    ASSERT_EQ(back.observations[k].uv, scene.observations[k].uv);
+  }
+}
+
+std::vector<BuildCase> pinhole_cases() {
+  std::vector<BuildCase> cases;
+  for (Parameterization p : {Parameterization::kSE3, Parameterization::kSE3Decoupled}) {
+    for (Convention c : kAllConventions) {
+      for (UpdateSide s : {UpdateSide::kLeft, UpdateSide::kRight}) {
+        cases.push_back({p, c, s, CameraModel::kPinhole});
+      }
+    }
+  }
+  return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(MatrixParameterizations, PinholeFromBalTest,
+                         ::testing::ValuesIn(pinhole_cases()), build_case_name);
+
+}  // namespace
+}  // namespace se3ba
