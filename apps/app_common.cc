@@ -115,9 +115,9 @@ void check_not_same_file(const std::string& input, const std::string& output,
   namespace fs = std::filesystem;
   if (output.empty()) return;
   std::error_code ec;
-  const bool same = fs::exists(output, ec) ? fs::equivalent(input, output, ec)
-                                           : fs::weakly_canonical(input, ec) ==
-                                                 fs::weakly_canonical(output, ec);
+  const bool same = fs::exists(output, ec)
+                        ? fs::equivalent(input, output, ec)
+                        : fs::weakly_canonical(input, ec) == fs::weakly_canonical(output, ec);
   if (same) {
     throw UsageError("--" + flag + "=" + output +
                      " names the input file; refusing to overwrite the input");

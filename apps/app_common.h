@@ -4,10 +4,9 @@
 #pragma once
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "se3ba/core/errors.h"
 
@@ -15,12 +14,12 @@ namespace se3ba {
 
 // Exit status of ba_solve, ba_compare and bal_tool (documented in their --help).
 enum ExitCode : int {
-  kExitOk = 0,              // converged, or hit a limit with a usable solution
-  kExitInternalError = 1,   // a bug: an unexpected exception
-  kExitBadInput = 2,        // bad flag, flag value, malformed or invalid scene file
-  kExitSolverFailure = 3,   // the solver (or the covariance estimation) failed
-  kExitIoError = 4,         // a file cannot be opened, read or written
-  kExitInterrupted = 5,     // stopped by SIGINT (outputs hold the last accepted iterate)
+  kExitOk = 0,             // converged, or hit a limit with a usable solution
+  kExitInternalError = 1,  // a bug: an unexpected exception
+  kExitBadInput = 2,       // bad flag, flag value, malformed or invalid scene file
+  kExitSolverFailure = 3,  // the solver (or the covariance estimation) failed
+  kExitIoError = 4,        // a file cannot be opened, read or written
+  kExitInterrupted = 5,    // stopped by SIGINT (outputs hold the last accepted iterate)
 };
 
 // A bad command line: a missing or contradictory flag, an unknown flag value.

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "apps/app_common.h"
 #include "apps/compare.h"
@@ -19,7 +20,8 @@
 DEFINE_string(input, "", "BAL scene (.txt, or .txt.bz2).");
 DEFINE_string(parameterizations, "ypr,quat,quat_manifold,se3,se3_decoupled,angle_axis_autodiff",
               "Comma-separated parameterizations to run, in this order.");
-DEFINE_string(out_dir, "", "Directory for trace.csv, summary.md, report.json and the plots "
+DEFINE_string(out_dir, "",
+              "Directory for trace.csv, summary.md, report.json and the plots "
               "(created if missing).");
 DEFINE_string(gnuplot, "gnuplot", "gnuplot executable (name in PATH or path); empty: no plots.");
 DEFINE_bool(progress, false, "Print Ceres' per-iteration progress lines of every run.");
@@ -34,6 +36,12 @@ constexpr char kUsage[] =
     "Writes DIR/trace.csv, DIR/summary.md, DIR/report.json, DIR/cost_vs_iteration.svg and\n"
     "DIR/cost_vs_time.svg (the plots need gnuplot; without it the tool says so and writes the\n"
     "rest). Exit status: 0 done; 2 bad input; 3 every run failed; 4 I/O error; 5 interrupted.";
+
+std::string number(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
 
 int run() {
   if (FLAGS_input.empty()) throw UsageError("--input is required (a BAL .txt or .txt.bz2 file)");
@@ -78,19 +86,19 @@ int run() {
   for (const CompareRun& run : runs) traces.push_back({run.name, &run.result.trace});
   write_trace_csv(dir + "trace.csv", traces, "parameterization");
   const std::string heading =
-      "# ba_compare: " + FLAGS_input + "\n\n" + std::to_string(scene.num_cameras()) +
-      " cameras, " + std::to_string(scene.num_points()) + " points, " +
-      std::to_string(scene.num_observations()) + " observations; convention " +
-      to_string(builds.front().convention) + ", update " + update_side_name(builds.front().update) +
-      "; linear solver " + ceres::LinearSolverTypeToString(solver.linear_solver_type) + ", " +
+      "# ba_compare: " + FLAGS_input + "\n\n" + std::to_string(scene.num_cameras()) + " cameras, " +
+      std::to_string(scene.num_points()) + " points, " + std::to_string(scene.num_observations()) +
+      " observations; convention " + to_string(builds.front().convention) + ", update " +
+      update_side_name(builds.front().update) + "; linear solver " +
+      ceres::LinearSolverTypeToString(solver.linear_solver_type) + ", " +
       ceres::TrustRegionStrategyTypeToString(solver.trust_region_strategy_type) + ", at most " +
       std::to_string(solver.max_num_iterations) + " iterations" +
-      (perturbs(perturb) ? "; start perturbed (rotation_sigma " +
-                               std::to_string(perturb.rotation_sigma) + " deg, translation_sigma " +
-                               std::to_string(perturb.translation_sigma) + ", point_sigma " +
-                               std::to_string(perturb.point_sigma) + ", seed " +
-                               std::to_string(perturb.seed) + ")"
-                         : std::string("; start as in the file")) +
+      (perturbs(perturb)
+           ? "; start perturbed (rotation_sigma " + number(perturb.rotation_sigma) +
+                 " deg, translation_sigma " + number(perturb.translation_sigma) + ", point_sigma " +
+                 number(perturb.point_sigma) + ", seed " + std::to_string(perturb.seed) + ")"
+           : std::string("; start as in the file")) +
+      (builds.front().fix_intrinsics ? "; intrinsics fixed" : "; intrinsics free") +
       (interrupted ? "\n\n**Interrupted by SIGINT: later runs are missing.**" : "");
   const std::string summary = summary_markdown(runs, heading);
   write_file_atomically(dir + "summary.md", [&](std::ostream& out) { out << summary; });

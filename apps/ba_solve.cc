@@ -25,7 +25,8 @@ DEFINE_string(covariance, "", "Estimate camera pose covariances and write them a
 DEFINE_string(covariance_gauge, "fix_first_camera",
               "fix_first_camera (hold the first camera and one point coordinate: the scale) or "
               "null_space (pseudo-inverse, DENSE_SVD with null_space_rank = 7; small problems)");
-DEFINE_double(covariance_pixel_sigma, 1.0, "Observation noise std in pixels (scales the "
+DEFINE_double(covariance_pixel_sigma, 1.0,
+              "Observation noise std in pixels (scales the "
               "covariances by its square).");
 DEFINE_string(covariance_cameras, "", "Comma-separated camera indices to report (default all).");
 DEFINE_int32(covariance_max_cameras, 100, "Report at most this many cameras (the first ones).");
@@ -76,10 +77,12 @@ int run() {
   const PerturbOptions perturb = perturb_options_from_flags();
   CovarianceOptions cov_options;
   if (!FLAGS_covariance.empty()) cov_options = covariance_options_from_flags(solver.num_threads);
-  for (const auto& [flag, path] :
-       {std::pair<std::string, std::string>{"output", FLAGS_output},
-        {"initial_ply", FLAGS_initial_ply}, {"final_ply", FLAGS_final_ply},
-        {"report", FLAGS_report}, {"trace", FLAGS_trace}, {"covariance", FLAGS_covariance}}) {
+  for (const auto& [flag, path] : {std::pair<std::string, std::string>{"output", FLAGS_output},
+                                   {"initial_ply", FLAGS_initial_ply},
+                                   {"final_ply", FLAGS_final_ply},
+                                   {"report", FLAGS_report},
+                                   {"trace", FLAGS_trace},
+                                   {"covariance", FLAGS_covariance}}) {
     check_not_same_file(FLAGS_input, path, flag);
   }
   install_sigint_handler();
@@ -97,9 +100,9 @@ int run() {
   if (!FLAGS_initial_ply.empty()) write_ply(FLAGS_initial_ply, scene);
 
   std::cout << "ba_solve: " << FLAGS_input << ": " << scene.num_cameras() << " cameras, "
-            << scene.num_points() << " points, " << scene.num_observations()
-            << " observations; " << to_string(build.parameterization) << ", "
-            << to_string(build.convention) << ", " << update_side_name(build.update) << "\n";
+            << scene.num_points() << " points, " << scene.num_observations() << " observations; "
+            << to_string(build.parameterization) << ", " << to_string(build.convention) << ", "
+            << update_side_name(build.update) << "\n";
   solver.minimizer_progress_to_stdout = FLAGS_progress;
   const SolveResult result = solve_problem(&problem, solver, FLAGS_debug_raise_sigint_at_iteration);
   if (FLAGS_full_report) std::cout << result.summary.FullReport() << "\n";
@@ -149,21 +152,20 @@ int run() {
     outputs["trace"] = FLAGS_trace;
   }
   if (!FLAGS_report.empty()) {
-    nlohmann::json report = {
-        {"tool", "ba_solve"},
-        {"machine", machine_json()},
-        {"input",
-         {{"path", FLAGS_input},
-          {"num_cameras", scene.num_cameras()},
-          {"num_points", scene.num_points()},
-          {"num_observations", scene.num_observations()}}},
-        {"model", build_options_json(build)},
-        {"parameterization", to_string(build.parameterization)},
-        {"perturbation", perturb_options_json(perturb)},
-        {"solver_options", solver_options_json(solver)},
-        {"covariance", covariance_status},
-        {"outputs", outputs},
-        {"exit_code", exit_code}};
+    nlohmann::json report = {{"tool", "ba_solve"},
+                             {"machine", machine_json()},
+                             {"input",
+                              {{"path", FLAGS_input},
+                               {"num_cameras", scene.num_cameras()},
+                               {"num_points", scene.num_points()},
+                               {"num_observations", scene.num_observations()}}},
+                             {"model", build_options_json(build)},
+                             {"parameterization", to_string(build.parameterization)},
+                             {"perturbation", perturb_options_json(perturb)},
+                             {"solver_options", solver_options_json(solver)},
+                             {"covariance", covariance_status},
+                             {"outputs", outputs},
+                             {"exit_code", exit_code}};
     report.update(solve_result_json(result));
     write_json_file(FLAGS_report, report);
   }

@@ -15,7 +15,8 @@
 #include "se3ba/problems/stats.h"
 
 DEFINE_string(input, "", "Input BAL scene (perturb, convert, stats).");
-DEFINE_string(output, "", "Output file (generate, perturb, convert): BAL .txt, .txt.bz2 "
+DEFINE_string(output, "",
+              "Output file (generate, perturb, convert): BAL .txt, .txt.bz2 "
               "(compressed) or, for convert, .ply.");
 DEFINE_string(json, "", "stats: also write the statistics as JSON here.");
 DEFINE_string(layout, "ring", "generate: ring, trajectory or nadir.");
@@ -28,7 +29,8 @@ DEFINE_double(k2, 0, "generate: radial distortion k2.");
 DEFINE_double(min_track, 2, "generate: every point is seen by at least this many cameras.");
 DEFINE_double(image_half_size, 0, "generate: image half size in pixels (0: 0.8 * focal).");
 DEFINE_double(scale, 10, "generate: scene size (ring radius, nadir height).");
-DEFINE_string(up_axis, "z", "generate: world up axis, z or x (x puts nadir cameras at pitch "
+DEFINE_string(up_axis, "z",
+              "generate: world up axis, z or x (x puts nadir cameras at pitch "
               "-90 degrees: the YPR gimbal lock).");
 DEFINE_int32(seed, 1, "generate: random seed.");
 
@@ -80,7 +82,8 @@ void check_flags_apply(const std::string& command) {
 }
 
 bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 BalScene read_input() {
@@ -159,8 +162,8 @@ int stats() {
 
 int run(int argc, char** argv) {
   if (argc != 2 || command_flags().count(argv[1]) == 0) {
-    throw UsageError(std::string(argc < 2 ? "no command given" : "unknown command '" +
-                                                                     std::string(argv[1]) + "'") +
+    throw UsageError(std::string(argc < 2 ? "no command given"
+                                          : "unknown command '" + std::string(argv[1]) + "'") +
                      (argc > 2 ? " (or extra arguments)" : "") +
                      "; expected one of: generate, perturb, convert, stats (see --help)");
   }

@@ -70,7 +70,8 @@ std::string summary_markdown(const std::vector<CompareRun>& runs, const std::str
   out << heading << "\n\n";
   out << "Best final cost among the runs: " << (std::isfinite(best) ? fmt("%.9e", best) : "none")
       << ". \"to 1e-4\" / \"to 1e-6\": the first iteration (and the wall time) at which a run's "
-         "cost is within that relative distance of the best final cost; \"—\" if never.\n\n";
+         "cost is within that relative distance of the best final cost; \"—\" if never. "
+         "\"iterations\": as Ceres counts them (iteration 0 included).\n\n";
   out << "| parameterization | final cost | RMS px | iterations | iters to 1e-4 | time to 1e-4 "
          "(s) | iters to 1e-6 | time to 1e-6 (s) | total time (s) | termination |\n";
   out << "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |\n";
@@ -85,8 +86,8 @@ std::string summary_markdown(const std::vector<CompareRun>& runs, const std::str
     const auto cell_time = [](const Reach& r) {
       return r.reached ? fmt("%.3f", r.time_s) : std::string("—");
     };
-    out << "| " << run.name << " | "
-        << (usable ? fmt("%.9e", s.final_cost) : std::string("failed")) << " | "
+    out << "| " << run.name << " | " << (usable ? fmt("%.9e", s.final_cost) : std::string("failed"))
+        << " | "
         << (std::isfinite(run.result.final_rms_px) ? fmt("%.4f", run.result.final_rms_px) : "—")
         << " | " << s.num_successful_steps + s.num_unsuccessful_steps << " | " << cell_iter(r4)
         << " | " << cell_time(r4) << " | " << cell_iter(r6) << " | " << cell_time(r6) << " | "
@@ -114,8 +115,8 @@ std::string gnuplot_script(const std::vector<CompareRun>& runs, const std::strin
         continue;  // log scale: only positive, finite costs
       }
       const double excess = std::isfinite(best) ? (cost - best) / best : 0.0;
-      out << (by_time ? trace[k].cumulative_time_s : static_cast<double>(trace[k].iteration))
-          << " " << cost << " " << (excess > 0 ? excess : 0.0) << "\n";
+      out << (by_time ? trace[k].cumulative_time_s : static_cast<double>(trace[k].iteration)) << " "
+          << cost << " " << (excess > 0 ? excess : 0.0) << "\n";
     }
     out << "EOD\n";
   }
@@ -162,8 +163,7 @@ void render_plot(const std::string& gnuplot, const std::vector<CompareRun>& runs
   fs::remove(script, ec);
   if (run.exit_code != 0 || !fs::exists(tmp_svg) || fs::file_size(tmp_svg, ec) == 0) {
     fs::remove(tmp_svg, ec);
-    throw FileIoError("gnuplot (" + gnuplot + ") failed to render " + svg_path + ": " +
-                      run.output);
+    throw FileIoError("gnuplot (" + gnuplot + ") failed to render " + svg_path + ": " + run.output);
   }
   fs::rename(tmp_svg, target, ec);
   if (ec) {

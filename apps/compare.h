@@ -19,7 +19,8 @@ struct CompareRun {
 // candidate cost in its row, so such rows keep the previous accepted cost.
 std::vector<double> iterate_costs(const std::vector<TraceRow>& trace);
 
-// The first trace row whose current-iterate cost (iterate_costs) is within rel_tol of `target`: cost <= target·(1 + rel_tol).
+// The first trace row whose current-iterate cost (iterate_costs) is within rel_tol of `target`:
+// cost <= target·(1 + rel_tol).
 struct Reach {
   bool reached = false;
   int iteration = 0;
@@ -35,8 +36,8 @@ double best_final_cost(const std::vector<CompareRun>& runs);
 std::string summary_markdown(const std::vector<CompareRun>& runs, const std::string& heading);
 
 // The gnuplot script drawing one curve per run against iteration (x = "iteration") or wall time
-// (x = "time"), as SVG into `svg_path`: above the current-iterate cost (log scale), below its relative excess
-// over the best final cost (log scale), where small differences between runs show.
+// (x = "time"), as SVG into `svg_path`: above the current-iterate cost (log scale), below its
+// relative excess over the best final cost (log scale), where small differences between runs show.
 std::string gnuplot_script(const std::vector<CompareRun>& runs, const std::string& x,
                            const std::string& title, const std::string& svg_path);
 

@@ -18,7 +18,7 @@
 namespace se3ba {
 namespace {
 
-constexpr int kGaugeDof = 7;          // rotation 3, translation 3, scale 1
+constexpr int kGaugeDof = 7;           // rotation 3, translation 3, scale 1
 constexpr double kTangentStep = 1e-6;  // central-difference step for the tangent → ε map
 
 PoseMat world_to_camera_inverse(const PoseMat& T_cam_world) { return inverse(T_cam_world); }
@@ -131,8 +131,8 @@ GaugeFixing choose_gauge_fixing(const BalScene& scene) {
   std::vector<int> track(scene.num_points(), 0);
   std::vector<int> seen(scene.num_cameras(), 0);
   for (const BalObservation& o : scene.observations) ++track[o.point], ++seen[o.camera];
-  gauge.camera = static_cast<int>(std::find_if(seen.begin(), seen.end(), [](int n) { return n > 0; }) -
-                                  seen.begin());
+  gauge.camera = static_cast<int>(
+      std::find_if(seen.begin(), seen.end(), [](int n) { return n > 0; }) - seen.begin());
   if (gauge.camera == scene.num_cameras()) {
     throw UsageError("covariance: the scene has no observations");
   }
@@ -150,8 +150,7 @@ GaugeFixing choose_gauge_fixing(const BalScene& scene) {
   return gauge;
 }
 
-std::unique_ptr<ceres::Manifold> apply_gauge_fixing(BaProblem* problem,
-                                                    const GaugeFixing& gauge) {
+std::unique_ptr<ceres::Manifold> apply_gauge_fixing(BaProblem* problem, const GaugeFixing& gauge) {
   auto subset = std::make_unique<ceres::SubsetManifold>(3, std::vector<int>{gauge.coordinate});
   problem->problem().SetParameterBlockConstant(problem->pose_block(gauge.camera));
   problem->problem().SetManifold(problem->point_block(gauge.point), subset.get());
@@ -167,11 +166,12 @@ void check_covariance_feasible(BaProblem* problem, const CovarianceOptions& opti
   requested_cameras(options, problem->num_cameras(), &restricted, &note);
   const int n = free_tangent_parameters(problem);
   if (options.gauge == CovarianceGauge::kNullSpace && n > options.max_dense_parameters) {
-    throw UsageError("--covariance_gauge=null_space needs a dense SVD of the Jacobian, and this "
-                     "problem has " + std::to_string(n) +
-                     " free tangent parameters (> --covariance_max_dense_parameters=" +
-                     std::to_string(options.max_dense_parameters) +
-                     "); use --covariance_gauge=fix_first_camera");
+    throw UsageError(
+        "--covariance_gauge=null_space needs a dense SVD of the Jacobian, and this "
+        "problem has " +
+        std::to_string(n) + " free tangent parameters (> --covariance_max_dense_parameters=" +
+        std::to_string(options.max_dense_parameters) +
+        "); use --covariance_gauge=fix_first_camera");
   }
   if (options.gauge == CovarianceGauge::kFixFirstCamera && n > options.max_sparse_parameters) {
     throw UsageError("covariance: the problem has " + std::to_string(n) +
@@ -223,8 +223,9 @@ CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildO
   if (build.parameterization == Parameterization::kQuat) {
     // 7 additive parameters, normalized inside the cost: one null direction per camera. Give the
     // blocks a manifold so the Jacobian has full rank (the pose is unchanged).
-    manifolds.push_back(std::make_unique<
-                        ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::QuaternionManifold>>());
+    manifolds.push_back(
+        std::make_unique<
+            ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::QuaternionManifold>>());
     for (int i = 0; i < problem.num_cameras(); ++i) {
       if (p.HasParameterBlock(problem.pose_block(i))) {
         p.SetManifold(problem.pose_block(i), manifolds.back().get());
@@ -232,9 +233,8 @@ CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildO
     }
   }
   check_covariance_feasible(&problem, options);
-  std::vector<int> cameras =
-      requested_cameras(options, problem.num_cameras(), &result.restricted,
-                        &result.restriction_note);
+  std::vector<int> cameras = requested_cameras(options, problem.num_cameras(), &result.restricted,
+                                               &result.restriction_note);
 
   ceres::Covariance::Options cov_options;
   cov_options.num_threads = options.num_threads;
@@ -261,9 +261,10 @@ CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildO
     if (!p.HasParameterBlock(problem.pose_block(c))) unobserved.push_back(c);
   }
   if (!unobserved.empty()) {
-    cameras.erase(std::remove_if(cameras.begin(), cameras.end(),
-                                 [&](int c) { return !p.HasParameterBlock(problem.pose_block(c)); }),
-                  cameras.end());
+    cameras.erase(
+        std::remove_if(cameras.begin(), cameras.end(),
+                       [&](int c) { return !p.HasParameterBlock(problem.pose_block(c)); }),
+        cameras.end());
     result.restricted = true;
     result.restriction_note += std::string(result.restriction_note.empty() ? "" : "; ") +
                                std::to_string(unobserved.size()) +
@@ -336,47 +337,44 @@ nlohmann::json covariance_json(const CovarianceResult& result, const BuildOption
   }
   nlohmann::json cameras = nlohmann::json::array();
   for (const CameraCovariance& cam : result.cameras) {
-    cameras.push_back({{"camera", cam.camera},
-                       {"held_by_gauge", cam.held_by_gauge},
-                       {"tangent", {{"covariance", matrix_json(cam.tangent_cov)}}},
-                       {"se3",
-                        {{"mean_T_world_cam", matrix_json(cam.T_world_cam)},
-                         {"covariance", matrix_json(cam.se3_cov)}}},
-                       {"ypr",
-                        {{"mean", vector_json(cam.ypr.mean)},
-                         {"covariance", matrix_json(cam.ypr.cov)}}},
-                       {"quat",
-                        {{"mean", vector_json(cam.quat.mean)},
-                         {"covariance", matrix_json(cam.quat.cov)}}}});
+    cameras.push_back(
+        {{"camera", cam.camera},
+         {"held_by_gauge", cam.held_by_gauge},
+         {"tangent", {{"covariance", matrix_json(cam.tangent_cov)}}},
+         {"se3",
+          {{"mean_T_world_cam", matrix_json(cam.T_world_cam)},
+           {"covariance", matrix_json(cam.se3_cov)}}},
+         {"ypr", {{"mean", vector_json(cam.ypr.mean)}, {"covariance", matrix_json(cam.ypr.cov)}}},
+         {"quat",
+          {{"mean", vector_json(cam.quat.mean)}, {"covariance", matrix_json(cam.quat.cov)}}}});
   }
-  return {
-      {"format", "se3ba camera covariances 1"},
-      {"parameterization", to_string(build.parameterization)},
-      {"convention", to_string(build.convention)},
-      {"update", build.update == UpdateSide::kLeft ? "left" : "right"},
-      {"gauge", gauge},
-      {"algorithm", result.algorithm},
-      {"pixel_sigma", result.options.pixel_sigma},
-      {"a_posteriori_pixel_sigma", result.a_posteriori_sigma_px},
-      {"num_cameras_total", result.num_cameras_total},
-      {"num_cameras_reported", static_cast<int>(result.cameras.size())},
-      {"restricted", result.restricted},
-      {"restriction_note", result.restriction_note},
-      {"conventions",
-       {{"matrices", "row-major nested arrays"},
-        {"tangent", "ceres::Covariance in the parameterization's own tangent: " +
-                        result.native_tangent + "; scaled by pixel_sigma^2"},
-        {"se3",
-         "covariance of eps = [t; w] (translation first) in T = exp(eps) * T_world_cam (left "
-         "perturbation, world frame); T_world_cam maps camera-frame points to the world, the "
-         "camera looks down -z (BAL)"},
-        {"ypr",
-         "[x y z yaw pitch roll] of T_world_cam, radians, R = Rz(yaw) Ry(pitch) Rx(roll) "
-         "[Blanco10 (2.18)]; first-order propagation of the se3 covariance"},
-        {"quat",
-         "[x y z qr qx qy qz] of T_world_cam, qr >= 0 [Blanco10 (1.2.2)]; first-order "
-         "propagation of the se3 covariance (rank 6)"}}},
-      {"cameras", cameras}};
+  return {{"format", "se3ba camera covariances 1"},
+          {"parameterization", to_string(build.parameterization)},
+          {"convention", to_string(build.convention)},
+          {"update", build.update == UpdateSide::kLeft ? "left" : "right"},
+          {"gauge", gauge},
+          {"algorithm", result.algorithm},
+          {"pixel_sigma", result.options.pixel_sigma},
+          {"a_posteriori_pixel_sigma", result.a_posteriori_sigma_px},
+          {"num_cameras_total", result.num_cameras_total},
+          {"num_cameras_reported", static_cast<int>(result.cameras.size())},
+          {"restricted", result.restricted},
+          {"restriction_note", result.restriction_note},
+          {"conventions",
+           {{"matrices", "row-major nested arrays"},
+            {"tangent", "ceres::Covariance in the parameterization's own tangent: " +
+                            result.native_tangent + "; scaled by pixel_sigma^2"},
+            {"se3",
+             "covariance of eps = [t; w] (translation first) in T = exp(eps) * T_world_cam (left "
+             "perturbation, world frame); T_world_cam maps camera-frame points to the world, the "
+             "camera looks down -z (BAL)"},
+            {"ypr",
+             "[x y z yaw pitch roll] of T_world_cam, radians, R = Rz(yaw) Ry(pitch) Rx(roll) "
+             "[Blanco10 (2.18)]; first-order propagation of the se3 covariance"},
+            {"quat",
+             "[x y z qr qx qy qz] of T_world_cam, qr >= 0 [Blanco10 (1.2.2)]; first-order "
+             "propagation of the se3 covariance (rank 6)"}}},
+          {"cameras", cameras}};
 }
 
 }  // namespace se3ba

@@ -19,13 +19,12 @@
 
 #include <ceres/manifold.h>
 
+#include <Eigen/Core>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <nlohmann/json.hpp>
 
 #include "se3ba/core/gaussian.h"
 #include "se3ba/problems/builder.h"
@@ -39,10 +38,10 @@ std::string to_string(CovarianceGauge gauge);
 
 struct CovarianceOptions {
   CovarianceGauge gauge = CovarianceGauge::kFixFirstCamera;
-  double pixel_sigma = 1.0;          // std of the observation noise, pixels
-  std::vector<int> cameras;          // cameras to report; empty = all
-  int max_cameras = 100;             // at most this many are reported (the first ones)
-  int max_dense_parameters = 2000;   // null_space refuses more tangent parameters than this
+  double pixel_sigma = 1.0;             // std of the observation noise, pixels
+  std::vector<int> cameras;             // cameras to report; empty = all
+  int max_cameras = 100;                // at most this many are reported (the first ones)
+  int max_dense_parameters = 2000;      // null_space refuses more tangent parameters than this
   int max_sparse_parameters = 2000000;  // fix_first_camera refuses more than this
   int num_threads = 1;
 };
@@ -80,12 +79,12 @@ struct CameraCovariance {
 
 struct CovarianceResult {
   CovarianceOptions options;
-  GaugeFixing gauge;                // meaningful for kFixFirstCamera
-  std::string algorithm;            // SPARSE_QR or DENSE_SVD
-  std::string native_tangent;       // what tangent_cov's coordinates are
+  GaugeFixing gauge;           // meaningful for kFixFirstCamera
+  std::string algorithm;       // SPARSE_QR or DENSE_SVD
+  std::string native_tangent;  // what tangent_cov's coordinates are
   int num_cameras_total = 0;
-  bool restricted = false;          // fewer cameras than requested are reported
-  std::string restriction_note;     // why
+  bool restricted = false;           // fewer cameras than requested are reported
+  std::string restriction_note;      // why
   double a_posteriori_sigma_px = 0;  // sqrt(2·cost / (#residuals − #free dof)), for reference
   std::vector<CameraCovariance> cameras;
 };

@@ -6,9 +6,11 @@
 
 #include "apps/app_common.h"
 
-DEFINE_double(rotation_sigma, 0.0, "Standard deviation of the camera rotation perturbation, "
+DEFINE_double(rotation_sigma, 0.0,
+              "Standard deviation of the camera rotation perturbation, "
               "in degrees.");
-DEFINE_double(translation_sigma, 0.0, "Standard deviation of the camera translation "
+DEFINE_double(translation_sigma, 0.0,
+              "Standard deviation of the camera translation "
               "perturbation.");
 DEFINE_double(point_sigma, 0.0, "Standard deviation of the point perturbation.");
 DEFINE_int32(random_seed, 38401, "Random seed of the perturbation.");

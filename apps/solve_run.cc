@@ -29,8 +29,7 @@ ceres::CallbackReturnType TraceCallback::operator()(const ceres::IterationSummar
   return ceres::SOLVER_CONTINUE;
 }
 
-SolveResult solve_problem(BaProblem* problem, ceres::Solver::Options options,
-                          int raise_sigint_at) {
+SolveResult solve_problem(BaProblem* problem, ceres::Solver::Options options, int raise_sigint_at) {
   SolveResult result;
   result.initial_rms_px = problem->rms_reprojection_error_px();
   TraceCallback trace(raise_sigint_at);
@@ -77,8 +76,7 @@ void write_trace_csv(const std::string& path, const std::vector<LabelledTrace>& 
         out << row.iteration << "," << csv_number(row.cost) << "," << csv_number(row.cost_change)
             << "," << csv_number(row.gradient_max_norm) << "," << csv_number(row.step_norm) << ","
             << csv_number(row.trust_region_radius) << "," << row.linear_solver_iterations << ","
-            << csv_number(row.cumulative_time_s) << "," << (row.step_is_successful ? 1 : 0)
-            << "\n";
+            << csv_number(row.cumulative_time_s) << "," << (row.step_is_successful ? 1 : 0) << "\n";
       }
     }
   });
@@ -91,36 +89,35 @@ nlohmann::json finite_or_null(double value) {
 
 nlohmann::json solve_result_json(const SolveResult& result) {
   const ceres::Solver::Summary& s = result.summary;
-  return {
-      {"problem",
-       {{"num_parameter_blocks", s.num_parameter_blocks},
-        {"num_parameters", s.num_parameters},
-        {"num_effective_parameters", s.num_effective_parameters},
-        {"num_residual_blocks", s.num_residual_blocks},
-        {"num_residuals", s.num_residuals}}},
-      {"initial_cost", finite_or_null(s.initial_cost)},
-      {"final_cost", finite_or_null(s.final_cost)},
-      {"initial_rms_px", finite_or_null(result.initial_rms_px)},
-      {"final_rms_px", finite_or_null(result.final_rms_px)},
-      {"iterations",
-       {{"successful", s.num_successful_steps},
-        {"unsuccessful", s.num_unsuccessful_steps},
-        {"total", s.num_successful_steps + s.num_unsuccessful_steps}}},
-      {"termination",
-       {{"type", ceres::TerminationTypeToString(s.termination_type)},
-        {"message", s.message},
-        {"usable", solution_usable(result)},
-        {"interrupted", result.interrupted}}},
-      {"linear_solver_used", ceres::LinearSolverTypeToString(s.linear_solver_type_used)},
-      {"num_threads_used", s.num_threads_used},
-      {"time_seconds",
-       {{"preprocessor", finite_or_null(s.preprocessor_time_in_seconds)},
-        {"residual_evaluation", finite_or_null(s.residual_evaluation_time_in_seconds)},
-        {"jacobian_evaluation", finite_or_null(s.jacobian_evaluation_time_in_seconds)},
-        {"linear_solver", finite_or_null(s.linear_solver_time_in_seconds)},
-        {"minimizer", finite_or_null(s.minimizer_time_in_seconds)},
-        {"postprocessor", finite_or_null(s.postprocessor_time_in_seconds)},
-        {"total", finite_or_null(s.total_time_in_seconds)}}}};
+  return {{"problem",
+           {{"num_parameter_blocks", s.num_parameter_blocks},
+            {"num_parameters", s.num_parameters},
+            {"num_effective_parameters", s.num_effective_parameters},
+            {"num_residual_blocks", s.num_residual_blocks},
+            {"num_residuals", s.num_residuals}}},
+          {"initial_cost", finite_or_null(s.initial_cost)},
+          {"final_cost", finite_or_null(s.final_cost)},
+          {"initial_rms_px", finite_or_null(result.initial_rms_px)},
+          {"final_rms_px", finite_or_null(result.final_rms_px)},
+          {"iterations",
+           {{"successful", s.num_successful_steps},
+            {"unsuccessful", s.num_unsuccessful_steps},
+            {"total", s.num_successful_steps + s.num_unsuccessful_steps}}},
+          {"termination",
+           {{"type", ceres::TerminationTypeToString(s.termination_type)},
+            {"message", s.message},
+            {"usable", solution_usable(result)},
+            {"interrupted", result.interrupted}}},
+          {"linear_solver_used", ceres::LinearSolverTypeToString(s.linear_solver_type_used)},
+          {"num_threads_used", s.num_threads_used},
+          {"time_seconds",
+           {{"preprocessor", finite_or_null(s.preprocessor_time_in_seconds)},
+            {"residual_evaluation", finite_or_null(s.residual_evaluation_time_in_seconds)},
+            {"jacobian_evaluation", finite_or_null(s.jacobian_evaluation_time_in_seconds)},
+            {"linear_solver", finite_or_null(s.linear_solver_time_in_seconds)},
+            {"minimizer", finite_or_null(s.minimizer_time_in_seconds)},
+            {"postprocessor", finite_or_null(s.postprocessor_time_in_seconds)},
+            {"total", finite_or_null(s.total_time_in_seconds)}}}};
 }
 
 std::string human_summary(const SolveResult& result) {

@@ -6,10 +6,9 @@
 #include <ceres/iteration_callback.h>
 #include <ceres/solver.h>
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "se3ba/problems/builder.h"
 

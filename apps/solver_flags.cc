@@ -29,7 +29,8 @@ DEFINE_bool(inner_iterations, false, "Use inner iterations (Ceres' non-linear re
 DEFINE_string(convention, "world-to-camera",
               "world-to-camera (the camera block stores T_cam_world, as BAL does) or camera-pose "
               "(it stores the camera's pose T_world_cam)");
-DEFINE_string(update, "left", "left (e^eps * x) or right (x * e^eps), for the manifold "
+DEFINE_string(update, "left",
+              "left (e^eps * x) or right (x * e^eps), for the manifold "
               "parameterizations");
 DEFINE_string(loss, "none", "none, huber, cauchy or soft_l1");
 DEFINE_double(loss_scale, 1.0, "Scale of the robust loss, in pixels.");
@@ -44,7 +45,8 @@ Enum parse_ceres_enum(const std::string& flag, const std::string& value,
                       bool (*parse)(std::string, Enum*), const std::string& valid) {
   Enum result;
   if (!parse(value, &result)) {
-    throw UsageError("--" + flag + "=" + value + " is not a valid value; expected one of: " + valid);
+    throw UsageError("--" + flag + "=" + value +
+                     " is not a valid value; expected one of: " + valid);
   }
   return result;
 }
@@ -65,8 +67,8 @@ ceres::Solver::Options solver_options_from_flags() {
       "preconditioner", FLAGS_preconditioner, ceres::StringToPreconditionerType,
       "identity, jacobi, schur_jacobi, cluster_jacobi, cluster_tridiagonal");
   options.trust_region_strategy_type = parse_ceres_enum<ceres::TrustRegionStrategyType>(
-      "trust_region_strategy", FLAGS_trust_region_strategy,
-      ceres::StringToTrustRegionStrategyType, "levenberg_marquardt, dogleg");
+      "trust_region_strategy", FLAGS_trust_region_strategy, ceres::StringToTrustRegionStrategyType,
+      "levenberg_marquardt, dogleg");
   options.dogleg_type = parse_ceres_enum<ceres::DoglegType>(
       "dogleg", FLAGS_dogleg, ceres::StringToDoglegType, "traditional_dogleg, subspace_dogleg");
   options.sparse_linear_algebra_library_type =
@@ -107,7 +109,9 @@ UpdateSide parse_update_side(const std::string& value) {
   throw UsageError("--update=" + value + " is not a valid value; expected left or right");
 }
 
-std::string update_side_name(UpdateSide side) { return side == UpdateSide::kLeft ? "left" : "right"; }
+std::string update_side_name(UpdateSide side) {
+  return side == UpdateSide::kLeft ? "left" : "right";
+}
 
 BuildOptions build_options_from_flags(Parameterization parameterization) {
   BuildOptions options;
@@ -142,8 +146,8 @@ nlohmann::json solver_options_json(const ceres::Solver::Options& options) {
       {"trust_region_strategy",
        ceres::TrustRegionStrategyTypeToString(options.trust_region_strategy_type)},
       {"dogleg", ceres::DoglegTypeToString(options.dogleg_type)},
-      {"sparse_linear_algebra_library", ceres::SparseLinearAlgebraLibraryTypeToString(
-                                            options.sparse_linear_algebra_library_type)},
+      {"sparse_linear_algebra_library",
+       ceres::SparseLinearAlgebraLibraryTypeToString(options.sparse_linear_algebra_library_type)},
       {"num_iterations", options.max_num_iterations},
       {"num_threads", options.num_threads},
       {"function_tolerance", options.function_tolerance},

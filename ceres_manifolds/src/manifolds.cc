@@ -62,7 +62,7 @@ Vec3 rotation_times_plus_jacobian(const Mat3& R, const double* a) {
   if constexpr (kLeft(S)) {
     return R.col(0).cross(A.col(0)) + R.col(1).cross(A.col(1)) + R.col(2).cross(A.col(2));
   } else {
-    const Mat3 B = R.transpose() * A;  // columns Rᵀaᵢ
+    const Mat3 B = R.transpose() * A;                                      // columns Rᵀaᵢ
     return Vec3(B(2, 1) - B(1, 2), B(0, 2) - B(2, 0), B(1, 0) - B(0, 1));  // Σ eᵢ × bᵢ
   }
 }
@@ -103,8 +103,7 @@ Mat<4, 3> quat_plus_jacobian(const Quat& q) {
 // SE3MatrixManifoldT
 
 template <UpdateSide S>
-bool SE3MatrixManifoldT<S>::Plus(const double* x, const double* delta,
-                                 double* x_plus_delta) const {
+bool SE3MatrixManifoldT<S>::Plus(const double* x, const double* delta, double* x_plus_delta) const {
   const PoseMat m = load_pose(x);
   const PoseMat e = se3_exp<double>(Eigen::Map<const Vec6>(delta));  // (9.21)
   const Mat3 dR = e.leftCols<3>();

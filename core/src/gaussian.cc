@@ -3,7 +3,6 @@
 #include "se3ba/core/gaussian.h"
 
 #include <Eigen/Geometry>  // compose.h uses cross() without including it
-#include <cmath>
 #include <sstream>
 #include <string>
 

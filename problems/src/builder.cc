@@ -31,7 +31,8 @@ std::unique_ptr<ceres::LossFunction> make_loss(const std::string& name, double s
   if (name == "huber") return std::make_unique<ceres::HuberLoss>(scale);
   if (name == "cauchy") return std::make_unique<ceres::CauchyLoss>(scale);
   if (name == "soft_l1") return std::make_unique<ceres::SoftLOneLoss>(scale);
-  throw InvalidValueError("unknown loss '" + name + "'; expected one of: none, huber, cauchy, soft_l1");
+  throw InvalidValueError("unknown loss '" + name +
+                          "'; expected one of: none, huber, cauchy, soft_l1");
 }
 
 void check_indices(const std::vector<int>& indices, int size, const char* what) {
@@ -131,8 +132,10 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
   const Parameterization param = options_.parameterization;
   const bool pinhole = options_.camera_model == CameraModel::kPinhole;
   if (pinhole && param != Parameterization::kSE3 && param != Parameterization::kSE3Decoupled) {
-    throw InvalidValueError("the pinhole camera model needs the se3 or se3_decoupled "
-                            "parameterization, not " + to_string(param));
+    throw InvalidValueError(
+        "the pinhole camera model needs the se3 or se3_decoupled "
+        "parameterization, not " +
+        to_string(param));
   }
   loss_ = make_loss(options_.loss, options_.loss_scale);
   check_indices(options_.fixed_cameras, num_cameras_, "camera");

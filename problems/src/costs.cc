@@ -28,7 +28,8 @@ struct BalModel {
     const double fr = k[0] * r;
     *uv = fr * q;
     if (J_uv_pcam != nullptr) {
-      const Mat2 J_uv_q = fr * Mat2::Identity() + (2.0 * k[0] * (k[1] + 2.0 * k[2] * s)) * q * q.transpose();
+      const Mat2 J_uv_q =
+          fr * Mat2::Identity() + (2.0 * k[0] * (k[1] + 2.0 * k[2] * s)) * q * q.transpose();
       J_uv_pcam->leftCols<2>() = -inv_z * J_uv_q;
       J_uv_pcam->col(2) = -inv_z * (J_uv_q * q);
     }
@@ -131,8 +132,8 @@ struct MatrixPose {
   }
 };
 
-// [t; q] with q unit (kept so by the manifold), R(q) the quadratic form (2.19), q = [w; v]:
-//   R(q)·a = (w² − v·v)·a + 2v·(v·a) + 2w·(v×a);  R(q)ᵀ·a = R(q*)·a with q* = [w; −v].
+// [t; q] with q unit (kept so by the manifold): R(q) is the quadratic form (2.19), not
+// normalized, so d(R(q)·a)/dq is (3.9) and d(R(q)ᵀ·a)/dq is (4.5) without the (1.7) factor.
 template <Convention C>
 struct UnitQuatPose {
   static constexpr int kSize = 7;
@@ -144,30 +145,19 @@ struct UnitQuatPose {
     const Eigen::Map<const Vec3> t(pose);
     const Quat q(pose[3], pose[4], pose[5], pose[6]);
     R = quat_to_rotation(q);
-    const double w = q[0];
-    Vec3 a;
-    Vec3 v = q.tail<3>();
     if constexpr (C == Convention::kWorldToCamera) {
-      a = p_world;
-      p_cam = R * a + t;
+      p_cam = R * p_world + t;
+      if (with_jacobians) J_pcam_q = quat_rotate_jacobian(q, p_world);
     } else {
-      a = p_world - t;
+      const Vec3 a = p_world - t;
       p_cam = R.transpose() * a;
-      v = -v;  // q*
+      if (with_jacobians) J_pcam_q = quat_rotate_inverse_jacobian(q, a);
     }
-    if (!with_jacobians) return;
-    // d(R(q)·a)/dw = 2(w·a + v×a);  d/dv = 2((v·a)·I + v·aᵀ − a·vᵀ − w·[a]×)
-    Mat3 a_hat;
-    a_hat << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
-    J_pcam_q.col(0) = 2.0 * (w * a + v.cross(a));
-    J_pcam_q.rightCols<3>() =
-        2.0 * (v.dot(a) * Mat3::Identity() + v * a.transpose() - a * v.transpose() - w * a_hat);
-    if constexpr (C == Convention::kCameraPose) J_pcam_q.rightCols<3>() *= -1.0;  // dv*/dv = −I
   }
 
   void jacobians(const Mat<2, 3>& J_uv_pcam, double* J_uv_pose, double* J_uv_point) const {
-    const Mat<2, 3> J_uv_p =
-        C == Convention::kWorldToCamera ? Mat<2, 3>(J_uv_pcam * R) : Mat<2, 3>(J_uv_pcam * R.transpose());
+    const Mat<2, 3> J_uv_p = C == Convention::kWorldToCamera ? Mat<2, 3>(J_uv_pcam * R)
+                                                             : Mat<2, 3>(J_uv_pcam * R.transpose());
     if (J_uv_pose != nullptr) {
       Eigen::Map<RowMat2<7>> J(J_uv_pose);
       J.leftCols<3>() = C == Convention::kWorldToCamera ? Mat<2, 3>(J_uv_pcam) : Mat<2, 3>(-J_uv_p);
@@ -179,8 +169,8 @@ struct UnitQuatPose {
 
 // r = h(p_cam(pose, point), intrinsics) − observed, with the requested Jacobians.
 template <class Pose, class Camera>
-bool evaluate_reprojection(const Vec2& observed, double const* const* parameters,
-                           double* residuals, double** jacobians) {
+bool evaluate_reprojection(const Vec2& observed, double const* const* parameters, double* residuals,
+                           double** jacobians) {
   double* J_uv_pose = jacobians != nullptr ? jacobians[0] : nullptr;
   double* J_uv_k = jacobians != nullptr ? jacobians[1] : nullptr;
   double* J_uv_point = jacobians != nullptr ? jacobians[2] : nullptr;
@@ -256,9 +246,10 @@ std::unique_ptr<ceres::CostFunction> make_cost(Parameterization parameterization
                               parameterization == Parameterization::kSE3Decoupled;
   if (camera_model == CameraModel::kPinhole) {
     if (!matrix_storage) {
-      throw InvalidValueError("the pinhole camera model is implemented for the se3 and "
-                              "se3_decoupled parameterizations only, not " +
-                              to_string(parameterization));
+      throw InvalidValueError(
+          "the pinhole camera model is implemented for the se3 and "
+          "se3_decoupled parameterizations only, not " +
+          to_string(parameterization));
     }
     return std::make_unique<PinholeSE3Cost<C>>(observed);
   }

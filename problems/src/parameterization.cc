@@ -37,7 +37,8 @@ E parse_name(const std::array<std::pair<E, const char*>, N>& names, const std::s
     valid += valid.empty() ? "" : ", ";
     valid += name;
   }
-  throw InvalidValueError("unknown " + std::string(what) + " '" + s + "'; expected one of: " + valid);
+  throw InvalidValueError("unknown " + std::string(what) + " '" + s +
+                          "'; expected one of: " + valid);
 }
 
 template <typename E, size_t N>

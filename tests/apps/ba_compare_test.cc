@@ -7,9 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "apps/app_common.h"
 #include "apps/process.h"
@@ -64,9 +63,8 @@ std::map<std::string, int> trace_rows(const std::string& csv) {
 }
 
 TEST_F(BaCompareTest, WritesEveryFileForEveryParameterizationOnTheNadirScene) {
-  const ProcessResult r =
-      compare({"--input=" + kNadir, "--out_dir=" + dir_.string(), "--fix_intrinsics",
-               std::string("--parameterizations=") + kAll});
+  const ProcessResult r = compare({"--input=" + kNadir, "--out_dir=" + dir_.string(),
+                                   "--fix_intrinsics", std::string("--parameterizations=") + kAll});
   ASSERT_EQ(r.exit_code, kExitOk) << r.output;
   const std::map<std::string, int> rows = trace_rows(read_text(out("trace.csv")));
   const std::string summary = read_text(out("summary.md"));
@@ -98,9 +96,9 @@ TEST_F(BaCompareTest, WritesEveryFileForEveryParameterizationOnTheNadirScene) {
 // The README's claim ([Blanco10, §10.1]): at pitch −90° (the shipped nadir scene) YPR needs
 // many more iterations than the on-manifold se3 and does not get within 1e-6 of the best cost.
 TEST_F(BaCompareTest, YprStrugglesAtGimbalLockWhereTheManifoldDoesNot) {
-  const ProcessResult r = compare({"--input=" + kNadir, "--out_dir=" + dir_.string(),
-                                   "--fix_intrinsics", "--parameterizations=ypr,se3",
-                                   "--gnuplot="});
+  const ProcessResult r =
+      compare({"--input=" + kNadir, "--out_dir=" + dir_.string(), "--fix_intrinsics",
+               "--parameterizations=ypr,se3", "--gnuplot="});
   ASSERT_EQ(r.exit_code, kExitOk) << r.output;
   const nlohmann::json report = nlohmann::json::parse(read_text(out("report.json")));
   const auto& ypr = report["runs"][0];
@@ -130,14 +128,18 @@ TEST_F(BaCompareTest, BadInputGivesItsExitCodeAndNamesTheProblem) {
   };
   const std::vector<Case> cases = {
       {{"--input=" + kNadir, "--out_dir=" + dir_.string(), "--parameterizations=se3,euler"},
-       kExitBadInput, "euler"},
+       kExitBadInput,
+       "euler"},
       {{"--input=" + kNadir}, kExitBadInput, "--out_dir"},
       {{"--out_dir=" + dir_.string()}, kExitBadInput, "--input"},
       {{"--input=" + kNadir, "--out_dir=" + dir_.string(), "--linear_solver=fancy"},
-       kExitBadInput, "linear_solver"},
-      {{"--input=/nonexistent/scene.txt", "--out_dir=" + dir_.string()}, kExitIoError,
+       kExitBadInput,
+       "linear_solver"},
+      {{"--input=/nonexistent/scene.txt", "--out_dir=" + dir_.string()},
+       kExitIoError,
        "/nonexistent/scene.txt"},
-      {{"--input=" + kNadir, "--out_dir=/proc/se3ba_cannot_create"}, kExitIoError,
+      {{"--input=" + kNadir, "--out_dir=/proc/se3ba_cannot_create"},
+       kExitIoError,
        "se3ba_cannot_create"}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args.back());

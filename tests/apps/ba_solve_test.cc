@@ -5,9 +5,8 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "apps/app_common.h"
 #include "apps/process.h"
@@ -78,8 +77,8 @@ std::vector<std::string> shipped_scenes() {
   std::vector<std::string> scenes;
   for (const auto& entry : fs::directory_iterator(SE3BA_DATA_DIR)) {
     const std::string name = entry.path().string();
-    if (entry.path().extension() == ".txt" || name.size() > 8 &&
-                                                   name.compare(name.size() - 8, 8, ".txt.bz2") == 0) {
+    const bool bz2 = name.size() > 8 && name.compare(name.size() - 8, 8, ".txt.bz2") == 0;
+    if (entry.path().extension() == ".txt" || bz2) {
       scenes.push_back(name);
     }
   }
@@ -131,8 +130,8 @@ TEST_F(BaSolveTest, SolvesEveryShippedSceneAndLowersTheCost) {
     EXPECT_GE(report["machine"]["num_cores"].get<int>(), 1);
     EXPECT_FALSE(report["machine"]["se3ba_version"].get<std::string>().empty());
     EXPECT_TRUE(report["machine"].contains("se3ba_commit"));
-    for (const char* key : {"residual_evaluation", "jacobian_evaluation", "linear_solver",
-                            "total"}) {
+    for (const char* key :
+         {"residual_evaluation", "jacobian_evaluation", "linear_solver", "total"}) {
       EXPECT_GE(report["time_seconds"][key].get<double>(), 0.0) << key;
     }
     EXPECT_GE(report["iterations"]["successful"].get<int>(), 1);
@@ -158,7 +157,7 @@ TEST_F(BaSolveTest, SolvesEveryShippedSceneAndLowersTheCost) {
       ++rows;
       EXPECT_EQ(std::count(line.begin(), line.end(), ','), 8) << line;
     }
-    EXPECT_EQ(rows, report["iterations"]["total"].get<int>() + 1);  // + iteration 0
+    EXPECT_EQ(rows, report["iterations"]["total"].get<int>());  // Ceres counts iteration 0
     for (const char* file : {"report.json", "trace.csv", "solved.txt", "final.ply"}) {
       EXPECT_FALSE(has_non_finite_token(read_text(path(file)))) << file;
     }
@@ -173,9 +172,9 @@ TEST_F(BaSolveTest, EveryParameterizationAndConventionLowersTheCost) {
   for (Parameterization p : kAllParameterizations) {
     for (Convention c : kAllConventions) {
       SCOPED_TRACE(to_string(p) + " " + to_string(c));
-      const ProcessResult r = solve({"--input=" + scene, "--parameterization=" + to_string(p),
-                                     "--convention=" + to_string(c),
-                                     "--report=" + path("report.json")});
+      const ProcessResult r =
+          solve({"--input=" + scene, "--parameterization=" + to_string(p),
+                 "--convention=" + to_string(c), "--report=" + path("report.json")});
       ASSERT_EQ(r.exit_code, kExitOk) << r.output;
       const nlohmann::json report = read_json(path("report.json"));
       EXPECT_LT(report["final_cost"].get<double>(), report["initial_cost"].get<double>());
@@ -201,9 +200,9 @@ TEST_F(BaSolveTest, RightUpdateLossAndDenseSolverRun) {
 
 TEST_F(BaSolveTest, PerturbationFlagsPerturbTheStart) {
   const std::string scene = shipped_scenes().front();
-  ASSERT_EQ(solve({"--input=" + scene, "--num_iterations=0", "--report=" + path("a.json")})
-                .exit_code,
-            kExitOk);
+  ASSERT_EQ(
+      solve({"--input=" + scene, "--num_iterations=0", "--report=" + path("a.json")}).exit_code,
+      kExitOk);
   ASSERT_EQ(solve({"--input=" + scene, "--num_iterations=0", "--rotation_sigma=2",
                    "--random_seed=3", "--report=" + path("b.json")})
                 .exit_code,
@@ -257,9 +256,8 @@ TEST_F(BaSolveTest, CovarianceJsonStatesGaugeFrameAndOrder) {
 }
 
 TEST_F(BaSolveTest, CovarianceRestrictsToASubsetAndSaysSo) {
-  const ProcessResult r =
-      solve({"--input=" + small_scene(), "--covariance=" + path("cov.json"),
-             "--covariance_cameras=1,2,4", "--covariance_max_cameras=2"});
+  const ProcessResult r = solve({"--input=" + small_scene(), "--covariance=" + path("cov.json"),
+                                 "--covariance_cameras=1,2,4", "--covariance_max_cameras=2"});
   ASSERT_EQ(r.exit_code, kExitOk) << r.output;
   EXPECT_THAT(r.output, HasSubstr("restricted"));
   const nlohmann::json cov = read_json(path("cov.json"));
@@ -286,18 +284,21 @@ TEST_F(BaSolveTest, SigintStopsTheSolveWritesOutputsAndExitsFive) {
   EXPECT_EQ(r.exit_code, kExitInterrupted) << r.output;
   const nlohmann::json report = read_json(path("report.json"));
   EXPECT_TRUE(report["termination"]["interrupted"].get<bool>());
-  EXPECT_EQ(report["iterations"]["total"], 1);
+  EXPECT_EQ(report["iterations"]["total"], 2);  // iterations 0 and 1
   EXPECT_EQ(report["exit_code"], kExitInterrupted);
   EXPECT_TRUE(fs::exists(path("out.txt")));
 }
 
 TEST_F(BaSolveTest, SolverFailureExitsThreeAndWritesNoSolution) {
-  // A point at camera 0's centre has P_z = 0: its residual cannot be evaluated.
+  // A point exactly at the centre of an identity camera has P = 0: its residual is 0/0.
   GeneratorOptions g;
   g.num_cameras = 4;
   g.num_points = 30;
   BalScene scene = generate_scene(g);
-  scene.points[scene.observations[0].point] = bal_camera_center(scene.cameras[scene.observations[0].camera]);
+  const BalObservation& o = scene.observations[0];
+  scene.cameras[o.camera].angle_axis.setZero();
+  scene.cameras[o.camera].t.setZero();
+  scene.points[o.point].setZero();
   write_bal(path("bad.txt"), scene);
   const ProcessResult r = solve({"--input=" + path("bad.txt"), "--output=" + path("out.txt"),
                                  "--report=" + path("report.json")});
@@ -317,12 +318,13 @@ TEST_F(BaSolveTest, MissingInputFileIsAnIoError) {
 TEST_F(BaSolveTest, MalformedFileIsBadInputNamingFileAndLine) {
   {
     std::ofstream out(path("broken.txt"));
-    out << "2 3 1\n0 0 1.0 abc\n";
+    out << "1 1 1\n0 0 1.0 abc\n";
+    for (int i = 0; i < 12; ++i) out << "1.0\n";
   }
   const ProcessResult r = solve({"--input=" + path("broken.txt")});
   EXPECT_EQ(r.exit_code, kExitBadInput);
-  EXPECT_THAT(r.output, HasSubstr("broken.txt"));
-  EXPECT_THAT(r.output, HasSubstr("line"));
+  EXPECT_THAT(r.output, ::testing::ContainsRegex("broken\\.txt:2"));  // file:line
+  EXPECT_THAT(r.output, HasSubstr("abc"));
 }
 
 TEST_F(BaSolveTest, UnknownFlagValuesAreBadInputNamingTheFlag) {
@@ -342,8 +344,7 @@ TEST_F(BaSolveTest, UnknownFlagValuesAreBadInputNamingTheFlag) {
       {"--no_such_flag=1", "no_such_flag"}};
   for (const auto& [flag, name] : cases) {
     SCOPED_TRACE(flag);
-    const ProcessResult r =
-        solve({"--input=" + scene, flag, "--covariance=" + path("c.json")});
+    const ProcessResult r = solve({"--input=" + scene, flag, "--covariance=" + path("c.json")});
     EXPECT_EQ(r.exit_code, kExitBadInput) << r.output;
     EXPECT_THAT(r.output, HasSubstr(name));
   }

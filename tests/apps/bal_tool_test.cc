@@ -6,9 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "apps/app_common.h"
 #include "apps/process.h"
@@ -68,8 +67,8 @@ bool same_scene(const BalScene& a, const BalScene& b) {
 TEST_F(BalToolTest, GenerateStatsPerturbConvertRoundTrip) {
   for (const std::string layout : {"ring", "trajectory", "nadir"}) {
     SCOPED_TRACE(layout);
-    ProcessResult r = tool({"generate", "--layout=" + layout, "--num_cameras=6",
-                            "--num_points=60", "--seed=3", "--output=" + path("g.txt")});
+    ProcessResult r = tool({"generate", "--layout=" + layout, "--num_cameras=6", "--num_points=60",
+                            "--seed=3", "--output=" + path("g.txt")});
     ASSERT_EQ(r.exit_code, kExitOk) << r.output;
     const BalScene generated = read_bal(path("g.txt"));
     EXPECT_EQ(generated.num_cameras(), 6);
@@ -150,16 +149,16 @@ TEST_F(BalToolTest, BadInputGivesItsExitCodeAndNamesTheProblem) {
       {{"generate"}, kExitBadInput, "--output"},
       {{"stats", "--input=" + path("missing.txt")}, kExitIoError, "missing.txt"},
       {{"stats", "--input=" + path("bad.txt")}, kExitBadInput, "bad.txt"},
-      {{"stats", "--input=" + path("bad.txt"), "--num_cameras=3"}, kExitBadInput,
-       "--num_cameras"},
+      {{"stats", "--input=" + path("bad.txt"), "--num_cameras=3"}, kExitBadInput, "--num_cameras"},
       {{"generate", "--layout=spiral", "--output=" + path("x.txt")}, kExitBadInput, "spiral"},
-      {{"generate", "--num_points=lots", "--output=" + path("x.txt")}, kExitBadInput,
-       "num_points"},
-      {{"perturb", "--input=" + path("bad.txt"), "--output=" + path("bad.txt")}, kExitBadInput,
+      {{"generate", "--num_points=lots", "--output=" + path("x.txt")}, kExitBadInput, "num_points"},
+      {{"perturb", "--input=" + path("bad.txt"), "--output=" + path("bad.txt")},
+       kExitBadInput,
        "overwrite"},
       {{"perturb", "--input=" + path("bad.txt"), "--output=" + path("o.txt"),
         "--rotation_sigma=-1"},
-       kExitBadInput, "rotation_sigma"}};
+       kExitBadInput,
+       "rotation_sigma"}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args.empty() ? std::string("(none)") : c.args.back());
     const ProcessResult r = tool(c.args);

@@ -2,21 +2,23 @@
 // synthetic scene with resampled observation noise in the same gauge and compare the sample
 // covariance of the camera poses with the prediction; plus the invariances the estimate must
 // have (parameterization, convention) and its limits.
+#include "apps/covariance.h"
+
+#include <ceres/solver.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <ceres/solver.h>
-
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <random>
 
 #include "apps/app_common.h"
-#include "apps/covariance.h"
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/parameterization.h"
+#include "se3ba/problems/ply.h"
 
 namespace se3ba {
 namespace {
@@ -112,8 +114,12 @@ TEST(CovarianceTest, MatchesMonteCarloResolvesInTheSameGauge) {
     }
     return sum / count;
   };
-  EXPECT_NEAR(mean_mahalanobis(eps, false), 6.0, 1.5);
-  EXPECT_NEAR(mean_mahalanobis(ypr, true), 6.0, 1.5);
+  const double se3_d2 = mean_mahalanobis(eps, false);
+  const double ypr_d2 = mean_mahalanobis(ypr, true);
+  RecordProperty("mean_mahalanobis_se3", std::to_string(se3_d2));
+  RecordProperty("mean_mahalanobis_ypr", std::to_string(ypr_d2));
+  EXPECT_NEAR(se3_d2, 6.0, 1.5);
+  EXPECT_NEAR(ypr_d2, 6.0, 1.5);
 
   // And per component: the sample variances match the predicted ones.
   for (int i = 0; i < n; ++i) {
@@ -127,9 +133,11 @@ TEST(CovarianceTest, MatchesMonteCarloResolvesInTheSameGauge) {
     for (int k = 0; k < 6; ++k) {
       const double ratio = sample(k, k) / cam.se3_cov(k, k);
       EXPECT_GT(ratio, 0.4) << "camera " << i << " component " << k << "\nsample\n"
-                            << sample << "\npredicted\n" << cam.se3_cov;
+                            << sample << "\npredicted\n"
+                            << cam.se3_cov;
       EXPECT_LT(ratio, 2.2) << "camera " << i << " component " << k << "\nsample\n"
-                            << sample << "\npredicted\n" << cam.se3_cov;
+                            << sample << "\npredicted\n"
+                            << cam.se3_cov;
     }
   }
 }
@@ -150,8 +158,9 @@ TEST(CovarianceTest, EveryParameterizationAndConventionGivesTheSameSe3Covariance
       for (std::size_t i = 0; i < result.cameras.size(); ++i) {
         const Mat6& a = result.cameras[i].se3_cov;
         const Mat6& b = reference.cameras[i].se3_cov;
-        EXPECT_LE((a - b).norm(), 1e-5 * b.norm() + 1e-14) << "camera " << i << "\n" << a
-                                                             << "\nvs se3\n" << b;
+        EXPECT_LE((a - b).norm(), 1e-5 * b.norm() + 1e-14) << "camera " << i << "\n"
+                                                           << a << "\nvs se3\n"
+                                                           << b;
         EXPECT_TRUE(IsSymmetricPsd(result.cameras[i].tangent_cov));
         EXPECT_EQ(result.cameras[i].tangent_cov.rows(), 6);  // quat: its manifold, see the header
       }
@@ -269,8 +278,7 @@ TEST(CovarianceTest, JsonStatesGaugeFrameAndComponentOrder) {
   const nlohmann::json json = covariance_json(result, options);
   EXPECT_EQ(json["gauge"]["type"], "fix_first_camera");
   EXPECT_EQ(json["gauge"]["fixed_point"], result.gauge.point);
-  EXPECT_THAT(json["conventions"]["tangent"].get<std::string>(),
-              ::testing::HasSubstr("yaw"));
+  EXPECT_THAT(json["conventions"]["tangent"].get<std::string>(), ::testing::HasSubstr("yaw"));
   EXPECT_THAT(json["conventions"]["se3"].get<std::string>(), ::testing::HasSubstr("world frame"));
   EXPECT_EQ(json["cameras"][1]["quat"]["covariance"].size(), 7u);
   EXPECT_EQ(json["cameras"][1]["ypr"]["mean"].size(), 6u);

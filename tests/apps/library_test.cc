@@ -144,8 +144,7 @@ TEST(AppCommonTest, SplitListTrimsAndDropsEmptyItems) {
 TEST(AppCommonTest, SameFileGuardComparesCanonicalPaths) {
   TempDir dir;
   { std::ofstream(dir.path("in.txt")) << "x"; }
-  EXPECT_THROW(check_not_same_file(dir.path("in.txt"), dir.path("./in.txt"), "output"),
-               UsageError);
+  EXPECT_THROW(check_not_same_file(dir.path("in.txt"), dir.path("./in.txt"), "output"), UsageError);
   EXPECT_NO_THROW(check_not_same_file(dir.path("in.txt"), dir.path("out.txt"), "output"));
   EXPECT_NO_THROW(check_not_same_file(dir.path("in.txt"), "", "output"));
 }
@@ -245,6 +244,8 @@ CompareRun fake_run(const std::string& name, double final_cost, bool usable = tr
   run.result.summary.final_cost = final_cost;
   run.result.summary.termination_type = usable ? ceres::CONVERGENCE : ceres::FAILURE;
   run.result.summary.num_successful_steps = 1;
+  run.result.summary.num_unsuccessful_steps = 0;
+  run.result.summary.total_time_in_seconds = 0.5;
   run.result.final_rms_px = 0.5;
   return run;
 }

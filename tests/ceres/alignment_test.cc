@@ -148,11 +148,10 @@ TEST_P(AlignmentTest, ConvergesToExactPoseFrom90DegreeError) {
 
     const PoseMat T_est = to_pose(storage, x);
     ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
-    ASSERT_LT((T_est - T_true).cwiseAbs().maxCoeff(), 1e-9)
-        << "trial " << trial << "\nestimate\n"
-        << T_est << "\ntruth\n"
-        << T_true << "\n"
-        << summary.BriefReport();
+    ASSERT_LT((T_est - T_true).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial << "\nestimate\n"
+                                                            << T_est << "\ntruth\n"
+                                                            << T_true << "\n"
+                                                            << summary.BriefReport();
     ASSERT_LT(summary.final_cost, 1e-18) << summary.BriefReport();
     // The stored pose is still a valid SE(3) element.
     const Mat3 R = T_est.leftCols<3>();
@@ -170,20 +169,19 @@ std::string param_name(const ::testing::TestParamInfo<AlignmentParam>& info) {
          (std::get<2>(info.param) ? "_analytic" : "_autodiff");
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    EveryManifold, AlignmentTest,
-    ::testing::Values(AlignmentParam{"matrix", UpdateSide::kLeft, false},
-                      AlignmentParam{"matrix", UpdateSide::kRight, false},
-                      AlignmentParam{"matrix", UpdateSide::kLeft, true},
-                      AlignmentParam{"matrix", UpdateSide::kRight, true},
-                      AlignmentParam{"quat", UpdateSide::kLeft, false},
-                      AlignmentParam{"quat", UpdateSide::kRight, false},
-                      AlignmentParam{"eigen_quat", UpdateSide::kLeft, false},
-                      AlignmentParam{"eigen_quat", UpdateSide::kRight, false},
-                      AlignmentParam{"decoupled", UpdateSide::kLeft, false},
-                      AlignmentParam{"decoupled", UpdateSide::kRight, false},
-                      AlignmentParam{"decoupled", UpdateSide::kLeft, true}),
-    param_name);
+INSTANTIATE_TEST_SUITE_P(EveryManifold, AlignmentTest,
+                         ::testing::Values(AlignmentParam{"matrix", UpdateSide::kLeft, false},
+                                           AlignmentParam{"matrix", UpdateSide::kRight, false},
+                                           AlignmentParam{"matrix", UpdateSide::kLeft, true},
+                                           AlignmentParam{"matrix", UpdateSide::kRight, true},
+                                           AlignmentParam{"quat", UpdateSide::kLeft, false},
+                                           AlignmentParam{"quat", UpdateSide::kRight, false},
+                                           AlignmentParam{"eigen_quat", UpdateSide::kLeft, false},
+                                           AlignmentParam{"eigen_quat", UpdateSide::kRight, false},
+                                           AlignmentParam{"decoupled", UpdateSide::kLeft, false},
+                                           AlignmentParam{"decoupled", UpdateSide::kRight, false},
+                                           AlignmentParam{"decoupled", UpdateSide::kLeft, true}),
+                         param_name);
 
 }  // namespace
 }  // namespace se3ba

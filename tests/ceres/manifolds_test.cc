@@ -32,10 +32,11 @@ using testing::relative_error;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Tolerance of EXPECT_THAT_MANIFOLD_INVARIANTS_HOLD. The binding checks are the Ridders
-// numerical derivatives of Plus and Minus (HasCorrect{Plus,Minus}JacobianAt) and the round trips
-// through log at rotation angles within 1e-6 rad of π; observed worst case ~1e-9 (see report).
-constexpr double kInvariantsTolerance = 1e-8;
+// Tolerance of EXPECT_THAT_MANIFOLD_INVARIANTS_HOLD (one value for all its checks). Measured on
+// the points below: every check of every manifold passes at 3e-12; the binding one is
+// HasCorrectMinusJacobianAt (Ridders differences of Minus, ~2.2e-12 on the matrix storage), the
+// log round trips near π stay below 1e-12. 1e-10 leaves a margin for other compilers and flags.
+constexpr double kInvariantsTolerance = 1e-10;
 
 enum class Storage { kMatrix, kQuat, kEigenQuat, kDecoupled };
 
@@ -72,8 +73,8 @@ VecT<T, ambient_size(St)> to_ambient(const QuatT<T>& q, const Vec3T<T>& t) {
 template <Storage St, int N>
 PoseMat to_pose(const Vec<N>& x) {
   if constexpr (St == Storage::kQuat || St == Storage::kEigenQuat) {
-    const Quat q = St == Storage::kQuat ? Quat(x[3], x[4], x[5], x[6])
-                                        : Quat(x[6], x[3], x[4], x[5]);
+    const Quat q =
+        St == Storage::kQuat ? Quat(x[3], x[4], x[5], x[6]) : Quat(x[6], x[3], x[4], x[5]);
     PoseMat m;
     m << quat_to_rotation(quat_normalize(q)), x.template head<3>();
     return m;
@@ -197,16 +198,15 @@ class Se3ManifoldTest : public ::testing::Test {
   typename C::Manifold manifold_;
 };
 
-using Cases = ::testing::Types<Case<SE3Manifold, Storage::kMatrix, UpdateSide::kLeft>,
-                               Case<SE3RightManifold, Storage::kMatrix, UpdateSide::kRight>,
-                               Case<SE3QuatManifold, Storage::kQuat, UpdateSide::kLeft>,
-                               Case<SE3QuatRightManifold, Storage::kQuat, UpdateSide::kRight>,
-                               Case<SE3EigenQuatManifold, Storage::kEigenQuat, UpdateSide::kLeft>,
-                               Case<SE3EigenQuatRightManifold, Storage::kEigenQuat,
-                                    UpdateSide::kRight>,
-                               Case<SE3DecoupledManifold, Storage::kDecoupled, UpdateSide::kLeft>,
-                               Case<SE3DecoupledRightManifold, Storage::kDecoupled,
-                                    UpdateSide::kRight>>;
+using Cases =
+    ::testing::Types<Case<SE3Manifold, Storage::kMatrix, UpdateSide::kLeft>,
+                     Case<SE3RightManifold, Storage::kMatrix, UpdateSide::kRight>,
+                     Case<SE3QuatManifold, Storage::kQuat, UpdateSide::kLeft>,
+                     Case<SE3QuatRightManifold, Storage::kQuat, UpdateSide::kRight>,
+                     Case<SE3EigenQuatManifold, Storage::kEigenQuat, UpdateSide::kLeft>,
+                     Case<SE3EigenQuatRightManifold, Storage::kEigenQuat, UpdateSide::kRight>,
+                     Case<SE3DecoupledManifold, Storage::kDecoupled, UpdateSide::kLeft>,
+                     Case<SE3DecoupledRightManifold, Storage::kDecoupled, UpdateSide::kRight>>;
 
 class CaseNames {
  public:
@@ -304,8 +304,8 @@ TYPED_TEST(Se3ManifoldTest, PlusJacobianMatchesCentralDifferencesAndJets) {
     const Sample s = random_sample(rng, i);
     const auto x = this->ambient(s);
     const Eigen::Matrix<double, N, 6> J_x_eps = this->plus_jacobian(x);
-    const auto J_numeric = central_diff<N, 6>([&](const Vec6& e) { return this->plus(x, e); },
-                                              Vec6::Zero().eval());
+    const auto J_numeric =
+        central_diff<N, 6>([&](const Vec6& e) { return this->plus(x, e); }, Vec6::Zero().eval());
     const auto J_jet = jet_jacobian<N, 6>(
         [&](const auto& e) {
           using T = typename std::decay_t<decltype(e)>::Scalar;
@@ -393,8 +393,8 @@ TYPED_TEST(Se3ManifoldTest, RightMultiplyByPlusJacobianMatchesDenseProduct) {
       RowMatrix ambient_matrix(rows, N);
       for (int k = 0; k < ambient_matrix.size(); ++k) ambient_matrix.data()[k] = n(rng);
       RowMatrix tangent_matrix = RowMatrix::Constant(rows, 6, std::nan(""));
-      ASSERT_TRUE(this->manifold_.RightMultiplyByPlusJacobian(
-          x.data(), rows, ambient_matrix.data(), tangent_matrix.data()));
+      ASSERT_TRUE(this->manifold_.RightMultiplyByPlusJacobian(x.data(), rows, ambient_matrix.data(),
+                                                              tangent_matrix.data()));
       const RowMatrix expected = ambient_matrix * J_x_eps;
       if (rows == 0) continue;
       ASSERT_LT(relative_error(tangent_matrix, expected), 1e-14) << "x = " << print(x);
@@ -402,16 +402,21 @@ TYPED_TEST(Se3ManifoldTest, RightMultiplyByPlusJacobianMatchesDenseProduct) {
   }
 }
 
-// 10⁶ random small updates (left/right alternate by the type): R stays orthonormal and |q| = 1.
+// 10⁶ random small updates per storage (5·10⁵ through each side): RᵀR = I, det R = 1 and |q| = 1
+// stay within round-off. The bounds are far below the required 1e-12 and tight enough to fail
+// without re-projection: the bare products e^ε·x drift to ~7e-14 (R) and ~3e-14 (|q|) over the
+// same updates, while the projected storage stays below ~5e-15 (R, SVD round-off) and 2.2e-16
+// (|q|).
 TYPED_TEST(Se3ManifoldTest, PlusStaysOnManifoldOverManyUpdates) {
   constexpr Storage St = TypeParam::kStorage;
-  // 10⁶ updates per storage, split between the left and the right manifold of that storage.
+  constexpr bool kQuatStorage = St == Storage::kQuat || St == Storage::kEigenQuat;
+  constexpr double kBound = kQuatStorage ? 1e-15 : 1e-14;
   constexpr int kUpdates = 500000;
   std::mt19937 rng(kSeed);
   std::uniform_real_distribution<double> u(-0.1, 0.1);
   auto x = this->ambient(random_sample(rng, 3));
   auto deviation = [&](const auto& a) {
-    if constexpr (St == Storage::kQuat || St == Storage::kEigenQuat) {
+    if constexpr (kQuatStorage) {
       return std::abs(a.template tail<4>().norm() - 1.0);
     } else {
       const Mat3 R = unvec(Vec12(a)).template leftCols<3>();
@@ -426,10 +431,10 @@ TYPED_TEST(Se3ManifoldTest, PlusStaysOnManifoldOverManyUpdates) {
     this->manifold_.Plus(x.data(), eps.data(), next.data());
     x = next;
     if (k % 1000 == 0) {
-      ASSERT_LT(deviation(x), 1e-12) << "after " << k << " updates: " << print(x);
+      ASSERT_LT(deviation(x), kBound) << "after " << k << " updates: " << print(x);
     }
   }
-  EXPECT_LT(deviation(x), 1e-12) << print(x);
+  EXPECT_LT(deviation(x), kBound) << print(x);
 }
 
 TYPED_TEST(Se3ManifoldTest, NonFiniteIncrementIsReportedAsFailure) {

@@ -31,10 +31,10 @@ template <typename A, typename B>
                                  const std::string& what) {
   const double err = relative_error(actual, expected);
   if (err <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << what << ": relative error " << err << " > " << tol
-                                       << "\nactual:\n"
-                                       << actual << "\nexpected:\n"
-                                       << expected;
+  return ::testing::AssertionFailure()
+         << what << ": relative error " << err << " > " << tol << "\nactual:\n"
+         << actual << "\nexpected:\n"
+         << expected;
 }
 
 std::string str(const Eigen::Ref<const Eigen::MatrixXd>& m) {
@@ -70,6 +70,31 @@ PoseQuat random_quat_pose(std::mt19937& rng) {
 bool smooth_ypr(const Vec3& ypr) {
   return M_PI - std::abs(ypr[0]) > 1e-3 && M_PI - std::abs(ypr[2]) > 1e-3 &&
          std::cos(ypr[1]) > 1e-3;
+}
+
+TEST(ComposeTest, QuatRotateJacobiansAreDerivativesOfEq219WithoutNormalization) {
+  std::mt19937 rng(kSeed);
+  auto rotate = [](const auto& x) {
+    using T = typename std::decay_t<decltype(x)>::Scalar;
+    return Vec3T<T>(quat_to_rotation(QuatT<T>(x.template head<4>())) * x.template tail<3>());
+  };
+  auto rotate_inverse = [](const auto& x) {
+    using T = typename std::decay_t<decltype(x)>::Scalar;
+    return Vec3T<T>(quat_to_rotation(QuatT<T>(x.template head<4>())).transpose() *
+                    x.template tail<3>());
+  };
+  for (int i = 0; i < kTrials; ++i) {
+    Vec<7> x;
+    x << random_quat_pose(rng).tail<4>(), random_vec3(rng, 10.0);
+    const Quat q = x.head<4>();
+    const Vec3 a = x.tail<3>();
+    const Mat<3, 7> J = jet_jacobian<3, 7>(rotate, x),
+                    J_inv = jet_jacobian<3, 7>(rotate_inverse, x);
+    ASSERT_TRUE(close(quat_rotate_jacobian(q, a), J.leftCols<4>(), kJetTol, str(x)));
+    ASSERT_TRUE(close(quat_rotate_inverse_jacobian(q, a), J_inv.leftCols<4>(), kJetTol, str(x)));
+    ASSERT_TRUE(close(quat_rotate_jacobian(q, a), (central_diff<3, 7>(rotate, x)).leftCols<4>(),
+                      kCentralTol, str(x)));
+  }
 }
 
 // ---- §3: pose ⊕ point ----
@@ -108,8 +133,8 @@ TEST(ComposeTest, ComposePointYprJacobianMatchesExpandedEq32) {
   for (int i = 0; i < kTrials; ++i) {
     const PoseYPR p = random_ypr_pose(rng, i);
     const Vec3 a = random_vec3(rng, 10.0);
-    const double cf = std::cos(p[3]), sf = std::sin(p[3]), cx = std::cos(p[4]),
-                 sx = std::sin(p[4]), cp = std::cos(p[5]), sp = std::sin(p[5]);
+    const double cf = std::cos(p[3]), sf = std::sin(p[3]), cx = std::cos(p[4]), sx = std::sin(p[4]),
+                 cp = std::cos(p[5]), sp = std::sin(p[5]);
     const double ax = a[0], ay = a[1], az = a[2];
     Mat<3, 6> printed;
     printed.leftCols<3>().setIdentity();
@@ -333,7 +358,7 @@ TEST(ComposeTest, ComposeYprJacobiansMatchCentralDiffAndJets) {
 
 TEST(ComposeTest, ComposeQuatJacobiansMatchCentralDiffAndJetsIncludingSignFlips) {
   // The result is canonicalized; where q1'·q2' has qr < 0 the quaternion rows of both
-  // Jacobians must flip sign with it (MRPT's CPose3DQuat does not).
+  // Jacobians must flip sign with it.
   std::mt19937 rng(kSeed);
   auto f = [](const auto& x) {
     using T = typename std::decay_t<decltype(x)>::Scalar;
@@ -343,8 +368,8 @@ TEST(ComposeTest, ComposeQuatJacobiansMatchCentralDiffAndJetsIncludingSignFlips)
   for (int i = 0; i < kTrials; ++i) {
     Vec<14> x;
     x << random_quat_pose(rng), random_quat_pose(rng);
-    const Quat raw = quat_multiply(Quat(x.segment<4>(3).normalized()),
-                                   Quat(x.segment<4>(10).normalized()));
+    const Quat raw =
+        quat_multiply(Quat(x.segment<4>(3).normalized()), Quat(x.segment<4>(10).normalized()));
     if (std::abs(raw[0]) < 1e-4) continue;  // canonicalization is discontinuous at qr = 0
     flips += raw[0] < 0;
     Mat7 J_1, J_2;
@@ -371,8 +396,8 @@ TEST(ComposeTest, ComposeQuatJacobianNormalizesAtTheProductNotAtTheInputs) {
     quat_normalize(raw, &J_n_at_product);
     quat_normalize(q1, &J_n_at_q1);
     const double s = raw[0] < 0 ? -1.0 : 1.0;
-    ASSERT_TRUE(close(J_1.bottomRightCorner<4, 4>(), (s * J_n_at_product * J_q_q1).eval(), 1e-12,
-                      str(p)));
+    ASSERT_TRUE(
+        close(J_1.bottomRightCorner<4, 4>(), (s * J_n_at_product * J_q_q1).eval(), 1e-12, str(p)));
     const double n2 = q2.norm();
     if (std::abs(n2 - 1.0) > 0.1) {
       ASSERT_GT(relative_error((s * J_n_at_q1 * J_q_q1).eval(), J_1.bottomRightCorner<4, 4>()),
@@ -389,8 +414,7 @@ TEST(ComposeTest, ComposeIsAssociative) {
                   c = random_ypr_pose(rng, i + 2);
     ASSERT_TRUE(close(to_matrix(compose(compose(a, b), c)), to_matrix(compose(a, compose(b, c))),
                       1e-13, str(a)));
-    const PoseQuat p = random_quat_pose(rng), q = random_quat_pose(rng),
-                   r = random_quat_pose(rng);
+    const PoseQuat p = random_quat_pose(rng), q = random_quat_pose(rng), r = random_quat_pose(rng);
     const PoseQuat left = compose(compose(p, q), r), right = compose(p, compose(q, r));
     ASSERT_TRUE(close(left, right, 1e-13, str(p)));  // both canonical: equal, not just ±
   }
@@ -417,10 +441,10 @@ TEST(ComposeTest, ComposeWithInverseIsIdentity) {
   const PoseQuat identity_quat = (PoseQuat() << 0, 0, 0, 1, 0, 0, 0).finished();
   for (int i = 0; i < kTrials; ++i) {
     const PoseYPR y = random_ypr_pose(rng, i);
-    ASSERT_TRUE(close(to_matrix(compose(y, inverse(y))), to_matrix(PoseYPR(PoseYPR::Zero())),
-                      1e-13, str(y)));
-    ASSERT_TRUE(close(to_matrix(compose(inverse(y), y)), to_matrix(PoseYPR(PoseYPR::Zero())),
-                      1e-13, str(y)));
+    ASSERT_TRUE(close(to_matrix(compose(y, inverse(y))), to_matrix(PoseYPR(PoseYPR::Zero())), 1e-13,
+                      str(y)));
+    ASSERT_TRUE(close(to_matrix(compose(inverse(y), y)), to_matrix(PoseYPR(PoseYPR::Zero())), 1e-13,
+                      str(y)));
     const PoseQuat q = random_quat_pose(rng);
     ASSERT_TRUE(close(compose(q, inverse(q)), identity_quat, 1e-13, str(q)));
     ASSERT_TRUE(close(compose(inverse(q), q), identity_quat, 1e-13, str(q)));

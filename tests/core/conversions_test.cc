@@ -33,10 +33,10 @@ template <typename A, typename B>
                                  const std::string& what) {
   const double err = relative_error(actual, expected);
   if (err <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << what << ": relative error " << err << " > " << tol
-                                       << "\nactual:\n"
-                                       << actual << "\nexpected:\n"
-                                       << expected;
+  return ::testing::AssertionFailure()
+         << what << ": relative error " << err << " > " << tol << "\nactual:\n"
+         << actual << "\nexpected:\n"
+         << expected;
 }
 
 std::string str(const Eigen::Ref<const Eigen::MatrixXd>& m) {
@@ -99,10 +99,10 @@ TEST(ConversionsTest, YprToRotationIsTheProductOfAxisRotations) {
   std::mt19937 rng(kSeed);
   for (int i = 0; i < kTrials; ++i) {
     const PoseYPR p = random_ypr_pose(rng, i);
-    const Mat3 expected = (Eigen::AngleAxisd(p[3], Vec3::UnitZ()) *
-                           Eigen::AngleAxisd(p[4], Vec3::UnitY()) *
-                           Eigen::AngleAxisd(p[5], Vec3::UnitX()))
-                              .toRotationMatrix();
+    const Mat3 expected =
+        (Eigen::AngleAxisd(p[3], Vec3::UnitZ()) * Eigen::AngleAxisd(p[4], Vec3::UnitY()) *
+         Eigen::AngleAxisd(p[5], Vec3::UnitX()))
+            .toRotationMatrix();
     ASSERT_TRUE(close(ypr_to_rotation(p[3], p[4], p[5]), expected, 1e-15, str(p)));
     ASSERT_TRUE(close(to_matrix(p).leftCols<3>(), expected, 1e-15, str(p)));
     ASSERT_EQ(to_matrix(p).col(3), p.head<3>()) << str(p);
@@ -167,9 +167,8 @@ TEST(ConversionsTest, YprToQuatJacobianMatchesExpandedEq28) {
     const double cf = std::cos(a[0] / 2), sf = std::sin(a[0] / 2), cx = std::cos(a[1] / 2),
                  sx = std::sin(a[1] / 2), cp = std::cos(a[2] / 2), sp = std::sin(a[2] / 2);
     auto t = [](double r, double p, double y) { return r * p * y; };
-    const double ccc = t(cp, cx, cf), ccs = t(cp, cx, sf), csc = t(cp, sx, cf),
-                 css = t(cp, sx, sf), scc = t(sp, cx, cf), scs = t(sp, cx, sf),
-                 ssc = t(sp, sx, cf), sss = t(sp, sx, sf);
+    const double ccc = t(cp, cx, cf), ccs = t(cp, cx, sf), csc = t(cp, sx, cf), css = t(cp, sx, sf),
+                 scc = t(sp, cx, cf), scs = t(sp, cx, sf), ssc = t(sp, sx, cf), sss = t(sp, sx, sf);
     Mat<4, 3> printed;
     printed << (ssc - ccs) / 2, (scs - csc) / 2, (css - scc) / 2,  //
         -(csc + scs) / 2, -(ssc + ccs) / 2, (ccc + sss) / 2,       //
@@ -374,7 +373,8 @@ TEST(ConversionsTest, NearGimbalLockHalfAngleFormIsMoreAccurateThanPrintedBranch
     const Vec3 a = printed_rotation_to_ypr(R), b = rotation_to_ypr(R);
     worst_printed =
         std::max(worst_printed, (ypr_to_rotation(a[0], a[1], a[2]) - R).cwiseAbs().maxCoeff());
-    worst_ours = std::max(worst_ours, (ypr_to_rotation(b[0], b[1], b[2]) - R).cwiseAbs().maxCoeff());
+    worst_ours =
+        std::max(worst_ours, (ypr_to_rotation(b[0], b[1], b[2]) - R).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(worst_ours, 2e-15);
   EXPECT_GT(worst_printed, 100 * worst_ours);
@@ -409,9 +409,9 @@ TEST(ConversionsTest, CheckedYprPoseAcceptsFiniteAndRejectsNonFinite) {
   const PoseYPR good = (PoseYPR() << 1, 2, 3, 0.1, -0.2, 3.0).finished();
   EXPECT_EQ(checked_ypr_pose(good), good);
   for (int k = 0; k < 6; ++k) {
-    for (const double bad : {std::numeric_limits<double>::quiet_NaN(),
-                             std::numeric_limits<double>::infinity(),
-                             -std::numeric_limits<double>::infinity()}) {
+    for (const double bad :
+         {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity()}) {
       PoseYPR p = good;
       p[k] = bad;
       EXPECT_THROW(checked_ypr_pose(p), InvalidValueError) << k;

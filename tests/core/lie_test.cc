@@ -74,8 +74,8 @@ Vec6 random_twist(std::mt19937& rng, double lo = 0.0, double hi = kPi - 0.1) {
 // Angles used by every "all regimes" test: exactly 0, tiny, around the Taylor threshold
 // (θ = 0.5, lie_detail::kTaylorThetaSq = 0.25), generic, and near π.
 const std::vector<double>& special_angles() {
-  static const std::vector<double> angles = {0.0,  1e-12, 1e-9,  1e-8,  1e-6, 1e-4, 1e-2,
-                                             0.1, 0.4999999, 0.5, 0.5000001, 1.5, 2.5, 3.0};
+  static const std::vector<double> angles = {0.0, 1e-12,     1e-9, 1e-8,      1e-6, 1e-4, 1e-2,
+                                             0.1, 0.4999999, 0.5,  0.5000001, 1.5,  2.5,  3.0};
   return angles;
 }
 
@@ -208,8 +208,12 @@ TEST(So3Log, TinyAnglesKeepRelativeAccuracy) {
 // Rotations by exactly π, and within 1e-6 of π, about random and coordinate axes.
 TEST(So3Log, NearAndAtPiHasNoNanAndRoundTrips) {
   std::mt19937 rng(kSeed);
-  std::vector<Vec3> axes = {Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitX(),
-                            Vec3(1, 1, 0).normalized(), Vec3(1, -1, 1).normalized()};
+  std::vector<Vec3> axes = {Vec3::UnitX(),
+                            Vec3::UnitY(),
+                            Vec3::UnitZ(),
+                            -Vec3::UnitX(),
+                            Vec3(1, 1, 0).normalized(),
+                            Vec3(1, -1, 1).normalized()};
   for (int i = 0; i < 50; ++i) axes.push_back(random_unit(rng));
   for (const Vec3& n : axes) {
     for (double eps : {0.0, 1e-15, 1e-12, 1e-9, 1e-6, 1e-3}) {
@@ -236,7 +240,7 @@ TEST(So3Log, NearAndAtPiHasNoNanAndRoundTrips) {
 
 TEST(So3Log, JetDerivativeMatchesCentralDiffInEveryRegime) {
   // f(δ) = log(exp(δ)·R0): the Jet flows through both exp and log; at δ = 0 it equals
-  // J_l(log R0)⁻¹ [Sola18, (146)], a third, analytic oracle.
+  // J_l(log R0)⁻¹ [Sola18, App. B], a third, analytic oracle.
   std::mt19937 rng(kSeed);
   std::vector<Vec3> points;
   for (double angle : special_angles()) points.push_back(angle * random_unit(rng));
@@ -340,7 +344,7 @@ TEST(So3Jacobians, InversesAreInverses) {
     ASSERT_TRUE(
         near(so3_right_jacobian(w) * so3_right_jacobian_inverse(w), Mat3::Identity(), 1e-13))
         << "w = " << w.transpose();
-    // J_l = R·J_r   [Sola18, (147)]
+    // J_l = R·J_r   [Sola18, App. B]
     ASSERT_TRUE(near(so3_left_jacobian(w), so3_exp(w) * so3_right_jacobian(w), 1e-14));
   }
 }
@@ -396,7 +400,8 @@ TEST(So3Jacobians, ContinuousAcrossTaylorThreshold) {
       j_lo[k] = J3(w_lo[k], k);
       j_hi[k] = J3(w_hi[k], k);
     }
-    const Mat3T<J3> A = so3_left_jacobian_inverse<J3>(j_lo), B = so3_left_jacobian_inverse<J3>(j_hi);
+    const Mat3T<J3> A = so3_left_jacobian_inverse<J3>(j_lo),
+                    B = so3_left_jacobian_inverse<J3>(j_hi);
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) ASSERT_LT((A(r, c).v - B(r, c).v).cwiseAbs().maxCoeff(), 1e-12);
   }
@@ -476,7 +481,7 @@ TEST(Se3Log, NearAndAtPiHasNoNanAndRoundTrips) {
 }
 
 TEST(Se3Log, JetDerivativeMatchesCentralDiff) {
-  // f(δ) = log(exp(δ)·T0) = J_l(log T0)⁻¹·δ + O(δ²)   [Barfoot17, (7.95)]
+  // f(δ) = log(exp(δ)·T0) = J_l(log T0)⁻¹·δ + O(δ²)   [Barfoot17, §7.1.5]
   std::mt19937 rng(kSeed);
   std::vector<Vec6> points;
   for (double angle : special_angles()) {
@@ -563,7 +568,7 @@ TEST(Se3Jacobians, InversesAreInverses) {
     ASSERT_TRUE(
         near(se3_right_jacobian(v) * se3_right_jacobian_inverse(v), Mat6::Identity(), 1e-12))
         << "v = " << v.transpose();
-    // J_l(v) = Ad(exp(v))·J_r(v)   [Barfoot17, (7.88)]
+    // J_l(v) = Ad(exp(v))·J_r(v)   [Barfoot17, §7.1.5]
     ASSERT_TRUE(near(se3_left_jacobian(v), se3_adjoint(se3_exp(v)) * se3_right_jacobian(v), 1e-13))
         << "v = " << v.transpose();
   }

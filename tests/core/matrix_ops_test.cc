@@ -101,7 +101,7 @@ TEST(Kron, MatchesTheBlockDefinition) {
 template <int M, int N>
 void check_commutation_matrix(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const Eigen::Matrix<double, M * N, M * N> K = commutation_matrix<M, N>();
+  const Eigen::Matrix<double, M * N, M* N> K = commutation_matrix<M, N>();
   // A permutation: one 1 per row and column.
   EXPECT_TRUE(K.rowwise().sum().isOnes(0.0));
   EXPECT_TRUE(K.colwise().sum().isOnes(0.0));
@@ -111,8 +111,10 @@ void check_commutation_matrix(std::mt19937& rng) {
     Eigen::Matrix<double, M, N> A;
     for (int i = 0; i < M * N; ++i) A.data()[i] = u(rng);
     const Eigen::Matrix<double, N, M> At = A.transpose();
-    const Eigen::Matrix<double, M * N, 1> vec_A = Eigen::Map<const Eigen::Matrix<double, M * N, 1>>(A.data());
-    const Eigen::Matrix<double, M * N, 1> vec_At = Eigen::Map<const Eigen::Matrix<double, M * N, 1>>(At.data());
+    const Eigen::Matrix<double, M * N, 1> vec_A =
+        Eigen::Map<const Eigen::Matrix<double, M * N, 1>>(A.data());
+    const Eigen::Matrix<double, M * N, 1> vec_At =
+        Eigen::Map<const Eigen::Matrix<double, M * N, 1>>(At.data());
     ASSERT_EQ(K * vec_A, vec_At);
   }
 }
@@ -188,7 +190,8 @@ TEST(ComposePoint, MatchesHomogeneousProduct) {
     ASSERT_TRUE(near(compose_point(m, a), p.head<3>(), 1e-15));
     // Consistent with pose composition: (A⊕B)⊕a = A⊕(B⊕a)
     const PoseMat b = random_input(rng, trial);
-    ASSERT_TRUE(near(compose_point(compose(m, b), a), compose_point(m, compose_point(b, a)), 1e-14));
+    ASSERT_TRUE(
+        near(compose_point(compose(m, b), a), compose_point(m, compose_point(b, a)), 1e-14));
   }
 }
 
@@ -211,8 +214,10 @@ TEST(ComposePoint, JacobiansMatchCentralDiffAndJets) {
     x << vec(m), a;
     const Mat<3, 15> J_num = central_diff<3, 15>(f, x);
     const Mat<3, 15> J_jet = jet_jacobian<3, 15>(f, x);
-    ASSERT_TRUE(near(J_out_m, J_num.leftCols<12>(), 1e-8)) << "m =\n" << m << "\na = " << a.transpose();
-    ASSERT_TRUE(near(J_out_a, J_num.rightCols<3>(), 1e-8)) << "m =\n" << m << "\na = " << a.transpose();
+    ASSERT_TRUE(near(J_out_m, J_num.leftCols<12>(), 1e-8)) << "m =\n"
+                                                           << m << "\na = " << a.transpose();
+    ASSERT_TRUE(near(J_out_a, J_num.rightCols<3>(), 1e-8)) << "m =\n"
+                                                           << m << "\na = " << a.transpose();
     ASSERT_TRUE(near(J_out_m, J_jet.leftCols<12>(), 1e-15));
     ASSERT_TRUE(near(J_out_a, J_jet.rightCols<3>(), 1e-15));
   }
@@ -282,8 +287,10 @@ TEST(InverseComposePoint, JacobiansMatchCentralDiffAndJets) {
     x << a, vec(m);
     const Mat<3, 15> J_num = central_diff<3, 15>(f, x);
     const Mat<3, 15> J_jet = jet_jacobian<3, 15>(f, x);
-    ASSERT_TRUE(near(J_out_a, J_num.leftCols<3>(), 1e-8)) << "m =\n" << m << "\na = " << a.transpose();
-    ASSERT_TRUE(near(J_out_m, J_num.rightCols<12>(), 1e-8)) << "m =\n" << m << "\na = " << a.transpose();
+    ASSERT_TRUE(near(J_out_a, J_num.leftCols<3>(), 1e-8)) << "m =\n"
+                                                          << m << "\na = " << a.transpose();
+    ASSERT_TRUE(near(J_out_m, J_num.rightCols<12>(), 1e-8)) << "m =\n"
+                                                            << m << "\na = " << a.transpose();
     ASSERT_TRUE(near(J_out_a, J_jet.leftCols<3>(), 1e-15));
     ASSERT_TRUE(near(J_out_m, J_jet.rightCols<12>(), 1e-15));
   }

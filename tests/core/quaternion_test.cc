@@ -31,10 +31,10 @@ template <typename A, typename B>
                                  const std::string& what) {
   const double err = relative_error(actual, expected);
   if (err <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << what << ": relative error " << err << " > " << tol
-                                       << "\nactual:\n"
-                                       << actual << "\nexpected:\n"
-                                       << expected;
+  return ::testing::AssertionFailure()
+         << what << ": relative error " << err << " > " << tol << "\nactual:\n"
+         << actual << "\nexpected:\n"
+         << expected;
 }
 
 std::string str(const Eigen::Ref<const Eigen::MatrixXd>& m) {
@@ -138,6 +138,23 @@ TEST(QuaternionTest, MultiplyJacobiansMatchCentralDiffAndJets) {
   }
 }
 
+TEST(QuaternionTest, MultiplyJacobiansMatchPrintedEq58And59) {
+  // (5.8): ∂(q1·q2)/∂q1 = Q_R(q2);  (5.9): ∂(q1·q2)/∂q2 = Q_L(q1), entries as printed.
+  std::mt19937 rng(kSeed);
+  for (int i = 0; i < kTrials; ++i) {
+    const Quat a = random_nonunit_quat(rng), b = random_nonunit_quat(rng);
+    Mat4 eq58, eq59;
+    eq58 << b[0], -b[1], -b[2], -b[3], b[1], b[0], b[3], -b[2], b[2], -b[3], b[0], b[1], b[3], b[2],
+        -b[1], b[0];
+    eq59 << a[0], -a[1], -a[2], -a[3], a[1], a[0], -a[3], a[2], a[2], a[3], a[0], -a[1], a[3],
+        -a[2], a[1], a[0];
+    Mat4 J_a, J_b;
+    quat_multiply(a, b, &J_a, &J_b);
+    ASSERT_EQ(J_a, eq58) << str(b);
+    ASSERT_EQ(J_b, eq59) << str(a);
+  }
+}
+
 TEST(QuaternionTest, MultiplyMatchesEigenAndComposesRotations) {
   std::mt19937 rng(kSeed);
   for (int i = 0; i < kTrials; ++i) {
@@ -168,8 +185,8 @@ TEST(QuaternionTest, QuatToRotationMatchesEigenAndIsARotation) {
   for (int i = 0; i < kTrials; ++i) {
     const Quat q = random_quat(rng);
     const Mat3 R = quat_to_rotation(q);
-    ASSERT_TRUE(close(R, Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix(), 1e-15,
-                      str(q)));
+    ASSERT_TRUE(
+        close(R, Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix(), 1e-15, str(q)));
     ASSERT_TRUE(close((R.transpose() * R).eval(), Mat3::Identity(), 1e-15, str(q)));
     ASSERT_NEAR(R.determinant(), 1.0, 1e-14) << str(q);
   }
@@ -197,8 +214,12 @@ TEST(QuaternionTest, QuatToRotationToQuatRoundTripsUpToSign) {
 
 TEST(QuaternionTest, ShepperdIsAccurateNear180DegreesAboutEachAxis) {
   std::mt19937 rng(kSeed);
-  std::vector<Vec3> axes = {Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitX(),
-                            Vec3(1, 1, 0).normalized(), Vec3(0, 1, -1).normalized(),
+  std::vector<Vec3> axes = {Vec3::UnitX(),
+                            Vec3::UnitY(),
+                            Vec3::UnitZ(),
+                            -Vec3::UnitX(),
+                            Vec3(1, 1, 0).normalized(),
+                            Vec3(0, 1, -1).normalized(),
                             Vec3(1, 1, 1).normalized()};
   for (int i = 0; i < 20; ++i) axes.push_back(random_vec3(rng).normalized());
   for (const Vec3& axis : axes) {

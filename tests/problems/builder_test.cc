@@ -25,9 +25,8 @@ using testing::kSeed;
 // ---- parameterization.h ------------------------------------------------------------------
 
 TEST(ParameterizationNames, AreTheDocumentedOnesAndRoundTrip) {
-  const std::vector<std::string> names = {"se3",  "se3_quat",      "se3_decoupled",
-                                          "quat", "quat_manifold", "ypr",
-                                          "angle_axis_autodiff"};
+  const std::vector<std::string> names = {"se3",           "se3_quat", "se3_decoupled",      "quat",
+                                          "quat_manifold", "ypr",      "angle_axis_autodiff"};
   ASSERT_EQ(std::size(kAllParameterizations), names.size());
   for (size_t i = 0; i < names.size(); ++i) {
     EXPECT_EQ(to_string(kAllParameterizations[i]), names[i]);
@@ -112,7 +111,9 @@ TEST(PoseStorage, StoreThenLoadGivesTheSameWorldToCamera) {
         store_world_to_camera(T, p, c, block.data());
         const PoseMat back = load_world_to_camera(block.data(), p, c);
         ASSERT_LT(testing::relative_error(back, T), 1e-12)
-            << to_string(p) << " " << to_string(c) << "\nT=\n" << T << "\nback=\n" << back;
+            << to_string(p) << " " << to_string(c) << "\nT=\n"
+            << T << "\nback=\n"
+            << back;
       }
     }
   }
@@ -287,9 +288,9 @@ TEST_P(BaProblemTest, ToSceneReturnsTheInputScene) {
     ASSERT_LT(testing::relative_error(bal_world_to_camera_matrix(b), bal_world_to_camera_matrix(a)),
               1e-12)
         << "camera " << i;
-    ASSERT_LT(testing::relative_error(problem.camera_world_to_camera(i),
-                                      bal_world_to_camera_matrix(a)),
-              1e-12);
+    ASSERT_LT(
+        testing::relative_error(problem.camera_world_to_camera(i), bal_world_to_camera_matrix(a)),
+        1e-12);
     ASSERT_EQ(b.f, a.f);
     ASSERT_EQ(b.k1, a.k1);
     ASSERT_EQ(b.k2, a.k2);
@@ -357,8 +358,8 @@ TEST_P(BaProblemTest, ASolveMovesTheSceneAndLowersTheCost) {
   EXPECT_NEAR(rebuilt.cost(), problem.cost(), 1e-8 * before);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllParameterizations, BaProblemTest, ::testing::ValuesIn(all_build_cases()),
-                         build_case_name);
+INSTANTIATE_TEST_SUITE_P(AllParameterizations, BaProblemTest,
+                         ::testing::ValuesIn(all_build_cases()), build_case_name);
 
 TEST(BaProblemOptions, FixIntrinsicsHoldsEveryIntrinsicsBlock) {
   const BalScene scene = test_scene();

@@ -41,8 +41,7 @@ void PrintTo(const CostCase& c, std::ostream* os) {
 
 std::string case_name(const ::testing::TestParamInfo<CostCase>& info) {
   std::string name = to_string(info.param.parameterization) + "_" +
-                     to_string(info.param.convention) + "_" +
-                     to_string(info.param.camera_model) +
+                     to_string(info.param.convention) + "_" + to_string(info.param.camera_model) +
                      (info.param.update == UpdateSide::kLeft ? "_left" : "_right");
   for (char& c : name) {
     if (c == '-') c = '_';
@@ -92,8 +91,8 @@ struct Twin {
       t = Vec3T<T>(pose[9], pose[10], pose[11]);
     }
     const Vec3T<T> p(point[0], point[1], point[2]);
-    const Vec3T<T> p_cam = C == Convention::kWorldToCamera ? Vec3T<T>(R * p + t)
-                                                           : Vec3T<T>(R.transpose() * (p - t));
+    const Vec3T<T> p_cam =
+        C == Convention::kWorldToCamera ? Vec3T<T>(R * p + t) : Vec3T<T>(R.transpose() * (p - t));
     Eigen::Matrix<T, 2, 1> uv;
     if constexpr (M == CameraModel::kBal) {
       uv = bal_project_camera_point(p_cam, k);
@@ -107,15 +106,16 @@ struct Twin {
 };
 
 constexpr int ambient(Parameterization p) {
-  return p == Parameterization::kSE3 || p == Parameterization::kSE3Decoupled ? 12
+  return p == Parameterization::kSE3 || p == Parameterization::kSE3Decoupled        ? 12
          : p == Parameterization::kYPR || p == Parameterization::kAngleAxisAutodiff ? 6
-                                                                                     : 7;
+                                                                                    : 7;
 }
 
 template <Parameterization P, Convention C, CameraModel M>
 std::unique_ptr<ceres::CostFunction> twin_of(const Vec2& observed) {
   constexpr int kIntrinsics = M == CameraModel::kBal ? 3 : 4;
-  return std::make_unique<ceres::AutoDiffCostFunction<Twin<P, C, M>, 2, ambient(P), kIntrinsics, 3>>(
+  return std::make_unique<
+      ceres::AutoDiffCostFunction<Twin<P, C, M>, 2, ambient(P), kIntrinsics, 3>>(
       new Twin<P, C, M>{observed});
 }
 
@@ -134,14 +134,18 @@ std::unique_ptr<ceres::CostFunction> twin_for(const CostCase& c, const Vec2& obs
 
 std::unique_ptr<ceres::CostFunction> make_twin(const CostCase& c, const Vec2& observed) {
   switch (c.parameterization) {
-    case Parameterization::kSE3: return twin_for<Parameterization::kSE3>(c, observed);
-    case Parameterization::kSE3Quat: return twin_for<Parameterization::kSE3Quat>(c, observed);
+    case Parameterization::kSE3:
+      return twin_for<Parameterization::kSE3>(c, observed);
+    case Parameterization::kSE3Quat:
+      return twin_for<Parameterization::kSE3Quat>(c, observed);
     case Parameterization::kSE3Decoupled:
       return twin_for<Parameterization::kSE3Decoupled>(c, observed);
-    case Parameterization::kQuat: return twin_for<Parameterization::kQuat>(c, observed);
+    case Parameterization::kQuat:
+      return twin_for<Parameterization::kQuat>(c, observed);
     case Parameterization::kQuatManifold:
       return twin_for<Parameterization::kQuatManifold>(c, observed);
-    case Parameterization::kYPR: return twin_for<Parameterization::kYPR>(c, observed);
+    case Parameterization::kYPR:
+      return twin_for<Parameterization::kYPR>(c, observed);
     case Parameterization::kAngleAxisAutodiff:
       return twin_for<Parameterization::kAngleAxisAutodiff>(c, observed);
   }
@@ -162,12 +166,16 @@ Mat3 axis_angle_rotation(const Vec3& axis, double angle) {
 Mat3 random_rotation(std::mt19937& rng, int trial) {
   std::uniform_real_distribution<double> angle(-M_PI, M_PI);
   switch (trial % 5) {
-    case 0: return quat_to_rotation(testing::random_quat(rng));
-    case 1: return axis_angle_rotation(testing::random_vec3(rng), 1e-7);
-    case 2: return axis_angle_rotation(testing::random_vec3(rng), M_PI - 1e-6);
+    case 0:
+      return quat_to_rotation(testing::random_quat(rng));
+    case 1:
+      return axis_angle_rotation(testing::random_vec3(rng), 1e-7);
+    case 2:
+      return axis_angle_rotation(testing::random_vec3(rng), M_PI - 1e-6);
     case 3:
       return ypr_to_rotation(angle(rng), (trial % 2 ? 1.0 : -1.0) * (M_PI / 2 - 1e-5), angle(rng));
-    default: return Mat3::Identity();
+    default:
+      return Mat3::Identity();
   }
 }
 
@@ -227,8 +235,8 @@ Config random_config(std::mt19937& rng, const CostCase& c, int trial) {
 std::string describe(const Config& config) {
   std::ostringstream os;
   os.precision(17);
-  os << "T_cam_world=\n" << config.T_cam_world << "\np_world=" << config.p_world.transpose()
-     << "\nintrinsics=";
+  os << "T_cam_world=\n"
+     << config.T_cam_world << "\np_world=" << config.p_world.transpose() << "\nintrinsics=";
   for (double k : config.intrinsics) os << k << ' ';
   os << "\nobserved=" << config.observed.transpose() << "\npose=";
   for (double v : config.pose) os << v << ' ';
@@ -291,14 +299,16 @@ TEST_P(CostTest, ResidualIsPredictedMinusObservedOfTheReferenceModel) {
                                                config.p_world, config.intrinsics) -
                           config.observed;
     ASSERT_LT(testing::relative_error(e.residuals, expected), 1e-9)
-        << "trial " << trial << " seed " << kSeed << "\n" << describe(config)
-        << "\nresidual=" << e.residuals.transpose() << " expected=" << expected.transpose();
+        << "trial " << trial << " seed " << kSeed << "\n"
+        << describe(config) << "\nresidual=" << e.residuals.transpose()
+        << " expected=" << expected.transpose();
   }
 }
 
 TEST_P(CostTest, PassesGradientCheckerWithManifold) {
   const CostCase& c = GetParam();
-  const std::unique_ptr<ceres::Manifold> manifold = make_pose_manifold(c.parameterization, c.update);
+  const std::unique_ptr<ceres::Manifold> manifold =
+      make_pose_manifold(c.parameterization, c.update);
   const std::vector<const ceres::Manifold*> manifolds = {manifold.get(), nullptr, nullptr};
   std::mt19937 rng(kSeed);
   for (int trial = 0; trial < kTrials; ++trial) {
@@ -321,7 +331,8 @@ TEST_P(CostTest, PassesGradientCheckerWithManifold) {
       const Eigen::MatrixXd& numeric = results.local_numeric_jacobians[b];
       ASSERT_LT(testing::relative_error(user, numeric), 1e-7)
           << "block " << b << " trial " << trial << " seed " << kSeed << "\n"
-          << describe(config) << "\n" << results.error_log;
+          << describe(config) << "\n"
+          << results.error_log;
     }
     ASSERT_EQ(results.local_jacobians[0].cols(), pose_tangent_size(c.parameterization));
   }

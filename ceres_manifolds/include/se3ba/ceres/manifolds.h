@@ -99,15 +99,18 @@ namespace internal {
 // product matrices (a·b = Q_L(a)·b = Q_R(b)·a) and Exp(ω) the unit quaternion of the rotation
 // vector ω:
 //
-// kLeft:  Plus:  q ← Exp(ω)·q,  t ← ΔR·t + Δt,  [ΔR | Δt] = e^ε                  [Blanco10, (10.6)]
+// kLeft:  Plus:  q ← Exp(ω)·q,  t ← ΔR·t + Δt,  [ΔR | Δt] = e^ε          [Blanco10, (10.6)]
 //         PlusJacobian  = [I −[t]×; 0 G],      G = ½·Q_R(q)·[0; I₃]   (4×3, GᵀG = ¼I)
 //         Minus(y, x)   = log(y·x⁻¹)
 //         MinusJacobian = [I 4[t]×Gᵀ; 0 4Gᵀ]
-// kRight: Plus:  q ← q·Exp(ω),  t ← t + R·Δt                                      [Blanco10, (10.8)]
+// kRight: Plus:  q ← q·Exp(ω),  t ← t + R·Δt                                [Blanco10, (10.8)]
 //         PlusJacobian  = [R 0; 0 H],          H = ½·Q_L(q)·[0; I₃]
 //         Minus(y, x)   = log(x⁻¹·y)
 //         MinusJacobian = [Rᵀ 0; 0 4Hᵀ]
 // (Rows/columns of the quaternion part are placed in the storage order of the layout.)
+// The storage is a double cover (q and −q are one pose). Minus depends only on the poses, so
+// Minus(−y, x) = Minus(y, x), and Plus(x, Minus(y, x)) returns the representative ±q_y nearest
+// q_x (for a relative rotation of exactly π both are equally near).
 template <UpdateSide S, QuatLayout L>
 class SE3QuatManifoldBase : public ceres::Manifold {
  public:
@@ -125,14 +128,12 @@ class SE3QuatManifoldBase : public ceres::Manifold {
 
 // SE(3) on [x y z qr qx qy qz] (se3ba's PoseQuat); see internal::SE3QuatManifoldBase.
 template <UpdateSide S>
-class SE3QuatManifoldT final : public internal::SE3QuatManifoldBase<S, QuatLayout::kScalarFirst> {
-};
+class SE3QuatManifoldT final : public internal::SE3QuatManifoldBase<S, QuatLayout::kScalarFirst> {};
 
 // SE(3) on [x y z qx qy qz qw]: an Eigen::Vector3d followed by Eigen::Quaterniond::coeffs(), the
 // layout many Ceres projects store; see internal::SE3QuatManifoldBase.
 template <UpdateSide S>
-class SE3EigenQuatManifoldT final : public internal::SE3QuatManifoldBase<S, QuatLayout::kEigen> {
-};
+class SE3EigenQuatManifoldT final : public internal::SE3QuatManifoldBase<S, QuatLayout::kEigen> {};
 
 // The "pseudo-exponential" on vec([R | t]): rotation and translation updated independently,
 // rotation by the SO(3) exponential (9.15), translation by plain addition (no V(ω) coupling).

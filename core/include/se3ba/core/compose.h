@@ -38,7 +38,7 @@ MatT<T, 3, 4> quat_rotate_jacobian(const QuatT<T>& q, const Vec3T<T>& a) {
 }
 
 // ∂(R(q)ᵀ·b)/∂q (3×4) of the (2.19) matrix at q, without normalization:
-// 2·[qr·b − v×b | (vᵀb)·I + v·bᵀ − b·vᵀ + qr·[b]×].   [Blanco10, (4.5)]
+// 2·[qr·b − v×b | (vᵀb)·I + v·bᵀ − b·vᵀ + qr·[b]×].   [Blanco10, (4.5) corrected: see errata]
 template <typename T>
 MatT<T, 3, 4> quat_rotate_inverse_jacobian(const QuatT<T>& q, const Vec3T<T>& b) {
   const Vec3T<T> v = q.template tail<3>();

@@ -22,10 +22,10 @@ constexpr double kGimbalLockCos = 1e-12;
 namespace detail {
 
 template <typename T>
-T wrap_angle(T a) {  // to (−π, π]
+T wrap_angle(T a) {  // (−2π, 2π] → (−π, π]; the inputs here are sums of two atan2 values
   const T pi(M_PI);
-  while (a > pi) a -= T(2) * pi;
-  while (a <= -pi) a += T(2) * pi;
+  if (a > pi) a -= T(2) * pi;
+  if (a <= -pi) a += T(2) * pi;
   return a;
 }
 
@@ -47,8 +47,10 @@ Mat3T<T> ypr_to_rotation(const T& yaw, const T& pitch, const T& roll) {
 
 // ∂R/∂yaw, ∂R/∂pitch, ∂R/∂roll of (2.18), each filled only if non-null.
 template <typename T>
-void ypr_to_rotation_derivatives(const T& yaw, const T& pitch, const T& roll, Mat3T<T>* dR_dyaw,
-                                 Mat3T<T>* dR_dpitch, Mat3T<T>* dR_droll) {
+void ypr_to_rotation_derivatives(const T& yaw, const T& pitch, const T& roll,
+                                 detail::NoDeduce<Mat3T<T>>* dR_dyaw,
+                                 detail::NoDeduce<Mat3T<T>>* dR_dpitch = nullptr,
+                                 detail::NoDeduce<Mat3T<T>>* dR_droll = nullptr) {
   using std::cos;
   using std::sin;
   const T cy = cos(yaw), sy = sin(yaw), cp = cos(pitch), sp = sin(pitch), cr = cos(roll),
@@ -243,8 +245,8 @@ Mat4T<T> to_homogeneous(const PoseMatT<T>& m) {
 // se3ba::InvalidValueError with a message naming the offending value; otherwise:
 // checked_ypr_pose: returns p unchanged if all six entries are finite.
 PoseYPR checked_ypr_pose(const PoseYPR& p);
-// checked_quat_pose: requires all seven entries finite and |q| > 0 (a quaternion whose norm
-// underflows to 0 counts as zero); returns the pose with q normalized and canonical (qr >= 0).
+// checked_quat_pose: requires all seven entries finite and |q| > 0 (a norm so small that 1/|q|
+// overflows counts as zero); returns the pose with q normalized and canonical (qr >= 0).
 PoseQuat checked_quat_pose(const PoseQuat& p);
 // checked_pose_matrix: requires all twelve entries finite, max|RᵀR − I| <= tol and det R > 0;
 // returns m unchanged (it does not re-orthonormalize).  tol must be finite and >= 0.

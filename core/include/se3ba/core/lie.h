@@ -7,18 +7,18 @@
 //   hat_se3(v) = A(v) = [[ω]× t; 0 0]                  [Blanco10, (9.19)]
 //   Left Jacobian:  exp(v + δ) ≈ exp(J_l(v)·δ)·exp(v);  right: exp(v + δ) ≈ exp(v)·exp(J_r(v)·δ).
 //   J_r(v) = J_l(−v).
-// Every θ-dependent coefficient (sinθ/θ, (1−cosθ)/θ², (θ−sinθ)/θ³, ...) is evaluated from θ² with a
-// Taylor series near θ = 0, so values are accurate to ~1e-15 there and Jets keep correct first
-// derivatives at θ = 0 (no sqrt of 0 on the Taylor path). so3_log uses the symmetric part of R
-// for θ > π/2, so it stays accurate (and NaN-free) up to and including θ = π.
+// Every θ-dependent coefficient (sinθ/θ, (1−cosθ)/θ², (θ−sinθ)/θ³, ...) is evaluated from θ²,
+// by its Taylor series for θ < 0.5, so values are accurate to ~1e-16 for every θ and Jets keep
+// correct first derivatives at θ = 0 (no sqrt of 0 on the Taylor path). so3_log uses the symmetric
+// part of R for θ > π/2, so it stays accurate (and NaN-free) up to and including θ = π.
 //
 // Sources:
 //   [Blanco10]  J.L. Blanco, "A tutorial on SE(3) transformation parameterizations and
 //               on-manifold optimization", Tech. report, Univ. of Malaga, 2010 (rev. 2013).
 //   [Barfoot17] T.D. Barfoot, "State Estimation for Robotics", Cambridge Univ. Press, 2017,
-//               §7.1.5 (SE(3) Jacobian, Q block (7.86)) and §7.1.3 (adjoint).
+//               §7.1.4 (adjoint) and §7.1.5 (SO(3)/SE(3) Jacobians, the Q block of SE(3)'s).
 //   [Sola18]    J. Solà, J. Deray, D. Atchuthan, "A micro Lie theory for state estimation in
-//               robotics", arXiv:1812.01537, 2018 (SO(3) Jacobians (143)-(146)).
+//               robotics", arXiv:1812.01537, 2018, App. B (SO(3) Jacobians and inverses).
 #pragma once
 
 #include <Eigen/Core>
@@ -70,14 +70,9 @@ template <typename T>
 T one_minus_cos_over_sq(const T& theta_sq) {
   using std::sin;
   using std::sqrt;
-  static constexpr std::array<double, 8> kC = {1.0 / 2.0,
-                                               -1.0 / 24.0,
-                                               1.0 / 720.0,
-                                               -1.0 / 40320.0,
-                                               1.0 / 3628800.0,
-                                               -1.0 / 479001600.0,
-                                               1.0 / 87178291200.0,
-                                               -1.0 / 20922789888000.0};
+  static constexpr std::array<double, 8> kC = {
+      1.0 / 2.0,       -1.0 / 24.0,        1.0 / 720.0,         -1.0 / 40320.0,
+      1.0 / 3628800.0, -1.0 / 479001600.0, 1.0 / 87178291200.0, -1.0 / 20922789888000.0};
   if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   const T s = sin(theta / 2.0);
@@ -90,56 +85,52 @@ T theta_minus_sin_over_cube(const T& theta_sq) {
   using std::sin;
   using std::sqrt;
   static constexpr std::array<double, 7> kC = {
-      1.0 / 6.0,          -1.0 / 120.0,         1.0 / 5040.0,          -1.0 / 362880.0,
-      1.0 / 39916800.0,   -1.0 / 6227020800.0,  1.0 / 1307674368000.0};
+      1.0 / 6.0,        -1.0 / 120.0,        1.0 / 5040.0,         -1.0 / 362880.0,
+      1.0 / 39916800.0, -1.0 / 6227020800.0, 1.0 / 1307674368000.0};
   if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   return (theta - sin(theta)) / (theta_sq * theta);
 }
 
 // (1 − (θ/2)·cot(θ/2))/θ² = Σ_{k≥1} |B_2k|/(2k)!·x^(k−1) (Bernoulli numbers), the [ω]×²
-// coefficient of J_l⁻¹. Valid for θ < 2π.   [Sola18, (146)], [Barfoot17, (7.37)]
+// coefficient of J_l⁻¹. Valid for θ < 2π.   [Sola18, App. B], [Barfoot17, §7.1.5]
 template <typename T>
 T jl_inverse_coeff(const T& theta_sq) {
   using std::cos;
   using std::sin;
   using std::sqrt;
-  static constexpr std::array<double, 8> kC = {1.0 / 12.0,
-                                               1.0 / 720.0,
-                                               1.0 / 30240.0,
-                                               1.0 / 1209600.0,
-                                               1.0 / 47900160.0,
-                                               691.0 / 1307674368000.0,
-                                               1.0 / 74724249600.0,
-                                               3617.0 / 10670622842880000.0};
+  static constexpr std::array<double, 8> kC = {1.0 / 12.0,          1.0 / 720.0,
+                                               1.0 / 30240.0,       1.0 / 1209600.0,
+                                               1.0 / 47900160.0,    691.0 / 1307674368000.0,
+                                               1.0 / 74724249600.0, 3617.0 / 10670622842880000.0};
   if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   const T half = theta / 2.0;
   return (T(1.0) - half * cos(half) / sin(half)) / theta_sq;
 }
 
-// (θ² + 2cosθ − 2)/(2θ⁴) = Σ_{k≥2} (−1)^k x^(k−2)/(2k)!   [Barfoot17, (7.86b)]
+// (θ² + 2cosθ − 2)/(2θ⁴) = Σ_{k≥2} (−1)^k x^(k−2)/(2k)!   [Barfoot17, §7.1.5]
 template <typename T>
 T q_coeff3(const T& theta_sq) {
   using std::cos;
   using std::sqrt;
   static constexpr std::array<double, 7> kC = {
-      1.0 / 24.0,          -1.0 / 720.0,          1.0 / 40320.0,          -1.0 / 3628800.0,
-      1.0 / 479001600.0,   -1.0 / 87178291200.0,  1.0 / 20922789888000.0};
+      1.0 / 24.0,        -1.0 / 720.0,         1.0 / 40320.0,         -1.0 / 3628800.0,
+      1.0 / 479001600.0, -1.0 / 87178291200.0, 1.0 / 20922789888000.0};
   if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   return (theta_sq + T(2.0) * cos(theta) - T(2.0)) / (T(2.0) * theta_sq * theta_sq);
 }
 
-// (2θ + θcosθ − 3sinθ)/(2θ⁵) = Σ_{k≥2} (−1)^k (k−1) x^(k−2)/(2k+1)!   [Barfoot17, (7.86b)]
+// (2θ + θcosθ − 3sinθ)/(2θ⁵) = Σ_{k≥2} (−1)^k (k−1) x^(k−2)/(2k+1)!   [Barfoot17, §7.1.5]
 template <typename T>
 T q_coeff4(const T& theta_sq) {
   using std::cos;
   using std::sin;
   using std::sqrt;
   static constexpr std::array<double, 7> kC = {
-      1.0 / 120.0,          -1.0 / 2520.0,          1.0 / 120960.0,         -1.0 / 9979200.0,
-      1.0 / 1245404160.0,   -1.0 / 217945728000.0,  1.0 / 50812489728000.0};
+      1.0 / 120.0,        -1.0 / 2520.0,         1.0 / 120960.0,        -1.0 / 9979200.0,
+      1.0 / 1245404160.0, -1.0 / 217945728000.0, 1.0 / 50812489728000.0};
   if (theta_sq < kTaylorThetaSq) return horner(theta_sq, kC);
   const T theta = sqrt(theta_sq);
   return (T(2.0) * theta + theta * cos(theta) - T(3.0) * sin(theta)) /
@@ -150,7 +141,8 @@ T q_coeff4(const T& theta_sq) {
 template <typename T>
 T asin_over_x(const T& x_sq) {
   const T& y = x_sq;
-  return T(1.0) + y * (T(1.0 / 6.0) + y * (T(3.0 / 40.0) + y * (T(5.0 / 112.0) + y * T(35.0 / 1152.0))));
+  return T(1.0) +
+         y * (T(1.0 / 6.0) + y * (T(3.0 / 40.0) + y * (T(5.0 / 112.0) + y * T(35.0 / 1152.0))));
 }
 
 }  // namespace lie_detail
@@ -231,7 +223,7 @@ Vec3T<T> so3_log(const Mat3T<T>& R) {
 }
 
 // J_l(ω) = I + ((1−cosθ)/θ²)[ω]× + ((θ−sinθ)/θ³)[ω]×²  (= V of [Blanco10, (9.22)])
-// exp(ω + δ) ≈ exp(J_l(ω)·δ)·exp(ω)   [Sola18, (144)], [Barfoot17, (7.77a)]
+// exp(ω + δ) ≈ exp(J_l(ω)·δ)·exp(ω)   [Sola18, App. B], [Barfoot17, §7.1.5]
 template <typename T>
 Mat3T<T> so3_left_jacobian(const Vec3T<T>& w) {
   const T theta_sq = w.squaredNorm();
@@ -240,7 +232,7 @@ Mat3T<T> so3_left_jacobian(const Vec3T<T>& w) {
          lie_detail::theta_minus_sin_over_cube(theta_sq) * (W * W);
 }
 
-// J_l(ω)⁻¹ = I − ½[ω]× + ((1 − (θ/2)cot(θ/2))/θ²)[ω]×², θ < 2π   [Sola18, (146)]
+// J_l(ω)⁻¹ = I − ½[ω]× + ((1 − (θ/2)cot(θ/2))/θ²)[ω]×², θ < 2π   [Sola18, App. B]
 template <typename T>
 Mat3T<T> so3_left_jacobian_inverse(const Vec3T<T>& w) {
   const T theta_sq = w.squaredNorm();
@@ -248,13 +240,13 @@ Mat3T<T> so3_left_jacobian_inverse(const Vec3T<T>& w) {
   return Mat3T<T>::Identity() - T(0.5) * W + lie_detail::jl_inverse_coeff(theta_sq) * (W * W);
 }
 
-// J_r(ω) = J_l(−ω) = I − ((1−cosθ)/θ²)[ω]× + ((θ−sinθ)/θ³)[ω]×²   [Sola18, (143)]
+// J_r(ω) = J_l(−ω) = I − ((1−cosθ)/θ²)[ω]× + ((θ−sinθ)/θ³)[ω]×²   [Sola18, App. B]
 template <typename T>
 Mat3T<T> so3_right_jacobian(const Vec3T<T>& w) {
   return so3_left_jacobian<T>(Vec3T<T>(-w));
 }
 
-// J_r(ω)⁻¹ = J_l(−ω)⁻¹ = I + ½[ω]× + ((1 − (θ/2)cot(θ/2))/θ²)[ω]×²   [Sola18, (145)]
+// J_r(ω)⁻¹ = J_l(−ω)⁻¹ = I + ½[ω]× + ((1 − (θ/2)cot(θ/2))/θ²)[ω]×²   [Sola18, App. B]
 template <typename T>
 Mat3T<T> so3_right_jacobian_inverse(const Vec3T<T>& w) {
   return so3_left_jacobian_inverse<T>(Vec3T<T>(-w));
@@ -271,7 +263,8 @@ PoseMatT<T> se3_exp(const Vec6T<T>& v) {
   const T b = lie_detail::one_minus_cos_over_sq(theta_sq);
   PoseMatT<T> m;
   m.template leftCols<3>() = Mat3T<T>::Identity() + lie_detail::sinc(theta_sq) * W + b * W2;
-  m.col(3) = (Mat3T<T>::Identity() + b * W + lie_detail::theta_minus_sin_over_cube(theta_sq) * W2) * t;
+  m.col(3) =
+      (Mat3T<T>::Identity() + b * W + lie_detail::theta_minus_sin_over_cube(theta_sq) * W2) * t;
   return m;
 }
 
@@ -287,7 +280,7 @@ Vec6T<T> se3_log(const PoseMatT<T>& m) {
 
 namespace lie_detail {
 
-// Q(ρ, φ) block of the SE(3) left Jacobian, ρ = t, φ = ω   [Barfoot17, (7.86b)]
+// Q(ρ, φ) block of the SE(3) left Jacobian, ρ = t, φ = ω   [Barfoot17, §7.1.5]
 template <typename T>
 Mat3T<T> se3_q_block(const Vec3T<T>& rho, const Vec3T<T>& phi) {
   const T theta_sq = phi.squaredNorm();
@@ -299,14 +292,13 @@ Mat3T<T> se3_q_block(const Vec3T<T>& rho, const Vec3T<T>& phi) {
   const Mat3T<T> PPR = P * PR;
   const Mat3T<T> RPP = RP * P;
   return T(0.5) * Rh + theta_minus_sin_over_cube(theta_sq) * (PR + RP + PRP) +
-         q_coeff3(theta_sq) * (PPR + RPP - T(3.0) * PRP) +
-         q_coeff4(theta_sq) * (PRP * P + P * PRP);
+         q_coeff3(theta_sq) * (PPR + RPP - T(3.0) * PRP) + q_coeff4(theta_sq) * (PRP * P + P * PRP);
 }
 
 }  // namespace lie_detail
 
 // J_l(v) = [[J_l(ω), Q(t, ω)]; [0, J_l(ω)]] for v = [t; ω]:
-// exp(v + δ) ≈ exp(J_l(v)·δ)·exp(v)   [Barfoot17, (7.85)-(7.86)]
+// exp(v + δ) ≈ exp(J_l(v)·δ)·exp(v)   [Barfoot17, §7.1.5]
 template <typename T>
 MatT<T, 6, 6> se3_left_jacobian(const Vec6T<T>& v) {
   const Vec3T<T> t = v.template head<3>();
@@ -320,7 +312,7 @@ MatT<T, 6, 6> se3_left_jacobian(const Vec6T<T>& v) {
   return J_l;
 }
 
-// J_l(v)⁻¹ = [[J⁻¹, −J⁻¹·Q·J⁻¹]; [0, J⁻¹]], J = J_l(ω)   [Barfoot17, (7.95)]
+// J_l(v)⁻¹ = [[J⁻¹, −J⁻¹·Q·J⁻¹]; [0, J⁻¹]], J = J_l(ω)   [Barfoot17, §7.1.5]
 template <typename T>
 MatT<T, 6, 6> se3_left_jacobian_inverse(const Vec6T<T>& v) {
   const Vec3T<T> t = v.template head<3>();
@@ -334,19 +326,19 @@ MatT<T, 6, 6> se3_left_jacobian_inverse(const Vec6T<T>& v) {
   return J_l_inv;
 }
 
-// J_r(v) = J_l(−v): exp(v + δ) ≈ exp(v)·exp(J_r(v)·δ)   [Barfoot17, (7.87)]
+// J_r(v) = J_l(−v): exp(v + δ) ≈ exp(v)·exp(J_r(v)·δ)   [Barfoot17, §7.1.5]
 template <typename T>
 MatT<T, 6, 6> se3_right_jacobian(const Vec6T<T>& v) {
   return se3_left_jacobian<T>(Vec6T<T>(-v));
 }
 
-// J_r(v)⁻¹ = J_l(−v)⁻¹   [Barfoot17, (7.87)]
+// J_r(v)⁻¹ = J_l(−v)⁻¹   [Barfoot17, §7.1.5]
 template <typename T>
 MatT<T, 6, 6> se3_right_jacobian_inverse(const Vec6T<T>& v) {
   return se3_left_jacobian_inverse<T>(Vec6T<T>(-v));
 }
 
-// Ad_T = [[R, [t]×·R]; [0, R]] for v = [t; ω]: T·e^v·T⁻¹ = e^(Ad_T·v)   [Barfoot17, (7.48)]
+// Ad_T = [[R, [t]×·R]; [0, R]] for v = [t; ω]: T·e^v·T⁻¹ = e^(Ad_T·v)   [Barfoot17, §7.1.4]
 template <typename T>
 MatT<T, 6, 6> se3_adjoint(const PoseMatT<T>& m) {
   const Mat3T<T> R = m.template leftCols<3>();

@@ -45,7 +45,7 @@ kron(const Eigen::MatrixBase<DerivedA>& a, const Eigen::MatrixBase<DerivedB>& b)
 // [Blanco10, (7.3)], [Magnus99, K_mn]
 template <int M, int N>
 Eigen::Matrix<double, M * N, M * N> commutation_matrix() {
-  Eigen::Matrix<double, M * N, M * N> K = Eigen::Matrix<double, M * N, M * N>::Zero();
+  Eigen::Matrix<double, M * N, M* N> K = Eigen::Matrix<double, M * N, M * N>::Zero();
   // A(i, j) sits at i + j·M in vec(A) and at j + i·N in vec(Aᵀ).
   for (int i = 0; i < M; ++i)
     for (int j = 0; j < N; ++j) K(j + i * N, i + j * M) = 1.0;
@@ -109,6 +109,8 @@ Vec3T<T> compose_point(const PoseMatT<T>& m, const Vec3T<T>& a,
 }
 
 // Fast inverse m⁻¹ = [Rᵀ | −Rᵀ·t]   [Blanco10, (6.5)]
+// Call it as inverse(m) or se3ba::inverse<T>(m): an unqualified inverse<T>(m) also finds
+// Eigen::inverse(const ArrayBase<T>&) by ADL, which fails to instantiate.
 // d vec(m⁻¹)/d vec(m) = [[T₃,₃, 0₉ₓ₃]; [−(I₃ ⊗ tᵀ), −Rᵀ]]   [Blanco10, (7.15)] (block size fixed)
 template <typename T>
 PoseMatT<T> inverse(const PoseMatT<T>& m,

@@ -70,8 +70,9 @@ class BalSE3Cost final : public ReprojectionCost<12, 3> {
 };
 
 // BAL model, pose [x y z qr qx qy qz] kept unit by the SE(3) manifold (`se3_quat`): q is NOT
-// normalized, R(q) is the homogeneous quadratic form (2.19), so the ambient Jacobian is
-// d(R(q)·p)/dq = 2·[w·p + v×p | (v·p)·I + v·pᵀ − p·vᵀ − w·[p]×]   (q = [w; v]).   [Blanco10]
+// normalized (cheaper), R(q) is the homogeneous quadratic form (2.19), so the ambient Jacobian
+// is (3.9) / (4.5) without the (1.7) factor, e.g. with q = [w; v]:
+// d(R(q)·p)/dq = 2·[w·p + v×p | (v·p)·I + v·pᵀ − p·vᵀ − w·[p]×].   [Blanco10]
 template <Convention C>
 class BalSE3QuatCost final : public ReprojectionCost<7, 3> {
  public:

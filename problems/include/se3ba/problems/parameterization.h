@@ -4,12 +4,13 @@
 //
 //   name                 ambient  tangent  storage                       update
 //   ypr                  6        6        [x y z yaw pitch roll]        x + δ
-//   quat                 7        7        [x y z qr qx qy qz]           x + δ (normalized in the cost)
-//   quat_manifold        7        6        [x y z qr qx qy qz]           Euclidean(3) × ceres::QuaternionManifold
-//   se3                  12       6        vec([R|t]) column-major       e^ε·x (or x·e^ε)
-//   se3_quat             7        6        [x y z qr qx qy qz]           e^ε·x (or x·e^ε)
-//   se3_decoupled        12       6        vec([R|t]) column-major       R ← Exp(ω)·R, t ← t + δt
-//   angle_axis_autodiff  6        6        [angle-axis(3), t(3)]         x + δ (Ceres bundle_adjuster)
+//   quat                 7        7        [x y z qr qx qy qz]           x + δ (normalized in the
+//   cost) quat_manifold        7        6        [x y z qr qx qy qz]           Euclidean(3) ×
+//   ceres::QuaternionManifold se3                  12       6        vec([R|t]) column-major e^ε·x
+//   (or x·e^ε) se3_quat             7        6        [x y z qr qx qy qz]           e^ε·x (or
+//   x·e^ε) se3_decoupled        12       6        vec([R|t]) column-major       R ← Exp(ω)·R, t ← t
+//   + δt angle_axis_autodiff  6        6        [angle-axis(3), t(3)]         x + δ (Ceres
+//   bundle_adjuster)
 //
 // Convention: world-to-camera (block stores D, p_cam = D ⊕ p, (10.17)) or camera-pose (block
 // stores the camera pose D, p_cam = p ⊖ D, (10.20)).   [Blanco10]
@@ -21,15 +22,27 @@
 
 namespace se3ba {
 
-enum class Parameterization { kSE3, kSE3Quat, kSE3Decoupled, kQuat, kQuatManifold, kYPR, kAngleAxisAutodiff };
+enum class Parameterization {
+  kSE3,
+  kSE3Quat,
+  kSE3Decoupled,
+  kQuat,
+  kQuatManifold,
+  kYPR,
+  kAngleAxisAutodiff
+};
 enum class Convention { kWorldToCamera, kCameraPose };
 
 // Every parameterization, in the order of the enum (for loops in apps and tests).
-inline constexpr Parameterization kAllParameterizations[] = {
-    Parameterization::kSE3,  Parameterization::kSE3Quat,      Parameterization::kSE3Decoupled,
-    Parameterization::kQuat, Parameterization::kQuatManifold, Parameterization::kYPR,
-    Parameterization::kAngleAxisAutodiff};
-inline constexpr Convention kAllConventions[] = {Convention::kWorldToCamera, Convention::kCameraPose};
+inline constexpr Parameterization kAllParameterizations[] = {Parameterization::kSE3,
+                                                             Parameterization::kSE3Quat,
+                                                             Parameterization::kSE3Decoupled,
+                                                             Parameterization::kQuat,
+                                                             Parameterization::kQuatManifold,
+                                                             Parameterization::kYPR,
+                                                             Parameterization::kAngleAxisAutodiff};
+inline constexpr Convention kAllConventions[] = {Convention::kWorldToCamera,
+                                                 Convention::kCameraPose};
 
 // Names: se3 se3_quat se3_decoupled quat quat_manifold ypr angle_axis_autodiff.
 // parse_* throw InvalidValueError listing the valid names.
