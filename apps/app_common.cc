@@ -4,9 +4,11 @@
 #include <glog/logging.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -108,6 +110,25 @@ nlohmann::json machine_json() {
           {"num_cores", num_cores()},
           {"se3ba_version", version()},
           {"se3ba_commit", git_commit()}};
+}
+
+void check_output_writable(const std::string& path, const std::string& flag) {
+  namespace fs = std::filesystem;
+  if (path.empty()) return;
+  std::error_code ec;
+  const fs::path parent = fs::path(path).parent_path();
+  const fs::path dir = parent.empty() ? fs::path(".") : parent;
+  if (!fs::is_directory(dir, ec)) {
+    throw FileIoError("--" + flag + "=" + path + ": cannot write: directory '" + dir.string() +
+                      "' does not exist");
+  }
+  if (fs::is_directory(path, ec)) {
+    throw FileIoError("--" + flag + "=" + path + ": cannot write: it is a directory");
+  }
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) {
+    throw FileIoError("--" + flag + "=" + path + ": cannot write in '" + dir.string() +
+                      "': " + std::strerror(errno));
+  }
 }
 
 void check_not_same_file(const std::string& input, const std::string& output,

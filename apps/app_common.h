@@ -52,6 +52,11 @@ int num_cores();
 
 // Throws UsageError when `output` names the same file as `input` (so a solve never overwrites
 // its own input), comparing canonical paths; `flag` names the offending flag.
+// Throws FileIoError (naming --flag and the path) unless `path` is empty or can be created:
+// its directory exists and is writable, and the path is not a directory. Checked before a solve
+// so a long run cannot end with its result lost.
+void check_output_writable(const std::string& path, const std::string& flag);
+
 void check_not_same_file(const std::string& input, const std::string& output,
                          const std::string& flag);
 

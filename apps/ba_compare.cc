@@ -60,6 +60,8 @@ int run() {
 
   BalScene scene = read_bal(FLAGS_input, make_read_progress(FLAGS_input));
   validate_scene(scene, FLAGS_input);
+  solver = solver_options_from_flags(scene.num_cameras());  // --linear_solver=auto needs the shape
+  solver.minimizer_progress_to_stdout = FLAGS_progress;
   if (perturbs(perturb)) perturb_scene(&scene, perturb);
   std::error_code ec;
   std::filesystem::create_directories(FLAGS_out_dir, ec);

@@ -12,6 +12,7 @@
 #include "se3ba/problems/bal_io.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/ply.h"
+#include "se3ba/problems/stats.h"
 
 DEFINE_string(input, "", "BAL scene to solve (.txt, or .txt.bz2).");
 DEFINE_string(parameterization, "se3",
@@ -84,12 +85,19 @@ int run() {
                                    {"trace", FLAGS_trace},
                                    {"covariance", FLAGS_covariance}}) {
     check_not_same_file(FLAGS_input, path, flag);
+    check_output_writable(path, flag);
   }
   install_sigint_handler();
 
   BalScene scene = read_bal(FLAGS_input, FLAGS_progress ? make_read_progress(FLAGS_input)
                                                         : std::function<void(double)>{});
   validate_scene(scene, FLAGS_input);
+  solver = solver_options_from_flags(scene.num_cameras());  // --linear_solver=auto needs the shape
+  if (const int behind = compute_stats(scene).num_behind_camera; behind > 0) {
+    std::cerr << "ba_solve: warning: " << FLAGS_input << ": " << behind << " of "
+              << scene.num_observations()
+              << " observations are behind their camera (P_z >= 0) at the start\n";
+  }
   if (perturbs(perturb)) perturb_scene(&scene, perturb);
   if (sigint_received()) {
     std::cerr << "ba_solve: interrupted by SIGINT before solving\n";
@@ -108,6 +116,20 @@ int run() {
   if (FLAGS_full_report) std::cout << result.summary.FullReport() << "\n";
   std::cout << human_summary(result);
   int exit_code = solve_exit_code(result);
+  if (exit_code != kExitSolverFailure) {
+    // A solve that flips a camera (f <= 0: the camera turned by π about its axis) is not a usable
+    // BAL solution; writing it would give a file read_bal rejects.
+    const BalScene solved = problem.to_scene();
+    for (int c = 0; c < solved.num_cameras(); ++c) {
+      if (!(solved.cameras[static_cast<std::size_t>(c)].f > 0.0)) {
+        std::cerr << "ba_solve: " << FLAGS_input << ": the solve drove the focal length of camera "
+                  << c << " to " << solved.cameras[static_cast<std::size_t>(c)].f
+                  << " (expected > 0): no usable solution; nothing written\n";
+        exit_code = kExitSolverFailure;
+        break;
+      }
+    }
+  }
 
   nlohmann::json outputs = nlohmann::json::object();
   nlohmann::json covariance_status = nullptr;

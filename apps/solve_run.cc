@@ -1,5 +1,6 @@
 #include "apps/solve_run.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -87,53 +88,72 @@ nlohmann::json finite_or_null(double value) {
   return nullptr;
 }
 
+// A cost or time Ceres computed; its −1 "not computed" sentinel (and non-finite values) as null.
+nlohmann::json nonnegative_or_null(double value) {
+  return std::isfinite(value) && value >= 0 ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
 nlohmann::json solve_result_json(const SolveResult& result) {
   const ceres::Solver::Summary& s = result.summary;
-  return {{"problem",
-           {{"num_parameter_blocks", s.num_parameter_blocks},
-            {"num_parameters", s.num_parameters},
-            {"num_effective_parameters", s.num_effective_parameters},
-            {"num_residual_blocks", s.num_residual_blocks},
-            {"num_residuals", s.num_residuals}}},
-          {"initial_cost", finite_or_null(s.initial_cost)},
-          {"final_cost", finite_or_null(s.final_cost)},
-          {"initial_rms_px", finite_or_null(result.initial_rms_px)},
-          {"final_rms_px", finite_or_null(result.final_rms_px)},
-          {"iterations",
-           {{"successful", s.num_successful_steps},
-            {"unsuccessful", s.num_unsuccessful_steps},
-            {"total", s.num_successful_steps + s.num_unsuccessful_steps}}},
-          {"termination",
-           {{"type", ceres::TerminationTypeToString(s.termination_type)},
-            {"message", s.message},
-            {"usable", solution_usable(result)},
-            {"interrupted", result.interrupted}}},
-          {"linear_solver_used", ceres::LinearSolverTypeToString(s.linear_solver_type_used)},
-          {"num_threads_used", s.num_threads_used},
-          {"time_seconds",
-           {{"preprocessor", finite_or_null(s.preprocessor_time_in_seconds)},
-            {"residual_evaluation", finite_or_null(s.residual_evaluation_time_in_seconds)},
-            {"jacobian_evaluation", finite_or_null(s.jacobian_evaluation_time_in_seconds)},
-            {"linear_solver", finite_or_null(s.linear_solver_time_in_seconds)},
-            {"minimizer", finite_or_null(s.minimizer_time_in_seconds)},
-            {"postprocessor", finite_or_null(s.postprocessor_time_in_seconds)},
-            {"total", finite_or_null(s.total_time_in_seconds)}}}};
+  return {
+      {"problem",
+       {{"num_parameter_blocks", s.num_parameter_blocks},
+        {"num_parameters", s.num_parameters},
+        {"num_effective_parameters", s.num_effective_parameters},
+        {"num_residual_blocks", s.num_residual_blocks},
+        {"num_residuals", s.num_residuals}}},
+      {"initial_cost", nonnegative_or_null(s.initial_cost)},
+      {"final_cost", nonnegative_or_null(s.final_cost)},
+      {"initial_rms_px", finite_or_null(result.initial_rms_px)},
+      {"final_rms_px", finite_or_null(result.final_rms_px)},
+      {"iterations",
+       {{"successful", std::max(0, s.num_successful_steps)},
+        {"unsuccessful", std::max(0, s.num_unsuccessful_steps)},
+        {"total", std::max(0, s.num_successful_steps) + std::max(0, s.num_unsuccessful_steps)}}},
+      {"termination",
+       {{"type", ceres::TerminationTypeToString(s.termination_type)},
+        {"message", s.message},
+        {"usable", solution_usable(result)},
+        {"interrupted", result.interrupted}}},
+      {"linear_solver_used", ceres::LinearSolverTypeToString(s.linear_solver_type_used)},
+      {"num_threads_used", s.num_threads_used},
+      {"time_seconds",
+       {{"preprocessor", nonnegative_or_null(s.preprocessor_time_in_seconds)},
+        {"residual_evaluation", nonnegative_or_null(s.residual_evaluation_time_in_seconds)},
+        {"jacobian_evaluation", nonnegative_or_null(s.jacobian_evaluation_time_in_seconds)},
+        {"linear_solver", nonnegative_or_null(s.linear_solver_time_in_seconds)},
+        {"minimizer", nonnegative_or_null(s.minimizer_time_in_seconds)},
+        {"postprocessor", nonnegative_or_null(s.postprocessor_time_in_seconds)},
+        {"total", nonnegative_or_null(s.total_time_in_seconds)}}}};
 }
 
 std::string human_summary(const SolveResult& result) {
   const ceres::Solver::Summary& s = result.summary;
+  // Ceres leaves −1 sentinels in costs, counts and times it never computed.
+  const auto cost = [](double c) {
+    char b[32];
+    if (std::isfinite(c) && c >= 0) {
+      std::snprintf(b, sizeof(b), "%.6e", c);
+      return std::string(b);
+    }
+    return std::string("n/a");
+  };
+  const auto seconds = [](double t) { return std::isfinite(t) && t >= 0 ? t : 0.0; };
+  const int successful = std::max(0, s.num_successful_steps);
+  const int unsuccessful = std::max(0, s.num_unsuccessful_steps);
   char buffer[512];
   std::ostringstream out;
-  std::snprintf(buffer, sizeof(buffer), "  cost %.6e -> %.6e   RMS %.4g px -> %.4g px\n",
-                s.initial_cost, s.final_cost, result.initial_rms_px, result.final_rms_px);
+  std::snprintf(buffer, sizeof(buffer), "  cost %s -> %s   RMS %.4g px -> %.4g px\n",
+                cost(s.initial_cost).c_str(), cost(s.final_cost).c_str(), result.initial_rms_px,
+                result.final_rms_px);
   out << buffer;
   std::snprintf(buffer, sizeof(buffer),
                 "  %d iterations (%d successful, %d unsuccessful) in %.3f s "
                 "(residuals %.3f s, Jacobians %.3f s, linear solver %.3f s)\n",
-                s.num_successful_steps + s.num_unsuccessful_steps, s.num_successful_steps,
-                s.num_unsuccessful_steps, s.total_time_in_seconds,
-                s.residual_evaluation_time_in_seconds, s.jacobian_evaluation_time_in_seconds,
-                s.linear_solver_time_in_seconds);
+                successful + unsuccessful, successful, unsuccessful,
+                seconds(s.total_time_in_seconds), seconds(s.residual_evaluation_time_in_seconds),
+                seconds(s.jacobian_evaluation_time_in_seconds),
+                seconds(s.linear_solver_time_in_seconds));
   out << buffer;
   out << "  termination: " << ceres::TerminationTypeToString(s.termination_type)
       << (result.interrupted ? " (interrupted by SIGINT)" : "") << ": " << s.message << "\n";

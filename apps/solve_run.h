@@ -85,4 +85,8 @@ std::string human_summary(const SolveResult& result);
 // A finite double as is; non-finite as JSON null (JSON has no NaN).
 nlohmann::json finite_or_null(double value);
 
+// A cost or time: non-negative finite as is; Ceres' −1 "not computed" sentinel or non-finite as
+// null.
+nlohmann::json nonnegative_or_null(double value);
+
 }  // namespace se3ba

@@ -7,9 +7,11 @@
 #include "apps/app_common.h"
 
 // ---- Defaults: the one place they are set (a benchmark issue may retune them). ----
-DEFINE_string(linear_solver, "sparse_schur",
-              "dense_qr, dense_normal_cholesky, sparse_normal_cholesky, dense_schur, "
-              "sparse_schur, iterative_schur, cgnr");
+// "auto": dense_schur up to kDenseSchurMaxCameras cameras, sparse_schur above (bench/RESULTS.md).
+DEFINE_string(linear_solver, "auto",
+              "auto (dense_schur for at most 100 cameras, else sparse_schur), dense_qr, "
+              "dense_normal_cholesky, sparse_normal_cholesky, dense_schur, sparse_schur, "
+              "iterative_schur, cgnr");
 DEFINE_string(preconditioner, "jacobi",
               "identity, jacobi, schur_jacobi, cluster_jacobi, cluster_tridiagonal "
               "(used by iterative linear solvers)");
@@ -57,12 +59,18 @@ void require(bool ok, const std::string& flag, const std::string& what) {
 
 }  // namespace
 
-ceres::Solver::Options solver_options_from_flags() {
+ceres::Solver::Options solver_options_from_flags(int num_cameras) {
   ceres::Solver::Options options;
-  options.linear_solver_type = parse_ceres_enum<ceres::LinearSolverType>(
-      "linear_solver", FLAGS_linear_solver, ceres::StringToLinearSolverType,
-      "dense_qr, dense_normal_cholesky, sparse_normal_cholesky, dense_schur, sparse_schur, "
-      "iterative_schur, cgnr");
+  if (FLAGS_linear_solver == "auto") {
+    options.linear_solver_type = num_cameras >= 0 && num_cameras <= kDenseSchurMaxCameras
+                                     ? ceres::DENSE_SCHUR
+                                     : ceres::SPARSE_SCHUR;
+  } else {
+    options.linear_solver_type = parse_ceres_enum<ceres::LinearSolverType>(
+        "linear_solver", FLAGS_linear_solver, ceres::StringToLinearSolverType,
+        "auto, dense_qr, dense_normal_cholesky, sparse_normal_cholesky, dense_schur, "
+        "sparse_schur, iterative_schur, cgnr");
+  }
   options.preconditioner_type = parse_ceres_enum<ceres::PreconditionerType>(
       "preconditioner", FLAGS_preconditioner, ceres::StringToPreconditionerType,
       "identity, jacobi, schur_jacobi, cluster_jacobi, cluster_tridiagonal");

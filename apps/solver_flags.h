@@ -16,7 +16,11 @@ namespace se3ba {
 // --sparse_linear_algebra_library, --num_iterations, --num_threads, --max_solver_time,
 // --function_tolerance, --gradient_tolerance, --parameter_tolerance, --nonmonotonic_steps,
 // --inner_iterations. Throws UsageError naming the flag and the valid values on a bad value.
-ceres::Solver::Options solver_options_from_flags();
+// --linear_solver=auto (the default) picks by problem shape: DENSE_SCHUR for at most
+// kDenseSchurMaxCameras cameras (the reduced camera system is small and, in BA, nearly dense),
+// SPARSE_SCHUR above or when num_cameras < 0 (unknown). Figures: bench/RESULTS.md.
+constexpr int kDenseSchurMaxCameras = 100;
+ceres::Solver::Options solver_options_from_flags(int num_cameras = -1);
 
 // BuildOptions from --convention, --update, --loss, --loss_scale, --fix_intrinsics,
 // --camera_model, with the given parameterization. Throws UsageError naming the flag.

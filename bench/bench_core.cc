@@ -29,9 +29,9 @@ void run(benchmark::State& state, F&& f) {
   for (auto _ : state) {
     for (int i = 0; i < kN; ++i) f(i);
   }
-  state.counters["ns_per_call"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * kN),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_call"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * kN),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void BM_se3_exp(benchmark::State& state) {

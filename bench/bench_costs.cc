@@ -56,9 +56,9 @@ void BM_Evaluate(benchmark::State& state, Parameterization p, Convention c, bool
     allocations += counter.count();
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(n));
-  state.counters["ns_per_block"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * n), benchmark::Counter::kIsRate |
-                                                       benchmark::Counter::kInvert);
+  state.counters["ns_per_block"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * n),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["allocs"] = static_cast<double>(allocations);
   if (allocations != 0) state.SkipWithError("Evaluate allocated memory");
 }
@@ -83,8 +83,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const std::string baseline =
           name.substr(0, first) + "/angle_axis_autodiff" + name.substr(second);
       auto b = ns_.find(baseline);
-      std::printf("%-58s %10.1f %8.3f\n", name.c_str(), ns,
-                  b == ns_.end() ? 0.0 : ns / b->second);
+      std::printf("%-58s %10.1f %8.3f\n", name.c_str(), ns, b == ns_.end() ? 0.0 : ns / b->second);
     }
   }
 

@@ -81,9 +81,9 @@ void BM_Plus(benchmark::State& state, std::string which) {
     }
     allocations += counter.count();
   }
-  state.counters["ns_per_call"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * kPoses),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_call"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * kPoses),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   if (allocations != 0) state.SkipWithError("Plus allocated memory");
 }
 
@@ -100,9 +100,9 @@ void BM_PlusJacobian(benchmark::State& state, std::string which) {
     }
     allocations += counter.count();
   }
-  state.counters["ns_per_call"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * kPoses),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_call"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * kPoses),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   if (allocations != 0) state.SkipWithError("PlusJacobian allocated memory");
 }
 
@@ -123,9 +123,9 @@ void BM_RightMultiplyByPlusJacobian(benchmark::State& state, std::string which) 
     }
     allocations += counter.count();
   }
-  state.counters["ns_per_call"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * kPoses),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_call"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * kPoses),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   if (allocations != 0) state.SkipWithError("RightMultiplyByPlusJacobian allocated memory");
 }
 

@@ -46,8 +46,7 @@ struct RunFigures {
 };
 
 double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }),
-          v.end());
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
@@ -126,17 +125,24 @@ int run() {
 
   double best_cost = FLAGS_bench_best_cost;
   if (best_cost <= 0) {
-    ceres::Solver::Options o = solver_options_from_flags();
+    ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras());
     o.max_num_iterations = 500;
     o.function_tolerance = 1e-12;
     o.parameter_tolerance = 1e-14;
     o.gradient_tolerance = 1e-14;
     best_cost = run_once(scene, Parameterization::kSE3, o, 0).final_cost;
-    const double baseline_best =
-        run_once(scene, Parameterization::kAngleAxisAutodiff,
-                 [&] { auto b = baseline_options(1); b.max_num_iterations = 500;
-                       b.function_tolerance = 1e-12; b.parameter_tolerance = 1e-14;
-                       b.gradient_tolerance = 1e-14; return b; }(), 0).final_cost;
+    const double baseline_best = run_once(
+                                     scene, Parameterization::kAngleAxisAutodiff,
+                                     [&] {
+                                       auto b = baseline_options(1);
+                                       b.max_num_iterations = 500;
+                                       b.function_tolerance = 1e-12;
+                                       b.parameter_tolerance = 1e-14;
+                                       b.gradient_tolerance = 1e-14;
+                                       return b;
+                                     }(),
+                                     0)
+                                     .final_cost;
     best_cost = std::min(best_cost, baseline_best);
   }
   std::printf("best known cost: %.7e\n", best_cost);
@@ -147,11 +153,10 @@ int run() {
     const int threads = std::stoi(threads_str);
     std::map<std::string, std::vector<RunFigures>> runs;
     for (int rep = 0; rep < FLAGS_bench_reps; ++rep) {
-      runs[kBaseline].push_back(
-          run_once(scene, Parameterization::kAngleAxisAutodiff, baseline_options(threads),
-                   best_cost));
+      runs[kBaseline].push_back(run_once(scene, Parameterization::kAngleAxisAutodiff,
+                                         baseline_options(threads), best_cost));
       for (const std::string& c : candidates) {
-        ceres::Solver::Options o = solver_options_from_flags();
+        ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras());
         o.num_threads = threads;
         runs[c].push_back(run_once(scene, parse_parameterization(c), o, best_cost));
       }
@@ -173,21 +178,23 @@ int run() {
     const auto i4 = [](const RunFigures& f) { return double(f.iterations_1e4); };
     const auto i6 = [](const RunFigures& f) { return double(f.iterations_1e6); };
     const auto fc = [](const RunFigures& f) { return f.final_cost; };
-    std::printf("\n### %d thread(s), medians of %d interleaved runs (ratio = candidate / baseline)\n\n",
-                threads, FLAGS_bench_reps);
-    std::printf("| run | ms/iter | ratio | Jacobian ms/eval | ratio | linear solver ms/iter | "
-                "ratio | s to 1e-4 | ratio | iters to 1e-4 | s to 1e-6 | ratio | iters to 1e-6 "
-                "| final cost |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "\n### %d thread(s), medians of %d interleaved runs (ratio = candidate / baseline)\n\n",
+        threads, FLAGS_bench_reps);
+    std::printf(
+        "| run | ms/iter | ratio | Jacobian ms/eval | ratio | linear solver ms/iter | "
+        "ratio | s to 1e-4 | ratio | iters to 1e-4 | s to 1e-6 | ratio | iters to 1e-6 "
+        "| final cost |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     std::vector<std::string> rows = {kBaseline};
     rows.insert(rows.end(), candidates.begin(), candidates.end());
     for (const std::string& name : rows) {
       auto ratio = [&](auto field) { return med(name, field) / med(kBaseline, field); };
-      std::printf("| %s | %.2f | %.3f | %.2f | %.3f | %.2f | %.3f | %.3f | %.3f | %.0f | %.3f | "
-                  "%.3f | %.0f | %.7e |\n",
-                  name.c_str(), 1e3 * med(name, per_iter), ratio(per_iter),
-                  1e3 * med(name, jac_per_iter), ratio(jac_per_iter), 1e3 * med(name, ls_per_iter),
-                  ratio(ls_per_iter), med(name, t4), ratio(t4), med(name, i4), med(name, t6),
-                  ratio(t6), med(name, i6), med(name, fc));
+      std::printf(
+          "| %s | %.2f | %.3f | %.2f | %.3f | %.2f | %.3f | %.3f | %.3f | %.0f | %.3f | "
+          "%.3f | %.0f | %.7e |\n",
+          name.c_str(), 1e3 * med(name, per_iter), ratio(per_iter), 1e3 * med(name, jac_per_iter),
+          ratio(jac_per_iter), 1e3 * med(name, ls_per_iter), ratio(ls_per_iter), med(name, t4),
+          ratio(t4), med(name, i4), med(name, t6), ratio(t6), med(name, i6), med(name, fc));
     }
   }
   rusage usage{};

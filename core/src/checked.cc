@@ -40,13 +40,16 @@ PoseYPR checked_ypr_pose(const PoseYPR& p) {
 PoseQuat checked_quat_pose(const PoseQuat& p) {
   require_finite(p, "quaternion pose [x y z qr qx qy qz]");
   const Quat q = p.tail<4>();
-  const double norm = q.stableNorm();
-  if (!(norm > 0.0) || !std::isfinite(1.0 / norm)) {
+  // Scale by the largest entry first so |q| neither overflows (entries near DBL_MAX) nor
+  // underflows (subnormal entries): the scaled norm lies in [1, 2].
+  const double scale = q.cwiseAbs().maxCoeff();
+  if (!(scale > 0.0)) {
     throw InvalidValueError("quaternion pose [x y z qr qx qy qz]: quaternion is zero: " +
                             format_values(p));
   }
+  const Quat q_scaled = q / scale;
   PoseQuat out;
-  out << p.head<3>(), quat_canonical(Quat(q / norm));
+  out << p.head<3>(), quat_canonical(Quat(q_scaled / q_scaled.norm()));
   return out;
 }
 

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "se3ba/problems/atomic_file.h"
@@ -208,36 +209,10 @@ class Tokenizer {
         buffer_(kReadChunk + kMaxTokenLength + 1) {}
 
   // The next token as [*begin, *end), valid until the next call; false at the end of the data.
-  bool next(const char** begin, const char** end) {
-    for (;;) {
-      while (pos_ < end_) {
-        const char c = buffer_[pos_];
-        if (c == '\n') {
-          ++line_;
-        } else if (!is_space(c)) {
-          return scan_token(begin, end);
-        }
-        ++pos_;
-      }
-      if (!fill()) return false;
-    }
-  }
+  bool next(const char** begin, const char** end) { return skip_space() && scan_token(begin, end); }
 
   // Skips whitespace; true if no token follows.
-  bool at_end() {
-    for (;;) {
-      while (pos_ < end_) {
-        const char c = buffer_[pos_];
-        if (c == '\n') {
-          ++line_;
-        } else if (!is_space(c)) {
-          return false;
-        }
-        ++pos_;
-      }
-      if (!fill()) return true;
-    }
-  }
+  bool at_end() { return !skip_space(); }
 
   long line() const { return line_; }  // line of the last token (or of the end of the data)
   long last_token_line() const { return last_token_line_; }  // 0 before the first token
@@ -248,6 +223,22 @@ class Tokenizer {
   }
 
  private:
+  // Skips whitespace, counting lines; false if no token follows.
+  bool skip_space() {
+    for (;;) {
+      while (pos_ < end_) {
+        const char c = buffer_[pos_];
+        if (c == '\n') {
+          ++line_;
+        } else if (!is_space(c)) {
+          return true;
+        }
+        ++pos_;
+      }
+      if (!fill()) return false;
+    }
+  }
+
   bool scan_token(const char** begin, const char** end) {
     std::size_t i = pos_;
     for (;;) {
@@ -586,11 +577,23 @@ BalScene read_bal(const std::string& path, const std::function<void(double fract
       "angle-axis x",   "angle-axis y",         "angle-axis z",
       "translation x",  "translation y",        "translation z",
       "focal length f", "radial distortion k1", "radial distortion k2"};
+  // A negative f is reported only once the counts are known to agree with the content, so a
+  // miscounted header (which shifts observation values into the camera fields) is named as such.
+  std::optional<FileFormatError> negative_focal;
   for (long long j = 0; j < num_cameras; ++j) {
     double v[9];
     for (int k = 0; k < 9; ++k) {
       v[k] = parser.read_value({kCameraFields[k], "camera", j});
-      if (k == 6 && v[k] == 0.0) parser.fail({kCameraFields[k], "camera", j}, "a non-zero value");
+      if (k == 6 && v[k] == 0.0) {
+        parser.fail({kCameraFields[k], "camera", j}, "a positive focal length");
+      }
+      if (k == 6 && v[k] < 0.0 && !negative_focal) {
+        try {
+          parser.fail({kCameraFields[k], "camera", j}, "a positive focal length");
+        } catch (const FileFormatError& e) {
+          negative_focal = e;
+        }
+      }
     }
     BalCamera c;
     c.angle_axis = Vec3(v[0], v[1], v[2]);
@@ -607,6 +610,7 @@ BalScene read_bal(const std::string& path, const std::function<void(double fract
     scene.points.push_back(p);
   }
   parser.expect_end();
+  if (negative_focal) throw *negative_focal;
   tokens.report_done();
   return scene;
 }

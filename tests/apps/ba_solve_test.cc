@@ -137,7 +137,8 @@ TEST_F(BaSolveTest, SolvesEveryShippedSceneAndLowersTheCost) {
     EXPECT_GE(report["iterations"]["successful"].get<int>(), 1);
     EXPECT_TRUE(report["iterations"].contains("unsuccessful"));
     EXPECT_TRUE(report["termination"]["usable"].get<bool>());
-    EXPECT_EQ(report["solver_options"]["linear_solver"], "SPARSE_SCHUR");
+    // --linear_solver=auto: the shipped scenes have at most 100 cameras.
+    EXPECT_EQ(report["solver_options"]["linear_solver"], "DENSE_SCHUR");
 
     const BalScene input = read_bal(scene);
     EXPECT_EQ(report["input"]["num_observations"], input.num_observations());

@@ -58,10 +58,23 @@ class TempDir {
   fs::path dir_;
 };
 
-TEST(SolverFlagsTest, DefaultsAreSparseSchurJacobiLevenbergMarquardt) {
+TEST(SolverFlagsTest, DefaultLinearSolverIsChosenByTheNumberOfCameras) {
+  gflags::FlagSaver saver;
+  EXPECT_EQ(FLAGS_linear_solver, "auto");
+  EXPECT_EQ(solver_options_from_flags(49).linear_solver_type, ceres::DENSE_SCHUR);
+  EXPECT_EQ(solver_options_from_flags(kDenseSchurMaxCameras).linear_solver_type,
+            ceres::DENSE_SCHUR);
+  EXPECT_EQ(solver_options_from_flags(kDenseSchurMaxCameras + 1).linear_solver_type,
+            ceres::SPARSE_SCHUR);
+  EXPECT_EQ(solver_options_from_flags().linear_solver_type, ceres::SPARSE_SCHUR);  // unknown
+  FLAGS_linear_solver = "sparse_schur";  // an explicit choice wins
+  EXPECT_EQ(solver_options_from_flags(49).linear_solver_type, ceres::SPARSE_SCHUR);
+}
+
+TEST(SolverFlagsTest, DefaultsWithoutAShapeAreSparseSchurJacobiLevenbergMarquardt) {
   gflags::FlagSaver saver;
   const ceres::Solver::Options options = solver_options_from_flags();
-  EXPECT_EQ(options.linear_solver_type, ceres::SPARSE_SCHUR);
+  EXPECT_EQ(options.linear_solver_type, ceres::SPARSE_SCHUR);  // auto, shape unknown
   EXPECT_EQ(options.preconditioner_type, ceres::JACOBI);
   EXPECT_EQ(options.trust_region_strategy_type, ceres::LEVENBERG_MARQUARDT);
   EXPECT_EQ(options.max_num_iterations, 50);

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <typeinfo>
 
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
 #include "se3ba/core/errors.h"
 #include "se3ba/core/lie.h"
@@ -29,6 +30,7 @@ using testing::kSeed;
 using testing::random_quat;
 using testing::random_vec3;
 using testing::relative_error;
+using testing::str;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -157,14 +159,6 @@ Vec6 random_delta(std::mt19937& rng, int i) {
   return eps;
 }
 
-template <typename Vector>
-std::string print(const Vector& v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v.transpose();
-  return os.str();
-}
-
 template <class C>
 class Se3ManifoldTest : public ::testing::Test {
  protected:
@@ -262,8 +256,8 @@ TYPED_TEST(Se3ManifoldTest, InvariantsHoldAtRandomPointsIncludingNearPi) {
       y = this->ambient(sy);
     }
     EXPECT_THAT_MANIFOLD_INVARIANTS_HOLD(manifold, x, delta, y, kInvariantsTolerance);
-    ASSERT_FALSE(this->HasFailure()) << "trial " << i << "\nx = " << print(x)
-                                     << "\ndelta = " << print(delta) << "\ny = " << print(y);
+    ASSERT_FALSE(this->HasFailure())
+        << "trial " << i << "\nx = " << str(x) << "\ndelta = " << str(delta) << "\ny = " << str(y);
   }
 }
 
@@ -280,7 +274,7 @@ TYPED_TEST(Se3ManifoldTest, PlusMatchesGroupProduct) {
     const PoseMat expected = reference_plus_pose<St, S, double>(to_pose<St>(x), eps);
     const PoseMat actual = to_pose<St>(this->plus(x, eps));
     ASSERT_LT(relative_error(actual, expected), 1e-13)
-        << "x = " << print(x) << "\neps = " << print(eps) << "\nexpected\n"
+        << "x = " << str(x) << "\neps = " << str(eps) << "\nexpected\n"
         << expected << "\nactual\n"
         << actual;
   }
@@ -290,7 +284,7 @@ TYPED_TEST(Se3ManifoldTest, PlusOfZeroIsExactlyTheInput) {
   std::mt19937 rng(kSeed);
   for (int i = 0; i < 50; ++i) {
     const auto x = this->ambient(random_sample(rng, i));
-    ASSERT_LT((this->plus(x, Vec6::Zero()) - x).cwiseAbs().maxCoeff(), 1e-15) << print(x);
+    ASSERT_LT((this->plus(x, Vec6::Zero()) - x).cwiseAbs().maxCoeff(), 1e-15) << str(x);
   }
 }
 
@@ -312,10 +306,10 @@ TYPED_TEST(Se3ManifoldTest, PlusJacobianMatchesCentralDifferencesAndJets) {
           return reference_plus_ambient<St, S, T>(s.q, s.t, e);
         },
         Vec6::Zero().eval());
-    ASSERT_LT(relative_error(J_x_eps, J_numeric), 1e-8) << "x = " << print(x) << "\nJ\n"
+    ASSERT_LT(relative_error(J_x_eps, J_numeric), 1e-8) << "x = " << str(x) << "\nJ\n"
                                                         << J_x_eps << "\nnumeric\n"
                                                         << J_numeric;
-    ASSERT_LT(relative_error(J_x_eps, J_jet), 1e-14) << "x = " << print(x) << "\nJ\n"
+    ASSERT_LT(relative_error(J_x_eps, J_jet), 1e-14) << "x = " << str(x) << "\nJ\n"
                                                      << J_x_eps << "\njet\n"
                                                      << J_jet;
   }
@@ -335,13 +329,13 @@ TYPED_TEST(Se3ManifoldTest, MinusJacobianMatchesCentralDifferencesAndIsPseudoInv
     const Eigen::Matrix<double, N, 6> J_x_eps = this->plus_jacobian(x);
     const Eigen::Matrix<double, 6, N> pinv =
         (J_x_eps.transpose() * J_x_eps).inverse() * J_x_eps.transpose();
-    ASSERT_LT(relative_error(J_eps_y, J_numeric), 1e-8) << "x = " << print(x) << "\nJ\n"
+    ASSERT_LT(relative_error(J_eps_y, J_numeric), 1e-8) << "x = " << str(x) << "\nJ\n"
                                                         << J_eps_y << "\nnumeric\n"
                                                         << J_numeric;
-    ASSERT_LT(relative_error(J_eps_y, pinv), 1e-12) << "x = " << print(x) << "\nJ\n"
+    ASSERT_LT(relative_error(J_eps_y, pinv), 1e-12) << "x = " << str(x) << "\nJ\n"
                                                     << J_eps_y << "\npinv\n"
                                                     << pinv;
-    ASSERT_LT(relative_error(J_eps_y * J_x_eps, Mat6::Identity()), 1e-14) << print(x);
+    ASSERT_LT(relative_error(J_eps_y * J_x_eps, Mat6::Identity()), 1e-14) << str(x);
   }
 }
 
@@ -355,7 +349,7 @@ TYPED_TEST(Se3ManifoldTest, MinusRecoversLargeIncrementsExactly) {
     eps << random_vec3(rng, 5.0), u(rng) * random_vec3(rng).normalized();
     const Vec6 recovered = this->minus(this->plus(x, eps), x);
     ASSERT_LT((recovered - eps).norm(), 1e-11 * std::max(1.0, eps.norm()))
-        << "x = " << print(x) << "\neps = " << print(eps) << "\nrecovered = " << print(recovered);
+        << "x = " << str(x) << "\neps = " << str(eps) << "\nrecovered = " << str(recovered);
   }
 }
 
@@ -372,10 +366,10 @@ TYPED_TEST(Se3ManifoldTest, PlusOfMinusReachesThePoseWhateverTheQuaternionSign) 
     const auto y_flipped = this->ambient(sy);
     const Vec6 eps = this->minus(y, x);
     ASSERT_LT((this->minus(y_flipped, x) - eps).norm(), 1e-12 * std::max(1.0, eps.norm()))
-        << "x = " << print(x) << "\ny = " << print(y);
+        << "x = " << str(x) << "\ny = " << str(y);
     const PoseMat reached = to_pose<St>(this->plus(x, eps));
     ASSERT_LT(relative_error(reached, to_pose<St>(y)), 1e-12)
-        << "x = " << print(x) << "\ny = " << print(y) << "\nreached\n"
+        << "x = " << str(x) << "\ny = " << str(y) << "\nreached\n"
         << reached;
   }
 }
@@ -397,7 +391,7 @@ TYPED_TEST(Se3ManifoldTest, RightMultiplyByPlusJacobianMatchesDenseProduct) {
                                                               tangent_matrix.data()));
       const RowMatrix expected = ambient_matrix * J_x_eps;
       if (rows == 0) continue;
-      ASSERT_LT(relative_error(tangent_matrix, expected), 1e-14) << "x = " << print(x);
+      ASSERT_LT(relative_error(tangent_matrix, expected), 1e-14) << "x = " << str(x);
     }
   }
 }
@@ -431,10 +425,10 @@ TYPED_TEST(Se3ManifoldTest, PlusStaysOnManifoldOverManyUpdates) {
     this->manifold_.Plus(x.data(), eps.data(), next.data());
     x = next;
     if (k % 1000 == 0) {
-      ASSERT_LT(deviation(x), kBound) << "after " << k << " updates: " << print(x);
+      ASSERT_LT(deviation(x), kBound) << "after " << k << " updates: " << str(x);
     }
   }
-  EXPECT_LT(deviation(x), kBound) << print(x);
+  EXPECT_LT(deviation(x), kBound) << str(x);
 }
 
 TYPED_TEST(Se3ManifoldTest, NonFiniteIncrementIsReportedAsFailure) {
@@ -465,7 +459,7 @@ TEST(Se3Manifold, LeftAndRightMinusAreRelatedByTheAdjoint) {
     Vec6 eps_left;
     ASSERT_TRUE(left.Minus(y.data(), x.data(), eps_left.data()));
     ASSERT_LT((eps_left - se3_adjoint(mx) * eps_right).norm(), 1e-11 * eps_left.norm())
-        << "x = " << print(x) << "\neps_right = " << print(eps_right);
+        << "x = " << str(x) << "\neps_right = " << str(eps_right);
     // The left step that reaches the same y is not −eps_right (unless Ad_x = −I, never).
     ASSERT_GT((eps_left + eps_right).norm(), 1e-3);
   }
@@ -492,7 +486,7 @@ TEST(Se3Manifold, EigenQuatLayoutMatchesEigenQuaternionAndScalarFirstLayout) {
     expected << quat_to_rotation(Quat(y_quat.tail<4>())), y_quat.head<3>();
     PoseMat actual;
     actual << q_eigen.toRotationMatrix(), t_eigen;
-    ASSERT_LT(relative_error(actual, expected), 1e-14) << print(x_eigen);
+    ASSERT_LT(relative_error(actual, expected), 1e-14) << str(x_eigen);
     ASSERT_LT(std::abs(q_eigen.w() - y_quat[3]), 1e-15) << "same sign, same numbers";
   }
 }

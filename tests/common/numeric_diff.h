@@ -5,12 +5,18 @@
 
 #include <Eigen/Core>
 #include <random>
+#include <type_traits>
 
 #include "se3ba/core/types.h"
 
 namespace se3ba::testing {
 
 constexpr unsigned kSeed = 20101209;  // fixed: tests are deterministic
+
+// The scalar type of an Eigen argument (double or a Jet), for generic lambdas given to the
+// oracles below: using T = ScalarOf<decltype(x)>.
+template <typename V>
+using ScalarOf = typename std::decay_t<V>::Scalar;
 
 // Central differences of f: R^N -> R^M at x, step h (relative to max(1,|x_i|)).
 template <int M, int N, typename F>

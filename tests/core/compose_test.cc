@@ -8,54 +8,27 @@
 #include <random>
 #include <sstream>
 
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
+#include "common/random_poses.h"
 #include "se3ba/core/conversions.h"
 
 namespace se3ba {
 namespace {
 
 using testing::central_diff;
+using testing::close;
 using testing::jet_jacobian;
 using testing::kSeed;
 using testing::random_quat;
 using testing::random_vec3;
+using testing::random_ypr_pose;
 using testing::relative_error;
+using testing::str;
 
 constexpr int kTrials = 200;
 constexpr double kCentralTol = 1e-7;
 constexpr double kJetTol = 1e-11;
-
-template <typename A, typename B>
-::testing::AssertionResult close(const Eigen::MatrixBase<A>& actual,
-                                 const Eigen::MatrixBase<B>& expected, double tol,
-                                 const std::string& what) {
-  const double err = relative_error(actual, expected);
-  if (err <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << what << ": relative error " << err << " > " << tol << "\nactual:\n"
-         << actual << "\nexpected:\n"
-         << expected;
-}
-
-std::string str(const Eigen::Ref<const Eigen::MatrixXd>& m) {
-  std::ostringstream os;
-  os.precision(17);
-  os << m.transpose();
-  return os.str();
-}
-
-// Random YPR pose; every 4th one has pitch within [1e-6, 1e-4] rad of ±90°.
-PoseYPR random_ypr_pose(std::mt19937& rng, int trial) {
-  std::uniform_real_distribution<double> angle(-M_PI, M_PI), half(-M_PI / 2, M_PI / 2),
-      log_offset(-6.0, -4.0);
-  PoseYPR p;
-  p << random_vec3(rng, 5.0), angle(rng), half(rng), angle(rng);
-  if (trial % 4 == 0) {
-    const double sign = std::bernoulli_distribution(0.5)(rng) ? 1.0 : -1.0;
-    p[4] = sign * (M_PI / 2 - std::pow(10.0, log_offset(rng)));
-  }
-  return p;
-}
 
 // Random quaternion pose with |q| in [0.2, 5] and random sign of q (qr < 0 half of the time).
 PoseQuat random_quat_pose(std::mt19937& rng) {

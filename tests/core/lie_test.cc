@@ -11,7 +11,9 @@
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
+#include "common/random_poses.h"
 
 namespace se3ba {
 namespace {
@@ -19,9 +21,11 @@ namespace {
 using testing::central_diff;
 using testing::jet_jacobian;
 using testing::kSeed;
+using testing::near;
 using testing::random_quat;
 using testing::random_vec3;
 using testing::relative_error;
+using testing::to_4x4;
 
 constexpr int kTrials = 100;
 constexpr double kPi = 3.14159265358979323846;
@@ -42,12 +46,6 @@ PoseMatT<T> inv(const PoseMatT<T>& a) {
   c.template leftCols<3>() = Rt;
   c.col(3) = -(Rt * a.col(3));
   return c;
-}
-
-Mat4 to_4x4(const PoseMat& m) {
-  Mat4 h = Mat4::Identity();
-  h.topRows<3>() = m;
-  return h;
 }
 
 Mat3 rotation_from_quat(const Quat& q) {
@@ -77,14 +75,6 @@ const std::vector<double>& special_angles() {
   static const std::vector<double> angles = {0.0, 1e-12,     1e-9, 1e-8,      1e-6, 1e-4, 1e-2,
                                              0.1, 0.4999999, 0.5,  0.5000001, 1.5,  2.5,  3.0};
   return angles;
-}
-
-::testing::AssertionResult near(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double tol) {
-  const double err = relative_error(a, b);
-  if (err <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "relative error " << err << " > " << tol << "\nA =\n"
-                                       << a << "\nB =\n"
-                                       << b;
 }
 
 // ---------------------------------------------------------------- hat / vee

@@ -15,7 +15,9 @@
 #include <unsupported/Eigen/KroneckerProduct>
 #include <vector>
 
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
+#include "common/random_poses.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
 
@@ -25,59 +27,16 @@ namespace {
 using ::se3ba::testing::central_diff;
 using ::se3ba::testing::jet_jacobian;
 using ::se3ba::testing::kSeed;
-using ::se3ba::testing::random_quat;
+using ::se3ba::testing::make_pose;
+using ::se3ba::testing::matrix_str;
 using ::se3ba::testing::random_vec3;
 using ::se3ba::testing::relative_error;
+using ::se3ba::testing::rotation_about;
+using ::se3ba::testing::ScalarOf;
+using ::se3ba::testing::test_poses;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTolDiff = 1e-7;  // analytic vs central differences (relative)
 constexpr double kTolJet = 1e-10;  // analytic vs Jet autodiff (relative)
-
-PoseMat make_pose(const Mat3& R, const Vec3& t) {
-  PoseMat m;
-  m.leftCols<3>() = R;
-  m.col(3) = t;
-  return m;
-}
-
-Mat3 rotation_about(const Vec3& axis, double angle) {
-  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
-}
-
-// Test poses: uniform rotations, large rotations (θ ∈ [2.5, π)), rotations within 1e-6 of π
-// (and exactly π), tiny rotations, the identity. Rotations are built with Eigen, not lie.h.
-std::vector<PoseMat> test_poses(std::mt19937& rng) {
-  std::uniform_real_distribution<double> large(2.5, kPi);
-  std::uniform_real_distribution<double> near_pi(0.0, 1e-6);
-  std::uniform_real_distribution<double> log_tiny(-12.0, -3.0);
-  std::vector<PoseMat> poses;
-  for (int i = 0; i < 100; ++i) {
-    const Quat q = random_quat(rng);
-    const Mat3 R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
-    poses.push_back(make_pose(R, random_vec3(rng, 5.0)));
-  }
-  for (int i = 0; i < 20; ++i) {
-    poses.push_back(make_pose(rotation_about(random_vec3(rng), large(rng)), random_vec3(rng, 5.0)));
-  }
-  for (int i = 0; i < 20; ++i) {
-    const double angle = (i == 0) ? kPi : kPi - near_pi(rng);
-    poses.push_back(make_pose(rotation_about(random_vec3(rng), angle), random_vec3(rng, 5.0)));
-  }
-  for (int i = 0; i < 10; ++i) {
-    const double angle = std::pow(10.0, log_tiny(rng));
-    poses.push_back(make_pose(rotation_about(random_vec3(rng), angle), random_vec3(rng, 5.0)));
-  }
-  poses.push_back(make_pose(Mat3::Identity(), Vec3::Zero()));
-  return poses;
-}
-
-template <typename Derived>
-std::string str(const Eigen::MatrixBase<Derived>& m) {
-  std::ostringstream os;
-  os.precision(17);
-  os << m;
-  return os.str();
-}
 
 // Compares an analytic M×6 Jacobian with central differences and Jet autodiff of f at ε = 0.
 // f is generic in the scalar: f(Vec6T<T>) -> VecT<T, M>.
@@ -91,13 +50,10 @@ template <int M, typename F>
   if (err_num < kTolDiff && err_jet < kTolJet) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure()
          << "rel. error vs central diff " << err_num << ", vs Jet " << err_jet << "\nanalytic:\n"
-         << str(J_analytic) << "\ncentral diff:\n"
-         << str(J_num) << "\nJet:\n"
-         << str(J_jet);
+         << matrix_str(J_analytic) << "\ncentral diff:\n"
+         << matrix_str(J_num) << "\nJet:\n"
+         << matrix_str(J_jet);
 }
-
-template <typename V>
-using ScalarOf = typename std::decay_t<V>::Scalar;
 
 class ManifoldJacobiansTest : public ::testing::Test {
  protected:
@@ -120,7 +76,7 @@ TEST_F(ManifoldJacobiansTest, ExpTimesPoseMatchesDifferences) {  // (10.14)
       using T = ScalarOf<decltype(eps)>;
       return vec(compose(se3_exp(eps), PoseMatT<T>(D.cast<T>())));
     };
-    ASSERT_TRUE(matches_oracles<12>(d_exp_D_d_eps(D), f)) << "D =\n" << str(D);
+    ASSERT_TRUE(matches_oracles<12>(d_exp_D_d_eps(D), f)) << "D =\n" << matrix_str(D);
   }
 }
 
@@ -133,7 +89,7 @@ TEST_F(ManifoldJacobiansTest, ExpTimesPoseTimesPointMatchesDifferences) {  // (1
     };
     ASSERT_TRUE(matches_oracles<3>(d_exp_D_p_d_eps(D, p), f))
         << "D =\n"
-        << str(D) << "\np = " << str(p.transpose());
+        << matrix_str(D) << "\np = " << matrix_str(p.transpose());
   }
 }
 
@@ -147,7 +103,7 @@ TEST_F(ManifoldJacobiansTest, PointMinusExpTimesPoseMatchesDifferences) {  // (1
     };
     ASSERT_TRUE(matches_oracles<3>(d_p_minus_exp_D_d_eps(p, D), f))
         << "D =\n"
-        << str(D) << "\np = " << str(p.transpose());
+        << matrix_str(D) << "\np = " << matrix_str(p.transpose());
   }
 }
 
@@ -161,8 +117,8 @@ TEST_F(ManifoldJacobiansTest, PoseTimesExpTimesPoseMatchesDifferences) {  // (10
           compose(compose(PoseMatT<T>(A.cast<T>()), se3_exp(eps)), PoseMatT<T>(D.cast<T>())));
     };
     ASSERT_TRUE(matches_oracles<12>(d_A_exp_D_d_eps(A, D), f)) << "A =\n"
-                                                               << str(A) << "\nD =\n"
-                                                               << str(D);
+                                                               << matrix_str(A) << "\nD =\n"
+                                                               << matrix_str(D);
   }
 }
 
@@ -179,8 +135,8 @@ TEST_F(ManifoldJacobiansTest, PoseTimesExpTimesPoseTimesPointMatchesDifferences)
     };
     ASSERT_TRUE(matches_oracles<3>(d_A_exp_D_p_d_eps(A, D, p), f))
         << "A =\n"
-        << str(A) << "\nD =\n"
-        << str(D) << "\np = " << str(p.transpose());
+        << matrix_str(A) << "\nD =\n"
+        << matrix_str(D) << "\np = " << matrix_str(p.transpose());
   }
 }
 
@@ -197,8 +153,8 @@ TEST_F(ManifoldJacobiansTest, PointMinusPoseTimesExpTimesPoseMatchesDifferences)
     };
     ASSERT_TRUE(matches_oracles<3>(d_p_minus_A_exp_D_d_eps(p, A, D), f))
         << "A =\n"
-        << str(A) << "\nD =\n"
-        << str(D) << "\np = " << str(p.transpose());
+        << matrix_str(A) << "\nD =\n"
+        << matrix_str(D) << "\np = " << matrix_str(p.transpose());
   }
 }
 
@@ -208,7 +164,7 @@ TEST_F(ManifoldJacobiansTest, PoseTimesExpMatchesDifferences) {  // right update
       using T = ScalarOf<decltype(eps)>;
       return vec(compose(PoseMatT<T>(D.cast<T>()), se3_exp(eps)));
     };
-    ASSERT_TRUE(matches_oracles<12>(d_D_exp_d_eps(D), f)) << "D =\n" << str(D);
+    ASSERT_TRUE(matches_oracles<12>(d_D_exp_d_eps(D), f)) << "D =\n" << matrix_str(D);
   }
 }
 
@@ -221,7 +177,7 @@ TEST_F(ManifoldJacobiansTest, PoseTimesExpTimesPointMatchesDifferences) {  // ri
     };
     ASSERT_TRUE(matches_oracles<3>(d_D_exp_p_d_eps(D, p), f))
         << "D =\n"
-        << str(D) << "\np = " << str(p.transpose());
+        << matrix_str(D) << "\np = " << matrix_str(p.transpose());
   }
 }
 
@@ -236,7 +192,7 @@ TEST_F(ManifoldJacobiansTest,
     };
     ASSERT_TRUE(matches_oracles<3>(d_p_minus_D_exp_d_eps(p, D), f))
         << "D =\n"
-        << str(D) << "\np = " << str(p.transpose());
+        << matrix_str(D) << "\np = " << matrix_str(p.transpose());
   }
 }
 
@@ -245,10 +201,11 @@ TEST_F(ManifoldJacobiansTest, RightUpdateIsLeftUpdateTimesAdjoint) {
   for (const PoseMat& D : poses_) {
     const Vec3 p = random_vec3(rng_, 10.0);
     const Mat6 Ad = se3_adjoint(D);
-    ASSERT_LT(relative_error(d_D_exp_d_eps(D), d_exp_D_d_eps(D) * Ad), 1e-12) << str(D);
-    ASSERT_LT(relative_error(d_D_exp_p_d_eps(D, p), d_exp_D_p_d_eps(D, p) * Ad), 1e-12) << str(D);
+    ASSERT_LT(relative_error(d_D_exp_d_eps(D), d_exp_D_d_eps(D) * Ad), 1e-12) << matrix_str(D);
+    ASSERT_LT(relative_error(d_D_exp_p_d_eps(D, p), d_exp_D_p_d_eps(D, p) * Ad), 1e-12)
+        << matrix_str(D);
     ASSERT_LT(relative_error(d_p_minus_D_exp_d_eps(p, D), d_p_minus_exp_D_d_eps(p, D) * Ad), 1e-12)
-        << str(D);
+        << matrix_str(D);
   }
 }
 
@@ -305,9 +262,10 @@ TEST_F(ManifoldJacobiansTest, SmallPoseApproximationErrorIsFirstOrderInTheRotati
       const double err = (exact - approx).cwiseAbs().maxCoeff();
       const double bound =
           theta_A * (1.0 + theta_A / 2.0 + compose_point(D, p).norm()) + theta_D * p.norm();
-      ASSERT_LE(err, bound * (1.0 + 1e-9) + 1e-15) << "delta " << delta << "\nA =\n"
-                                                   << str(A) << "\nD =\n"
-                                                   << str(D) << "\np = " << str(p.transpose());
+      ASSERT_LE(err, bound * (1.0 + 1e-9) + 1e-15)
+          << "delta " << delta << "\nA =\n"
+          << matrix_str(A) << "\nD =\n"
+          << matrix_str(D) << "\np = " << matrix_str(p.transpose());
       sum += err;
     }
     const double mean = sum / kTrials;
@@ -366,7 +324,7 @@ TEST_F(ManifoldJacobiansTest, PrintedCompactFormOf10_20IsCorrect) {
     J_l_D.rightCols<3>() = -D.leftCols<3>().transpose();
     ASSERT_LT(relative_error(Mat<3, 6>(J_l_D * d_exp_D_d_eps(D)), d_p_minus_exp_D_d_eps(p, D)),
               1e-12)
-        << str(D);
+        << matrix_str(D);
   }
 }
 
@@ -381,9 +339,9 @@ TEST_F(ManifoldJacobiansTest, PrintedExpansionOf10_20IsWrongUnlessTranslationIsZ
     // What the printed matrix actually is:
     Mat<3, 6> shifted = correct;
     shifted.rightCols<3>() = D.leftCols<3>().transpose() * hat(Vec3(p + D.col(3)));
-    ASSERT_LT(relative_error(printed, shifted), 1e-12) << str(D);
+    ASSERT_LT(relative_error(printed, shifted), 1e-12) << matrix_str(D);
     if (D.col(3).norm() > 1e-3) {
-      ASSERT_GT(relative_error(printed, correct), 1e-4) << str(D);
+      ASSERT_GT(relative_error(printed, correct), 1e-4) << matrix_str(D);
       ++wrong;
     }
     // With d_t = 0 the printed expansion is right.
@@ -409,7 +367,8 @@ TEST_F(ManifoldJacobiansTest, PrintedMatrixOf10_25IsCorrect) {
         -g.z(), 0, g.x(),                      //
         g.y(), -g.x(), 0;
     const Mat<3, 6> printed = A.leftCols<3>() * inner;
-    ASSERT_LT(relative_error(printed, d_A_exp_D_p_d_eps(A, D, p)), 1e-12) << str(A) << str(D);
+    ASSERT_LT(relative_error(printed, d_A_exp_D_p_d_eps(A, D, p)), 1e-12)
+        << matrix_str(A) << matrix_str(D);
   }
 }
 

@@ -8,7 +8,9 @@
 #include <Eigen/LU>
 #include <random>
 
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
+#include "common/random_poses.h"
 
 namespace se3ba {
 namespace {
@@ -16,26 +18,13 @@ namespace {
 using testing::central_diff;
 using testing::jet_jacobian;
 using testing::kSeed;
-using testing::random_quat;
+using testing::near;
+using testing::random_pose;
 using testing::random_vec3;
 using testing::relative_error;
+using testing::to_4x4;
 
 constexpr int kTrials = 100;
-
-::testing::AssertionResult near(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double tol) {
-  const double err = relative_error(a, b);
-  if (err <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "relative error " << err << " > " << tol << "\nA =\n"
-                                       << a << "\nB =\n"
-                                       << b;
-}
-
-PoseMat random_pose(std::mt19937& rng) {
-  const Quat q = random_quat(rng);
-  PoseMat m;
-  m << Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix(), random_vec3(rng, 5.0);
-  return m;
-}
 
 // A general 3×4 matrix: the Jacobians hold for any 12 entries, not only for rotations.
 PoseMat random_matrix(std::mt19937& rng) {
@@ -48,12 +37,6 @@ PoseMat random_matrix(std::mt19937& rng) {
 // Random poses first, then general matrices: every Jacobian test runs on both.
 PoseMat random_input(std::mt19937& rng, int trial) {
   return trial % 2 == 0 ? random_pose(rng) : random_matrix(rng);
-}
-
-Mat4 to_4x4(const PoseMat& m) {
-  Mat4 h = Mat4::Identity();
-  h.topRows<3>() = m;
-  return h;
 }
 
 // ---------------------------------------------------------------- vec / kron / commutation

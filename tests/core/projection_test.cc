@@ -13,7 +13,9 @@
 #include <type_traits>
 #include <vector>
 
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
+#include "common/random_poses.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/manifold_jacobians.h"
 #include "se3ba/core/matrix_ops.h"
@@ -24,54 +26,20 @@ namespace {
 using ::se3ba::testing::central_diff;
 using ::se3ba::testing::jet_jacobian;
 using ::se3ba::testing::kSeed;
-using ::se3ba::testing::random_quat;
+using ::se3ba::testing::make_pose;
+using ::se3ba::testing::matrix_str;
 using ::se3ba::testing::random_vec3;
 using ::se3ba::testing::relative_error;
+using ::se3ba::testing::rotation_about;
+using ::se3ba::testing::ScalarOf;
+using ::se3ba::testing::test_poses;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTolDiff = 1e-7;  // analytic vs central differences (relative)
 constexpr double kTolJet = 1e-10;  // analytic vs Jet autodiff (relative)
 
 constexpr PinholeIntrinsics kCam{500.0, 510.0, 320.0, 240.0};
 constexpr double kWidth = 640.0;
 constexpr double kHeight = 480.0;
-
-PoseMat make_pose(const Mat3& R, const Vec3& t) {
-  PoseMat m;
-  m.leftCols<3>() = R;
-  m.col(3) = t;
-  return m;
-}
-
-Mat3 rotation_about(const Vec3& axis, double angle) {
-  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
-}
-
-// Uniform rotations, large ones, within 1e-6 of π (and exactly π), tiny ones, the identity.
-std::vector<PoseMat> test_poses(std::mt19937& rng) {
-  std::uniform_real_distribution<double> large(2.5, kPi);
-  std::uniform_real_distribution<double> near_pi(0.0, 1e-6);
-  std::uniform_real_distribution<double> log_tiny(-12.0, -3.0);
-  std::vector<PoseMat> poses;
-  for (int i = 0; i < 100; ++i) {
-    const Quat q = random_quat(rng);
-    const Mat3 R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
-    poses.push_back(make_pose(R, random_vec3(rng, 5.0)));
-  }
-  for (int i = 0; i < 20; ++i) {
-    poses.push_back(make_pose(rotation_about(random_vec3(rng), large(rng)), random_vec3(rng, 5.0)));
-  }
-  for (int i = 0; i < 20; ++i) {
-    const double angle = (i == 0) ? kPi : kPi - near_pi(rng);
-    poses.push_back(make_pose(rotation_about(random_vec3(rng), angle), random_vec3(rng, 5.0)));
-  }
-  for (int i = 0; i < 10; ++i) {
-    const double angle = std::pow(10.0, log_tiny(rng));
-    poses.push_back(make_pose(rotation_about(random_vec3(rng), angle), random_vec3(rng, 5.0)));
-  }
-  poses.push_back(make_pose(Mat3::Identity(), Vec3::Zero()));
-  return poses;
-}
 
 // A camera-frame point whose pixel is inside the 640×480 image (every other one within
 // 1e-3 px of a border or corner) at a depth log-uniform in [0.05, 200].
@@ -101,14 +69,6 @@ Vec3 camera_point(std::mt19937& rng, int i) {
   return Vec3((u - kCam.cx) * z / kCam.fx, (v - kCam.cy) * z / kCam.fy, z);
 }
 
-template <typename Derived>
-std::string str(const Eigen::MatrixBase<Derived>& m) {
-  std::ostringstream os;
-  os.precision(17);
-  os << m;
-  return os.str();
-}
-
 // Analytic M×N Jacobian vs central differences and Jet autodiff of f at x.
 template <int M, int N, typename F>
 ::testing::AssertionResult matches_oracles(const Mat<M, N>& J_analytic, F&& f, const Vec<N>& x) {
@@ -119,13 +79,10 @@ template <int M, int N, typename F>
   if (err_num < kTolDiff && err_jet < kTolJet) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure()
          << "rel. error vs central diff " << err_num << ", vs Jet " << err_jet << "\nanalytic:\n"
-         << str(J_analytic) << "\ncentral diff:\n"
-         << str(J_num) << "\nJet:\n"
-         << str(J_jet);
+         << matrix_str(J_analytic) << "\ncentral diff:\n"
+         << matrix_str(J_num) << "\nJet:\n"
+         << matrix_str(J_jet);
 }
-
-template <typename V>
-using ScalarOf = typename std::decay_t<V>::Scalar;
 
 class ProjectionTest : public ::testing::Test {
  protected:
@@ -140,7 +97,7 @@ TEST_F(ProjectionTest, PinholeMatchesIntrinsicMatrix) {  // (A.1)-(A.2)
     const Vec3 p = camera_point(rng_, i);
     const Vec3 m = M * p;
     const Vec2 uv = project_pinhole(p, kCam);
-    ASSERT_LT(relative_error(uv, Vec2(m.head<2>() / m.z())), 1e-14) << str(p.transpose());
+    ASSERT_LT(relative_error(uv, Vec2(m.head<2>() / m.z())), 1e-14) << matrix_str(p.transpose());
     ASSERT_GE(uv.x(), -1e-9);
     ASSERT_LE(uv.x(), kWidth + 1e-9);
     ASSERT_GE(uv.y(), -1e-9);
@@ -158,7 +115,7 @@ TEST_F(ProjectionTest, PinholeJacobianMatchesDifferences) {  // (A.3)
       using T = ScalarOf<decltype(x)>;
       return project_pinhole(Vec3T<T>(x), kCam);
     };
-    ASSERT_TRUE((matches_oracles<2, 3>(J_uv_p, f, p))) << "p = " << str(p.transpose());
+    ASSERT_TRUE((matches_oracles<2, 3>(J_uv_p, f, p))) << "p = " << matrix_str(p.transpose());
   }
 }
 
@@ -182,10 +139,10 @@ TEST_F(ProjectionTest, ExpAPJacobiansMatchDifferences) {  // (A.6), (A.8)
     };
     ASSERT_TRUE((matches_oracles<2, 6>(J_uv_eps, f_eps, Vec6::Zero())))
         << "A =\n"
-        << str(A) << "\np = " << str(p.transpose());
+        << matrix_str(A) << "\np = " << matrix_str(p.transpose());
     ASSERT_TRUE((matches_oracles<2, 3>(J_uv_p, f_p, p)))
         << "A =\n"
-        << str(A) << "\np = " << str(p.transpose());
+        << matrix_str(A) << "\np = " << matrix_str(p.transpose());
   }
 }
 
@@ -209,10 +166,10 @@ TEST_F(ProjectionTest, PMinusExpAJacobiansMatchDifferences) {  // (A.11), (A.13)
     };
     ASSERT_TRUE((matches_oracles<2, 6>(J_uv_eps, f_eps, Vec6::Zero())))
         << "A =\n"
-        << str(A) << "\np = " << str(p.transpose());
+        << matrix_str(A) << "\np = " << matrix_str(p.transpose());
     ASSERT_TRUE((matches_oracles<2, 3>(J_uv_p, f_p, p)))
         << "A =\n"
-        << str(A) << "\np = " << str(p.transpose());
+        << matrix_str(A) << "\np = " << matrix_str(p.transpose());
   }
 }
 
@@ -264,7 +221,7 @@ TEST_F(ProjectionTest, PrintedExpansionOfA8IsCorrect) {
         fx * (1 + gx * gx / (gz * gz)), -fx * gy / gz,  //
         0, fy / gz, -fy * gy / (gz * gz), -fy * (1 + gy * gy / (gz * gz)), fy * gx * gy / (gz * gz),
         fy * gx / gz;
-    ASSERT_LT(relative_error(printed, J_uv_eps), 1e-12) << "g = " << str(g.transpose());
+    ASSERT_LT(relative_error(printed, J_uv_eps), 1e-12) << "g = " << matrix_str(g.transpose());
   }
 }
 

@@ -9,47 +9,26 @@
 #include <random>
 #include <sstream>
 
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
+#include "common/random_poses.h"
 
 namespace se3ba {
 namespace {
 
 using testing::central_diff;
+using testing::close;
 using testing::jet_jacobian;
 using testing::kSeed;
+using testing::random_nonunit_quat;
 using testing::random_quat;
 using testing::random_vec3;
 using testing::relative_error;
+using testing::str;
 
 constexpr int kTrials = 200;
 constexpr double kCentralTol = 1e-8;
 constexpr double kJetTol = 1e-12;
-
-template <typename A, typename B>
-::testing::AssertionResult close(const Eigen::MatrixBase<A>& actual,
-                                 const Eigen::MatrixBase<B>& expected, double tol,
-                                 const std::string& what) {
-  const double err = relative_error(actual, expected);
-  if (err <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << what << ": relative error " << err << " > " << tol << "\nactual:\n"
-         << actual << "\nexpected:\n"
-         << expected;
-}
-
-std::string str(const Eigen::Ref<const Eigen::MatrixXd>& m) {
-  std::ostringstream os;
-  os.precision(17);
-  os << m.transpose();
-  return os.str();
-}
-
-// A non-unit quaternion with random norm in [0.2, 5] and random sign (so qr < 0 occurs).
-Quat random_nonunit_quat(std::mt19937& rng) {
-  std::uniform_real_distribution<double> scale(0.2, 5.0);
-  const double sign = std::bernoulli_distribution(0.5)(rng) ? 1.0 : -1.0;
-  return sign * scale(rng) * random_quat(rng);
-}
 
 // Unit quaternion of a rotation of angle `angle` about unit `axis`.
 Quat axis_angle_quat(const Vec3& axis, double angle) {

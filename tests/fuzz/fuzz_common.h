@@ -70,7 +70,7 @@ inline bool same_scene(const BalScene& a, const BalScene& b) {
   return true;
 }
 
-// What validate_scene documents (bal_io.h): every value finite, f != 0, observation indices in
+// What validate_scene documents (bal_io.h): every value finite, f > 0, observation indices in
 // range. Returns 1 for valid, 0 for invalid, -1 when the only doubt is a negative focal length
 // (issue 7 asks for it to be rejected; the API contract only says f != 0: either is accepted).
 inline int oracle_valid(const BalScene& scene) {
@@ -83,7 +83,7 @@ inline int oracle_valid(const BalScene& scene) {
   for (const BalCamera& c : scene.cameras) {
     if (!c.angle_axis.allFinite() || !c.t.allFinite()) return 0;
     if (!std::isfinite(c.f) || !std::isfinite(c.k1) || !std::isfinite(c.k2)) return 0;
-    if (c.f == 0.0) return 0;
+    if (!(c.f > 0.0)) return 0;
     if (c.f < 0.0) negative_focal = true;
   }
   for (const Vec3& p : scene.points) {
@@ -103,6 +103,7 @@ inline void check_accepted_scene(const BalScene& scene, const std::string& path)
   try {
     write_bal(copy, scene);
     const BalScene back = read_bal(copy);
+    std::remove(copy.c_str());
     if (!same_scene(scene, back)) finding("write_bal → read_bal is not bit-exact");
   } catch (const std::exception& e) {
     finding(std::string("round trip of an accepted scene threw: ") + e.what());

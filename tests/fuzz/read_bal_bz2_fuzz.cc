@@ -38,11 +38,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::size_t rest_size = size - 3;
   std::vector<char> bytes;
   if (mode == 3) {
-    bytes.assign(reinterpret_cast<const char*>(rest), reinterpret_cast<const char*>(rest) + rest_size);
+    bytes.assign(reinterpret_cast<const char*>(rest),
+                 reinterpret_cast<const char*>(rest) + rest_size);
   } else {
     bytes = compress(rest, rest_size);
     if (mode == 1) bytes.resize(bytes.size() * cut / 256);
-    if (mode == 2 && !bytes.empty()) bytes[where % bytes.size()] ^= static_cast<char>(1 + data[2] % 255);
+    if (mode == 2 && !bytes.empty())
+      bytes[where % bytes.size()] ^= static_cast<char>(1 + data[2] % 255);
   }
   const std::string path = se3ba::fuzz::scratch_path("input.txt.bz2");
   se3ba::fuzz::write_bytes(path, bytes.data(), bytes.size());

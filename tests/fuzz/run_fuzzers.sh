@@ -52,5 +52,5 @@ if [ "$found" -ne 0 ]; then
   find "$ARTIFACTS" -type f >&2
   status=1
 fi
-[ "$status" -eq 0 ] && echo "run_fuzzers: no findings"
+if [ "$status" -eq 0 ]; then echo "run_fuzzers: no findings"; fi
 exit "$status"

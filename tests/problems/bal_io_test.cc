@@ -157,7 +157,7 @@ BalScene random_scene(std::mt19937* rng) {
     BalCamera c;
     c.angle_axis = Vec3(value(), value(), value());
     c.t = Vec3(value(), value(), value());
-    c.f = 400 + value();
+    c.f = 400 + std::abs(value());  // BAL focal lengths are positive
     c.k1 = value();
     c.k2 = value();
     scene.cameras.push_back(c);
@@ -372,8 +372,9 @@ TEST(ReadBal, RejectsNumbersBeyondDoubleRange) {
 TEST(ReadBal, RejectsZeroFocalLength) {
   std::string text = kTinyBal;
   text.replace(text.find("400"), 3, "0.0");
-  expect_format_error("zero_focal.txt", text,
-                      {":21:", "focal length f of camera 1", "non-zero value", "got '0.0'"});
+  expect_format_error(
+      "zero_focal.txt", text,
+      {":21:", "focal length f of camera 1", "a positive focal length", "got '0.0'"});
 }
 
 TEST(ReadBal, RejectsOverlongToken) {

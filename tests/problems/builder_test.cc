@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/bal_camera.h"
 #include "common/numeric_diff.h"
 #include "se3ba/core/quaternion.h"
 #include "se3ba/problems/generator.h"
@@ -20,6 +21,7 @@
 namespace se3ba {
 namespace {
 
+using testing::bal_world_to_camera_matrix;
 using testing::kSeed;
 
 // ---- parameterization.h ------------------------------------------------------------------
@@ -189,14 +191,6 @@ std::vector<Vec2> reference_residuals(const BalScene& scene) {
         bal_project_camera_point(bal_world_to_camera(camera, scene.points[o.point]), k) - o.uv);
   }
   return residuals;
-}
-
-PoseMat bal_world_to_camera_matrix(const BalCamera& c) {
-  Mat3 R;
-  ceres::AngleAxisToRotationMatrix(c.angle_axis.data(), R.data());
-  PoseMat T;
-  T << R, c.t;
-  return T;
 }
 
 std::vector<double> problem_residuals(BaProblem* problem) {

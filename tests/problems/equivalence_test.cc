@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/bal_camera.h"
 #include "common/numeric_diff.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/generator.h"
@@ -17,6 +18,7 @@
 namespace se3ba {
 namespace {
 
+using testing::bal_world_to_camera_matrix;
 using testing::kSeed;
 
 BalScene start_scene(double k1 = 0.01, double k2 = 0.001) {
@@ -64,21 +66,15 @@ Solved solve(const BalScene& start, const BuildOptions& options) {
   return solved;
 }
 
-PoseMat world_to_camera(const BalCamera& c) {
-  Mat3 R;
-  ceres::AngleAxisToRotationMatrix(c.angle_axis.data(), R.data());
-  PoseMat T;
-  T << R, c.t;
-  return T;
-}
-
 // Max difference between two solved scenes: poses, points (relative to the scene size), f, k1, k2.
 ::testing::AssertionResult scenes_agree(const BalScene& a, const BalScene& b, double tol) {
   double scene_size = 1.0;
   for (const Vec3& p : b.points) scene_size = std::max(scene_size, p.cwiseAbs().maxCoeff());
   for (int i = 0; i < b.num_cameras(); ++i) {
     const double pose_error =
-        (world_to_camera(a.cameras[i]) - world_to_camera(b.cameras[i])).cwiseAbs().maxCoeff() /
+        (bal_world_to_camera_matrix(a.cameras[i]) - bal_world_to_camera_matrix(b.cameras[i]))
+            .cwiseAbs()
+            .maxCoeff() /
         scene_size;
     const double f_error = std::abs(a.cameras[i].f - b.cameras[i].f) / b.cameras[i].f;
     const double k_error = std::max(std::abs(a.cameras[i].k1 - b.cameras[i].k1),
@@ -87,8 +83,8 @@ PoseMat world_to_camera(const BalCamera& c) {
       return ::testing::AssertionFailure()
              << "camera " << i << ": pose error " << pose_error << ", f error " << f_error
              << ", k error " << k_error << "\nT_a=\n"
-             << world_to_camera(a.cameras[i]) << "\nT_b=\n"
-             << world_to_camera(b.cameras[i]);
+             << bal_world_to_camera_matrix(a.cameras[i]) << "\nT_b=\n"
+             << bal_world_to_camera_matrix(b.cameras[i]);
     }
   }
   for (int j = 0; j < b.num_points(); ++j) {

@@ -29,7 +29,8 @@
 constexpr int kSolveOk = 0, kSolveBadInput = 2, kSolveFailure = 3, kSolveIoError = 4;
 #ifdef SE3BA_BA_SOLVE
 static_assert(kSolveOk == se3ba::kExitOk && kSolveBadInput == se3ba::kExitBadInput &&
-                  kSolveFailure == se3ba::kExitSolverFailure && kSolveIoError == se3ba::kExitIoError,
+                  kSolveFailure == se3ba::kExitSolverFailure &&
+                  kSolveIoError == se3ba::kExitIoError,
               "exit codes of apps/app_common.h changed");
 #endif
 
@@ -106,8 +107,8 @@ struct BalTokens {
     const std::size_t first_value = obs(num_observations, 0);
     for (std::size_t i = 0; i < tokens.size(); ++i) {
       out += tokens[i];
-      const bool header_or_obs_line_end = i < first_value ? (i + 1 == 3 || (i >= 3 && (i - 3) % 4 == 3))
-                                                          : true;
+      const bool header_or_obs_line_end =
+          i < first_value ? (i + 1 == 3 || (i >= 3 && (i - 3) % 4 == 3)) : true;
       out += header_or_obs_line_end ? '\n' : ' ';
     }
     return out;
@@ -141,7 +142,7 @@ struct BadInput {
 };
 
 std::function<std::string(const fs::path&)> text_file(const std::string& name,
-                                                       std::function<std::string()> content) {
+                                                      std::function<std::string()> content) {
   return [name, content](const fs::path& dir) {
     const std::string p = (dir / name).string();
     robustness::write_bytes(p, content());
@@ -150,7 +151,7 @@ std::function<std::string(const fs::path&)> text_file(const std::string& name,
 }
 
 std::function<std::string(const fs::path&)> tokens_file(const std::string& name,
-                                                         std::function<BalTokens()> content) {
+                                                        std::function<BalTokens()> content) {
   return text_file(name, [content] { return content().text(); });
 }
 
@@ -165,7 +166,8 @@ std::function<std::string(const fs::path&)> bz2_file(
     std::function<void(std::string*)> damage = {}) {
   return [name, text, damage](const fs::path& dir) {
     const std::string p = (dir / name).string();
-    write_file_atomically(p, [&](std::ostream& out) { out << text(); }, Compression::kBzip2);
+    write_file_atomically(
+        p, [&](std::ostream& out) { out << text(); }, Compression::kBzip2);
     if (damage) {
       std::string bytes = robustness::read_bytes(p);
       damage(&bytes);
@@ -175,8 +177,8 @@ std::function<std::string(const fs::path&)> bz2_file(
   };
 }
 
-// A scene in which point 0 is put behind every camera that observes it (mirrored through the
-// camera centre of its first observer), observations unchanged.
+// Points 0 and 5 mirrored through the centre of camera 0, which sees them: now behind it (its
+// observations of them unchanged).
 BalScene points_behind_cameras() {
   BalScene s = base_scene();
   for (int j : {0, 5}) {
@@ -195,139 +197,227 @@ std::vector<BadInput> table() {
   };
   std::vector<BadInput> rows = {
       // --- empty and non-BAL files
-      {"EmptyFile", Outcome::kFormatError, {":1:", "empty file"}, text_file("empty.txt", [] {
-         return std::string();
-       })},
-      {"WhitespaceOnly", Outcome::kFormatError, {"empty file"},
+      {"EmptyFile",
+       Outcome::kFormatError,
+       {":1:", "empty file"},
+       text_file("empty.txt", [] { return std::string(); })},
+      {"WhitespaceOnly",
+       Outcome::kFormatError,
+       {"empty file"},
        text_file("blank.txt", [] { return std::string(" \n\t\r\n \n"); })},
-      {"BinaryNulBytes", Outcome::kFormatError, {":1:", "number of cameras"},
+      {"BinaryNulBytes",
+       Outcome::kFormatError,
+       {":1:", "number of cameras"},
        text_file("nul.txt", [] { return std::string("\0\0\0\0\n", 5); })},
-      {"OverlongToken", Outcome::kFormatError, {"token longer than"},
-       tokens_file("long.txt", [b] { return BalTokens(b).set(b.obs(0, 2), std::string(300, '7')); })},
+      {"OverlongToken",
+       Outcome::kFormatError,
+       {"token longer than"},
+       tokens_file("long.txt",
+                   [b] { return BalTokens(b).set(b.obs(0, 2), std::string(300, '7')); })},
       // --- header
-      {"HeaderMissingField", Outcome::kFormatError,
+      {"HeaderMissingField",
+       Outcome::kFormatError,
        {":1:", "unexpected end of file", "number of observations"},
        text_file("header2.txt", [] { return std::string("4 12\n"); })},
-      {"HeaderOnly", Outcome::kFormatError, {":1:", "the header promises", "48 observations"},
+      {"HeaderOnly",
+       Outcome::kFormatError,
+       {":1:", "the header promises", "48 observations"},
        text_file("header_only.txt", [b] { return BalTokens(b).truncate(3).text(); })},
-      {"NonNumericHeader", Outcome::kFormatError, {":1:", "number of cameras", "'four'"},
+      {"NonNumericHeader",
+       Outcome::kFormatError,
+       {":1:", "number of cameras", "'four'"},
        tokens_file("word.txt", [b] { return BalTokens(b).set(0, "four"); })},
-      {"HexCount", Outcome::kFormatError, {":1:", "number of points", "expected an integer"},
+      {"HexCount",
+       Outcome::kFormatError,
+       {":1:", "number of points", "expected an integer"},
        tokens_file("hex.txt", [b] { return BalTokens(b).set(1, "0xC"); })},
-      {"NegativeCount", Outcome::kFormatError, {":1:", "non-negative count"},
+      {"NegativeCount",
+       Outcome::kFormatError,
+       {":1:", "non-negative count"},
        tokens_file("negative_count.txt", [b] { return BalTokens(b).set(0, "-4"); })},
-      {"CountBeyondInt", Outcome::kFormatError, {":1:", "at most 2147483647"},
+      {"CountBeyondInt",
+       Outcome::kFormatError,
+       {":1:", "at most 2147483647"},
        tokens_file("count_int.txt", [b] { return BalTokens(b).set(2, "2147483648"); })},
-      {"CountBeyondInt64", Outcome::kFormatError, {":1:", "fits in 64 bits"},
+      {"CountBeyondInt64",
+       Outcome::kFormatError,
+       {":1:", "fits in 64 bits"},
        tokens_file("count_int64.txt", [b] { return BalTokens(b).set(2, "99999999999999999999"); })},
-      {"HugeCountsFailFast", Outcome::kFormatError, {":1:", "need at least", "bytes"},
+      {"HugeCountsFailFast",
+       Outcome::kFormatError,
+       {":1:", "need at least", "bytes"},
        tokens_file("huge.txt", [=] { return with_header(b, nc, np, 1000000000); })},
-      {"HugeCameraCount", Outcome::kFormatError, {":1:", "2147483647 cameras", "need at least"},
+      {"HugeCameraCount",
+       Outcome::kFormatError,
+       {":1:", "2147483647 cameras", "need at least"},
        tokens_file("huge_cams.txt", [=] { return with_header(b, 2147483647, np, no); })},
       // --- wrong counts
-      {"HeaderPromisesMoreObservations", Outcome::kFormatError,
+      {"HeaderPromisesMoreObservations",
+       Outcome::kFormatError,
        {"camera index of observation 48", "expected an integer"},
        tokens_file("more_obs.txt", [=] { return with_header(b, nc, np, no + 1); })},
-      {"HeaderPromisesFewerObservations", Outcome::kFormatError,
+      {"HeaderPromisesFewerObservations",
+       Outcome::kFormatError,
        {"expected end of file", "disagree"},  // the last observation is left over at the end
        tokens_file("fewer_obs.txt", [=] { return with_header(b, nc, np, no - 1); })},
-      {"HeaderPromisesFewerCameras", Outcome::kFormatError,
+      {"HeaderPromisesFewerCameras",
+       Outcome::kFormatError,
        {"camera index of observation", "out of range for 3 cameras"},
        tokens_file("fewer_cams.txt", [=] { return with_header(b, nc - 1, np, no); })},
-      {"HeaderPromisesMorePoints", Outcome::kFormatError,
+      {"HeaderPromisesMorePoints",
+       Outcome::kFormatError,
        {"unexpected end of file", "X of point 12"},
        tokens_file("more_points.txt", [=] { return with_header(b, nc, np + 1, no); })},
-      {"TrailingData", Outcome::kFormatError, {"expected end of file", "'42'"},
+      {"TrailingData",
+       Outcome::kFormatError,
+       {"expected end of file", "'42'"},
        text_file("trailing.txt", [b] { return b.text() + "42\n"; })},
       // --- truncated in every section
       // (so short that the size check of the header fires before parsing)
-      {"TruncatedInFirstObservation", Outcome::kFormatError,
+      {"TruncatedInFirstObservation",
+       Outcome::kFormatError,
        {":1:", "the header promises", "need at least"},
        tokens_file("cut_obs0.txt", [b] { return BalTokens(b).truncate(b.obs(0, 1)); })},
-      {"TruncatedInObservations", Outcome::kFormatError,
+      {"TruncatedInObservations",
+       Outcome::kFormatError,
        {"unexpected end of file", "v (pixel y) of observation 20"},
        tokens_file("cut_obs.txt", [b] { return BalTokens(b).truncate(b.obs(20, 3)); })},
-      {"TruncatedAfterObservations", Outcome::kFormatError,
+      {"TruncatedAfterObservations",
+       Outcome::kFormatError,
        {"unexpected end of file", "angle-axis x of camera 0"},
        tokens_file("cut_after_obs.txt", [b] { return BalTokens(b).truncate(b.cam(0, 0)); })},
-      {"TruncatedInCameras", Outcome::kFormatError,
+      {"TruncatedInCameras",
+       Outcome::kFormatError,
        {"unexpected end of file", "radial distortion k1 of camera 2"},
        tokens_file("cut_cams.txt", [b] { return BalTokens(b).truncate(b.cam(2, 7)); })},
-      {"TruncatedAfterCameras", Outcome::kFormatError, {"unexpected end of file", "X of point 0"},
+      {"TruncatedAfterCameras",
+       Outcome::kFormatError,
+       {"unexpected end of file", "X of point 0"},
        tokens_file("cut_after_cams.txt", [b] { return BalTokens(b).truncate(b.pt(0, 0)); })},
-      {"TruncatedInLastPoint", Outcome::kFormatError,
+      {"TruncatedInLastPoint",
+       Outcome::kFormatError,
        {"unexpected end of file", "Z of point 11"},
        tokens_file("cut_points.txt", [=] { return BalTokens(b).truncate(b.pt(np - 1, 2)); })},
       // --- indices
-      {"NegativeCameraIndex", Outcome::kFormatError,
+      {"NegativeCameraIndex",
+       Outcome::kFormatError,
        {"camera index of observation 3", "non-negative index", "'-1'"},
        tokens_file("neg_cam.txt", [b] { return BalTokens(b).set(b.obs(3, 0), "-1"); })},
-      {"NegativePointIndex", Outcome::kFormatError, {"point index of observation 5", "'-7'"},
+      {"NegativePointIndex",
+       Outcome::kFormatError,
+       {"point index of observation 5", "'-7'"},
        tokens_file("neg_point.txt", [b] { return BalTokens(b).set(b.obs(5, 1), "-7"); })},
-      {"CameraIndexOutOfRange", Outcome::kFormatError,
+      {"CameraIndexOutOfRange",
+       Outcome::kFormatError,
        {"camera index of observation 7", "index in [0, 4)", "'4'"},
        tokens_file("cam_range.txt", [b] { return BalTokens(b).set(b.obs(7, 0), "4"); })},
-      {"PointIndexOutOfRange", Outcome::kFormatError,
+      {"PointIndexOutOfRange",
+       Outcome::kFormatError,
        {"point index of observation 9", "index in [0, 12)"},
        tokens_file("point_range.txt", [b] { return BalTokens(b).set(b.obs(9, 1), "2000000000"); })},
-      {"FractionalIndex", Outcome::kFormatError, {"camera index of observation 1", "an integer"},
+      {"FractionalIndex",
+       Outcome::kFormatError,
+       {"camera index of observation 1", "an integer"},
        tokens_file("frac_index.txt", [b] { return BalTokens(b).set(b.obs(1, 0), "1.0"); })},
       // --- values
-      {"NonNumericValue", Outcome::kFormatError, {"u (pixel x) of observation 2", "'12,5'"},
+      {"NonNumericValue",
+       Outcome::kFormatError,
+       {"u (pixel x) of observation 2", "'12,5'"},
        tokens_file("comma.txt", [b] { return BalTokens(b).set(b.obs(2, 2), "12,5"); })},
-      {"DoubleSign", Outcome::kFormatError, {"v (pixel y) of observation 2", "'+-3'"},
+      {"DoubleSign",
+       Outcome::kFormatError,
+       {"v (pixel y) of observation 2", "'+-3'"},
        tokens_file("double_sign.txt", [b] { return BalTokens(b).set(b.obs(2, 3), "+-3"); })},
-      {"NaNObservation", Outcome::kFormatError, {"u (pixel x) of observation 4", "NaN/Inf"},
+      {"NaNObservation",
+       Outcome::kFormatError,
+       {"u (pixel x) of observation 4", "NaN/Inf"},
        tokens_file("nan_obs.txt", [b] { return BalTokens(b).set(b.obs(4, 2), "nan"); })},
-      {"InfTranslation", Outcome::kFormatError, {"translation z of camera 1", "NaN/Inf"},
+      {"InfTranslation",
+       Outcome::kFormatError,
+       {"translation z of camera 1", "NaN/Inf"},
        tokens_file("inf_cam.txt", [b] { return BalTokens(b).set(b.cam(1, 5), "-inf"); })},
-      {"NaNPoint", Outcome::kFormatError, {"Y of point 3", "NaN/Inf"},
+      {"NaNPoint",
+       Outcome::kFormatError,
+       {"Y of point 3", "NaN/Inf"},
        tokens_file("nan_point.txt", [b] { return BalTokens(b).set(b.pt(3, 1), "NaN"); })},
-      {"BeyondDoubleRange", Outcome::kFormatError, {"radial distortion k2 of camera 0", "double range"},
+      {"BeyondDoubleRange",
+       Outcome::kFormatError,
+       {"radial distortion k2 of camera 0", "double range"},
        tokens_file("overflow.txt", [b] { return BalTokens(b).set(b.cam(0, 8), "1e400"); })},
-      {"ZeroFocalLength", Outcome::kFormatError, {"focal length f of camera 2", "non-zero"},
+      {"ZeroFocalLength",
+       Outcome::kFormatError,
+       {"focal length f of camera 2", "got '0'"},
        tokens_file("zero_f.txt", [b] { return BalTokens(b).set(b.cam(2, 6), "0"); })},
       // Issue 7 lists a negative focal length as broken input (every real BAL camera has f > 0;
       // f < 0 is the camera turned by π about its axis, a second solution of the same data).
-      {"NegativeFocalLength", Outcome::kFormatError, {"focal length f of camera 1"},
+      {"NegativeFocalLength",
+       Outcome::kFormatError,
+       {"focal length f of camera 1"},
        tokens_file("negative_f.txt", [b] { return BalTokens(b).set(b.cam(1, 6), "-500"); })},
       // --- bzip2
-      {"CorruptBz2", Outcome::kFormatError, {"corrupt bz2 stream"},
-       bz2_file("corrupt.txt.bz2", [b] { return b.text(); },
-                [](std::string* z) { (*z)[z->size() / 2] ^= 0x55; })},
-      {"TruncatedBz2", Outcome::kFormatError, {"corrupt bz2 stream", "ends early"},
-       bz2_file("cut.txt.bz2", [b] { return b.text(); },
-                [](std::string* z) { z->resize(z->size() * 2 / 3); })},
-      {"Bz2MagicOnly", Outcome::kFormatError, {"corrupt bz2 stream"},
+      {"CorruptBz2",
+       Outcome::kFormatError,
+       {"corrupt bz2 stream"},
+       bz2_file(
+           "corrupt.txt.bz2", [b] { return b.text(); },
+           [](std::string* z) { (*z)[z->size() / 2] ^= 0x55; })},
+      {"TruncatedBz2",
+       Outcome::kFormatError,
+       {"corrupt bz2 stream", "ends early"},
+       bz2_file(
+           "cut.txt.bz2", [b] { return b.text(); },
+           [](std::string* z) { z->resize(z->size() * 2 / 3); })},
+      {"Bz2MagicOnly",
+       Outcome::kFormatError,
+       {"corrupt bz2 stream"},
        text_file("magic.txt.bz2", [] { return std::string("BZh"); })},
-      {"Bz2GarbageAfterStream", Outcome::kFormatError, {"corrupt bz2 stream"},
-       bz2_file("garbage.txt.bz2", [b] { return b.text(); },
-                [](std::string* z) { *z += "not bzip2 at all"; })},
-      {"Bz2OfTruncatedText", Outcome::kFormatError, {"unexpected end of file", "X of point 0"},
+      {"Bz2GarbageAfterStream",
+       Outcome::kFormatError,
+       {"corrupt bz2 stream"},
+       bz2_file(
+           "garbage.txt.bz2", [b] { return b.text(); },
+           [](std::string* z) { *z += "not bzip2 at all"; })},
+      {"Bz2OfTruncatedText",
+       Outcome::kFormatError,
+       {"unexpected end of file", "X of point 0"},
        bz2_file("cut_text.txt.bz2", [b] { return BalTokens(b).truncate(b.pt(0, 0)).text(); })},
-      {"Bz2OfEmptyText", Outcome::kFormatError, {"empty file"},
+      {"Bz2OfEmptyText",
+       Outcome::kFormatError,
+       {"empty file"},
        bz2_file("empty.txt.bz2", [] { return std::string(); })},
-      {"Bz2OfNaN", Outcome::kFormatError, {"Z of point 0", "NaN/Inf"},
+      {"Bz2OfNaN",
+       Outcome::kFormatError,
+       {"Z of point 0", "NaN/Inf"},
        bz2_file("nan.txt.bz2", [b] { return BalTokens(b).set(b.pt(0, 2), "nan").text(); })},
       // --- not a readable file
-      {"Directory", Outcome::kIoError, {"is a directory"},
+      {"Directory",
+       Outcome::kIoError,
+       {"is a directory"},
        [](const fs::path& dir) {
          fs::create_directories(dir / "a_directory.txt");
          return (dir / "a_directory.txt").string();
        }},
-      {"MissingFile", Outcome::kIoError, {"cannot open", "No such file"},
+      {"MissingFile",
+       Outcome::kIoError,
+       {"cannot open", "No such file"},
        [](const fs::path& dir) { return (dir / "missing.txt").string(); }},
-      {"PathThroughAFile", Outcome::kIoError, {"cannot open", "Not a directory"},
+      {"PathThroughAFile",
+       Outcome::kIoError,
+       {"cannot open", "Not a directory"},
        [b](const fs::path& dir) {
          robustness::write_bytes((dir / "plain.txt").string(), b.text());
          return (dir / "plain.txt" / "scene.txt").string();
        }},
-      {"DanglingSymlink", Outcome::kIoError, {"cannot open"},
+      {"DanglingSymlink",
+       Outcome::kIoError,
+       {"cannot open"},
        [](const fs::path& dir) {
          fs::create_symlink(dir / "nowhere.txt", dir / "link.txt");
          return (dir / "link.txt").string();
        }},
-      {"UnreadableFile", Outcome::kIoError, {"cannot open", "Permission denied"},
+      {"UnreadableFile",
+       Outcome::kIoError,
+       {"cannot open", "Permission denied"},
        [b](const fs::path& dir) {
          const std::string p = (dir / "unreadable.txt").string();
          robustness::write_bytes(p, b.text());
@@ -335,21 +425,31 @@ std::vector<BadInput> table() {
          return p;
        },
        /*as_nobody=*/true},
-      {"ReadErrorEIO", Outcome::kIoError, {"read error", "Input/output error"},
+      {"ReadErrorEIO",
+       Outcome::kIoError,
+       {"read error", "Input/output error"},
        [](const fs::path&) { return std::string("/proc/self/mem"); }},
-      {"DevNull", Outcome::kFormatError, {"empty file"},
+      {"DevNull",
+       Outcome::kFormatError,
+       {"empty file"},
        [](const fs::path&) { return std::string("/dev/null"); }},
-      {"DevZero", Outcome::kFormatError, {"token longer than"},
+      {"DevZero",
+       Outcome::kFormatError,
+       {"token longer than"},
        [](const fs::path&) { return std::string("/dev/zero"); }},
       // --- valid BAL, degenerate: accepted, defined outcome
-      {"WindowsLineEndings", Outcome::kAccepted, {},
+      {"WindowsLineEndings",
+       Outcome::kAccepted,
+       {},
        text_file("crlf.txt",
                  [b] {
                    std::string t;
                    for (char c : b.text()) t += c == '\n' ? std::string("\r\n") : std::string(1, c);
                    return t;
                  })},
-      {"CameraWithoutObservations", Outcome::kAccepted, {},
+      {"CameraWithoutObservations",
+       Outcome::kAccepted,
+       {},
        scene_file("lonely_camera.txt",
                   [] {
                     BalScene s = base_scene();
@@ -357,7 +457,9 @@ std::vector<BadInput> table() {
                     s.cameras.back().t.x() += 1.0;
                     return s;
                   })},
-      {"PointSeenByOneCamera", Outcome::kAccepted, {},
+      {"PointSeenByOneCamera",
+       Outcome::kAccepted,
+       {},
        scene_file("single_view.txt",
                   [] {
                     BalScene s = base_scene();
@@ -370,18 +472,25 @@ std::vector<BadInput> table() {
                     s.observations = kept;
                     return s;
                   })},
-      {"PointWithoutObservations", Outcome::kAccepted, {},
+      {"PointWithoutObservations",
+       Outcome::kAccepted,
+       {},
        scene_file("unseen_point.txt",
                   [] {
                     BalScene s = base_scene();
                     s.points.push_back(Vec3(1, 2, 3));
                     return s;
                   })},
-      {"PointsBehindCameras", Outcome::kAccepted, {}, scene_file("behind.txt", points_behind_cameras),
-       false, {kSolveOk, kSolveFailure}},
-      {"EmptyScene", Outcome::kAccepted, {}, text_file("nothing.txt", [] {
-         return std::string("0 0 0\n");
-       })},
+      {"PointsBehindCameras",
+       Outcome::kAccepted,
+       {},
+       scene_file("behind.txt", points_behind_cameras),
+       false,
+       {kSolveOk, kSolveFailure}},
+      {"EmptyScene",
+       Outcome::kAccepted,
+       {},
+       text_file("nothing.txt", [] { return std::string("0 0 0\n"); })},
   };
   return rows;
 }
@@ -450,12 +559,12 @@ TEST_P(BadInputTest, ReadBalThrowsExactlyTheListedErrorClassNamingTheFile) {
   const BadInput& row = GetParam();
   skip_unless_permissions_can_bite(row);
   const std::string input = make_input();
-  const ReadOutcome got = row.as_nobody && drop_privileges() ? read_outcome_as_nobody(input)
-                                                             : read_outcome(input);
+  const ReadOutcome got =
+      row.as_nobody && drop_privileges() ? read_outcome_as_nobody(input) : read_outcome(input);
   ASSERT_EQ(got.kind, outcome_name(row.outcome)) << row.name << ": " << got.message;
   if (row.outcome == Outcome::kAccepted) return;
-  EXPECT_EQ(got.message.rfind(input, 0), 0u) << "the message must start with the path: "
-                                             << got.message;
+  EXPECT_EQ(got.message.rfind(input, 0), 0u)
+      << "the message must start with the path: " << got.message;
   for (const std::string& part : row.message) {
     EXPECT_THAT(got.message, ::testing::HasSubstr(part)) << row.name;
   }
@@ -490,8 +599,8 @@ TEST_P(BadInputTest, BaSolveExitsWithTheMatchingCodeNamesTheFileAndLeavesNoParti
         << "outputs after a rejected input: " << robustness::join(robustness::list_dir(out));
     return;
   }
-  const std::vector<int> allowed = row.solve_exits.empty() ? std::vector<int>{kSolveOk}
-                                                           : row.solve_exits;
+  const std::vector<int> allowed =
+      row.solve_exits.empty() ? std::vector<int>{kSolveOk} : row.solve_exits;
   EXPECT_THAT(allowed, ::testing::Contains(r.exit_code)) << robustness::describe(r);
   EXPECT_TRUE(robustness::no_temporaries(out));
   if (r.exit_code == kSolveOk) {
@@ -572,15 +681,16 @@ TEST_F(TruncationTest, EveryBytePrefixIsAFormatErrorUnlessOnlyTheLastValueIsShor
 // A bzip2 file cut at any byte is a FileFormatError (the stream ends with its CRC).
 TEST_F(TruncationTest, EveryBz2PrefixIsAFormatError) {
   const std::string full = path("full.txt.bz2");
-  write_file_atomically(full, [](std::ostream& out) { out << base().text(); }, Compression::kBzip2);
+  write_file_atomically(
+      full, [](std::ostream& out) { out << base().text(); }, Compression::kBzip2);
   const std::string z = robustness::read_bytes(full);
   ASSERT_GT(z.size(), 100u);
   const std::string p = path("prefix.txt.bz2");
   for (const std::size_t n : cut_points(z.size(), {}, 17)) {
     robustness::write_bytes(p, z.substr(0, n));
     const ReadOutcome got = read_outcome(p);
-    ASSERT_EQ(got.kind, "FileFormatError") << "first " << n << " of " << z.size()
-                                           << " compressed bytes: " << got.message;
+    ASSERT_EQ(got.kind, "FileFormatError")
+        << "first " << n << " of " << z.size() << " compressed bytes: " << got.message;
   }
 }
 
@@ -595,9 +705,9 @@ TEST_F(DegenerateSceneTest, CameraWithoutObservationsIsLeftWhereItWas) {
   s.cameras.push_back(s.cameras[1]);
   s.cameras.back().t.x() += 1.0;
   write_bal(path("in.txt"), s);
-  const ChildResult r = robustness::run_program(
-      {SE3BA_BA_SOLVE, "--input=" + path("in.txt"), "--output=" + path("out.txt"),
-       "--progress=false"});
+  const ChildResult r =
+      robustness::run_program({SE3BA_BA_SOLVE, "--input=" + path("in.txt"),
+                               "--output=" + path("out.txt"), "--progress=false"});
   ASSERT_EQ(r.exit_code, kSolveOk) << robustness::describe(r);
   const BalScene solved = read_bal(path("out.txt"));
   ASSERT_EQ(solved.num_cameras(), 5);

@@ -3,9 +3,9 @@
 // under AddressSanitizer, which reserves terabytes) and with its peak RSS (getrusage) compared
 // to a child that does nothing; the same through a pipe (no file size to check against) and
 // through the ba_solve executable.
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <sys/stat.h>
 
 #include <chrono>
@@ -32,7 +32,8 @@ constexpr long long kAddressSpaceLimit = 512LL << 20;  // on top of the current 
 // 4 cameras, 3 points, then a header-claimed 10⁹ observations of which only 5 exist.
 std::string absurd_text(const std::string& header) {
   std::string text = header + "\n";
-  for (int i = 0; i < 5; ++i) text += std::to_string(i % 4) + " " + std::to_string(i % 3) + " 1.5 -2.5\n";
+  for (int i = 0; i < 5; ++i)
+    text += std::to_string(i % 4) + " " + std::to_string(i % 3) + " 1.5 -2.5\n";
   return text;
 }
 
@@ -87,8 +88,8 @@ TEST_F(AbsurdHeaderTest, PlainFileClaimingABillionObservationsFailsWithoutAlloca
 
 TEST_F(AbsurdHeaderTest, Bz2FileClaimingABillionOfEverythingFailsWithoutAllocating) {
   const std::string text = absurd_text("1000000000 1000000000 1000000000");
-  write_file_atomically(path("absurd.txt.bz2"), [&](std::ostream& out) { out << text; },
-                        Compression::kBzip2);
+  write_file_atomically(
+      path("absurd.txt.bz2"), [&](std::ostream& out) { out << text; }, Compression::kBzip2);
   expect_bounded_failure(path("absurd.txt.bz2"));
 }
 
@@ -129,10 +130,9 @@ TEST_F(AbsurdHeaderTest, PipeClaimingABillionObservationsFailsWithoutAllocating)
 TEST_F(AbsurdHeaderTest, BaSolveRejectsTheHeaderWithBoundedPeakRss) {
   robustness::write_bytes(path("absurd.txt"), absurd_text("4 3 1000000000"));
   const ChildResult idle = robustness::run_program({SE3BA_BA_SOLVE, "--help"});
-  const ChildResult r = robustness::run_program(
-      {SE3BA_BA_SOLVE, "--input=" + path("absurd.txt"), "--output=" + path("out.txt"),
-       "--progress=false"},
-      limited());
+  const ChildResult r = robustness::run_program({SE3BA_BA_SOLVE, "--input=" + path("absurd.txt"),
+                                                 "--output=" + path("out.txt"), "--progress=false"},
+                                                limited());
   EXPECT_EQ(r.exit_code, 2) << robustness::describe(r);
   EXPECT_THAT(r.output, ::testing::HasSubstr(path("absurd.txt")));
   EXPECT_THAT(r.output, ::testing::HasSubstr("1000000000 observations"));

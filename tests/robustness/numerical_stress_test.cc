@@ -2,10 +2,9 @@
 // norm 1e-300 and 1e300, YPR at pitch exactly ±π/2, and solves whose start puts points behind
 // the cameras or whose cost overflows. Each must give a defined outcome: a finite, accurate
 // result, or a typed error / a reported failure, never NaN.
+#include <ceres/solver.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
-#include <ceres/solver.h>
 
 #include <cmath>
 #include <limits>
@@ -33,10 +32,10 @@ constexpr double kPi = M_PI;
 
 // Unit rotation axes: the coordinate axes (both signs), diagonals, and random ones.
 std::vector<Vec3> axes() {
-  std::vector<Vec3> out = {Vec3::UnitX(),         Vec3::UnitY(),          Vec3::UnitZ(),
-                           -Vec3::UnitX(),        -Vec3::UnitY(),         -Vec3::UnitZ(),
-                           Vec3(1, 1, 1),         Vec3(1, -1, 0),         Vec3(0, 1e-9, 1),
-                           Vec3(-2, 1e-13, 0.5),  Vec3(1e-300, 0, -1)};
+  std::vector<Vec3> out = {Vec3::UnitX(),        Vec3::UnitY(),      Vec3::UnitZ(),
+                           -Vec3::UnitX(),       -Vec3::UnitY(),     -Vec3::UnitZ(),
+                           Vec3(1, 1, 1),        Vec3(1, -1, 0),     Vec3(0, 1e-9, 1),
+                           Vec3(-2, 1e-13, 0.5), Vec3(1e-300, 0, -1)};
   std::mt19937 rng(testing::kSeed);
   std::normal_distribution<double> n(0.0, 1.0);
   for (int i = 0; i < 40; ++i) out.emplace_back(n(rng), n(rng), n(rng));
@@ -145,9 +144,9 @@ TEST(ExtremeQuaternions, CheckedQuatPoseNormalizesNorm1e300And1em300) {
   }
 }
 
-// Finite entries whose norm exceeds DBL_MAX (|q| = 2·DBL_MAX): normalizing is well defined (it is the same
-// rotation as q / 1e308), so checked_quat_pose must return it, or refuse with a message; it
-// must never hand back a zero "unit" quaternion.
+// Finite entries whose norm exceeds DBL_MAX (|q| = 2·DBL_MAX): normalizing is well defined (it is
+// the same rotation as q / 1e308), so checked_quat_pose must return it, or refuse with a message;
+// it must never hand back a zero "unit" quaternion.
 TEST(ExtremeQuaternions, CheckedQuatPoseWithEntriesNearDblMaxIsUnitOrRefused) {
   const double big = std::numeric_limits<double>::max();
   for (const Quat& q : {Quat(big, big, big, big), Quat(big, -big, 0, big), Quat(0, 0, big, -big)}) {
@@ -202,8 +201,8 @@ TEST(ExtremeQuaternions, QuatNormalizeReturnsAUnitQuaternionAtNorm1e300And1em300
     for (const double scale : kExtremeScales) {
       const Quat n = quat_normalize(Quat(scale * q));
       ASSERT_TRUE(n.allFinite()) << "scale " << scale << ", q " << q.transpose();
-      ASSERT_LT((n - q).norm(), 1e-15) << "scale " << scale << ", q " << q.transpose() << " -> "
-                                       << n.transpose();
+      ASSERT_LT((n - q).norm(), 1e-15)
+          << "scale " << scale << ", q " << q.transpose() << " -> " << n.transpose();
     }
   }
 }
@@ -227,8 +226,8 @@ TEST(GimbalLock, RotationToYprAtPitchExactlyPlusMinusHalfPiReproducesTheRotation
 }
 
 TEST(GimbalLock, QuatYprRoundTripWithJacobiansStaysFiniteAtPitchPlusMinusHalfPi) {
-  for (const double pitch : {kPi / 2, -kPi / 2, std::nextafter(kPi / 2, 0.0),
-                             std::nextafter(-kPi / 2, 0.0)}) {
+  for (const double pitch :
+       {kPi / 2, -kPi / 2, std::nextafter(kPi / 2, 0.0), std::nextafter(-kPi / 2, 0.0)}) {
     for (const double yaw : {0.0, 0.3, -2.0, kPi}) {
       PoseYPR p;
       p << 1, -2, 3, yaw, pitch, 0.7;
@@ -363,8 +362,7 @@ class BadStartsBaSolve : public robustness::ScratchDirTest {
 
 TEST_F(BadStartsBaSolve, PointsBehindCamerasSolveToFiniteOutputsOrAReportedFailure) {
   for (const std::string param : {"se3", "quat", "ypr", "angle_axis_autodiff"}) {
-    const robustness::ChildResult r =
-        solve(with_points_behind(8), {"--parameterization=" + param});
+    const robustness::ChildResult r = solve(with_points_behind(8), {"--parameterization=" + param});
     ASSERT_THAT(r.exit_code, ::testing::AnyOf(0, 3)) << param << ": " << robustness::describe(r);
     if (r.exit_code == 0) {
       EXPECT_TRUE(robustness::complete_bal_file(path("out.txt"))) << param;

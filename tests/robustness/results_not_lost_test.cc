@@ -7,10 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "robustness_util.h"
 #include "se3ba/problems/bal_io.h"
@@ -25,9 +24,9 @@ namespace se3ba {
 namespace {
 
 namespace fs = robustness::fs;
-using ::testing::HasSubstr;
 using robustness::ChildOptions;
 using robustness::ChildResult;
+using ::testing::HasSubstr;
 
 #ifdef SE3BA_BA_SOLVE
 
@@ -64,12 +63,13 @@ class ResultsNotLostTest : public robustness::ScratchDirTest {
 };
 
 std::vector<std::string> endless_solve_flags() {
-  return {"--progress=true", "--num_iterations=100000", "--function_tolerance=0",
+  return {"--progress=true",        "--num_iterations=100000", "--function_tolerance=0",
           "--gradient_tolerance=0", "--parameter_tolerance=0", "--max_solver_time=60"};
 }
 
 TEST_F(ResultsNotLostTest, SigintMidSolveExitsFiveAndLeavesOnlyCompleteOutputs) {
-  if (!robustness::have_pty()) GTEST_SKIP() << "no pseudo-terminal: progress lines would be buffered";
+  if (!robustness::have_pty())
+    GTEST_SKIP() << "no pseudo-terminal: progress lines would be buffered";
   const std::string input = scene(12, 1500);
   fs::create_directories(dir_ / "out");
   std::vector<std::string> flags = endless_solve_flags();
@@ -106,7 +106,8 @@ TEST_F(ResultsNotLostTest, SigintMidSolveExitsFiveAndLeavesOnlyCompleteOutputs) 
 // A Ctrl-C while a big input is being read: nothing is solved or written (or, if the read won
 // the race, the solve stops at once); the exit code is 5 either way.
 TEST_F(ResultsNotLostTest, SigintWhileReadingExitsFiveAndWritesNothingPartial) {
-  if (!robustness::have_pty()) GTEST_SKIP() << "no pseudo-terminal: progress lines would be buffered";
+  if (!robustness::have_pty())
+    GTEST_SKIP() << "no pseudo-terminal: progress lines would be buffered";
   const std::string input = scene(10, 20000);  // > 4 MB: ba_solve prints read progress
   ASSERT_GE(fs::file_size(input), std::uintmax_t{4} << 20);
   fs::create_directories(dir_ / "out");
@@ -136,17 +137,17 @@ TEST_F(ResultsNotLostTest, NoOutputFlagOverwritesTheInputHoweverItIsSpelled) {
   fs::create_directories(dir_ / "sub");
   fs::create_symlink(input, path("link.txt"));
   fs::create_hard_link(input, path("hard.txt"));
-  const std::vector<std::string> spellings = {
-      input, (dir_ / "." / "in.txt").string(), (dir_ / "sub" / ".." / "in.txt").string(),
-      path("link.txt"), path("hard.txt")};
+  const std::vector<std::string> spellings = {input, (dir_ / "." / "in.txt").string(),
+                                              (dir_ / "sub" / ".." / "in.txt").string(),
+                                              path("link.txt"), path("hard.txt")};
   const std::vector<std::string> before = robustness::list_dir(dir_);
   for (const std::string flag :
        {"output", "report", "trace", "initial_ply", "final_ply", "covariance"}) {
     for (const std::string& target : spellings) {
       const ChildResult r = robustness::run_program(
           solve_args(input, {"--progress=false", "--" + flag + "=" + target}));
-      EXPECT_EQ(r.exit_code, kExitBadInput) << "--" << flag << "=" << target << ": "
-                                            << robustness::describe(r);
+      EXPECT_EQ(r.exit_code, kExitBadInput)
+          << "--" << flag << "=" << target << ": " << robustness::describe(r);
       EXPECT_THAT(r.output, HasSubstr("--" + flag)) << "--" << flag << "=" << target;
       EXPECT_THAT(r.output, HasSubstr("overwrite")) << "--" << flag << "=" << target;
       ASSERT_EQ(robustness::read_bytes(input), original) << "--" << flag << "=" << target;
@@ -171,13 +172,12 @@ TEST_F(ResultsNotLostTest, UnwritableOutputIsRefusedBeforeTheSolveStarts) {
   const std::string input = scene(4, 40);
   for (const std::string flag : {"output", "report", "trace", "final_ply"}) {
     const std::string target = path("missing_dir/result.out");
-    const ChildResult r =
-        robustness::run_program(solve_args(input, {"--progress=false", "--" + flag + "=" + target}));
+    const ChildResult r = robustness::run_program(
+        solve_args(input, {"--progress=false", "--" + flag + "=" + target}));
     EXPECT_EQ(r.exit_code, kExitIoError) << "--" << flag << ": " << robustness::describe(r);
     EXPECT_THAT(r.output, HasSubstr(target)) << "--" << flag;
     EXPECT_THAT(r.output, ::testing::Not(HasSubstr("termination:")))
-        << "--" << flag << ": the solve ran although its result could not be written: "
-        << r.output;
+        << "--" << flag << ": the solve ran although its result could not be written: " << r.output;
     EXPECT_TRUE(robustness::no_temporaries(dir_));
   }
 }
@@ -187,8 +187,8 @@ TEST_F(ResultsNotLostTest, UnwritableOutputIsRefusedBeforeTheSolveStarts) {
 // figures (a cost of −1, −2 iterations, −1 s).
 TEST_F(ResultsNotLostTest, ReportHasNoNegativeSentinelsWhenNothingIsSolved) {
   robustness::write_bytes(path("empty.txt"), "0 0 0\n");
-  const ChildResult r = robustness::run_program(solve_args(
-      path("empty.txt"), {"--progress=false", "--report=" + path("report.json")}));
+  const ChildResult r = robustness::run_program(
+      solve_args(path("empty.txt"), {"--progress=false", "--report=" + path("report.json")}));
   ASSERT_EQ(r.exit_code, kExitOk) << robustness::describe(r);
   const nlohmann::json report = read_json(path("report.json"));
   for (const char* key : {"successful", "unsuccessful", "total"}) {
@@ -207,8 +207,8 @@ TEST_F(ResultsNotLostTest, ReportHasNoNegativeCostWhenTheFirstEvaluationFails) {
   BalScene s = generate_scene(g);
   s.observations[0].uv = Vec2(1e300, 1e300);  // finite, but its squared residual overflows
   write_bal(path("overflow.txt"), s);
-  const ChildResult r = robustness::run_program(solve_args(
-      path("overflow.txt"), {"--progress=false", "--report=" + path("report.json")}));
+  const ChildResult r = robustness::run_program(
+      solve_args(path("overflow.txt"), {"--progress=false", "--report=" + path("report.json")}));
   ASSERT_EQ(r.exit_code, kExitSolverFailure) << robustness::describe(r);
   const nlohmann::json report = read_json(path("report.json"));
   for (const char* key : {"initial_cost", "final_cost"}) {

@@ -1,8 +1,8 @@
 // Helpers of the robustness tests: a per-test scratch directory, raw file writers (so broken
 // files can be written at all), a child-process runner (fork + exec on a pseudo-terminal when
-// there is one, so the child's progress lines arrive as it prints them; optional SIGINT when a marker appears; peak
-// RSS; optional address-space limit; optional drop to an unprivileged user), and the checks that
-// a directory holds no partial output.
+// there is one, so the child's progress lines arrive as it prints them; optional SIGINT when a
+// marker appears; peak RSS; optional address-space limit; optional drop to an unprivileged user),
+// and the checks that a directory holds no partial output.
 #pragma once
 
 #include <fcntl.h>
@@ -10,8 +10,8 @@
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <pty.h>
-#include <stdlib.h>
 #include <signal.h>
+#include <stdlib.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -66,8 +66,8 @@ class ScratchDirTest : public ::testing::Test {
     for (char& c : name) {
       if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
     }
-    dir_ = fs::temp_directory_path() /
-           ("se3ba_robustness_" + name + "_" + std::to_string(::getpid()));
+    dir_ =
+        fs::temp_directory_path() / ("se3ba_robustness_" + name + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     fs::permissions(dir_, fs::perms::all);  // the unprivileged child must get in
@@ -110,9 +110,8 @@ inline std::string join(const std::vector<std::string>& items) {
 inline ::testing::AssertionResult no_temporaries(const fs::path& dir) {
   for (const std::string& name : list_dir(dir)) {
     if (name.find(".tmp") != std::string::npos) {
-      return ::testing::AssertionFailure()
-             << "a temporary is left in " << dir << ": " << name << " (all: " << join(list_dir(dir))
-             << ")";
+      return ::testing::AssertionFailure() << "a temporary is left in " << dir << ": " << name
+                                           << " (all: " << join(list_dir(dir)) << ")";
     }
   }
   return ::testing::AssertionSuccess();
@@ -127,9 +126,9 @@ inline bool has_non_finite_token(const std::string& text) {
     for (std::size_t at = lower.find(bad); at != std::string::npos; at = lower.find(bad, at + 1)) {
       const bool left_ok = at == 0 || !std::isalpha(static_cast<unsigned char>(lower[at - 1]));
       const std::size_t end = at + std::strlen(bad);
-      const bool right_ok =
-          end >= lower.size() || !std::isalpha(static_cast<unsigned char>(lower[end])) ||
-          lower.compare(at, 8, "infinity") == 0;
+      const bool right_ok = end >= lower.size() ||
+                            !std::isalpha(static_cast<unsigned char>(lower[end])) ||
+                            lower.compare(at, 8, "infinity") == 0;
       if (left_ok && right_ok) return true;
     }
   }
@@ -155,15 +154,15 @@ struct ChildOptions {
   // new occurrence of the marker.
   std::string interrupt_after;
   int interrupts = 1;
-  double timeout_s = 120;   // then SIGKILL, timed_out = true
-  bool as_nobody = false;   // setgid/setuid(kNobody) before running (needs root)
+  double timeout_s = 120;             // then SIGKILL, timed_out = true
+  bool as_nobody = false;             // setgid/setuid(kNobody) before running (needs root)
   long long address_space_limit = 0;  // RLIMIT_AS in bytes on top of the current size (0: none)
 };
 
 struct ChildResult {
-  int exit_code = -1;  // exit status, or -1 when killed by a signal
-  int signal = 0;      // the signal that killed it, or 0
-  std::string output;  // stdout and stderr, interleaved, "\r\n" → "\n"
+  int exit_code = -1;   // exit status, or -1 when killed by a signal
+  int signal = 0;       // the signal that killed it, or 0
+  std::string output;   // stdout and stderr, interleaved, "\r\n" → "\n"
   long max_rss_kb = 0;  // the child's peak resident set (getrusage via wait4)
   bool timed_out = false;
   int interrupts_sent = 0;
@@ -179,7 +178,8 @@ inline long long current_address_space_bytes() {
 // What the child does before running its body.
 inline void prepare_child(const ChildOptions& options) {
   if (options.as_nobody) {
-    if (::setgroups(0, nullptr) != 0 || ::setgid(kNobody) != 0 || ::setuid(kNobody) != 0) _exit(125);
+    if (::setgroups(0, nullptr) != 0 || ::setgid(kNobody) != 0 || ::setuid(kNobody) != 0)
+      _exit(125);
   }
   if (options.address_space_limit > 0) {
     rlimit limit{};

@@ -9,21 +9,11 @@
 #include <Eigen/Core>
 
 #include "se3ba/core/conversions.h"
+#include "se3ba/core/lie.h"
 #include "se3ba/core/quaternion.h"
 #include "se3ba/core/types.h"
 
 namespace se3ba {
-
-namespace detail {
-
-template <typename T>
-Mat3T<T> skew(const Vec3T<T>& w) {
-  Mat3T<T> m;
-  m << T(0), -w[2], w[1], w[2], T(0), -w[0], -w[1], w[0], T(0);
-  return m;
-}
-
-}  // namespace detail
 
 // ∂(R(q)·a)/∂q (3×4) of the (2.19) matrix at q, without normalization:
 // 2·[qr·a + v×a | (vᵀa)·I + v·aᵀ − a·vᵀ − qr·[a]×],  v = [qx qy qz].   [Blanco10, (3.9)]
@@ -33,7 +23,7 @@ MatT<T, 3, 4> quat_rotate_jacobian(const QuatT<T>& q, const Vec3T<T>& a) {
   MatT<T, 3, 4> J;
   J.col(0) = T(2) * (q[0] * a + v.cross(a));
   J.template rightCols<3>() = T(2) * (Mat3T<T>::Identity() * v.dot(a) + v * a.transpose() -
-                                      a * v.transpose() - q[0] * detail::skew(a));
+                                      a * v.transpose() - q[0] * hat<T>(a));
   return J;
 }
 
@@ -45,7 +35,7 @@ MatT<T, 3, 4> quat_rotate_inverse_jacobian(const QuatT<T>& q, const Vec3T<T>& b)
   MatT<T, 3, 4> J;
   J.col(0) = T(2) * (q[0] * b - v.cross(b));
   J.template rightCols<3>() = T(2) * (Mat3T<T>::Identity() * v.dot(b) + v * b.transpose() -
-                                      b * v.transpose() + q[0] * detail::skew(b));
+                                      b * v.transpose() + q[0] * hat<T>(b));
   return J;
 }
 

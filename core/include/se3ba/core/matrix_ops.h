@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <unsupported/Eigen/KroneckerProduct>
 
+#include "se3ba/core/conversions.h"  // to_homogeneous, detail::NoDeduce
 #include "se3ba/core/types.h"
 
 namespace se3ba {
@@ -52,38 +53,16 @@ Eigen::Matrix<double, M * N, M * N> commutation_matrix() {
   return K;
 }
 
-namespace matrix_ops_detail {
-
-// Makes T non-deduced in a parameter, so callers may pass nullptr for an optional Jacobian
-// (T is deduced from the pose/point arguments only).
-template <typename T>
-struct NonDeduced {
-  using type = T;
-};
-template <typename T>
-using NonDeducedT = typename NonDeduced<T>::type;
-
-// The 4×4 homogeneous matrix of [R | t].
-template <typename T>
-Mat4T<T> homogeneous(const PoseMatT<T>& m) {
-  Mat4T<T> H = Mat4T<T>::Zero();
-  H.template topRows<3>() = m;
-  H(3, 3) = T(1.0);
-  return H;
-}
-
-}  // namespace matrix_ops_detail
-
 // A ⊕ B = [R_A·R_B | R_A·t_B + t_A]   [Blanco10, §7.3.1]
 // d vec(AB)/d vec(A) = T_Bᵀ ⊗ I₃ (T_B the 4×4 of B)   [Blanco10, (7.11)]
 // d vec(AB)/d vec(B) = I₄ ⊗ R_A                       [Blanco10, (7.12)]
 template <typename T>
 PoseMatT<T> compose(const PoseMatT<T>& A, const PoseMatT<T>& B,
-                    matrix_ops_detail::NonDeducedT<MatT<T, 12, 12>>* J_AB_A = nullptr,
-                    matrix_ops_detail::NonDeducedT<MatT<T, 12, 12>>* J_AB_B = nullptr) {
+                    detail::NoDeduce<MatT<T, 12, 12>>* J_AB_A = nullptr,
+                    detail::NoDeduce<MatT<T, 12, 12>>* J_AB_B = nullptr) {
   const Mat3T<T> R_A = A.template leftCols<3>();
   if (J_AB_A) {
-    *J_AB_A = kron(matrix_ops_detail::homogeneous<T>(B).transpose(), Mat3T<T>::Identity());
+    *J_AB_A = kron(to_homogeneous<T>(B).transpose(), Mat3T<T>::Identity());
   }
   if (J_AB_B) *J_AB_B = kron(Mat4T<T>::Identity(), R_A);
   PoseMatT<T> AB;
@@ -96,8 +75,8 @@ PoseMatT<T> compose(const PoseMatT<T>& A, const PoseMatT<T>& B,
 // d/d vec(m) = [aᵀ 1] ⊗ I₃ (7.14);  d/da = R (7.13)   [Blanco10]
 template <typename T>
 Vec3T<T> compose_point(const PoseMatT<T>& m, const Vec3T<T>& a,
-                       matrix_ops_detail::NonDeducedT<MatT<T, 3, 12>>* J_out_m = nullptr,
-                       matrix_ops_detail::NonDeducedT<Mat3T<T>>* J_out_a = nullptr) {
+                       detail::NoDeduce<MatT<T, 3, 12>>* J_out_m = nullptr,
+                       detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr) {
   const Mat3T<T> R = m.template leftCols<3>();
   if (J_out_m) {
     MatT<T, 1, 4> a_h;
@@ -113,8 +92,7 @@ Vec3T<T> compose_point(const PoseMatT<T>& m, const Vec3T<T>& a,
 // Eigen::inverse(const ArrayBase<T>&) by ADL, which fails to instantiate.
 // d vec(m⁻¹)/d vec(m) = [[T₃,₃, 0₉ₓ₃]; [−(I₃ ⊗ tᵀ), −Rᵀ]]   [Blanco10, (7.15)] (block size fixed)
 template <typename T>
-PoseMatT<T> inverse(const PoseMatT<T>& m,
-                    matrix_ops_detail::NonDeducedT<MatT<T, 12, 12>>* J_inv_m = nullptr) {
+PoseMatT<T> inverse(const PoseMatT<T>& m, detail::NoDeduce<MatT<T, 12, 12>>* J_inv_m = nullptr) {
   const Mat3T<T> R = m.template leftCols<3>();
   const Vec3T<T> t = m.col(3);
   if (J_inv_m) {
@@ -133,8 +111,8 @@ PoseMatT<T> inverse(const PoseMatT<T>& m,
 // d/da = Rᵀ (7.16);  d/d vec(m) = [I₃ ⊗ (a − t)ᵀ | −Rᵀ] (7.17)-(7.18)   [Blanco10]
 template <typename T>
 Vec3T<T> inverse_compose_point(const Vec3T<T>& a, const PoseMatT<T>& m,
-                               matrix_ops_detail::NonDeducedT<Mat3T<T>>* J_out_a = nullptr,
-                               matrix_ops_detail::NonDeducedT<MatT<T, 3, 12>>* J_out_m = nullptr) {
+                               detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr,
+                               detail::NoDeduce<MatT<T, 3, 12>>* J_out_m = nullptr) {
   const Mat3T<T> R = m.template leftCols<3>();
   const Vec3T<T> d = a - m.col(3);
   if (J_out_a) *J_out_a = R.transpose();

@@ -25,11 +25,25 @@ using NoDeduce = typename NoDeduceImpl<X>::type;
 // (1.6)-(1.7)]
 template <typename T>
 QuatT<T> quat_normalize(const QuatT<T>& q, detail::NoDeduce<Mat4T<T>>* J_qn_q = nullptr) {
+  using std::abs;
   using std::sqrt;
   const T n2 = q.squaredNorm();
-  const T n = sqrt(n2);
-  if (J_qn_q) *J_qn_q = (Mat4T<T>::Identity() * n2 - q * q.transpose()) / (n2 * n);
-  return q / n;
+  if (n2 > T(1e-290) && n2 < T(1e290)) {
+    const T n = sqrt(n2);
+    if (J_qn_q) *J_qn_q = (Mat4T<T>::Identity() * n2 - q * q.transpose()) / (n2 * n);
+    return q / n;
+  }
+  // |q|² would over- or underflow: scale by the largest |entry| s first. q/|q| is scale-invariant
+  // and J(q) = J(q/s)/s, so Jets stay exact.
+  T s = abs(q[0]);
+  for (int i = 1; i < 4; ++i) {
+    if (abs(q[i]) > s) s = abs(q[i]);
+  }
+  const QuatT<T> qs = q / s;
+  const T ns2 = qs.squaredNorm();
+  const T ns = sqrt(ns2);
+  if (J_qn_q) *J_qn_q = (Mat4T<T>::Identity() * ns2 - qs * qs.transpose()) / (ns2 * ns * s);
+  return qs / ns;
 }
 
 // q or −q so that qr >= 0 (both are the same rotation).  J = +I₄ or −I₄, flipping with the result.
