@@ -2,15 +2,16 @@
 // the Parameterization and Convention enums of DESIGN.md, their names (for flags and reports),
 // and their block sizes.
 //
-//   name                 ambient  tangent  storage                       update
-//   ypr                  6        6        [x y z yaw pitch roll]        x + δ
-//   quat                 7        7        [x y z qr qx qy qz]           x + δ (normalized in the
-//   cost) quat_manifold        7        6        [x y z qr qx qy qz]           Euclidean(3) ×
-//   ceres::QuaternionManifold se3                  12       6        vec([R|t]) column-major e^ε·x
-//   (or x·e^ε) se3_quat             7        6        [x y z qr qx qy qz]           e^ε·x (or
-//   x·e^ε) se3_decoupled        12       6        vec([R|t]) column-major       R ← Exp(ω)·R, t ← t
-//   + δt angle_axis_autodiff  6        6        [angle-axis(3), t(3)]         x + δ (Ceres
-//   bundle_adjuster)
+// clang-format off
+//   name                 ambient  tangent  storage                    update
+//   ypr                  6        6        [x y z yaw pitch roll]     x + δ
+//   quat                 7        7        [x y z qr qx qy qz]        x + δ (normalized in the cost)
+//   quat_manifold        7        6        [x y z qr qx qy qz]        Euclidean(3) × QuaternionManifold
+//   se3                  12       6        vec([R|t]) column-major    e^ε·x (or x·e^ε)
+//   se3_quat             7        6        [x y z qr qx qy qz]        e^ε·x (or x·e^ε)
+//   se3_decoupled        12       6        vec([R|t]) column-major    R ← Exp(ω)·R, t ← t + δt
+//   angle_axis_autodiff  6        6        [angle-axis(3), t(3)]      x + δ (Ceres bundle_adjuster)
+// clang-format on
 //
 // Convention: world-to-camera (block stores D, p_cam = D ⊕ p, (10.17)) or camera-pose (block
 // stores the camera pose D, p_cam = p ⊖ D, (10.20)).   [Blanco10]
