@@ -17,25 +17,38 @@
 namespace se3ba {
 
 template <typename T, int R, int C>
-using MatT = Eigen::Matrix<T, R, C, (C == 1 && R != 1) ? Eigen::ColMajor
-                                     : (R == 1 && C != 1) ? Eigen::RowMajor
-                                                          : Eigen::ColMajor>;
+using MatT = Eigen::Matrix<T, R, C,
+                           (C == 1 && R != 1)   ? Eigen::ColMajor
+                           : (R == 1 && C != 1) ? Eigen::RowMajor
+                                                : Eigen::ColMajor>;
 template <typename T, int N>
 using VecT = Eigen::Matrix<T, N, 1>;
 
-template <typename T> using Vec3T = VecT<T, 3>;
-template <typename T> using Vec4T = VecT<T, 4>;
-template <typename T> using Vec6T = VecT<T, 6>;
-template <typename T> using Vec7T = VecT<T, 7>;
-template <typename T> using Vec12T = VecT<T, 12>;
-template <typename T> using Mat3T = MatT<T, 3, 3>;
-template <typename T> using Mat4T = MatT<T, 4, 4>;
-template <typename T> using Mat34T = MatT<T, 3, 4>;
+template <typename T>
+using Vec3T = VecT<T, 3>;
+template <typename T>
+using Vec4T = VecT<T, 4>;
+template <typename T>
+using Vec6T = VecT<T, 6>;
+template <typename T>
+using Vec7T = VecT<T, 7>;
+template <typename T>
+using Vec12T = VecT<T, 12>;
+template <typename T>
+using Mat3T = MatT<T, 3, 3>;
+template <typename T>
+using Mat4T = MatT<T, 4, 4>;
+template <typename T>
+using Mat34T = MatT<T, 3, 4>;
 
-template <typename T> using QuatT = Vec4T<T>;       // [qr qx qy qz]
-template <typename T> using PoseYPRT = Vec6T<T>;    // [x y z yaw pitch roll]
-template <typename T> using PoseQuatT = Vec7T<T>;   // [x y z qr qx qy qz]
-template <typename T> using PoseMatT = Mat34T<T>;   // [R | t]
+template <typename T>
+using QuatT = Vec4T<T>;  // [qr qx qy qz]
+template <typename T>
+using PoseYPRT = Vec6T<T>;  // [x y z yaw pitch roll]
+template <typename T>
+using PoseQuatT = Vec7T<T>;  // [x y z qr qx qy qz]
+template <typename T>
+using PoseMatT = Mat34T<T>;  // [R | t]
 
 template <int R, int C>
 using Mat = MatT<double, R, C>;
