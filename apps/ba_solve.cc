@@ -116,15 +116,15 @@ int run() {
   if (FLAGS_full_report) std::cout << result.summary.FullReport() << "\n";
   std::cout << human_summary(result);
   int exit_code = solve_exit_code(result);
+  const BalScene solved = problem.to_scene();
   if (exit_code != kExitSolverFailure) {
     // A solve that flips a camera (f <= 0: the camera turned by π about its axis) is not a usable
     // BAL solution; writing it would give a file read_bal rejects.
-    const BalScene solved = problem.to_scene();
     for (int c = 0; c < solved.num_cameras(); ++c) {
-      if (!(solved.cameras[static_cast<std::size_t>(c)].f > 0.0)) {
+      const double f = solved.cameras[static_cast<std::size_t>(c)].f;
+      if (!(f > 0.0)) {
         std::cerr << "ba_solve: " << FLAGS_input << ": the solve drove the focal length of camera "
-                  << c << " to " << solved.cameras[static_cast<std::size_t>(c)].f
-                  << " (expected > 0): no usable solution; nothing written\n";
+                  << c << " to " << f << " (expected > 0): no usable solution; nothing written\n";
         exit_code = kExitSolverFailure;
         break;
       }
@@ -134,7 +134,6 @@ int run() {
   nlohmann::json outputs = nlohmann::json::object();
   nlohmann::json covariance_status = nullptr;
   if (exit_code != kExitSolverFailure) {
-    const BalScene solved = problem.to_scene();
     if (!FLAGS_output.empty()) {
       write_bal(FLAGS_output, solved);
       outputs["output"] = FLAGS_output;
