@@ -71,6 +71,13 @@ Mat<M, M> symmetrized(const Mat<M, M>& C) {
   return 0.5 * (C + C.transpose());
 }
 
+// Two independent inputs: J_1·C_1·J_1ᵀ + J_2·C_2·J_2ᵀ, symmetrized against round-off.
+template <int M, int N1, int N2>
+Mat<M, M> propagate(const Mat<M, N1>& J_1, const Mat<N1, N1>& C_1, const Mat<M, N2>& J_2,
+                    const Mat<N2, N2>& C_2) {
+  return symmetrized<M>(J_1 * C_1 * J_1.transpose() + J_2 * C_2 * J_2.transpose());
+}
+
 }  // namespace
 
 GaussianPoseQuat to_quat(const GaussianPoseYPR& p) {
@@ -105,8 +112,7 @@ GaussianPoseYPR compose(const GaussianPoseYPR& a, const GaussianPoseYPR& b) {
   // (5.3)-(5.4): ∂p₆/∂p₇ at p₇ᴿ · ∂f_qc/∂p · ∂p₇/∂p₆
   const Mat<6, 6> J_out_a = J_out_q * J_q_qa * J_qa_a;
   const Mat<6, 6> J_out_b = J_out_q * J_q_qb * J_qb_b;
-  out.cov = symmetrized<6>(J_out_a * a.cov * J_out_a.transpose() +
-                           J_out_b * b.cov * J_out_b.transpose());  // (5.2)
+  out.cov = propagate(J_out_a, a.cov, J_out_b, b.cov);  // (5.2)
   return out;
 }
 
@@ -116,8 +122,7 @@ GaussianPoseQuat compose(const GaussianPoseQuat& a, const GaussianPoseQuat& b) {
   Mat<7, 7> J_out_a, J_out_b;  // ∂f_qn/∂p at f_qc(a, b) · ∂f_qc/∂p_i, (5.8)-(5.9)
   GaussianPoseQuat out;
   out.mean = compose(a.mean, b.mean, &J_out_a, &J_out_b);
-  out.cov = symmetrized<7>(J_out_a * a.cov * J_out_a.transpose() +
-                           J_out_b * b.cov * J_out_b.transpose());  // (5.7)
+  out.cov = propagate(J_out_a, a.cov, J_out_b, b.cov);  // (5.7)
   return out;
 }
 
@@ -151,8 +156,7 @@ GaussianPoint compose_point(const GaussianPoseYPR& p, const GaussianPoint& a) {
   Mat3 J_out_a;
   GaussianPoint out;
   out.mean = compose_point(p.mean, a.mean, &J_out_p, &J_out_a);  // (3.2)-(3.3)
-  out.cov = symmetrized<3>(J_out_p * p.cov * J_out_p.transpose() +
-                           J_out_a * a.cov * J_out_a.transpose());  // (3.1)
+  out.cov = propagate(J_out_p, p.cov, J_out_a, a.cov);           // (3.1)
   return out;
 }
 
@@ -163,8 +167,7 @@ GaussianPoint compose_point(const GaussianPoseQuat& p, const GaussianPoint& a) {
   Mat3 J_out_a;
   GaussianPoint out;
   out.mean = compose_point(p.mean, a.mean, &J_out_p, &J_out_a);  // (3.8)-(3.10)
-  out.cov = symmetrized<3>(J_out_p * p.cov * J_out_p.transpose() +
-                           J_out_a * a.cov * J_out_a.transpose());  // (3.7)
+  out.cov = propagate(J_out_p, p.cov, J_out_a, a.cov);           // (3.7)
   return out;
 }
 
@@ -178,8 +181,7 @@ GaussianPoint inverse_compose_point(const GaussianPoint& a, const GaussianPoseYP
   GaussianPoint out;
   out.mean = inverse_compose_point(a.mean, q, &J_out_a, &J_out_q);  // (4.3)-(4.5)
   const Mat<3, 6> J_out_p = J_out_q * J_q_p;
-  out.cov = symmetrized<3>(J_out_p * p.cov * J_out_p.transpose() +
-                           J_out_a * a.cov * J_out_a.transpose());  // (4.2)
+  out.cov = propagate(J_out_p, p.cov, J_out_a, a.cov);  // (4.2)
   return out;
 }
 
@@ -190,8 +192,7 @@ GaussianPoint inverse_compose_point(const GaussianPoint& a, const GaussianPoseQu
   Mat<3, 7> J_out_p;
   GaussianPoint out;
   out.mean = inverse_compose_point(a.mean, p.mean, &J_out_a, &J_out_p);  // (4.3)-(4.5)
-  out.cov = symmetrized<3>(J_out_p * p.cov * J_out_p.transpose() +
-                           J_out_a * a.cov * J_out_a.transpose());  // (4.2)
+  out.cov = propagate(J_out_p, p.cov, J_out_a, a.cov);                   // (4.2)
   return out;
 }
 
