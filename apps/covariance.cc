@@ -218,7 +218,10 @@ CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildO
   result.options = options;
   result.native_tangent = native_tangent_description(build);
   result.num_cameras_total = scene.num_cameras();
-  BaProblem problem(scene, build);
+  // Split camera blocks: the covariance is of the pose block alone, and the gauge fixes poses.
+  BuildOptions split_build = build;
+  split_build.camera_block = CameraBlock::kSplit;
+  BaProblem problem(scene, split_build);
   ceres::Problem& p = problem.problem();
   if (build.parameterization == Parameterization::kQuat) {
     // 7 additive parameters, normalized inside the cost: one null direction per camera. Give the

@@ -38,6 +38,9 @@ DEFINE_string(loss, "none", "none, huber, cauchy or soft_l1");
 DEFINE_double(loss_scale, 1.0, "Scale of the robust loss, in pixels.");
 DEFINE_bool(fix_intrinsics, false, "Hold every camera's f, k1, k2 constant.");
 DEFINE_string(camera_model, "bal", "bal (f, k1, k2, as BAL files store) or pinhole");
+DEFINE_string(camera_block, "joint",
+              "joint (one [pose | intrinsics] parameter block per camera, as Ceres' "
+              "bundle_adjuster; faster Schur elimination) or split (pose and intrinsics blocks)");
 
 namespace se3ba {
 namespace {
@@ -135,6 +138,11 @@ BuildOptions build_options_from_flags(Parameterization parameterization) {
   } catch (const InputError& e) {
     throw UsageError("--camera_model=" + FLAGS_camera_model + ": " + e.what());
   }
+  try {
+    options.camera_block = parse_camera_block(FLAGS_camera_block);
+  } catch (const InputError& e) {
+    throw UsageError("--camera_block=" + FLAGS_camera_block + ": " + e.what());
+  }
   if (FLAGS_loss != "none" && FLAGS_loss != "huber" && FLAGS_loss != "cauchy" &&
       FLAGS_loss != "soft_l1") {
     throw UsageError("--loss=" + FLAGS_loss +
@@ -175,7 +183,8 @@ nlohmann::json build_options_json(const BuildOptions& options) {
           {"camera_model", to_string(options.camera_model)},
           {"loss", options.loss},
           {"loss_scale", options.loss_scale},
-          {"fix_intrinsics", options.fix_intrinsics}};
+          {"fix_intrinsics", options.fix_intrinsics},
+          {"camera_block", to_string(options.camera_block)}};
 }
 
 }  // namespace se3ba

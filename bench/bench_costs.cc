@@ -1,10 +1,12 @@
-// Per-residual-block cost of Evaluate for every parameterization and convention, against the
-// autodiff baseline (angle_axis_autodiff), over the Ladybug observations. Prints ns per block
+// Per-residual-block cost of Evaluate for every parameterization, convention and camera-block
+// layout, against the autodiff baseline (angle_axis_autodiff in Ceres' bundle_adjuster layout,
+// one 9-parameter camera block), over the Ladybug observations. Prints ns per block
 // and the ratio to the baseline measured in the same run; fails a benchmark that allocates.
 #include <benchmark/benchmark.h>
 
 #include <map>
 #include <memory>
+#include <tuple>
 #include <vector>
 
 #include "bench_common.h"
@@ -20,30 +22,38 @@ struct CostSet {
   std::vector<std::array<const double*, 3>> blocks;
 };
 
-const CostSet& cost_set(Parameterization p, Convention c) {
-  static std::map<std::pair<int, int>, CostSet> cache;
-  auto& set = cache[{static_cast<int>(p), static_cast<int>(c)}];
+const CostSet& cost_set(Parameterization p, Convention c, CameraBlock b) {
+  static std::map<std::tuple<int, int, int>, CostSet> cache;
+  auto& set = cache[{static_cast<int>(p), static_cast<int>(c), static_cast<int>(b)}];
   if (!set.problem) {
     const BalScene& scene = ladybug_scene();
     BuildOptions options;
     options.parameterization = p;
     options.convention = c;
+    options.camera_block = b;
     set.problem = std::make_unique<BaProblem>(scene, options);
     for (const auto& obs : scene.observations) {
-      set.costs.push_back(make_reprojection_cost(p, c, CameraModel::kBal, obs.uv));
-      set.blocks.push_back({set.problem->pose_block(obs.camera),
-                            set.problem->intrinsics_block(obs.camera),
-                            set.problem->point_block(obs.point)});
+      set.costs.push_back(make_reprojection_cost(p, c, CameraModel::kBal, obs.uv, b));
+      const double* point = set.problem->point_block(obs.point);
+      if (b == CameraBlock::kJoint) {
+        set.blocks.push_back({set.problem->pose_block(obs.camera), point, nullptr});
+      } else {
+        set.blocks.push_back(
+            {set.problem->pose_block(obs.camera), set.problem->intrinsics_block(obs.camera), point});
+      }
     }
   }
   return set;
 }
 
-void BM_Evaluate(benchmark::State& state, Parameterization p, Convention c, bool jacobians) {
-  const CostSet& set = cost_set(p, c);
+void BM_Evaluate(benchmark::State& state, Parameterization p, Convention c, CameraBlock b,
+                 bool jacobians) {
+  const CostSet& set = cost_set(p, c, b);
   double residuals[2];
-  alignas(64) double J_pose[2 * 12], J_intrinsics[2 * 4], J_point[2 * 3];
-  double* J[3] = {J_pose, J_intrinsics, J_point};
+  alignas(64) double J_pose[2 * 16], J_intrinsics[2 * 4], J_point[2 * 3];
+  double* J_split[3] = {J_pose, J_intrinsics, J_point};
+  double* J_joint[2] = {J_pose, J_point};
+  double** J = b == CameraBlock::kJoint ? J_joint : J_split;
   const size_t n = set.costs.size();
   long allocations = 0;
   for (auto _ : state) {
@@ -77,11 +87,15 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::Finalize();
     std::printf("\n%-58s %10s %8s\n", "benchmark", "ns/block", "ratio");
     for (const auto& [name, ns] : ns_) {
-      // name: BM_Evaluate/<param>/<conv>/<jac>
+      // name: BM_Evaluate/<param>/<conv>/<layout>/<jac>; the baseline is Ceres' example:
+      // angle_axis_autodiff with the joint 9-parameter camera block.
       const auto first = name.find('/');
       const auto second = name.find('/', first + 1);
-      const std::string baseline =
-          name.substr(0, first) + "/angle_axis_autodiff" + name.substr(second);
+      const auto third = name.find('/', second + 1);
+      const auto fourth = name.find('/', third + 1);
+      const std::string baseline = name.substr(0, first) + "/angle_axis_autodiff" +
+                                   name.substr(second, third - second) + "/joint" +
+                                   name.substr(fourth);
       auto b = ns_.find(baseline);
       std::printf("%-58s %10.1f %8.3f\n", name.c_str(), ns, b == ns_.end() ? 0.0 : ns / b->second);
     }
@@ -101,11 +115,13 @@ int main(int argc, char** argv) {
   std::printf("scene: %s\n", scene_name.c_str());
   for (Parameterization p : kAllParameterizations) {
     for (Convention c : kAllConventions) {
-      for (bool jac : {true, false}) {
-        const std::string name = "BM_Evaluate/" + to_string(p) + "/" + to_string(c) + "/" +
-                                 (jac ? "jacobians" : "residuals");
-        benchmark::RegisterBenchmark(name.c_str(), bench::BM_Evaluate, p, c, jac)
-            ->Unit(benchmark::kMillisecond);
+      for (CameraBlock b : {CameraBlock::kJoint, CameraBlock::kSplit}) {
+        for (bool jac : {true, false}) {
+          const std::string name = "BM_Evaluate/" + to_string(p) + "/" + to_string(c) + "/" +
+                                   to_string(b) + "/" + (jac ? "jacobians" : "residuals");
+          benchmark::RegisterBenchmark(name.c_str(), bench::BM_Evaluate, p, c, b, jac)
+              ->Unit(benchmark::kMillisecond);
+        }
       }
     }
   }

@@ -7,7 +7,8 @@
 //   bench_solve --bench_input=../shared/data/bal/problem-49-7776-pre.txt --bench_reps=5
 //
 // The candidates use ba_solve's default solver options (apps/solver_flags.cc) unless solver flags
-// are given; the baseline uses Ceres' bundle_adjuster options (sparse_schur, jacobi, LM).
+// and build flags (e.g. --camera_block=split) are given; the baseline is Ceres' bundle_adjuster:
+// its 9-parameter camera block, autodiff, and its options (sparse_schur, jacobi, LM).
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 #include <sys/resource.h>
@@ -64,10 +65,16 @@ ceres::Solver::Options baseline_options(int threads) {
   return o;
 }
 
-RunFigures run_once(const BalScene& scene, Parameterization p, ceres::Solver::Options options,
-                    double best_cost) {
+// The baseline's problem: Ceres' bundle_adjuster layout, one 9-parameter camera block.
+BuildOptions baseline_build() {
   BuildOptions build;
-  build.parameterization = p;
+  build.parameterization = Parameterization::kAngleAxisAutodiff;
+  build.camera_block = CameraBlock::kJoint;
+  return build;
+}
+
+RunFigures run_once(const BalScene& scene, const BuildOptions& build,
+                    ceres::Solver::Options options, double best_cost) {
   BaProblem problem(scene, build);
   options.minimizer_progress_to_stdout = false;
   options.logging_type = ceres::SILENT;
@@ -130,9 +137,9 @@ int run() {
     o.function_tolerance = 1e-12;
     o.parameter_tolerance = 1e-14;
     o.gradient_tolerance = 1e-14;
-    best_cost = run_once(scene, Parameterization::kSE3, o, 0).final_cost;
+    best_cost = run_once(scene, build_options_from_flags(Parameterization::kSE3), o, 0).final_cost;
     const double baseline_best = run_once(
-                                     scene, Parameterization::kAngleAxisAutodiff,
+                                     scene, baseline_build(),
                                      [&] {
                                        auto b = baseline_options(1);
                                        b.max_num_iterations = 500;
@@ -153,12 +160,13 @@ int run() {
     const int threads = std::stoi(threads_str);
     std::map<std::string, std::vector<RunFigures>> runs;
     for (int rep = 0; rep < FLAGS_bench_reps; ++rep) {
-      runs[kBaseline].push_back(run_once(scene, Parameterization::kAngleAxisAutodiff,
-                                         baseline_options(threads), best_cost));
+      runs[kBaseline].push_back(
+          run_once(scene, baseline_build(), baseline_options(threads), best_cost));
       for (const std::string& c : candidates) {
         ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras());
         o.num_threads = threads;
-        runs[c].push_back(run_once(scene, parse_parameterization(c), o, best_cost));
+        runs[c].push_back(
+            run_once(scene, build_options_from_flags(parse_parameterization(c)), o, best_cost));
       }
     }
     auto med = [&](const std::string& name, auto field) {

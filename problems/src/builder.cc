@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/errors.h"
@@ -64,6 +66,30 @@ std::unique_ptr<ceres::Manifold> make_pose_manifold(Parameterization parameteriz
       return nullptr;
   }
   return nullptr;
+}
+
+std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameterization,
+                                                      UpdateSide update, CameraModel camera_model,
+                                                      bool fix_intrinsics) {
+  const int pose_size = pose_ambient_size(parameterization);
+  const int k_size = intrinsics_size(camera_model);
+  std::unique_ptr<ceres::Manifold> pose = make_pose_manifold(parameterization, update);
+  std::vector<int> intrinsics_indices(k_size);
+  for (int i = 0; i < k_size; ++i) intrinsics_indices[i] = i;
+  if (pose == nullptr) {
+    if (!fix_intrinsics) return nullptr;  // x + δ on all of [pose | intrinsics]
+    for (int& i : intrinsics_indices) i += pose_size;
+    return std::make_unique<ceres::SubsetManifold>(pose_size + k_size, intrinsics_indices);
+  }
+  std::unique_ptr<ceres::Manifold> intrinsics =
+      fix_intrinsics
+          ? std::unique_ptr<ceres::Manifold>(
+                std::make_unique<ceres::SubsetManifold>(k_size, intrinsics_indices))
+          : std::unique_ptr<ceres::Manifold>(
+                std::make_unique<ceres::EuclideanManifold<ceres::DYNAMIC>>(k_size));
+  return std::make_unique<
+      ceres::ProductManifold<std::unique_ptr<ceres::Manifold>, std::unique_ptr<ceres::Manifold>>>(
+      std::move(pose), std::move(intrinsics));
 }
 
 void store_world_to_camera(const PoseMat& T_cam_world, Parameterization parameterization,
@@ -151,8 +177,7 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
   }
 
   // Parameter storage, converted from BAL's world-to-camera angle-axis.
-  poses_.resize(static_cast<size_t>(num_cameras_) * pose_ambient_size());
-  intrinsics_.resize(static_cast<size_t>(num_cameras_) * intrinsics_size());
+  cameras_.resize(static_cast<size_t>(num_cameras_) * camera_size());
   for (int i = 0; i < num_cameras_; ++i) {
     const BalCamera& camera = scene.cameras[i];
     PoseMat T_cam_world = bal_camera_to_matrix(camera);
@@ -173,22 +198,38 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(problem_options);
-  pose_manifold_ = make_pose_manifold(param, options_.update);
+  const bool joint = options_.camera_block == CameraBlock::kJoint;
+  if (joint) {
+    camera_manifold_ = make_camera_manifold(param, options_.update, options_.camera_model,
+                                            options_.fix_intrinsics);
+  } else {
+    pose_manifold_ = make_pose_manifold(param, options_.update);
+  }
   for (const BalObservation& o : observations_) {
     const Vec2 uv = pinhole ? Vec2(o.uv.x(), -o.uv.y()) : o.uv;
-    problem_->AddResidualBlock(
-        make_reprojection_cost(param, options_.convention, options_.camera_model, uv).release(),
-        loss_.get(), pose_block(o.camera), intrinsics_block(o.camera), point_block(o.point));
+    auto cost = make_reprojection_cost(param, options_.convention, options_.camera_model, uv,
+                                       options_.camera_block);
+    if (joint) {
+      problem_->AddResidualBlock(cost.release(), loss_.get(), pose_block(o.camera),
+                                 point_block(o.point));
+    } else {
+      problem_->AddResidualBlock(cost.release(), loss_.get(), pose_block(o.camera),
+                                 intrinsics_block(o.camera), point_block(o.point));
+    }
   }
   for (int i = 0; i < num_cameras_; ++i) {
     if (!problem_->HasParameterBlock(pose_block(i))) continue;  // camera without observations
-    if (pose_manifold_) problem_->SetManifold(pose_block(i), pose_manifold_.get());
-    if (options_.fix_intrinsics) problem_->SetParameterBlockConstant(intrinsics_block(i));
+    if (joint) {
+      if (camera_manifold_) problem_->SetManifold(pose_block(i), camera_manifold_.get());
+    } else {
+      if (pose_manifold_) problem_->SetManifold(pose_block(i), pose_manifold_.get());
+      if (options_.fix_intrinsics) problem_->SetParameterBlockConstant(intrinsics_block(i));
+    }
   }
   for (int i : options_.fixed_cameras) {
     if (!problem_->HasParameterBlock(pose_block(i))) continue;
     problem_->SetParameterBlockConstant(pose_block(i));
-    problem_->SetParameterBlockConstant(intrinsics_block(i));
+    if (!joint) problem_->SetParameterBlockConstant(intrinsics_block(i));
   }
   for (int j : options_.fixed_points) {
     if (problem_->HasParameterBlock(point_block(j))) {
@@ -209,7 +250,9 @@ void BaProblem::set_ordering(ceres::Solver::Options* options) const {
     double* pose = const_cast<double*>(pose_block(i));
     if (!problem_->HasParameterBlock(pose)) continue;
     ordering->AddElementToGroup(pose, 1);
-    ordering->AddElementToGroup(const_cast<double*>(intrinsics_block(i)), 1);
+    if (options_.camera_block == CameraBlock::kSplit) {
+      ordering->AddElementToGroup(const_cast<double*>(intrinsics_block(i)), 1);
+    }
   }
   options->linear_solver_ordering = ordering;
 }

@@ -13,11 +13,18 @@ namespace {
 template <int N>
 using RowMat2 = Eigen::Matrix<double, 2, N, Eigen::RowMajor>;
 
+// A 2×N row-major Jacobian inside a 2×kStride one (the joint camera block: pose columns, then
+// intrinsics columns).
+template <int N, int kStride>
+using RowMap2 = Eigen::Map<RowMat2<N>, 0, Eigen::OuterStride<kStride>>;
+
 // ---- camera models: uv, J_uv_pcam (2×3), J_uv_intrinsics (row-major buffer) -------------
 
 // q = −P/P_z, r = 1 + k1·|q|² + k2·|q|⁴, uv = f·r·q.   [Agarwal10]
 // duv/dq = f·(r·I + 2(k1 + 2k2·|q|²)·q·qᵀ);  dq/dP = −(1/P_z)·[I₂ | q].
 struct BalModel {
+  static constexpr int kSize = 3;
+  template <int kStride>
   static bool project(const Vec3& p_cam, const double* k, Vec2* uv, Mat<2, 3>* J_uv_pcam,
                       double* J_uv_k) {
     if (p_cam.z() == 0.0) return false;
@@ -34,7 +41,7 @@ struct BalModel {
       J_uv_pcam->col(2) = -inv_z * (J_uv_q * q);
     }
     if (J_uv_k != nullptr) {
-      Eigen::Map<RowMat2<3>> J(J_uv_k);
+      RowMap2<3, kStride> J(J_uv_k);
       J.col(0) = r * q;
       J.col(1) = (k[0] * s) * q;
       J.col(2) = (k[0] * s * s) * q;
@@ -45,13 +52,15 @@ struct BalModel {
 
 // uv = [cx + fx·x/z, cy + fy·y/z] (A.2), J_uv_pcam (A.3);  J_uv_k = [x/z 0 1 0; 0 y/z 0 1].
 struct PinholeModel {
+  static constexpr int kSize = 4;
+  template <int kStride>
   static bool project(const Vec3& p_cam, const double* k, Vec2* uv, Mat<2, 3>* J_uv_pcam,
                       double* J_uv_k) {
     if (p_cam.z() == 0.0) return false;
     *uv = project_pinhole(p_cam, PinholeIntrinsics{k[0], k[1], k[2], k[3]}, J_uv_pcam);
     if (J_uv_k != nullptr) {
       const double inv_z = 1.0 / p_cam.z();
-      Eigen::Map<RowMat2<4>> J(J_uv_k);
+      RowMap2<4, kStride> J(J_uv_k);
       J << p_cam.x() * inv_z, 0.0, 1.0, 0.0,  //
           0.0, p_cam.y() * inv_z, 0.0, 1.0;
     }
@@ -61,7 +70,8 @@ struct PinholeModel {
 
 // ---- pose models: p_cam and the chain J_uv_pcam·J_pcam_{pose,point} ----------------------
 // transform() computes p_cam (and what the Jacobians need when with_jacobians);
-// jacobians() writes J_uv_pose (2×ambient) and J_uv_point (2×3), row-major, either may be null.
+// jacobians<kStride>() writes J_uv_pose (2×ambient, row stride kStride) and J_uv_point (2×3),
+// row-major; either may be null.
 
 // Pose blocks whose Jacobians come from core (YPR, normalized quaternion).
 template <typename PoseT, Convention C>
@@ -84,8 +94,9 @@ struct CorePose {
     }
   }
 
+  template <int kStride>
   void jacobians(const Mat<2, 3>& J_uv_pcam, double* J_uv_pose, double* J_uv_point) const {
-    if (J_uv_pose != nullptr) Eigen::Map<RowMat2<kSize>>{J_uv_pose} = J_uv_pcam * J_pcam_pose;
+    if (J_uv_pose != nullptr) RowMap2<kSize, kStride>{J_uv_pose} = J_uv_pcam * J_pcam_pose;
     if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_pcam * J_pcam_point;
   }
 };
@@ -110,22 +121,23 @@ struct MatrixPose {
     }
   }
 
+  template <int kStride>
   void jacobians(const Mat<2, 3>& J_uv_pcam, double* J_uv_pose, double* J_uv_point) const {
     if constexpr (C == Convention::kWorldToCamera) {
       // (7.14): d(D⊕p)/d vec(D) = [p_x·I, p_y·I, p_z·I, I];  (7.13): d/dp = R
       if (J_uv_pose != nullptr) {
-        Eigen::Map<RowMat2<12>> J(J_uv_pose);
-        for (int k = 0; k < 3; ++k) J.block<2, 3>(0, 3 * k) = a[k] * J_uv_pcam;
-        J.block<2, 3>(0, 9) = J_uv_pcam;
+        RowMap2<12, kStride> J(J_uv_pose);
+        for (int k = 0; k < 3; ++k) J.template block<2, 3>(0, 3 * k) = a[k] * J_uv_pcam;
+        J.template block<2, 3>(0, 9) = J_uv_pcam;
       }
       if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_pcam * R;
     } else {
       // (7.18): d(p⊖D)/d vec(D) = [I ⊗ (p − t)ᵀ | −Rᵀ];  (7.16): d/dp = Rᵀ
       const Mat<2, 3> J_uv_p = J_uv_pcam * R.transpose();
       if (J_uv_pose != nullptr) {
-        Eigen::Map<RowMat2<12>> J(J_uv_pose);
-        for (int k = 0; k < 3; ++k) J.block<2, 3>(0, 3 * k) = J_uv_pcam.col(k) * a.transpose();
-        J.block<2, 3>(0, 9) = -J_uv_p;
+        RowMap2<12, kStride> J(J_uv_pose);
+        for (int k = 0; k < 3; ++k) J.template block<2, 3>(0, 3 * k) = J_uv_pcam.col(k) * a.transpose();
+        J.template block<2, 3>(0, 9) = -J_uv_p;
       }
       if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_p;
     }
@@ -155,91 +167,119 @@ struct UnitQuatPose {
     }
   }
 
+  template <int kStride>
   void jacobians(const Mat<2, 3>& J_uv_pcam, double* J_uv_pose, double* J_uv_point) const {
     const Mat<2, 3> J_uv_p = C == Convention::kWorldToCamera ? Mat<2, 3>(J_uv_pcam * R)
                                                              : Mat<2, 3>(J_uv_pcam * R.transpose());
     if (J_uv_pose != nullptr) {
-      Eigen::Map<RowMat2<7>> J(J_uv_pose);
-      J.leftCols<3>() = C == Convention::kWorldToCamera ? Mat<2, 3>(J_uv_pcam) : Mat<2, 3>(-J_uv_p);
-      J.rightCols<4>() = J_uv_pcam * J_pcam_q;
+      RowMap2<7, kStride> J(J_uv_pose);
+      J.template leftCols<3>() = C == Convention::kWorldToCamera ? Mat<2, 3>(J_uv_pcam) : Mat<2, 3>(-J_uv_p);
+      J.template rightCols<4>() = J_uv_pcam * J_pcam_q;
     }
     if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_p;
   }
 };
 
-// r = h(p_cam(pose, point), intrinsics) − observed, with the requested Jacobians.
-template <class Pose, class Camera>
+// r = h(p_cam(pose, point), intrinsics) − observed, with the requested Jacobians. kSplit:
+// parameters = {pose, intrinsics, point}; kJoint: {[pose | intrinsics], point}, and the camera
+// Jacobian is [J_uv_pose | J_uv_intrinsics] (row stride pose + intrinsics size).
+template <class Pose, class Camera, CameraBlock B>
 bool evaluate_reprojection(const Vec2& observed, double const* const* parameters, double* residuals,
                            double** jacobians) {
+  constexpr bool kJoint = B == CameraBlock::kJoint;
+  constexpr int kCameraSize = Pose::kSize + Camera::kSize;
+  constexpr int kPoseStride = kJoint ? kCameraSize : Pose::kSize;
+  constexpr int kIntrinsicsStride = kJoint ? kCameraSize : Camera::kSize;
+  const double* pose_params = parameters[0];
+  const double* intrinsics = kJoint ? parameters[0] + Pose::kSize : parameters[1];
+  const double* point = parameters[kJoint ? 1 : 2];
   double* J_uv_pose = jacobians != nullptr ? jacobians[0] : nullptr;
-  double* J_uv_k = jacobians != nullptr ? jacobians[1] : nullptr;
-  double* J_uv_point = jacobians != nullptr ? jacobians[2] : nullptr;
+  double* J_uv_k = nullptr;
+  if (jacobians != nullptr) {
+    if constexpr (kJoint) {
+      J_uv_k = J_uv_pose != nullptr ? J_uv_pose + Pose::kSize : nullptr;
+    } else {
+      J_uv_k = jacobians[1];
+    }
+  }
+  double* J_uv_point = jacobians != nullptr ? jacobians[kJoint ? 1 : 2] : nullptr;
   const bool chain = J_uv_pose != nullptr || J_uv_point != nullptr;
 
   Pose pose;
-  pose.transform(parameters[0], Vec3(parameters[2][0], parameters[2][1], parameters[2][2]), chain);
+  pose.transform(pose_params, Vec3(point[0], point[1], point[2]), chain);
   Vec2 uv;
   Mat<2, 3> J_uv_pcam;
-  if (!Camera::project(pose.p_cam, parameters[1], &uv, chain ? &J_uv_pcam : nullptr, J_uv_k)) {
+  if (!Camera::template project<kIntrinsicsStride>(pose.p_cam, intrinsics, &uv,
+                                                   chain ? &J_uv_pcam : nullptr, J_uv_k)) {
     return false;
   }
   residuals[0] = uv[0] - observed[0];
   residuals[1] = uv[1] - observed[1];
-  if (chain) pose.jacobians(J_uv_pcam, J_uv_pose, J_uv_point);
+  if (chain) pose.template jacobians<kPoseStride>(J_uv_pcam, J_uv_pose, J_uv_point);
   return true;
 }
 
 }  // namespace
 
-template <Convention C>
-bool BalYPRCost<C>::Evaluate(double const* const* parameters, double* residuals,
+template <Convention C, CameraBlock B>
+bool BalYPRCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                              double** jacobians) const {
-  return evaluate_reprojection<CorePose<PoseYPR, C>, BalModel>(observed_, parameters, residuals,
-                                                               jacobians);
-}
-
-template <Convention C>
-bool BalQuatCost<C>::Evaluate(double const* const* parameters, double* residuals,
-                              double** jacobians) const {
-  return evaluate_reprojection<CorePose<PoseQuat, C>, BalModel>(observed_, parameters, residuals,
-                                                                jacobians);
-}
-
-template <Convention C>
-bool BalSE3Cost<C>::Evaluate(double const* const* parameters, double* residuals,
-                             double** jacobians) const {
-  return evaluate_reprojection<MatrixPose<C>, BalModel>(observed_, parameters, residuals,
-                                                        jacobians);
-}
-
-template <Convention C>
-bool BalSE3QuatCost<C>::Evaluate(double const* const* parameters, double* residuals,
-                                 double** jacobians) const {
-  return evaluate_reprojection<UnitQuatPose<C>, BalModel>(observed_, parameters, residuals,
-                                                          jacobians);
-}
-
-template <Convention C>
-bool PinholeSE3Cost<C>::Evaluate(double const* const* parameters, double* residuals,
-                                 double** jacobians) const {
-  return evaluate_reprojection<MatrixPose<C>, PinholeModel>(observed_, parameters, residuals,
+  return evaluate_reprojection<CorePose<PoseYPR, C>, BalModel, B>(this->observed_, parameters, residuals,
                                                             jacobians);
 }
 
-template class BalYPRCost<Convention::kWorldToCamera>;
-template class BalYPRCost<Convention::kCameraPose>;
-template class BalQuatCost<Convention::kWorldToCamera>;
-template class BalQuatCost<Convention::kCameraPose>;
-template class BalSE3Cost<Convention::kWorldToCamera>;
-template class BalSE3Cost<Convention::kCameraPose>;
-template class BalSE3QuatCost<Convention::kWorldToCamera>;
-template class BalSE3QuatCost<Convention::kCameraPose>;
-template class PinholeSE3Cost<Convention::kWorldToCamera>;
-template class PinholeSE3Cost<Convention::kCameraPose>;
+template <Convention C, CameraBlock B>
+bool BalQuatCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
+                             double** jacobians) const {
+  return evaluate_reprojection<CorePose<PoseQuat, C>, BalModel, B>(this->observed_, parameters, residuals,
+                                                            jacobians);
+}
+
+template <Convention C, CameraBlock B>
+bool BalSE3Cost<C, B>::Evaluate(double const* const* parameters, double* residuals,
+                             double** jacobians) const {
+  return evaluate_reprojection<MatrixPose<C>, BalModel, B>(this->observed_, parameters, residuals,
+                                                            jacobians);
+}
+
+template <Convention C, CameraBlock B>
+bool BalSE3QuatCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
+                             double** jacobians) const {
+  return evaluate_reprojection<UnitQuatPose<C>, BalModel, B>(this->observed_, parameters, residuals,
+                                                            jacobians);
+}
+
+template <Convention C, CameraBlock B>
+bool PinholeSE3Cost<C, B>::Evaluate(double const* const* parameters, double* residuals,
+                             double** jacobians) const {
+  return evaluate_reprojection<MatrixPose<C>, PinholeModel, B>(this->observed_, parameters, residuals,
+                                                            jacobians);
+}
+
+template class BalYPRCost<Convention::kWorldToCamera, CameraBlock::kSplit>;
+template class BalYPRCost<Convention::kWorldToCamera, CameraBlock::kJoint>;
+template class BalYPRCost<Convention::kCameraPose, CameraBlock::kSplit>;
+template class BalYPRCost<Convention::kCameraPose, CameraBlock::kJoint>;
+template class BalQuatCost<Convention::kWorldToCamera, CameraBlock::kSplit>;
+template class BalQuatCost<Convention::kWorldToCamera, CameraBlock::kJoint>;
+template class BalQuatCost<Convention::kCameraPose, CameraBlock::kSplit>;
+template class BalQuatCost<Convention::kCameraPose, CameraBlock::kJoint>;
+template class BalSE3Cost<Convention::kWorldToCamera, CameraBlock::kSplit>;
+template class BalSE3Cost<Convention::kWorldToCamera, CameraBlock::kJoint>;
+template class BalSE3Cost<Convention::kCameraPose, CameraBlock::kSplit>;
+template class BalSE3Cost<Convention::kCameraPose, CameraBlock::kJoint>;
+template class BalSE3QuatCost<Convention::kWorldToCamera, CameraBlock::kSplit>;
+template class BalSE3QuatCost<Convention::kWorldToCamera, CameraBlock::kJoint>;
+template class BalSE3QuatCost<Convention::kCameraPose, CameraBlock::kSplit>;
+template class BalSE3QuatCost<Convention::kCameraPose, CameraBlock::kJoint>;
+template class PinholeSE3Cost<Convention::kWorldToCamera, CameraBlock::kSplit>;
+template class PinholeSE3Cost<Convention::kWorldToCamera, CameraBlock::kJoint>;
+template class PinholeSE3Cost<Convention::kCameraPose, CameraBlock::kSplit>;
+template class PinholeSE3Cost<Convention::kCameraPose, CameraBlock::kJoint>;
 
 namespace {
 
-template <Convention C>
+template <Convention C, CameraBlock B>
 std::unique_ptr<ceres::CostFunction> make_cost(Parameterization parameterization,
                                                CameraModel camera_model, const Vec2& observed) {
   const bool matrix_storage = parameterization == Parameterization::kSE3 ||
@@ -251,23 +291,32 @@ std::unique_ptr<ceres::CostFunction> make_cost(Parameterization parameterization
           "se3_decoupled parameterizations only, not " +
           to_string(parameterization));
     }
-    return std::make_unique<PinholeSE3Cost<C>>(observed);
+    return std::make_unique<PinholeSE3Cost<C, B>>(observed);
   }
   switch (parameterization) {
     case Parameterization::kSE3:
     case Parameterization::kSE3Decoupled:
-      return std::make_unique<BalSE3Cost<C>>(observed);
+      return std::make_unique<BalSE3Cost<C, B>>(observed);
     case Parameterization::kSE3Quat:
-      return std::make_unique<BalSE3QuatCost<C>>(observed);
+      return std::make_unique<BalSE3QuatCost<C, B>>(observed);
     case Parameterization::kQuat:
     case Parameterization::kQuatManifold:
-      return std::make_unique<BalQuatCost<C>>(observed);
+      return std::make_unique<BalQuatCost<C, B>>(observed);
     case Parameterization::kYPR:
-      return std::make_unique<BalYPRCost<C>>(observed);
+      return std::make_unique<BalYPRCost<C, B>>(observed);
     case Parameterization::kAngleAxisAutodiff:
-      return BalAngleAxisError<C>::create(observed);
+      return BalAngleAxisError<C, B>::create(observed);
   }
   throw InvalidValueError("unknown parameterization");
+}
+
+template <Convention C>
+std::unique_ptr<ceres::CostFunction> make_cost(Parameterization parameterization,
+                                               CameraModel camera_model, const Vec2& observed,
+                                               CameraBlock camera_block) {
+  return camera_block == CameraBlock::kJoint
+             ? make_cost<C, CameraBlock::kJoint>(parameterization, camera_model, observed)
+             : make_cost<C, CameraBlock::kSplit>(parameterization, camera_model, observed);
 }
 
 }  // namespace
@@ -275,10 +324,13 @@ std::unique_ptr<ceres::CostFunction> make_cost(Parameterization parameterization
 std::unique_ptr<ceres::CostFunction> make_reprojection_cost(Parameterization parameterization,
                                                             Convention convention,
                                                             CameraModel camera_model,
-                                                            const Vec2& observed) {
+                                                            const Vec2& observed,
+                                                            CameraBlock camera_block) {
   return convention == Convention::kWorldToCamera
-             ? make_cost<Convention::kWorldToCamera>(parameterization, camera_model, observed)
-             : make_cost<Convention::kCameraPose>(parameterization, camera_model, observed);
+             ? make_cost<Convention::kWorldToCamera>(parameterization, camera_model, observed,
+                                                     camera_block)
+             : make_cost<Convention::kCameraPose>(parameterization, camera_model, observed,
+                                                  camera_block);
 }
 
 }  // namespace se3ba

@@ -23,6 +23,11 @@ constexpr std::array<std::pair<Convention, const char*>, 2> kConventionNames = {
     {Convention::kCameraPose, "camera-pose"},
 }};
 
+constexpr std::array<std::pair<CameraBlock, const char*>, 2> kCameraBlockNames = {{
+    {CameraBlock::kJoint, "joint"},
+    {CameraBlock::kSplit, "split"},
+}};
+
 constexpr std::array<std::pair<CameraModel, const char*>, 2> kCameraModelNames = {{
     {CameraModel::kBal, "bal"},
     {CameraModel::kPinhole, "pinhole"},
@@ -60,6 +65,11 @@ Convention parse_convention(const std::string& s) {
   return parse_name(kConventionNames, s, "convention");
 }
 std::string to_string(Convention c) { return name_of(kConventionNames, c); }
+
+CameraBlock parse_camera_block(const std::string& s) {
+  return parse_name(kCameraBlockNames, s, "camera block layout");
+}
+std::string to_string(CameraBlock b) { return name_of(kCameraBlockNames, b); }
 
 CameraModel parse_camera_model(const std::string& s) {
   return parse_name(kCameraModelNames, s, "camera model");

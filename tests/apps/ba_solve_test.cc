@@ -199,6 +199,23 @@ TEST_F(BaSolveTest, RightUpdateLossAndDenseSolverRun) {
   EXPECT_EQ(report["solver_options"]["trust_region_strategy"], "DOGLEG");
 }
 
+// Both camera-block layouts solve the same problem: the same cost after the same iterations
+// (up to the rounding of a different Schur elimination order), and the report names the layout.
+TEST_F(BaSolveTest, JointAndSplitCameraBlocksReachTheSameCost) {
+  const std::string scene = small_scene();
+  for (const std::string layout : {"joint", "split"}) {
+    ASSERT_EQ(solve({"--input=" + scene, "--camera_block=" + layout, "--num_iterations=5",
+                     "--report=" + path(layout + ".json")})
+                  .exit_code,
+              kExitOk);
+    EXPECT_EQ(read_json(path(layout + ".json"))["model"]["camera_block"], layout);
+  }
+  const double joint = read_json(path("joint.json"))["final_cost"].get<double>();
+  const double split = read_json(path("split.json"))["final_cost"].get<double>();
+  EXPECT_NEAR(joint, split, 1e-6 * split);
+  EXPECT_LT(joint, read_json(path("joint.json"))["initial_cost"].get<double>());
+}
+
 TEST_F(BaSolveTest, PerturbationFlagsPerturbTheStart) {
   const std::string scene = shipped_scenes().front();
   ASSERT_EQ(
@@ -339,6 +356,7 @@ TEST_F(BaSolveTest, UnknownFlagValuesAreBadInputNamingTheFlag) {
       {"--update=middle", "update"},
       {"--loss=l7", "loss"},
       {"--camera_model=fisheye", "camera_model"},
+      {"--camera_block=merged", "camera_block"},
       {"--covariance_gauge=free", "covariance_gauge"},
       {"--num_threads=0", "num_threads"},
       {"--num_iterations=many", "num_iterations"},

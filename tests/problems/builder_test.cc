@@ -15,6 +15,7 @@
 
 #include "common/bal_camera.h"
 #include "common/numeric_diff.h"
+#include "common/random_poses.h"
 #include "se3ba/core/quaternion.h"
 #include "se3ba/problems/generator.h"
 
@@ -206,19 +207,23 @@ struct BuildCase {
   Convention convention;
   UpdateSide update;
   CameraModel camera_model;
+  CameraBlock camera_block = CameraBlock::kJoint;
 };
 
 void PrintTo(const BuildCase& c, std::ostream* os) {
   *os << to_string(c.parameterization) << ' ' << to_string(c.convention) << ' '
-      << (c.update == UpdateSide::kLeft ? "left " : "right ") << to_string(c.camera_model);
+      << (c.update == UpdateSide::kLeft ? "left " : "right ") << to_string(c.camera_model) << ' '
+      << to_string(c.camera_block);
 }
 
 std::vector<BuildCase> all_build_cases() {
   std::vector<BuildCase> cases;
   for (Parameterization p : kAllParameterizations) {
     for (Convention c : kAllConventions) {
-      cases.push_back({p, c, UpdateSide::kLeft, CameraModel::kBal});
-      if (has_update_side(p)) cases.push_back({p, c, UpdateSide::kRight, CameraModel::kBal});
+      for (CameraBlock b : {CameraBlock::kJoint, CameraBlock::kSplit}) {
+        cases.push_back({p, c, UpdateSide::kLeft, CameraModel::kBal, b});
+        if (has_update_side(p)) cases.push_back({p, c, UpdateSide::kRight, CameraModel::kBal, b});
+      }
     }
   }
   return cases;
@@ -227,7 +232,8 @@ std::vector<BuildCase> all_build_cases() {
 std::string build_case_name(const ::testing::TestParamInfo<BuildCase>& info) {
   std::string name = to_string(info.param.parameterization) + "_" +
                      to_string(info.param.convention) +
-                     (info.param.update == UpdateSide::kLeft ? "_left" : "_right");
+                     (info.param.update == UpdateSide::kLeft ? "_left" : "_right") + "_" +
+                     to_string(info.param.camera_block);
   for (char& ch : name) {
     if (ch == '-') ch = '_';
   }
@@ -242,6 +248,7 @@ class BaProblemTest : public ::testing::TestWithParam<BuildCase> {
     o.convention = GetParam().convention;
     o.update = GetParam().update;
     o.camera_model = GetParam().camera_model;
+    o.camera_block = GetParam().camera_block;
     return o;
   }
 };
@@ -307,14 +314,25 @@ TEST_P(BaProblemTest, BlocksHaveTheParameterizationsSizesAndManifold) {
   EXPECT_EQ(cp.NumResidualBlocks(), scene.num_observations());
   EXPECT_EQ(problem.pose_ambient_size(), pose_ambient_size(p));
   EXPECT_EQ(problem.pose_tangent_size(), pose_tangent_size(p));
+  EXPECT_EQ(problem.camera_size(), pose_ambient_size(p) + 3);
+  const bool joint = GetParam().camera_block == CameraBlock::kJoint;
   for (int i = 0; i < scene.num_cameras(); ++i) {
-    ASSERT_EQ(cp.ParameterBlockSize(problem.pose_block(i)), pose_ambient_size(p));
-    ASSERT_EQ(cp.ParameterBlockTangentSize(problem.pose_block(i)), pose_tangent_size(p));
+    ASSERT_EQ(problem.intrinsics_block(i), problem.pose_block(i) + pose_ambient_size(p));
     ASSERT_EQ(cp.GetManifold(problem.pose_block(i)) != nullptr, has_manifold(p));
-    ASSERT_EQ(cp.ParameterBlockSize(problem.intrinsics_block(i)), 3);
     ASSERT_FALSE(cp.IsParameterBlockConstant(problem.pose_block(i)));
+    if (joint) {
+      // One [pose | intrinsics] block, tangent pose + 3.
+      ASSERT_EQ(cp.ParameterBlockSize(problem.pose_block(i)), pose_ambient_size(p) + 3);
+      ASSERT_EQ(cp.ParameterBlockTangentSize(problem.pose_block(i)), pose_tangent_size(p) + 3);
+      ASSERT_FALSE(cp.HasParameterBlock(problem.intrinsics_block(i)));
+    } else {
+      ASSERT_EQ(cp.ParameterBlockSize(problem.pose_block(i)), pose_ambient_size(p));
+      ASSERT_EQ(cp.ParameterBlockTangentSize(problem.pose_block(i)), pose_tangent_size(p));
+      ASSERT_EQ(cp.ParameterBlockSize(problem.intrinsics_block(i)), 3);
+    }
   }
-  EXPECT_EQ(cp.NumParameterBlocks(), 2 * scene.num_cameras() + scene.num_points());
+  EXPECT_EQ(cp.NumParameterBlocks(),
+            (joint ? 1 : 2) * scene.num_cameras() + scene.num_points());
 }
 
 TEST_P(BaProblemTest, OrderingEliminatesPointsFirst) {
@@ -330,7 +348,9 @@ TEST_P(BaProblemTest, OrderingEliminatesPointsFirst) {
   }
   for (int i = 0; i < scene.num_cameras(); ++i) {
     ASSERT_EQ(ordering.GroupId(problem.pose_block(i)), 1);
-    ASSERT_EQ(ordering.GroupId(problem.intrinsics_block(i)), 1);
+    if (GetParam().camera_block == CameraBlock::kSplit) {
+      ASSERT_EQ(ordering.GroupId(problem.intrinsics_block(i)), 1);
+    }
   }
 }
 
@@ -359,6 +379,7 @@ TEST(BaProblemOptions, FixIntrinsicsHoldsEveryIntrinsicsBlock) {
   const BalScene scene = test_scene();
   BuildOptions options;
   options.fix_intrinsics = true;
+  options.camera_block = CameraBlock::kSplit;
   BaProblem problem(scene, options);
   for (int i = 0; i < scene.num_cameras(); ++i) {
     EXPECT_TRUE(problem.problem().IsParameterBlockConstant(problem.intrinsics_block(i)));
@@ -366,20 +387,106 @@ TEST(BaProblemOptions, FixIntrinsicsHoldsEveryIntrinsicsBlock) {
   }
 }
 
+// Joint blocks: fix_intrinsics is the camera manifold's constant part (tangent = pose tangent),
+// for manifold and Euclidean poses alike, and a solve leaves f, k1, k2 bit-identical.
+TEST(BaProblemOptions, FixIntrinsicsInAJointBlockKeepsThemExactly) {
+  const BalScene scene = test_scene();
+  for (Parameterization p : kAllParameterizations) {
+    BuildOptions options;
+    options.parameterization = p;
+    options.fix_intrinsics = true;
+    options.camera_block = CameraBlock::kJoint;
+    BaProblem problem(scene, options);
+    ceres::Problem& cp = problem.problem();
+    for (int i = 0; i < scene.num_cameras(); ++i) {
+      ASSERT_EQ(cp.ParameterBlockTangentSize(problem.pose_block(i)), pose_tangent_size(p))
+          << to_string(p);
+      ASSERT_FALSE(cp.IsParameterBlockConstant(problem.pose_block(i)));
+    }
+    ceres::Solver::Options solver_options;
+    solver_options.linear_solver_type = ceres::DENSE_SCHUR;
+    solver_options.max_num_iterations = 3;
+    problem.set_ordering(&solver_options);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver_options, &cp, &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
+    const BalScene after = problem.to_scene();
+    for (int i = 0; i < scene.num_cameras(); ++i) {
+      EXPECT_EQ(after.cameras[i].f, scene.cameras[i].f) << to_string(p);
+      EXPECT_EQ(after.cameras[i].k1, scene.cameras[i].k1) << to_string(p);
+      EXPECT_EQ(after.cameras[i].k2, scene.cameras[i].k2) << to_string(p);
+    }
+    EXPECT_LT(summary.final_cost, summary.initial_cost) << to_string(p);
+  }
+}
+
+// make_camera_manifold: Plus moves the pose part by the pose manifold and the intrinsics by
+// x + δ; PlusJacobian is block diagonal [J_pose 0; 0 I].
+TEST(MakeCameraManifold, IsThePoseManifoldTimesEuclideanIntrinsics) {
+  for (Parameterization p : kAllParameterizations) {
+    const int P = pose_ambient_size(p), T = pose_tangent_size(p);
+    const auto camera = make_camera_manifold(p, UpdateSide::kLeft, CameraModel::kBal, false);
+    const auto pose = make_pose_manifold(p, UpdateSide::kLeft);
+    if (pose == nullptr) {
+      EXPECT_EQ(camera, nullptr) << to_string(p);
+      continue;
+    }
+    ASSERT_NE(camera, nullptr);
+    ASSERT_EQ(camera->AmbientSize(), P + 3);
+    ASSERT_EQ(camera->TangentSize(), T + 3);
+    std::vector<double> x(P + 3);
+    store_world_to_camera(testing::make_pose(testing::rotation_about(Vec3(0.3, -0.2, 0.5), 0.7),
+                                             Vec3(1, 2, 3)),
+                          p,
+                          Convention::kWorldToCamera, x.data());
+    x[P] = 500, x[P + 1] = 0.1, x[P + 2] = -0.01;
+    std::vector<double> delta(T + 3);
+    for (int k = 0; k < T + 3; ++k) delta[k] = 0.01 * (k + 1);
+    std::vector<double> y(P + 3), y_pose(P);
+    ASSERT_TRUE(camera->Plus(x.data(), delta.data(), y.data()));
+    ASSERT_TRUE(pose->Plus(x.data(), delta.data(), y_pose.data()));
+    for (int k = 0; k < P; ++k) EXPECT_EQ(y[k], y_pose[k]) << to_string(p);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(y[P + k], x[P + k] + delta[T + k]) << to_string(p);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J(P + 3, T + 3),
+        J_pose(P, T);
+    ASSERT_TRUE(camera->PlusJacobian(x.data(), J.data()));
+    ASSERT_TRUE(pose->PlusJacobian(x.data(), J_pose.data()));
+    EXPECT_EQ(J.topLeftCorner(P, T), J_pose) << to_string(p);
+    EXPECT_EQ(J.bottomRightCorner(3, 3), Mat3::Identity()) << to_string(p);
+    EXPECT_TRUE(J.topRightCorner(P, 3).isZero(0.0)) << to_string(p);
+    EXPECT_TRUE(J.bottomLeftCorner(3, T).isZero(0.0)) << to_string(p);
+    // Minus inverts Plus.
+    std::vector<double> back(T + 3);
+    ASSERT_TRUE(camera->Minus(y.data(), x.data(), back.data()));
+    for (int k = 0; k < T + 3; ++k) EXPECT_NEAR(back[k], delta[k], 1e-12) << to_string(p);
+  }
+  // Euclidean poses with fixed intrinsics: a SubsetManifold over the whole block.
+  const auto ypr = make_camera_manifold(Parameterization::kYPR, UpdateSide::kLeft,
+                                        CameraModel::kPinhole, true);
+  ASSERT_NE(ypr, nullptr);
+  EXPECT_EQ(ypr->AmbientSize(), 10);
+  EXPECT_EQ(ypr->TangentSize(), 6);
+}
+
 TEST(BaProblemOptions, FixedCamerasAndPointsAreConstant) {
   const BalScene scene = test_scene();
-  BuildOptions options;
-  options.fixed_cameras = {0, 2};
-  options.fixed_points = {1, 5};
-  BaProblem problem(scene, options);
-  const ceres::Problem& p = problem.problem();
-  for (int i = 0; i < scene.num_cameras(); ++i) {
-    const bool fixed = i == 0 || i == 2;
-    EXPECT_EQ(p.IsParameterBlockConstant(problem.pose_block(i)), fixed) << i;
-    EXPECT_EQ(p.IsParameterBlockConstant(problem.intrinsics_block(i)), fixed) << i;
-  }
-  for (int j = 0; j < scene.num_points(); ++j) {
-    EXPECT_EQ(p.IsParameterBlockConstant(problem.point_block(j)), j == 1 || j == 5) << j;
+  for (CameraBlock layout : {CameraBlock::kJoint, CameraBlock::kSplit}) {
+    BuildOptions options;
+    options.fixed_cameras = {0, 2};
+    options.fixed_points = {1, 5};
+    options.camera_block = layout;
+    BaProblem problem(scene, options);
+    const ceres::Problem& p = problem.problem();
+    for (int i = 0; i < scene.num_cameras(); ++i) {
+      const bool fixed = i == 0 || i == 2;
+      EXPECT_EQ(p.IsParameterBlockConstant(problem.pose_block(i)), fixed) << i;
+      if (layout == CameraBlock::kSplit) {
+        EXPECT_EQ(p.IsParameterBlockConstant(problem.intrinsics_block(i)), fixed) << i;
+      }
+    }
+    for (int j = 0; j < scene.num_points(); ++j) {
+      EXPECT_EQ(p.IsParameterBlockConstant(problem.point_block(j)), j == 1 || j == 5) << j;
+    }
   }
 }
 

@@ -395,6 +395,86 @@ TEST_P(CostTest, AnySubsetOfJacobiansGivesTheSameValues) {
   }
 }
 
+// The joint layout [pose | intrinsics] is the split layout's numbers side by side: residuals and
+// every Jacobian entry, for every subset of requested Jacobians (the split cost is the oracle,
+// itself checked against the twin and the gradient checker above).
+TEST_P(CostTest, JointCameraBlockIsTheSplitJacobianSideBySide) {
+  const CostCase& c = GetParam();
+  const int P = pose_ambient_size(c.parameterization), K = intrinsics_size(c.camera_model);
+  std::mt19937 rng(kSeed);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Config config = random_config(rng, c, trial);
+    const Evaluation split = evaluate(*cost(config.observed), config);
+    ASSERT_TRUE(split.ok);
+    const auto joint = make_reprojection_cost(c.parameterization, c.convention, c.camera_model,
+                                              config.observed, CameraBlock::kJoint);
+    ASSERT_EQ(joint->parameter_block_sizes(), (std::vector<int32_t>{P + K, 3}));
+    std::vector<double> camera = config.pose;
+    camera.insert(camera.end(), config.intrinsics.begin(), config.intrinsics.end());
+    const double* parameters[2] = {camera.data(), config.p_world.data()};
+    for (int mask = 0; mask < 4; ++mask) {
+      std::vector<double> J_camera(2 * (P + K), std::numeric_limits<double>::quiet_NaN());
+      std::vector<double> J_point(6, std::numeric_limits<double>::quiet_NaN());
+      double* J[2] = {(mask & 1) ? J_camera.data() : nullptr,
+                      (mask & 2) ? J_point.data() : nullptr};
+      Vec2 r;
+      ASSERT_TRUE(joint->Evaluate(parameters, r.data(), mask == 0 ? nullptr : J));
+      ASSERT_LE((r - split.residuals).norm(), 1e-12 * std::max(1.0, split.residuals.norm()))
+          << "mask " << mask;
+      for (int row = 0; row < 2 && (mask & 1); ++row) {
+        for (int col = 0; col < P; ++col) {
+          ASSERT_EQ(J_camera[row * (P + K) + col], split.jacobians[0][row * P + col])
+              << "pose (" << row << ", " << col << ") trial " << trial;
+        }
+        for (int col = 0; col < K; ++col) {
+          ASSERT_EQ(J_camera[row * (P + K) + P + col], split.jacobians[1][row * K + col])
+              << "intrinsics (" << row << ", " << col << ") trial " << trial;
+        }
+      }
+      if (mask & 2) {
+        ASSERT_EQ(J_point, split.jacobians[2]) << "trial " << trial;
+      }
+    }
+  }
+}
+
+// The joint cost with make_camera_manifold passes ceres::GradientChecker in the tangent space of
+// the camera block (pose tangent + intrinsics, or pose tangent alone with fix_intrinsics).
+TEST_P(CostTest, JointCameraBlockPassesGradientCheckerWithCameraManifold) {
+  const CostCase& c = GetParam();
+  const int K = intrinsics_size(c.camera_model);
+  for (bool fix_intrinsics : {false, true}) {
+    const std::unique_ptr<ceres::Manifold> manifold =
+        make_camera_manifold(c.parameterization, c.update, c.camera_model, fix_intrinsics);
+    const std::vector<const ceres::Manifold*> manifolds = {manifold.get(), nullptr};
+    std::mt19937 rng(kSeed);
+    for (int trial = 0; trial < 10; ++trial) {
+      const Config config = random_config(rng, c, trial);
+      const auto f = make_reprojection_cost(c.parameterization, c.convention, c.camera_model,
+                                            config.observed, CameraBlock::kJoint);
+      ceres::NumericDiffOptions numeric_diff_options;
+      numeric_diff_options.ridders_relative_initial_step_size = 1e-4;
+      const ceres::GradientChecker checker(f.get(), &manifolds, numeric_diff_options);
+      std::vector<double> camera = config.pose;
+      camera.insert(camera.end(), config.intrinsics.begin(), config.intrinsics.end());
+      const double* parameters[2] = {camera.data(), config.p_world.data()};
+      ceres::GradientChecker::ProbeResults results;
+      checker.Probe(parameters, 1e-7, &results);
+      ASSERT_TRUE(results.return_value) << describe(config) << "\n" << results.error_log;
+      const int tangent = pose_tangent_size(c.parameterization) + (fix_intrinsics ? 0 : K);
+      ASSERT_EQ(results.local_jacobians[0].cols(), tangent);
+      for (int b = 0; b < 2; ++b) {
+        ASSERT_LT(testing::relative_error(results.local_jacobians[b],
+                                          results.local_numeric_jacobians[b]),
+                  1e-7)
+            << "block " << b << " fix_intrinsics " << fix_intrinsics << " trial " << trial
+            << "\n"
+            << describe(config);
+      }
+    }
+  }
+}
+
 TEST_P(CostTest, PointInTheCameraPlaneFailsToEvaluate) {
   const CostCase& c = GetParam();
   Config config;
@@ -410,6 +490,12 @@ TEST_P(CostTest, PointInTheCameraPlaneFailsToEvaluate) {
   Vec2 r;
   EXPECT_FALSE(f->Evaluate(parameters, r.data(), nullptr));
   EXPECT_FALSE(evaluate(*f, config).ok);
+  std::vector<double> camera = config.pose;
+  camera.insert(camera.end(), config.intrinsics.begin(), config.intrinsics.end());
+  const double* joint_parameters[2] = {camera.data(), config.p_world.data()};
+  const auto joint = make_reprojection_cost(c.parameterization, c.convention, c.camera_model,
+                                            Vec2::Zero(), CameraBlock::kJoint);
+  EXPECT_FALSE(joint->Evaluate(joint_parameters, r.data(), nullptr));
 }
 
 INSTANTIATE_TEST_SUITE_P(AllCosts, CostTest, ::testing::ValuesIn(all_cases()), case_name);
@@ -451,6 +537,12 @@ TEST(BalAngleAxisError, WorldToCameraIsCeresBundleAdjusterModel) {
     Vec2 r;
     ASSERT_TRUE(error(camera, k, X.data(), r.data()));
     ASSERT_LT(testing::relative_error(r, expected), 1e-12);
+    // The joint block is Ceres' bundle_adjuster camera [aa, t, f, k1, k2].
+    const double camera9[9] = {aa[0], aa[1], aa[2], t[0], t[1], t[2], k[0], k[1], k[2]};
+    const BalAngleAxisError<Convention::kWorldToCamera, CameraBlock::kJoint> joint(observed);
+    Vec2 r_joint;
+    ASSERT_TRUE(joint(camera9, X.data(), r_joint.data()));
+    ASSERT_LT(testing::relative_error(r_joint, expected), 1e-12);
   }
 }
 

@@ -35,6 +35,9 @@ struct BuildOptions {
   std::string loss = "none";                     // none|huber|cauchy|soft_l1
   double loss_scale = 1.0;                       // > 0, in pixels
   bool fix_intrinsics = false;
+  // kJoint (default): one [pose | intrinsics] block per camera, whose manifold is the pose
+  // manifold × Euclidean (or constant) intrinsics. kSplit: separate pose and intrinsics blocks.
+  CameraBlock camera_block = CameraBlock::kJoint;
   std::vector<int> fixed_cameras;  // pose AND intrinsics of these cameras are held constant
   std::vector<int> fixed_points;
 };
@@ -44,6 +47,14 @@ struct BuildOptions {
 // over [x y z | qr qx qy qz] (Ceres' quaternion order is [w x y z], the same as ours).
 std::unique_ptr<ceres::Manifold> make_pose_manifold(Parameterization parameterization,
                                                     UpdateSide update);
+
+// The ceres::Manifold of a joint [pose | intrinsics] camera block: ProductManifold of the pose
+// manifold and EuclideanManifold (SubsetManifold holding all of them constant when
+// fix_intrinsics); for the Euclidean pose parameterizations nullptr, or a SubsetManifold over the
+// whole block holding the intrinsics when fix_intrinsics.
+std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameterization,
+                                                      UpdateSide update, CameraModel camera_model,
+                                                      bool fix_intrinsics);
 
 // Writes the pose block (pose_ambient_size(parameterization) values) of a camera whose
 // world-to-camera transform is T_cam_world: kWorldToCamera stores T_cam_world itself,
@@ -78,19 +89,24 @@ class BaProblem {
   int num_points() const { return num_points_; }
   int num_observations() const { return static_cast<int>(observations_.size()); }
 
-  double* pose_block(int camera) { return &poses_[camera * pose_ambient_size()]; }
-  const double* pose_block(int camera) const { return &poses_[camera * pose_ambient_size()]; }
+  // A camera's storage is [pose | intrinsics], contiguous. pose_block(i) is the pose part; with
+  // kJoint it is also the camera's one ceres parameter block (pose_ambient_size() +
+  // intrinsics_size() values), with kSplit the pose parameter block. intrinsics_block(i) points
+  // into the same storage (its own parameter block with kSplit only).
+  double* pose_block(int camera) { return &cameras_[camera * camera_size()]; }
+  const double* pose_block(int camera) const { return &cameras_[camera * camera_size()]; }
   int pose_ambient_size() const { return se3ba::pose_ambient_size(options_.parameterization); }
   int pose_tangent_size() const { return se3ba::pose_tangent_size(options_.parameterization); }
-  double* intrinsics_block(int camera) { return &intrinsics_[camera * intrinsics_size()]; }
+  double* intrinsics_block(int camera) { return pose_block(camera) + pose_ambient_size(); }
   const double* intrinsics_block(int camera) const {
-    return &intrinsics_[camera * intrinsics_size()];
+    return pose_block(camera) + pose_ambient_size();
   }
   int intrinsics_size() const { return se3ba::intrinsics_size(options_.camera_model); }
+  int camera_size() const { return pose_ambient_size() + intrinsics_size(); }
   double* point_block(int point) { return &points_[3 * point]; }
   const double* point_block(int point) const { return &points_[3 * point]; }
 
-  // Schur ordering: points in group 0 (eliminated first), poses and intrinsics in group 1.
+  // Schur ordering: points in group 0 (eliminated first), camera blocks in group 1.
   void set_ordering(ceres::Solver::Options* options) const;
 
   // Back to BAL storage (world-to-camera angle-axis, f, k1, k2). Pinhole: f = (fx + fy)/2,
@@ -113,11 +129,11 @@ class BaProblem {
   BuildOptions options_;
   int num_cameras_ = 0;
   int num_points_ = 0;
-  std::vector<double> poses_;
-  std::vector<double> intrinsics_;
+  std::vector<double> cameras_;  // num_cameras × [pose | intrinsics]
   std::vector<double> points_;
   std::vector<BalObservation> observations_;  // as given (BAL image coordinates)
-  std::unique_ptr<ceres::Manifold> pose_manifold_;
+  std::unique_ptr<ceres::Manifold> pose_manifold_;    // kSplit: set on the pose blocks
+  std::unique_ptr<ceres::Manifold> camera_manifold_;  // kJoint: set on the camera blocks
   std::unique_ptr<ceres::LossFunction> loss_;
   std::unique_ptr<ceres::Problem> problem_;  // last: destroyed before what it points to
 };

@@ -2,11 +2,14 @@
 // ceres::SizedCostFunction per pose parameterization and convention, plus the autodiff baseline
 // of Ceres' own bundle_adjuster example.
 //
-// Every cost has three parameter blocks, in this order:
+// Every cost has, with CameraBlock::kSplit (the default), three parameter blocks, in this order:
 //   pose        the stored camera block (ambient size, parameterization.h),
 //   intrinsics  BAL [f, k1, k2] (3) or pinhole [fx, fy, cx, cy] (4),
-//   point       [x y z] in the world frame (3),
-// and a 2-vector residual r = predicted − observed, in pixels.
+//   point       [x y z] in the world frame (3);
+// with CameraBlock::kJoint two: camera [pose | intrinsics] (one block, the layout of Ceres'
+// bundle_adjuster) and point. Either way the residual is a 2-vector r = predicted − observed,
+// in pixels, and the values and Jacobians are the same numbers (the joint Jacobian is the split
+// pose and intrinsics Jacobians side by side).
 // Conventions: kWorldToCamera p_cam = D ⊕ p (10.17); kCameraPose p_cam = p ⊖ D (10.20). [Blanco10]
 // Jacobians are with respect to the AMBIENT parameters of each block; for the manifold
 // parameterizations Ceres multiplies them by the manifold's PlusJacobian.
@@ -19,6 +22,7 @@
 #include <ceres/sized_cost_function.h>
 
 #include <memory>
+#include <type_traits>
 
 #include "se3ba/core/types.h"
 #include "se3ba/problems/camera_models.h"
@@ -26,9 +30,16 @@
 
 namespace se3ba {
 
-// Common base: the observation, and the block sizes <pose, intrinsics, point = 3>.
-template <int kPoseSize, int kIntrinsicsSize>
-class ReprojectionCost : public ceres::SizedCostFunction<2, kPoseSize, kIntrinsicsSize, 3> {
+// Block sizes: kSplit <pose, intrinsics, point = 3>; kJoint <pose + intrinsics, point = 3>.
+template <int kPoseSize, int kIntrinsicsSize, CameraBlock B>
+using ReprojectionCostBase =
+    std::conditional_t<B == CameraBlock::kSplit,
+                       ceres::SizedCostFunction<2, kPoseSize, kIntrinsicsSize, 3>,
+                       ceres::SizedCostFunction<2, kPoseSize + kIntrinsicsSize, 3>>;
+
+// Common base: the observation and the block sizes.
+template <int kPoseSize, int kIntrinsicsSize, CameraBlock B>
+class ReprojectionCost : public ReprojectionCostBase<kPoseSize, kIntrinsicsSize, B> {
  public:
   explicit ReprojectionCost(const Vec2& observed) : observed_(observed) {}
   const Vec2& observed() const { return observed_; }
@@ -39,10 +50,10 @@ class ReprojectionCost : public ceres::SizedCostFunction<2, kPoseSize, kIntrinsi
 
 // BAL model, pose [x y z yaw pitch roll] (x + δ update).
 // D ⊕ p: (3.2)-(3.3); p ⊖ D: (4.3).   [Blanco10]
-template <Convention C>
-class BalYPRCost final : public ReprojectionCost<6, 3> {
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+class BalYPRCost final : public ReprojectionCost<6, 3, B> {
  public:
-  using ReprojectionCost::ReprojectionCost;
+  using ReprojectionCost<6, 3, B>::ReprojectionCost;
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 };
@@ -50,10 +61,10 @@ class BalYPRCost final : public ReprojectionCost<6, 3> {
 // BAL model, pose [x y z qr qx qy qz] with q normalized inside the cost, so the Jacobian
 // includes (1.7); used by `quat` (x + δ) and `quat_manifold`. D ⊕ p: (3.8)-(3.10);
 // p ⊖ D: (4.4)-(4.5).   [Blanco10]
-template <Convention C>
-class BalQuatCost final : public ReprojectionCost<7, 3> {
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+class BalQuatCost final : public ReprojectionCost<7, 3, B> {
  public:
-  using ReprojectionCost::ReprojectionCost;
+  using ReprojectionCost<7, 3, B>::ReprojectionCost;
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 };
@@ -61,10 +72,10 @@ class BalQuatCost final : public ReprojectionCost<7, 3> {
 // BAL model, pose vec([R|t]) (12, column-major [r1; r2; r3; t]); used by `se3` and
 // `se3_decoupled`. d(D⊕p)/d vec(D) = [p_x·I, p_y·I, p_z·I, I] (7.14);
 // d(p⊖D)/d vec(D) = [I ⊗ (p − t)ᵀ | −Rᵀ] (7.18).   [Blanco10]
-template <Convention C>
-class BalSE3Cost final : public ReprojectionCost<12, 3> {
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+class BalSE3Cost final : public ReprojectionCost<12, 3, B> {
  public:
-  using ReprojectionCost::ReprojectionCost;
+  using ReprojectionCost<12, 3, B>::ReprojectionCost;
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 };
@@ -73,28 +84,30 @@ class BalSE3Cost final : public ReprojectionCost<12, 3> {
 // normalized (cheaper), R(q) is the homogeneous quadratic form (2.19), so the ambient Jacobian
 // is (3.9) / (4.5) without the (1.7) factor, e.g. with q = [w; v]:
 // d(R(q)·p)/dq = 2·[w·p + v×p | (v·p)·I + v·pᵀ − p·vᵀ − w·[p]×].   [Blanco10]
-template <Convention C>
-class BalSE3QuatCost final : public ReprojectionCost<7, 3> {
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+class BalSE3QuatCost final : public ReprojectionCost<7, 3, B> {
  public:
-  using ReprojectionCost::ReprojectionCost;
+  using ReprojectionCost<7, 3, B>::ReprojectionCost;
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 };
 
 // Pinhole model of Appendix A (intrinsics [fx, fy, cx, cy], camera looks down +z), pose
 // vec([R|t]) (12): h(D⊕p) (A.6)-(A.8) and h(p⊖D) (A.11)-(A.13), w.r.t. vec(D).   [Blanco10]
-template <Convention C>
-class PinholeSE3Cost final : public ReprojectionCost<12, 4> {
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+class PinholeSE3Cost final : public ReprojectionCost<12, 4, B> {
  public:
-  using ReprojectionCost::ReprojectionCost;
+  using ReprojectionCost<12, 4, B>::ReprojectionCost;
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 };
 
-// The autodiff baseline: Ceres' bundle_adjuster SnavelyReprojectionError with the camera split
-// into pose [angle-axis(3), t(3)] and intrinsics [f, k1, k2]. kWorldToCamera: P = R(aa)·X + t
-// (BAL's storage); kCameraPose: the block is the camera pose, P = R(aa)ᵀ·(X − t).
-template <Convention C>
+// The autodiff baseline: Ceres' bundle_adjuster SnavelyReprojectionError. kJoint is that example
+// exactly: camera [angle-axis(3), t(3), f, k1, k2] (9), AutoDiffCostFunction<…, 2, 9, 3>. kSplit
+// splits the camera into pose [angle-axis(3), t(3)] and intrinsics [f, k1, k2].
+// kWorldToCamera: P = R(aa)·X + t (BAL's storage); kCameraPose: the pose part is the camera
+// pose, P = R(aa)ᵀ·(X − t).
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
 class BalAngleAxisError {
  public:
   explicit BalAngleAxisError(const Vec2& observed) : observed_(observed) {}
@@ -117,10 +130,21 @@ class BalAngleAxisError {
     return true;
   }
 
-  // AutoDiffCostFunction<BalAngleAxisError, 2, 6, 3, 3>.
+  // kJoint: camera = [pose(6) | intrinsics(3)].
+  template <typename T>
+  bool operator()(const T* camera, const T* point, T* residuals) const {
+    return (*this)(camera, camera + 6, point, residuals);
+  }
+
+  // AutoDiffCostFunction<BalAngleAxisError, 2, 6, 3, 3> (kSplit) or <…, 2, 9, 3> (kJoint).
   static std::unique_ptr<ceres::CostFunction> create(const Vec2& observed) {
-    return std::make_unique<ceres::AutoDiffCostFunction<BalAngleAxisError, 2, 6, 3, 3>>(
-        new BalAngleAxisError(observed));
+    if constexpr (B == CameraBlock::kSplit) {
+      return std::make_unique<ceres::AutoDiffCostFunction<BalAngleAxisError, 2, 6, 3, 3>>(
+          new BalAngleAxisError(observed));
+    } else {
+      return std::make_unique<ceres::AutoDiffCostFunction<BalAngleAxisError, 2, 9, 3>>(
+          new BalAngleAxisError(observed));
+    }
   }
 
  private:
@@ -130,10 +154,10 @@ class BalAngleAxisError {
 // The cost of one observation for a parameterization, convention and camera model:
 //   se3, se3_decoupled → BalSE3Cost (kBal) / PinholeSE3Cost (kPinhole);  se3_quat → BalSE3QuatCost;
 //   quat, quat_manifold → BalQuatCost;  ypr → BalYPRCost;  angle_axis_autodiff → BalAngleAxisError.
+// in the block layout `camera_block`.
 // Throws InvalidValueError for the pinhole model with a non-matrix parameterization.
-std::unique_ptr<ceres::CostFunction> make_reprojection_cost(Parameterization parameterization,
-                                                            Convention convention,
-                                                            CameraModel camera_model,
-                                                            const Vec2& observed);
+std::unique_ptr<ceres::CostFunction> make_reprojection_cost(
+    Parameterization parameterization, Convention convention, CameraModel camera_model,
+    const Vec2& observed, CameraBlock camera_block = CameraBlock::kSplit);
 
 }  // namespace se3ba

@@ -34,6 +34,12 @@ enum class Parameterization {
 };
 enum class Convention { kWorldToCamera, kCameraPose };
 
+// How a camera enters the ceres::Problem. kJoint: one parameter block [pose | intrinsics] per
+// camera, the layout of Ceres' bundle_adjuster; with a 6-dof pose and BAL intrinsics its tangent
+// is 9, a size Ceres' Schur eliminator has a fixed-size specialization for (<2, 3, 9>).
+// kSplit: two blocks, pose and intrinsics (tangent 6 and 3: the dynamic-size eliminator).
+enum class CameraBlock { kJoint, kSplit };
+
 // Every parameterization, in the order of the enum (for loops in apps and tests).
 inline constexpr Parameterization kAllParameterizations[] = {Parameterization::kSE3,
                                                              Parameterization::kSE3Quat,
@@ -53,6 +59,10 @@ std::string to_string(Parameterization p);
 // Names: world-to-camera, camera-pose.
 Convention parse_convention(const std::string& s);
 std::string to_string(Convention c);
+
+// Names: joint, split.
+CameraBlock parse_camera_block(const std::string& s);
+std::string to_string(CameraBlock b);
 
 // Names: bal, pinhole.
 CameraModel parse_camera_model(const std::string& s);
