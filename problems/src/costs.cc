@@ -305,7 +305,7 @@ std::unique_ptr<ceres::CostFunction> make_cost(Parameterization parameterization
     case Parameterization::kYPR:
       return std::make_unique<BalYPRCost<C, B>>(observed);
     case Parameterization::kAngleAxisAutodiff:
-      return BalAngleAxisError<C, B>::create(observed);
+      return make_angle_axis_autodiff_cost(C, B, observed);
   }
   throw InvalidValueError("unknown parameterization");
 }

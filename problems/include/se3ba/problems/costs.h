@@ -151,6 +151,13 @@ class BalAngleAxisError {
   Vec2 observed_;
 };
 
+// BalAngleAxisError<C, B>::create for a runtime convention and layout. Defined in its own
+// translation unit (costs_autodiff.cc): next to the analytic costs, GCC's unit-growth limit
+// stopped inlining the Jet arithmetic and the baseline ran 2× slower than Ceres' example.
+std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost(Convention convention,
+                                                                   CameraBlock camera_block,
+                                                                   const Vec2& observed);
+
 // The cost of one observation for a parameterization, convention and camera model:
 //   se3, se3_decoupled → BalSE3Cost (kBal) / PinholeSE3Cost (kPinhole);  se3_quat → BalSE3QuatCost;
 //   quat, quat_manifold → BalQuatCost;  ypr → BalYPRCost;  angle_axis_autodiff → BalAngleAxisError.
