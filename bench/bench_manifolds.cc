@@ -1,6 +1,11 @@
 // Manifold Plus, PlusJacobian and RightMultiplyByPlusJacobian of se3ba's SE(3) manifolds against
 // Ceres' ProductManifold<EuclideanManifold<3>, QuaternionManifold> (the usual way Ceres users
-// parameterize a pose), ns per call; fails a benchmark that allocates.
+// parameterize a pose), ns per call; fails a benchmark that allocates. "camera_matrix" and
+// "camera_quat" are the joint camera blocks of BaProblem (make_camera_manifold: Ceres'
+// ProductManifold of the SE(3) manifold and EuclideanManifold<3>): their Plus must not allocate;
+// Ceres' ProductManifold::PlusJacobian does (a FixedArray scratch buffer larger than its inline
+// 32 doubles, and the default RightMultiplyByPlusJacobian), which is reported as "allocs", once
+// per camera per Jacobian evaluation in a solve.
 #include <benchmark/benchmark.h>
 #include <ceres/manifold.h>
 #include <ceres/product_manifold.h>
@@ -14,6 +19,7 @@
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
+#include "se3ba/problems/builder.h"
 
 namespace se3ba::bench {
 namespace {
@@ -24,6 +30,7 @@ struct Case {
   std::unique_ptr<ceres::Manifold> manifold;
   std::vector<double> x;      // kPoses ambient points
   std::vector<double> delta;  // kPoses tangent increments
+  bool allocation_allowed_in_jacobians = false;  // Ceres' ProductManifold (see the top)
 };
 
 std::vector<PoseMat> random_poses() {
@@ -41,13 +48,20 @@ std::vector<PoseMat> random_poses() {
 Case make_case(const std::string& which) {
   Case c;
   const auto poses = random_poses();
+  const bool camera = which.rfind("camera_", 0) == 0;
   if (which == "ceres_product_quat") {
     c.manifold = std::make_unique<
         ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::QuaternionManifold>>();
+  } else if (camera) {
+    c.manifold = make_camera_manifold(
+        which == "camera_matrix" ? Parameterization::kSE3 : Parameterization::kSE3Quat,
+        UpdateSide::kLeft, CameraModel::kBal, false);
+    c.allocation_allowed_in_jacobians = true;
   } else {
     c.manifold = make_se3_manifold(which, UpdateSide::kLeft);
   }
-  const int n = c.manifold->AmbientSize();
+  const int n = c.manifold->AmbientSize() - (camera ? 3 : 0);
+  const double intrinsics[3] = {500.0, -0.1, 0.01};
   for (const auto& T : poses) {
     if (n == 12) {
       const Vec12 v = vec(T);
@@ -61,22 +75,23 @@ Case make_case(const std::string& which) {
         c.x.insert(c.x.end(), p.data(), p.data() + 7);
       }
     }
+    if (camera) c.x.insert(c.x.end(), intrinsics, intrinsics + 3);
   }
   std::mt19937 rng(7);
   std::normal_distribution<double> d(0.0, 1e-2);
-  for (int i = 0; i < kPoses * 6; ++i) c.delta.push_back(d(rng));
+  for (int i = 0; i < kPoses * c.manifold->TangentSize(); ++i) c.delta.push_back(d(rng));
   return c;
 }
 
 void BM_Plus(benchmark::State& state, std::string which) {
   const Case c = make_case(which);
-  const int n = c.manifold->AmbientSize();
+  const int n = c.manifold->AmbientSize(), m = c.manifold->TangentSize();
   std::vector<double> out(n);
   long allocations = 0;
   for (auto _ : state) {
     AllocationCounter counter;
     for (int i = 0; i < kPoses; ++i) {
-      c.manifold->Plus(&c.x[i * n], &c.delta[i * 6], out.data());
+      c.manifold->Plus(&c.x[i * n], &c.delta[i * m], out.data());
       benchmark::DoNotOptimize(out.data());
     }
     allocations += counter.count();
@@ -90,7 +105,7 @@ void BM_Plus(benchmark::State& state, std::string which) {
 void BM_PlusJacobian(benchmark::State& state, std::string which) {
   const Case c = make_case(which);
   const int n = c.manifold->AmbientSize();
-  std::vector<double> J(n * 6);
+  std::vector<double> J(n * c.manifold->TangentSize());
   long allocations = 0;
   for (auto _ : state) {
     AllocationCounter counter;
@@ -103,14 +118,18 @@ void BM_PlusJacobian(benchmark::State& state, std::string which) {
   state.counters["ns_per_call"] =
       benchmark::Counter(static_cast<double>(state.iterations() * kPoses),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  if (allocations != 0) state.SkipWithError("PlusJacobian allocated memory");
+  state.counters["allocs_per_call"] =
+      static_cast<double>(allocations) / static_cast<double>(state.iterations() * kPoses);
+  if (allocations != 0 && !c.allocation_allowed_in_jacobians) {
+    state.SkipWithError("PlusJacobian allocated memory");
+  }
 }
 
 // Two residual rows (one reprojection residual block), as Ceres' evaluator calls it.
 void BM_RightMultiplyByPlusJacobian(benchmark::State& state, std::string which) {
   const Case c = make_case(which);
   const int n = c.manifold->AmbientSize();
-  std::vector<double> ambient(2 * n), tangent(2 * 6);
+  std::vector<double> ambient(2 * n), tangent(2 * c.manifold->TangentSize());
   std::mt19937 rng(3);
   std::normal_distribution<double> d(0.0, 1.0);
   for (double& a : ambient) a = d(rng);
@@ -126,14 +145,19 @@ void BM_RightMultiplyByPlusJacobian(benchmark::State& state, std::string which) 
   state.counters["ns_per_call"] =
       benchmark::Counter(static_cast<double>(state.iterations() * kPoses),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  if (allocations != 0) state.SkipWithError("RightMultiplyByPlusJacobian allocated memory");
+  state.counters["allocs_per_call"] =
+      static_cast<double>(allocations) / static_cast<double>(state.iterations() * kPoses);
+  if (allocations != 0 && !c.allocation_allowed_in_jacobians) {
+    state.SkipWithError("RightMultiplyByPlusJacobian allocated memory");
+  }
 }
 
 }  // namespace
 }  // namespace se3ba::bench
 
 int main(int argc, char** argv) {
-  for (const char* which : {"matrix", "quat", "eigen_quat", "decoupled", "ceres_product_quat"}) {
+  for (const char* which : {"matrix", "quat", "eigen_quat", "decoupled", "ceres_product_quat",
+                            "camera_matrix", "camera_quat"}) {
     benchmark::RegisterBenchmark((std::string("BM_Plus/") + which).c_str(), se3ba::bench::BM_Plus,
                                  std::string(which));
     benchmark::RegisterBenchmark((std::string("BM_PlusJacobian/") + which).c_str(),

@@ -32,10 +32,18 @@ DEFINE_int32(bench_reps, 5, "Runs per candidate (interleaved)");
 DEFINE_string(bench_threads, "1,2", "Thread counts to measure");
 DEFINE_string(bench_parameterizations, "se3,se3_quat,se3_decoupled,quat,quat_manifold,ypr",
               "Candidates (ba_solve defaults); the baseline angle_axis_autodiff is always run");
-DEFINE_double(bench_best_cost, 0, "Best known cost; 0: found by a 500-iteration se3 solve");
+DEFINE_double(bench_best_cost, 0,
+              "Best known cost; 0: found by 500-iteration solves; < 0: not needed (scaling runs: "
+              "no time-to-tolerance figures)");
+DEFINE_int32(bench_iterations, 0,
+             "If > 0, every run (baseline too) stops after this many iterations (scaling runs)");
 DEFINE_string(bench_generate_layout, "ring", "Generated scene layout (no --bench_input)");
 DEFINE_int32(bench_generate_cameras, 50, "Generated scene cameras");
 DEFINE_int32(bench_generate_points, 5000, "Generated scene points");
+DEFINE_double(bench_generate_max_depth, 0,
+              "Generated scene: farthest visible depth, world units (0: 3 x the scene scale of "
+              "10); shorter makes shorter tracks");
+DEFINE_double(bench_generate_k1, 0, "Generated scene radial distortion k1");
 
 namespace se3ba {
 namespace {
@@ -60,7 +68,7 @@ ceres::Solver::Options baseline_options(int threads) {
   o.preconditioner_type = ceres::JACOBI;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  o.max_num_iterations = 50;
+  o.max_num_iterations = FLAGS_bench_iterations > 0 ? FLAGS_bench_iterations : 50;
   o.num_threads = threads;
   return o;
 }
@@ -118,6 +126,8 @@ int run() {
     g.layout = FLAGS_bench_generate_layout;
     g.num_cameras = FLAGS_bench_generate_cameras;
     g.num_points = FLAGS_bench_generate_points;
+    g.max_depth = FLAGS_bench_generate_max_depth;
+    g.k1 = FLAGS_bench_generate_k1;
     scene = generate_scene(g);
     PerturbOptions perturb;
     perturb.rotation_sigma = 1.0;
@@ -131,7 +141,7 @@ int run() {
               scene.num_cameras(), scene.num_points(), scene.num_observations());
 
   double best_cost = FLAGS_bench_best_cost;
-  if (best_cost <= 0) {
+  if (best_cost == 0) {
     ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras());
     o.max_num_iterations = 500;
     o.function_tolerance = 1e-12;
@@ -165,6 +175,7 @@ int run() {
       for (const std::string& c : candidates) {
         ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras());
         o.num_threads = threads;
+        if (FLAGS_bench_iterations > 0) o.max_num_iterations = FLAGS_bench_iterations;
         runs[c].push_back(
             run_once(scene, build_options_from_flags(parse_parameterization(c)), o, best_cost));
       }

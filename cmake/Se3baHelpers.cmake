@@ -9,6 +9,13 @@ endif()
 if(SE3BA_SANITIZE)
   target_compile_options(se3ba_warnings INTERFACE -fsanitize=${SE3BA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(se3ba_warnings INTERFACE -fsanitize=${SE3BA_SANITIZE})
+  if(SE3BA_SANITIZE MATCHES "address")
+    # Under ASan (__SANITIZE_ADDRESS__) Eigen stops trusting glibc's 16-byte-aligned malloc and
+    # frees through its own handmade_aligned_free; Ceres, built without ASan, allocates Eigen
+    # matrices with plain malloc (e.g. GradientChecker::ProbeResults), and freeing those here is a
+    # heap-buffer-overflow. Keep Ceres' convention (glibc x86-64 malloc is 16-byte aligned).
+    target_compile_definitions(se3ba_warnings INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
 endif()
 target_compile_definitions(se3ba_warnings INTERFACE $<$<CONFIG:Debug>:EIGEN_INITIALIZE_MATRICES_BY_NAN>)
 

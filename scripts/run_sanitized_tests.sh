@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Builds se3ba with AddressSanitizer + UndefinedBehaviorSanitizer (-DSE3BA_SANITIZE, wired into
 # the private se3ba_warnings target) in a separate build directory and runs the ctest suite under
-# them, except the benchmarks, the real-data runs and the consumer builds (labels bench,
-# apps_real, consumer: slow, and the consumer projects do not use the sanitizer flags).
+# them, all but the benchmarks and the consumer builds (labels bench, consumer: the consumer
+# projects are separate CMake builds that do not use the sanitizer flags). CI runs this.
 #   scripts/run_sanitized_tests.sh [extra ctest arguments, e.g. -L robustness]
 # Environment: BUILD_DIR (default build-asan), JOBS (default nproc), SANITIZERS (default
 # address,undefined).
@@ -21,5 +21,5 @@ cmake --build "$BUILD_DIR" -j"$JOBS"
 # LeakSanitizer cannot run under ptrace-restricted containers; it stays on where it works.
 export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$JOBS" -LE 'bench|apps_real|consumer' \
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$JOBS" -LE 'bench|consumer' \
   --timeout 1800 "$@"

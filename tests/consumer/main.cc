@@ -2,8 +2,11 @@
 // `// [readme:NAME]` and `// [/readme:NAME]` are quoted verbatim in the top-level README (a test
 // checks they match), so the README's embedding examples are compiled and run.
 #include <ceres/ceres.h>
+#include <ceres/product_manifold.h>
 #include <ceres/rotation.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -91,6 +94,52 @@ bool solve_world_to_camera(const Scene& s, std::mt19937& rng) {
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   std::printf("world-to-camera: %s\n", summary.BriefReport().c_str());
+  return summary.IsSolutionUsable() && summary.final_cost < 1e-12;
+}
+
+// The same problem in Ceres' bundle_adjuster layout: one block per camera, [vec([R|t]) | f k1 k2],
+// whose manifold is SE(3) × R³ (Schur elimination gets Ceres' fixed-size <2, 3, 9> path).
+bool solve_joint_camera_block(const Scene& s, std::mt19937& rng) {
+  std::normal_distribution<double> n(0.0, 0.05);
+  std::vector<std::array<double, 15>> cameras;
+  for (size_t c = 0; c < s.T_cam_world.size(); ++c) {
+    se3ba::Vec6 eps;
+    for (int k = 0; k < 6; ++k) eps[k] = c == 0 ? 0.0 : n(rng);
+    const se3ba::Vec12 pose = se3ba::vec(se3ba::compose(se3ba::se3_exp(eps), s.T_cam_world[c]));
+    std::array<double, 15> camera;
+    std::copy(pose.data(), pose.data() + 12, camera.begin());
+    std::copy(s.intrinsics[c].begin(), s.intrinsics[c].end(), camera.begin() + 12);
+    cameras.push_back(camera);
+  }
+  std::vector<se3ba::Vec3> points = s.p_world;
+  for (size_t j = 1; j < points.size(); ++j) points[j] += se3ba::Vec3(n(rng), n(rng), n(rng));
+
+  // [readme:embed-joint-camera-block]
+  using CameraManifold = ceres::ProductManifold<se3ba::SE3Manifold, ceres::EuclideanManifold<3>>;
+  ceres::Problem problem;
+  for (int c = 0; c < 3; ++c) {
+    double* camera = cameras[c].data();  // [vec([R|t]) of T_cam_world | f k1 k2], 15 doubles
+    for (int j = 0; j < static_cast<int>(points.size()); ++j) {
+      problem.AddResidualBlock(
+          new se3ba::BalSE3Cost<se3ba::Convention::kWorldToCamera, se3ba::CameraBlock::kJoint>(
+              observe(s, c, j)),
+          nullptr, camera, points[j].data());
+    }
+    problem.SetManifold(camera, new CameraManifold);  // tangent [ε (6) | δf δk1 δk2]
+  }
+  // [/readme:embed-joint-camera-block]
+  problem.SetParameterBlockConstant(cameras[0].data());
+  problem.SetParameterBlockConstant(points[0].data());
+
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_SCHUR;
+  options.max_num_iterations = 100;
+  options.function_tolerance = 1e-14;
+  options.gradient_tolerance = 1e-14;
+  options.parameter_tolerance = 1e-14;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  std::printf("joint camera block: %s\n", summary.BriefReport().c_str());
   return summary.IsSolutionUsable() && summary.final_cost < 1e-12;
 }
 
@@ -186,6 +235,7 @@ int main() {
   const Scene scene = make_scene(rng);
   bool ok = solve_world_to_camera(scene, rng);
   ok = solve_camera_pose(scene, rng) && ok;
+  ok = solve_joint_camera_block(scene, rng) && ok;
   ok = solve_eigen_quat_alignment(rng) && ok;
   std::printf("%s\n", ok ? "consumer: OK" : "consumer: FAILED");
   return ok ? 0 : 1;

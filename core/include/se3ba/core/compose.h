@@ -18,7 +18,7 @@ namespace se3ba {
 // ∂(R(q)·a)/∂q (3×4) of the (2.19) matrix at q, without normalization:
 // 2·[qr·a + v×a | (vᵀa)·I + v·aᵀ − a·vᵀ − qr·[a]×],  v = [qx qy qz].   [Blanco10, (3.9)]
 template <typename T>
-MatT<T, 3, 4> quat_rotate_jacobian(const QuatT<T>& q, const Vec3T<T>& a) {
+inline MatT<T, 3, 4> quat_rotate_jacobian(const QuatT<T>& q, const Vec3T<T>& a) {
   const Vec3T<T> v = q.template tail<3>();
   MatT<T, 3, 4> J;
   J.col(0) = T(2) * (q[0] * a + v.cross(a));
@@ -30,7 +30,7 @@ MatT<T, 3, 4> quat_rotate_jacobian(const QuatT<T>& q, const Vec3T<T>& a) {
 // ∂(R(q)ᵀ·b)/∂q (3×4) of the (2.19) matrix at q, without normalization:
 // 2·[qr·b − v×b | (vᵀb)·I + v·bᵀ − b·vᵀ + qr·[b]×].   [Blanco10, (4.5) corrected: see errata]
 template <typename T>
-MatT<T, 3, 4> quat_rotate_inverse_jacobian(const QuatT<T>& q, const Vec3T<T>& b) {
+inline MatT<T, 3, 4> quat_rotate_inverse_jacobian(const QuatT<T>& q, const Vec3T<T>& b) {
   const Vec3T<T> v = q.template tail<3>();
   MatT<T, 3, 4> J;
   J.col(0) = T(2) * (q[0] * b - v.cross(b));
@@ -42,9 +42,9 @@ MatT<T, 3, 4> quat_rotate_inverse_jacobian(const QuatT<T>& q, const Vec3T<T>& b)
 // p ⊕ a = R(yaw, pitch, roll)·a + t.  J_out_p = [I₃ | ∂R/∂yaw·a  ∂R/∂pitch·a  ∂R/∂roll·a] (3.2),
 // J_out_a = R (3.3).   [Blanco10, (3.2)-(3.3)]
 template <typename T>
-Vec3T<T> compose_point(const PoseYPRT<T>& p, const Vec3T<T>& a,
-                       detail::NoDeduce<MatT<T, 3, 6>>* J_out_p = nullptr,
-                       detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr) {
+inline Vec3T<T> compose_point(const PoseYPRT<T>& p, const Vec3T<T>& a,
+                              detail::NoDeduce<MatT<T, 3, 6>>* J_out_p = nullptr,
+                              detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr) {
   const Mat3T<T> R = ypr_to_rotation(p[3], p[4], p[5]);
   if (J_out_p) {
     Mat3T<T> dy, dp, dr;
@@ -60,9 +60,9 @@ Vec3T<T> compose_point(const PoseYPRT<T>& p, const Vec3T<T>& a,
 
 // p ⊕ a = R(q/|q|)·a + t.  J_out_p = [I₃ | ∂(R(q')a)/∂q'·(1.7)] (3.8)-(3.9), J_out_a = R (3.10).
 template <typename T>
-Vec3T<T> compose_point(const PoseQuatT<T>& p, const Vec3T<T>& a,
-                       detail::NoDeduce<MatT<T, 3, 7>>* J_out_p = nullptr,
-                       detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr) {
+inline Vec3T<T> compose_point(const PoseQuatT<T>& p, const Vec3T<T>& a,
+                              detail::NoDeduce<MatT<T, 3, 7>>* J_out_p = nullptr,
+                              detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr) {
   Mat4T<T> J_qn_q;
   const QuatT<T> q = quat_normalize(QuatT<T>(p.template tail<4>()), J_out_p ? &J_qn_q : nullptr);
   const Mat3T<T> R = quat_to_rotation(q);
@@ -76,9 +76,9 @@ Vec3T<T> compose_point(const PoseQuatT<T>& p, const Vec3T<T>& a,
 
 // a ⊖ p = Rᵀ·(a − t).  J_out_a = Rᵀ, J_out_p = [−Rᵀ | ∂Rᵀ/∂ang·(a − t)].   [Blanco10, (4.3)]
 template <typename T>
-Vec3T<T> inverse_compose_point(const Vec3T<T>& a, const PoseYPRT<T>& p,
-                               detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr,
-                               detail::NoDeduce<MatT<T, 3, 6>>* J_out_p = nullptr) {
+inline Vec3T<T> inverse_compose_point(const Vec3T<T>& a, const PoseYPRT<T>& p,
+                                      detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr,
+                                      detail::NoDeduce<MatT<T, 3, 6>>* J_out_p = nullptr) {
   const Mat3T<T> R = ypr_to_rotation(p[3], p[4], p[5]);
   const Vec3T<T> d = a - p.template head<3>();
   if (J_out_p) {
@@ -96,9 +96,9 @@ Vec3T<T> inverse_compose_point(const Vec3T<T>& a, const PoseYPRT<T>& p,
 // a ⊖ p = R(q/|q|)ᵀ·(a − t).  J_out_a = Rᵀ, J_out_p = [−Rᵀ | ∂(R(q')ᵀ(a−t))/∂q'·(1.7)].
 // [Blanco10, (4.4)-(4.5)]
 template <typename T>
-Vec3T<T> inverse_compose_point(const Vec3T<T>& a, const PoseQuatT<T>& p,
-                               detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr,
-                               detail::NoDeduce<MatT<T, 3, 7>>* J_out_p = nullptr) {
+inline Vec3T<T> inverse_compose_point(const Vec3T<T>& a, const PoseQuatT<T>& p,
+                                      detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr,
+                                      detail::NoDeduce<MatT<T, 3, 7>>* J_out_p = nullptr) {
   Mat4T<T> J_qn_q;
   const QuatT<T> q = quat_normalize(QuatT<T>(p.template tail<4>()), J_out_p ? &J_qn_q : nullptr);
   const Mat3T<T> R = quat_to_rotation(q);
@@ -116,9 +116,9 @@ Vec3T<T> inverse_compose_point(const Vec3T<T>& a, const PoseQuatT<T>& p,
 // ∂ypr/∂ypr1 = ∂ypr/∂q·Q_R(q2)·∂q1/∂ypr1,  ∂ypr/∂ypr2 = ∂ypr/∂q·Q_L(q1)·∂q2/∂ypr2.
 // Not differentiable where the result is gimbal-locked (see quat_to_ypr).   [Blanco10, §5.1]
 template <typename T>
-PoseYPRT<T> compose(const PoseYPRT<T>& p1, const PoseYPRT<T>& p2,
-                    detail::NoDeduce<MatT<T, 6, 6>>* J_p_p1 = nullptr,
-                    detail::NoDeduce<MatT<T, 6, 6>>* J_p_p2 = nullptr) {
+inline PoseYPRT<T> compose(const PoseYPRT<T>& p1, const PoseYPRT<T>& p2,
+                           detail::NoDeduce<MatT<T, 6, 6>>* J_p_p1 = nullptr,
+                           detail::NoDeduce<MatT<T, 6, 6>>* J_p_p2 = nullptr) {
   const QuatT<T> q1 = ypr_to_quat(p1[3], p1[4], p1[5]);
   const QuatT<T> q2 = ypr_to_quat(p2[3], p2[4], p2[5]);
   Mat4T<T> J_q_q1, J_q_q2;
@@ -150,9 +150,9 @@ PoseYPRT<T> compose(const PoseYPRT<T>& p1, const PoseYPRT<T>& p2,
 // J_p_p1 = [I₃ ∂(R(q1')t2)/∂q1'·(1.7); 0 ±Q_R(q2')·(1.7)],
 // J_p_p2 = [0 R(q1') 0 ; 0 0 ±Q_L(q1')·(1.7)] (columns t2, q2), sign of the canonicalization.
 template <typename T>
-PoseQuatT<T> compose(const PoseQuatT<T>& p1, const PoseQuatT<T>& p2,
-                     detail::NoDeduce<MatT<T, 7, 7>>* J_p_p1 = nullptr,
-                     detail::NoDeduce<MatT<T, 7, 7>>* J_p_p2 = nullptr) {
+inline PoseQuatT<T> compose(const PoseQuatT<T>& p1, const PoseQuatT<T>& p2,
+                            detail::NoDeduce<MatT<T, 7, 7>>* J_p_p1 = nullptr,
+                            detail::NoDeduce<MatT<T, 7, 7>>* J_p_p2 = nullptr) {
   Mat4T<T> J_q1n, J_q2n;
   const QuatT<T> q1 = quat_normalize(QuatT<T>(p1.template tail<4>()), &J_q1n);
   const QuatT<T> q2 = quat_normalize(QuatT<T>(p2.template tail<4>()), &J_q2n);
@@ -179,7 +179,8 @@ PoseQuatT<T> compose(const PoseQuatT<T>& p1, const PoseQuatT<T>& p2,
 // ⊖p = [−Rᵀ·t; ypr(Rᵀ)].  Angle block chained through quaternions: ∂ypr/∂q·diag(1,−1,−1,−1)·
 // ∂q/∂ypr (2.12), (6.3)-(6.4), (2.8); translation block [−Rᵀ | −∂Rᵀ/∂ang·t].  [Blanco10, §6.1]
 template <typename T>
-PoseYPRT<T> inverse(const PoseYPRT<T>& p, detail::NoDeduce<MatT<T, 6, 6>>* J_inv_p = nullptr) {
+inline PoseYPRT<T> inverse(const PoseYPRT<T>& p,
+                           detail::NoDeduce<MatT<T, 6, 6>>* J_inv_p = nullptr) {
   MatT<T, 3, 6> J_t_p;
   const Vec3T<T> t_inv = inverse_compose_point(
       Vec3T<T>(Vec3T<T>::Zero()), p, static_cast<Mat3T<T>*>(nullptr), J_inv_p ? &J_t_p : nullptr);
@@ -200,7 +201,8 @@ PoseYPRT<T> inverse(const PoseYPRT<T>& p, detail::NoDeduce<MatT<T, 6, 6>>* J_inv
 // ⊖p = [−R(q')ᵀ·t; canonical(q'*)], q' = q/|q|.   [Blanco10, (6.3)-(6.4)]
 // J_inv_p = [−Rᵀ  −∂(R(q')ᵀt)/∂q'·(1.7); 0  ±diag(1,−1,−1,−1)·(1.7)].
 template <typename T>
-PoseQuatT<T> inverse(const PoseQuatT<T>& p, detail::NoDeduce<MatT<T, 7, 7>>* J_inv_p = nullptr) {
+inline PoseQuatT<T> inverse(const PoseQuatT<T>& p,
+                            detail::NoDeduce<MatT<T, 7, 7>>* J_inv_p = nullptr) {
   Mat4T<T> J_qn_q, J_qc_q;
   const QuatT<T> q = quat_normalize(QuatT<T>(p.template tail<4>()), &J_qn_q);
   const QuatT<T> q_inv = quat_canonical(quat_conjugate(q), &J_qc_q);

@@ -22,7 +22,7 @@ constexpr double kGimbalLockCos = 1e-12;
 namespace detail {
 
 template <typename T>
-T wrap_angle(T a) {  // (−2π, 2π] → (−π, π]; the inputs here are sums of two atan2 values
+inline T wrap_angle(T a) {  // (−2π, 2π] → (−π, π]; the inputs here are sums of two atan2 values
   const T pi(M_PI);
   if (a > pi) a -= T(2) * pi;
   if (a <= -pi) a += T(2) * pi;
@@ -33,7 +33,7 @@ T wrap_angle(T a) {  // (−2π, 2π] → (−π, π]; the inputs here are sums 
 
 // R = Rz(yaw)·Ry(pitch)·Rx(roll).   [Blanco10, (2.15)-(2.18)]
 template <typename T>
-Mat3T<T> ypr_to_rotation(const T& yaw, const T& pitch, const T& roll) {
+inline Mat3T<T> ypr_to_rotation(const T& yaw, const T& pitch, const T& roll) {
   using std::cos;
   using std::sin;
   const T cy = cos(yaw), sy = sin(yaw), cp = cos(pitch), sp = sin(pitch), cr = cos(roll),
@@ -47,10 +47,10 @@ Mat3T<T> ypr_to_rotation(const T& yaw, const T& pitch, const T& roll) {
 
 // ∂R/∂yaw, ∂R/∂pitch, ∂R/∂roll of (2.18), each filled only if non-null.
 template <typename T>
-void ypr_to_rotation_derivatives(const T& yaw, const T& pitch, const T& roll,
-                                 detail::NoDeduce<Mat3T<T>>* dR_dyaw,
-                                 detail::NoDeduce<Mat3T<T>>* dR_dpitch = nullptr,
-                                 detail::NoDeduce<Mat3T<T>>* dR_droll = nullptr) {
+inline void ypr_to_rotation_derivatives(const T& yaw, const T& pitch, const T& roll,
+                                        detail::NoDeduce<Mat3T<T>>* dR_dyaw,
+                                        detail::NoDeduce<Mat3T<T>>* dR_dpitch = nullptr,
+                                        detail::NoDeduce<Mat3T<T>>* dR_droll = nullptr) {
   using std::cos;
   using std::sin;
   const T cy = cos(yaw), sy = sin(yaw), cp = cos(pitch), sp = sin(pitch), cr = cos(roll),
@@ -69,7 +69,7 @@ void ypr_to_rotation_derivatives(const T& yaw, const T& pitch, const T& roll,
 
 // Quaternion of yaw-pitch-roll angles (no sign change: qr may be < 0).   [Blanco10, (2.3)-(2.6)]
 template <typename T>
-QuatT<T> ypr_to_quat(const T& yaw, const T& pitch, const T& roll) {
+inline QuatT<T> ypr_to_quat(const T& yaw, const T& pitch, const T& roll) {
   using std::cos;
   using std::sin;
   const T cy = cos(yaw / T(2)), sy = sin(yaw / T(2)), cp = cos(pitch / T(2)),
@@ -82,7 +82,7 @@ QuatT<T> ypr_to_quat(const T& yaw, const T& pitch, const T& roll) {
 
 // ∂q/∂[yaw pitch roll] of ypr_to_quat (4×3): the lower-right block of (2.8).
 template <typename T>
-MatT<T, 4, 3> ypr_to_quat_jacobian(const T& yaw, const T& pitch, const T& roll) {
+inline MatT<T, 4, 3> ypr_to_quat_jacobian(const T& yaw, const T& pitch, const T& roll) {
   using std::cos;
   using std::sin;
   const T cy = cos(yaw / T(2)), sy = sin(yaw / T(2)), cp = cos(pitch / T(2)),
@@ -114,7 +114,8 @@ MatT<T, 4, 3> ypr_to_quat_jacobian(const T& yaw, const T& pitch, const T& roll) 
 // J_ypr_q is the derivative of the branch formula: yaw row d(2θ∓)/dq·(1.7), pitch and roll rows
 // zero.  Near lock the yaw and roll rows grow like 1/cos χ.
 template <typename T>
-Vec3T<T> quat_to_ypr(const QuatT<T>& q_in, detail::NoDeduce<MatT<T, 3, 4>>* J_ypr_q = nullptr) {
+inline Vec3T<T> quat_to_ypr(const QuatT<T>& q_in,
+                            detail::NoDeduce<MatT<T, 3, 4>>* J_ypr_q = nullptr) {
   using std::atan2;
   using std::sqrt;
   using Row4 = MatT<T, 1, 4>;
@@ -164,14 +165,15 @@ Vec3T<T> quat_to_ypr(const QuatT<T>& q_in, detail::NoDeduce<MatT<T, 3, 4>>* J_yp
 // reconstructed matrix is off by ~ε/cos χ), the half-angle form does not.
 // Precondition: R a rotation (use checked_pose_matrix for untrusted input).
 template <typename T>
-Vec3T<T> rotation_to_ypr(const Mat3T<T>& R) {
+inline Vec3T<T> rotation_to_ypr(const Mat3T<T>& R) {
   return quat_to_ypr(rotation_to_quat(R));
 }
 
 // 3D+YPR → 3D+Quat, canonical (qr >= 0).  J_q_ypr (7×6) = [I₃ 0; 0 ±∂q/∂ypr] (2.8), its
 // sign following the canonicalization.   [Blanco10, (2.3)-(2.8)]
 template <typename T>
-PoseQuatT<T> to_quat(const PoseYPRT<T>& p, detail::NoDeduce<MatT<T, 7, 6>>* J_q_ypr = nullptr) {
+inline PoseQuatT<T> to_quat(const PoseYPRT<T>& p,
+                            detail::NoDeduce<MatT<T, 7, 6>>* J_q_ypr = nullptr) {
   const QuatT<T> q_raw = ypr_to_quat(p[3], p[4], p[5]);
   Mat4T<T> J_qc_q;
   const QuatT<T> q = quat_canonical(q_raw, &J_qc_q);
@@ -188,7 +190,8 @@ PoseQuatT<T> to_quat(const PoseYPRT<T>& p, detail::NoDeduce<MatT<T, 7, 6>>* J_q_
 // 3D+Quat → 3D+YPR (q normalized first).  J_ypr_q (6×7) = [I₃ 0; 0 ∂ypr/∂q·(1.7)]
 // (2.12)-(2.13); see quat_to_ypr for the gimbal-lock case.   [Blanco10, (2.9)-(2.13)]
 template <typename T>
-PoseYPRT<T> to_ypr(const PoseQuatT<T>& p, detail::NoDeduce<MatT<T, 6, 7>>* J_ypr_q = nullptr) {
+inline PoseYPRT<T> to_ypr(const PoseQuatT<T>& p,
+                          detail::NoDeduce<MatT<T, 6, 7>>* J_ypr_q = nullptr) {
   MatT<T, 3, 4> J_ang_q;
   const Vec3T<T> ypr = quat_to_ypr(QuatT<T>(p.template tail<4>()), J_ypr_q ? &J_ang_q : nullptr);
   PoseYPRT<T> out;
@@ -203,7 +206,7 @@ PoseYPRT<T> to_ypr(const PoseQuatT<T>& p, detail::NoDeduce<MatT<T, 6, 7>>* J_ypr
 
 // [R(yaw, pitch, roll) | t].   [Blanco10, (2.14), (2.18)]
 template <typename T>
-PoseMatT<T> to_matrix(const PoseYPRT<T>& p) {
+inline PoseMatT<T> to_matrix(const PoseYPRT<T>& p) {
   PoseMatT<T> m;
   m << ypr_to_rotation(p[3], p[4], p[5]), p.template head<3>();
   return m;
@@ -211,7 +214,7 @@ PoseMatT<T> to_matrix(const PoseYPRT<T>& p) {
 
 // [R(q/|q|) | t].   [Blanco10, (2.19)]
 template <typename T>
-PoseMatT<T> to_matrix(const PoseQuatT<T>& p) {
+inline PoseMatT<T> to_matrix(const PoseQuatT<T>& p) {
   PoseMatT<T> m;
   m << quat_to_rotation(quat_normalize(QuatT<T>(p.template tail<4>()))), p.template head<3>();
   return m;
@@ -219,7 +222,7 @@ PoseMatT<T> to_matrix(const PoseQuatT<T>& p) {
 
 // [t; rotation_to_ypr(R)].   [Blanco10, (2.20)-(2.23)]
 template <typename T>
-PoseYPRT<T> to_ypr(const PoseMatT<T>& m) {
+inline PoseYPRT<T> to_ypr(const PoseMatT<T>& m) {
   PoseYPRT<T> out;
   out << m.template block<3, 1>(0, 3), rotation_to_ypr(Mat3T<T>(m.template block<3, 3>(0, 0)));
   return out;
@@ -227,7 +230,7 @@ PoseYPRT<T> to_ypr(const PoseMatT<T>& m) {
 
 // [t; Shepperd quaternion of R], qr >= 0.
 template <typename T>
-PoseQuatT<T> to_quat(const PoseMatT<T>& m) {
+inline PoseQuatT<T> to_quat(const PoseMatT<T>& m) {
   PoseQuatT<T> out;
   out << m.template block<3, 1>(0, 3), rotation_to_quat(Mat3T<T>(m.template block<3, 3>(0, 0)));
   return out;
@@ -235,7 +238,7 @@ PoseQuatT<T> to_quat(const PoseMatT<T>& m) {
 
 // The 4×4 homogeneous matrix [R t; 0 0 0 1].   [Blanco10, (2.14)]
 template <typename T>
-Mat4T<T> to_homogeneous(const PoseMatT<T>& m) {
+inline Mat4T<T> to_homogeneous(const PoseMatT<T>& m) {
   Mat4T<T> h = Mat4T<T>::Identity();
   h.template topRows<3>() = m;
   return h;

@@ -41,7 +41,7 @@ constexpr double kTaylorThetaSq = 0.25;
 
 // c[0] + x·(c[1] + x·(c[2] + …))
 template <typename T, std::size_t N>
-T horner(const T& x, const std::array<double, N>& c) {
+inline T horner(const T& x, const std::array<double, N>& c) {
   T r(c[N - 1]);
   for (std::size_t i = N - 1; i-- > 0;) r = r * x + c[i];
   return r;
@@ -49,7 +49,7 @@ T horner(const T& x, const std::array<double, N>& c) {
 
 // sinθ/θ = Σ (−1)^k x^k/(2k+1)!   [Blanco10, (9.15)]
 template <typename T>
-T sinc(const T& theta_sq) {
+inline T sinc(const T& theta_sq) {
   using std::sin;
   using std::sqrt;
   static constexpr std::array<double, 8> kC = {1.0,
@@ -67,7 +67,7 @@ T sinc(const T& theta_sq) {
 
 // (1 − cosθ)/θ² = Σ (−1)^k x^k/(2k+2)!   [Blanco10, (9.15), (9.22)]
 template <typename T>
-T one_minus_cos_over_sq(const T& theta_sq) {
+inline T one_minus_cos_over_sq(const T& theta_sq) {
   using std::sin;
   using std::sqrt;
   static constexpr std::array<double, 8> kC = {
@@ -81,7 +81,7 @@ T one_minus_cos_over_sq(const T& theta_sq) {
 
 // (θ − sinθ)/θ³ = Σ_{k≥1} (−1)^(k+1) x^(k−1)/(2k+1)!   [Blanco10, (9.22)]
 template <typename T>
-T theta_minus_sin_over_cube(const T& theta_sq) {
+inline T theta_minus_sin_over_cube(const T& theta_sq) {
   using std::sin;
   using std::sqrt;
   static constexpr std::array<double, 7> kC = {
@@ -95,7 +95,7 @@ T theta_minus_sin_over_cube(const T& theta_sq) {
 // (1 − (θ/2)·cot(θ/2))/θ² = Σ_{k≥1} |B_2k|/(2k)!·x^(k−1) (Bernoulli numbers), the [ω]×²
 // coefficient of J_l⁻¹. Valid for θ < 2π.   [Sola18, App. B], [Barfoot17, §7.1.5]
 template <typename T>
-T jl_inverse_coeff(const T& theta_sq) {
+inline T jl_inverse_coeff(const T& theta_sq) {
   using std::cos;
   using std::sin;
   using std::sqrt;
@@ -111,7 +111,7 @@ T jl_inverse_coeff(const T& theta_sq) {
 
 // (θ² + 2cosθ − 2)/(2θ⁴) = Σ_{k≥2} (−1)^k x^(k−2)/(2k)!   [Barfoot17, §7.1.5]
 template <typename T>
-T q_coeff3(const T& theta_sq) {
+inline T q_coeff3(const T& theta_sq) {
   using std::cos;
   using std::sqrt;
   static constexpr std::array<double, 7> kC = {
@@ -124,7 +124,7 @@ T q_coeff3(const T& theta_sq) {
 
 // (2θ + θcosθ − 3sinθ)/(2θ⁵) = Σ_{k≥2} (−1)^k (k−1) x^(k−2)/(2k+1)!   [Barfoot17, §7.1.5]
 template <typename T>
-T q_coeff4(const T& theta_sq) {
+inline T q_coeff4(const T& theta_sq) {
   using std::cos;
   using std::sin;
   using std::sqrt;
@@ -139,7 +139,7 @@ T q_coeff4(const T& theta_sq) {
 
 // asin(x)/x = 1 + x²/6 + 3x⁴/40 + 5x⁶/112 + 35x⁸/1152 (used by so3_log for θ → 0, x = sinθ).
 template <typename T>
-T asin_over_x(const T& x_sq) {
+inline T asin_over_x(const T& x_sq) {
   const T& y = x_sq;
   return T(1.0) +
          y * (T(1.0 / 6.0) + y * (T(3.0 / 40.0) + y * (T(5.0 / 112.0) + y * T(35.0 / 1152.0))));
@@ -149,7 +149,7 @@ T asin_over_x(const T& x_sq) {
 
 // [w]× : the skew-symmetric matrix with [w]×·a = w × a   [Blanco10, (9.7)]
 template <typename T>
-Mat3T<T> hat(const Vec3T<T>& w) {
+inline Mat3T<T> hat(const Vec3T<T>& w) {
   Mat3T<T> W;
   W << T(0.0), -w[2], w[1],  //
       w[2], T(0.0), -w[0],   //
@@ -159,13 +159,13 @@ Mat3T<T> hat(const Vec3T<T>& w) {
 
 // Inverse of hat (reads the lower-triangle entries; W must be skew-symmetric)   [Blanco10, (9.7)]
 template <typename T>
-Vec3T<T> vee(const Mat3T<T>& W) {
+inline Vec3T<T> vee(const Mat3T<T>& W) {
   return Vec3T<T>(W(2, 1), W(0, 2), W(1, 0));
 }
 
 // A(v) = [[ω]× t; 0 0] for v = [t; ω]   [Blanco10, (9.18)-(9.19)]
 template <typename T>
-Mat4T<T> hat_se3(const Vec6T<T>& v) {
+inline Mat4T<T> hat_se3(const Vec6T<T>& v) {
   Mat4T<T> X = Mat4T<T>::Zero();
   X.template topLeftCorner<3, 3>() = hat<T>(v.template tail<3>());
   X.template topRightCorner<3, 1>() = v.template head<3>();
@@ -174,7 +174,7 @@ Mat4T<T> hat_se3(const Vec6T<T>& v) {
 
 // Inverse of hat_se3: v = [t; ω]   [Blanco10, (9.18)-(9.19)]
 template <typename T>
-Vec6T<T> vee_se3(const Mat4T<T>& X) {
+inline Vec6T<T> vee_se3(const Mat4T<T>& X) {
   Vec6T<T> v;
   v.template head<3>() = X.template topRightCorner<3, 1>();
   v.template tail<3>() = vee<T>(Mat3T<T>(X.template topLeftCorner<3, 3>()));
@@ -183,7 +183,7 @@ Vec6T<T> vee_se3(const Mat4T<T>& X) {
 
 // Rodrigues: e^[ω]× = I + (sinθ/θ)[ω]× + ((1−cosθ)/θ²)[ω]×²   [Blanco10, (9.15)]
 template <typename T>
-Mat3T<T> so3_exp(const Vec3T<T>& w) {
+inline Mat3T<T> so3_exp(const Vec3T<T>& w) {
   const T theta_sq = w.squaredNorm();
   const Mat3T<T> W = hat<T>(w);
   return Mat3T<T>::Identity() + lie_detail::sinc(theta_sq) * W +
@@ -196,7 +196,7 @@ Mat3T<T> so3_exp(const Vec3T<T>& w) {
 //   θ > π/2: n from the symmetric part, (R + Rᵀ)/2 − c·I = (1 − c)·n·nᵀ (largest diagonal),
 //            sign from n·s ≥ 0, θ = atan2(n·s, c). At θ = π either sign is correct.
 template <typename T>
-Vec3T<T> so3_log(const Mat3T<T>& R) {
+inline Vec3T<T> so3_log(const Mat3T<T>& R) {
   using std::atan2;
   using std::sqrt;
   const Vec3T<T> s(T(0.5) * (R(2, 1) - R(1, 2)), T(0.5) * (R(0, 2) - R(2, 0)),
@@ -225,7 +225,7 @@ Vec3T<T> so3_log(const Mat3T<T>& R) {
 // J_l(ω) = I + ((1−cosθ)/θ²)[ω]× + ((θ−sinθ)/θ³)[ω]×²  (= V of [Blanco10, (9.22)])
 // exp(ω + δ) ≈ exp(J_l(ω)·δ)·exp(ω)   [Sola18, App. B], [Barfoot17, §7.1.5]
 template <typename T>
-Mat3T<T> so3_left_jacobian(const Vec3T<T>& w) {
+inline Mat3T<T> so3_left_jacobian(const Vec3T<T>& w) {
   const T theta_sq = w.squaredNorm();
   const Mat3T<T> W = hat<T>(w);
   return Mat3T<T>::Identity() + lie_detail::one_minus_cos_over_sq(theta_sq) * W +
@@ -234,7 +234,7 @@ Mat3T<T> so3_left_jacobian(const Vec3T<T>& w) {
 
 // J_l(ω)⁻¹ = I − ½[ω]× + ((1 − (θ/2)cot(θ/2))/θ²)[ω]×², θ < 2π   [Sola18, App. B]
 template <typename T>
-Mat3T<T> so3_left_jacobian_inverse(const Vec3T<T>& w) {
+inline Mat3T<T> so3_left_jacobian_inverse(const Vec3T<T>& w) {
   const T theta_sq = w.squaredNorm();
   const Mat3T<T> W = hat<T>(w);
   return Mat3T<T>::Identity() - T(0.5) * W + lie_detail::jl_inverse_coeff(theta_sq) * (W * W);
@@ -242,19 +242,19 @@ Mat3T<T> so3_left_jacobian_inverse(const Vec3T<T>& w) {
 
 // J_r(ω) = J_l(−ω) = I − ((1−cosθ)/θ²)[ω]× + ((θ−sinθ)/θ³)[ω]×²   [Sola18, App. B]
 template <typename T>
-Mat3T<T> so3_right_jacobian(const Vec3T<T>& w) {
+inline Mat3T<T> so3_right_jacobian(const Vec3T<T>& w) {
   return so3_left_jacobian<T>(Vec3T<T>(-w));
 }
 
 // J_r(ω)⁻¹ = J_l(−ω)⁻¹ = I + ½[ω]× + ((1 − (θ/2)cot(θ/2))/θ²)[ω]×²   [Sola18, App. B]
 template <typename T>
-Mat3T<T> so3_right_jacobian_inverse(const Vec3T<T>& w) {
+inline Mat3T<T> so3_right_jacobian_inverse(const Vec3T<T>& w) {
   return so3_left_jacobian_inverse<T>(Vec3T<T>(-w));
 }
 
 // e^v = [e^[ω]× | V·t], V = J_l(ω)   [Blanco10, (9.21)-(9.22)]
 template <typename T>
-PoseMatT<T> se3_exp(const Vec6T<T>& v) {
+inline PoseMatT<T> se3_exp(const Vec6T<T>& v) {
   const Vec3T<T> t = v.template head<3>();
   const Vec3T<T> w = v.template tail<3>();
   const T theta_sq = w.squaredNorm();
@@ -270,7 +270,7 @@ PoseMatT<T> se3_exp(const Vec6T<T>& v) {
 
 // ln: SE(3) → se(3): ω = ln(R), t = V(ω)⁻¹·m.col(3), v = [t; ω]   [Blanco10, (9.21)-(9.23)]
 template <typename T>
-Vec6T<T> se3_log(const PoseMatT<T>& m) {
+inline Vec6T<T> se3_log(const PoseMatT<T>& m) {
   const Vec3T<T> w = so3_log<T>(Mat3T<T>(m.template leftCols<3>()));
   Vec6T<T> v;
   v.template head<3>() = so3_left_jacobian_inverse<T>(w) * m.col(3);
@@ -282,7 +282,7 @@ namespace lie_detail {
 
 // Q(ρ, φ) block of the SE(3) left Jacobian, ρ = t, φ = ω   [Barfoot17, §7.1.5]
 template <typename T>
-Mat3T<T> se3_q_block(const Vec3T<T>& rho, const Vec3T<T>& phi) {
+inline Mat3T<T> se3_q_block(const Vec3T<T>& rho, const Vec3T<T>& phi) {
   const T theta_sq = phi.squaredNorm();
   const Mat3T<T> P = hat<T>(phi);
   const Mat3T<T> Rh = hat<T>(rho);
@@ -300,7 +300,7 @@ Mat3T<T> se3_q_block(const Vec3T<T>& rho, const Vec3T<T>& phi) {
 // J_l(v) = [[J_l(ω), Q(t, ω)]; [0, J_l(ω)]] for v = [t; ω]:
 // exp(v + δ) ≈ exp(J_l(v)·δ)·exp(v)   [Barfoot17, §7.1.5]
 template <typename T>
-MatT<T, 6, 6> se3_left_jacobian(const Vec6T<T>& v) {
+inline MatT<T, 6, 6> se3_left_jacobian(const Vec6T<T>& v) {
   const Vec3T<T> t = v.template head<3>();
   const Vec3T<T> w = v.template tail<3>();
   const Mat3T<T> J = so3_left_jacobian<T>(w);
@@ -314,7 +314,7 @@ MatT<T, 6, 6> se3_left_jacobian(const Vec6T<T>& v) {
 
 // J_l(v)⁻¹ = [[J⁻¹, −J⁻¹·Q·J⁻¹]; [0, J⁻¹]], J = J_l(ω)   [Barfoot17, §7.1.5]
 template <typename T>
-MatT<T, 6, 6> se3_left_jacobian_inverse(const Vec6T<T>& v) {
+inline MatT<T, 6, 6> se3_left_jacobian_inverse(const Vec6T<T>& v) {
   const Vec3T<T> t = v.template head<3>();
   const Vec3T<T> w = v.template tail<3>();
   const Mat3T<T> J_inv = so3_left_jacobian_inverse<T>(w);
@@ -328,19 +328,19 @@ MatT<T, 6, 6> se3_left_jacobian_inverse(const Vec6T<T>& v) {
 
 // J_r(v) = J_l(−v): exp(v + δ) ≈ exp(v)·exp(J_r(v)·δ)   [Barfoot17, §7.1.5]
 template <typename T>
-MatT<T, 6, 6> se3_right_jacobian(const Vec6T<T>& v) {
+inline MatT<T, 6, 6> se3_right_jacobian(const Vec6T<T>& v) {
   return se3_left_jacobian<T>(Vec6T<T>(-v));
 }
 
 // J_r(v)⁻¹ = J_l(−v)⁻¹   [Barfoot17, §7.1.5]
 template <typename T>
-MatT<T, 6, 6> se3_right_jacobian_inverse(const Vec6T<T>& v) {
+inline MatT<T, 6, 6> se3_right_jacobian_inverse(const Vec6T<T>& v) {
   return se3_left_jacobian_inverse<T>(Vec6T<T>(-v));
 }
 
 // Ad_T = [[R, [t]×·R]; [0, R]] for v = [t; ω]: T·e^v·T⁻¹ = e^(Ad_T·v)   [Barfoot17, §7.1.4]
 template <typename T>
-MatT<T, 6, 6> se3_adjoint(const PoseMatT<T>& m) {
+inline MatT<T, 6, 6> se3_adjoint(const PoseMatT<T>& m) {
   const Mat3T<T> R = m.template leftCols<3>();
   const Vec3T<T> t = m.col(3);
   MatT<T, 6, 6> Ad;
@@ -354,7 +354,7 @@ MatT<T, 6, 6> se3_adjoint(const PoseMatT<T>& m) {
 // Replaces the R block by the nearest rotation in the Frobenius norm, U·diag(1,1,det(U·Vᵀ))·Vᵀ
 // from the SVD R = U·S·Vᵀ; the translation is kept. Precondition: R not rank-deficient.
 template <typename T>
-PoseMatT<T> orthonormalize(const PoseMatT<T>& m) {
+inline PoseMatT<T> orthonormalize(const PoseMatT<T>& m) {
   const Mat3T<T> R = m.template leftCols<3>();
   const Eigen::JacobiSVD<Mat3T<T>> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Mat3T<T> U = svd.matrixU();

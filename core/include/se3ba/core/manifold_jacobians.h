@@ -17,7 +17,7 @@ namespace se3ba {
 namespace manifold_jacobians_detail {
 // Unit vector e_i as a Vec3T<T>.
 template <typename T>
-Vec3T<T> unit(int i) {
+inline Vec3T<T> unit(int i) {
   Vec3T<T> e = Vec3T<T>::Zero();
   e[i] = T(1);
   return e;
@@ -37,7 +37,7 @@ inline Mat<12, 6> d_exp_d_eps_at_zero() {
 // d vec(e^ε·D)/dε at ε=0 = [0 −[d_c1]×; 0 −[d_c2]×; 0 −[d_c3]×; I −[d_t]×]   [Blanco10, (10.14)]
 // (d_ci: columns of R_D, d_t: translation of D.)
 template <typename T>
-MatT<T, 12, 6> d_exp_D_d_eps(const PoseMatT<T>& D) {
+inline MatT<T, 12, 6> d_exp_D_d_eps(const PoseMatT<T>& D) {
   MatT<T, 12, 6> J_expD_eps = MatT<T, 12, 6>::Zero();
   for (int i = 0; i < 4; ++i) {
     const Vec3T<T> d_ci = D.col(i);
@@ -49,7 +49,7 @@ MatT<T, 12, 6> d_exp_D_d_eps(const PoseMatT<T>& D) {
 
 // d(e^ε·D⊕p)/dε at ε=0 = [I₃ | −[D⊕p]×]   [Blanco10, (10.17)-(10.18)]
 template <typename T>
-MatT<T, 3, 6> d_exp_D_p_d_eps(const PoseMatT<T>& D, const Vec3T<T>& p) {
+inline MatT<T, 3, 6> d_exp_D_p_d_eps(const PoseMatT<T>& D, const Vec3T<T>& p) {
   const Vec3T<T> g = compose_point(D, p);
   MatT<T, 3, 6> J_pout_eps;
   J_pout_eps.template leftCols<3>().setIdentity();
@@ -60,7 +60,7 @@ MatT<T, 3, 6> d_exp_D_p_d_eps(const PoseMatT<T>& D, const Vec3T<T>& p) {
 // d(p ⊖ (e^ε·D))/dε at ε=0 = [−R_Dᵀ | R_Dᵀ·[p]×]   [Blanco10, (10.20), compact form]
 // The printed expansion of (10.20) is R_Dᵀ·[p + d_t]× in the ω block: wrong (errata-mjac).
 template <typename T>
-MatT<T, 3, 6> d_p_minus_exp_D_d_eps(const Vec3T<T>& p, const PoseMatT<T>& D) {
+inline MatT<T, 3, 6> d_p_minus_exp_D_d_eps(const Vec3T<T>& p, const PoseMatT<T>& D) {
   const Mat3T<T> Rt = D.template leftCols<3>().transpose();
   MatT<T, 3, 6> J_pout_eps;
   J_pout_eps.template leftCols<3>() = -Rt;
@@ -71,7 +71,7 @@ MatT<T, 3, 6> d_p_minus_exp_D_d_eps(const Vec3T<T>& p, const PoseMatT<T>& D) {
 // d vec(A·e^ε·D)/dε at ε=0 = (I₄ ⊗ R_A)·(10.14)
 //   = [0 −R_A[d_c1]×; 0 −R_A[d_c2]×; 0 −R_A[d_c3]×; R_A −R_A[d_t]×]   [Blanco10, (10.21)-(10.23)]
 template <typename T>
-MatT<T, 12, 6> d_A_exp_D_d_eps(const PoseMatT<T>& A, const PoseMatT<T>& D) {
+inline MatT<T, 12, 6> d_A_exp_D_d_eps(const PoseMatT<T>& A, const PoseMatT<T>& D) {
   const Mat3T<T> R_A = A.template leftCols<3>();
   MatT<T, 12, 6> J_AexpD_eps = MatT<T, 12, 6>::Zero();
   for (int i = 0; i < 4; ++i) {
@@ -84,7 +84,8 @@ MatT<T, 12, 6> d_A_exp_D_d_eps(const PoseMatT<T>& A, const PoseMatT<T>& D) {
 
 // d(A·e^ε·D⊕p)/dε at ε=0 = R_A·[I₃ | −[D⊕p]×]   [Blanco10, (10.25)]
 template <typename T>
-MatT<T, 3, 6> d_A_exp_D_p_d_eps(const PoseMatT<T>& A, const PoseMatT<T>& D, const Vec3T<T>& p) {
+inline MatT<T, 3, 6> d_A_exp_D_p_d_eps(const PoseMatT<T>& A, const PoseMatT<T>& D,
+                                       const Vec3T<T>& p) {
   const Mat3T<T> R_A = A.template leftCols<3>();
   const Vec3T<T> g = compose_point(D, p);
   MatT<T, 3, 6> J_pout_eps;
@@ -98,8 +99,8 @@ MatT<T, 3, 6> d_A_exp_D_p_d_eps(const PoseMatT<T>& A, const PoseMatT<T>& D, cons
 // Error (max-abs entry) ≤ θ_A·(1 + θ_A/2 + |D⊕p|) + θ_D·|p| (θ = rotation angle): first order,
 // e.g. mean 5.5e-4, max 1.9e-3 for θ_A, θ_D ≤ 1e-3 and |p| ≤ √3. t_A does not enter.
 template <typename T>
-MatT<T, 3, 6> d_A_exp_D_p_d_eps_small_pose_approx(const PoseMatT<T>& A, const PoseMatT<T>& D,
-                                                  const Vec3T<T>& p) {
+inline MatT<T, 3, 6> d_A_exp_D_p_d_eps_small_pose_approx(const PoseMatT<T>& A, const PoseMatT<T>& D,
+                                                         const Vec3T<T>& p) {
   (void)A;  // the approximation takes R_A ≈ I₃
   const Vec3T<T> g = p + D.col(3);
   MatT<T, 3, 6> J_pout_eps;
@@ -111,8 +112,8 @@ MatT<T, 3, 6> d_A_exp_D_p_d_eps_small_pose_approx(const PoseMatT<T>& A, const Po
 // d(p ⊖ (A·e^ε·D))/dε at ε=0 = [−R_Dᵀ | R_Dᵀ·[p ⊖ A]×]   [Blanco10, §10.3.7 (after (10.26))]
 // The printed product uses R(AD) where (10.23) has R(A), and t_AB for t_AD (errata-mjac).
 template <typename T>
-MatT<T, 3, 6> d_p_minus_A_exp_D_d_eps(const Vec3T<T>& p, const PoseMatT<T>& A,
-                                      const PoseMatT<T>& D) {
+inline MatT<T, 3, 6> d_p_minus_A_exp_D_d_eps(const Vec3T<T>& p, const PoseMatT<T>& A,
+                                             const PoseMatT<T>& D) {
   const Vec3T<T> q = inverse_compose_point(p, A);
   const Mat3T<T> R_Dt = D.template leftCols<3>().transpose();
   MatT<T, 3, 6> J_pout_eps;
@@ -126,7 +127,7 @@ MatT<T, 3, 6> d_p_minus_A_exp_D_d_eps(const Vec3T<T>& p, const PoseMatT<T>& A,
 // d vec(D·e^ε)/dε at ε=0 = (I₄ ⊗ R_D)·(10.10) = [0 −R_D[e1]×; 0 −R_D[e2]×; 0 −R_D[e3]×; R_D 0]
 // [Blanco10, (7.12) with (10.10)]
 template <typename T>
-MatT<T, 12, 6> d_D_exp_d_eps(const PoseMatT<T>& D) {
+inline MatT<T, 12, 6> d_D_exp_d_eps(const PoseMatT<T>& D) {
   const Mat3T<T> R_D = D.template leftCols<3>();
   MatT<T, 12, 6> J_Dexp_eps = MatT<T, 12, 6>::Zero();
   for (int i = 0; i < 3; ++i) {
@@ -138,7 +139,7 @@ MatT<T, 12, 6> d_D_exp_d_eps(const PoseMatT<T>& D) {
 
 // d(D·e^ε⊕p)/dε at ε=0 = R_D·[I₃ | −[p]×]   [Blanco10, (7.13)-(7.14) with (10.10)]
 template <typename T>
-MatT<T, 3, 6> d_D_exp_p_d_eps(const PoseMatT<T>& D, const Vec3T<T>& p) {
+inline MatT<T, 3, 6> d_D_exp_p_d_eps(const PoseMatT<T>& D, const Vec3T<T>& p) {
   const Mat3T<T> R_D = D.template leftCols<3>();
   MatT<T, 3, 6> J_pout_eps;
   J_pout_eps.template leftCols<3>() = R_D;
@@ -148,7 +149,7 @@ MatT<T, 3, 6> d_D_exp_p_d_eps(const PoseMatT<T>& D, const Vec3T<T>& p) {
 
 // d(p ⊖ (D·e^ε))/dε at ε=0 = [−I₃ | [p ⊖ D]×]   [Blanco10, (7.18) with (10.10)]
 template <typename T>
-MatT<T, 3, 6> d_p_minus_D_exp_d_eps(const Vec3T<T>& p, const PoseMatT<T>& D) {
+inline MatT<T, 3, 6> d_p_minus_D_exp_d_eps(const Vec3T<T>& p, const PoseMatT<T>& D) {
   const Vec3T<T> q = inverse_compose_point(p, D);
   MatT<T, 3, 6> J_pout_eps;
   J_pout_eps.template leftCols<3>() = -Mat3T<T>::Identity();

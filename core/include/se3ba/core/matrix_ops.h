@@ -24,13 +24,13 @@ namespace se3ba {
 
 // vec(m): stacks the columns of the 3×4 [R | t] into [r1; r2; r3; t]   [Blanco10, (7.1), §7.2]
 template <typename T>
-Vec12T<T> vec(const PoseMatT<T>& m) {
+inline Vec12T<T> vec(const PoseMatT<T>& m) {
   return Eigen::Map<const Vec12T<T>>(m.data());
 }
 
 // Inverse of vec   [Blanco10, (7.1)]
 template <typename T>
-PoseMatT<T> unvec(const Vec12T<T>& v) {
+inline PoseMatT<T> unvec(const Vec12T<T>& v) {
   return Eigen::Map<const PoseMatT<T>>(v.data());
 }
 
@@ -45,7 +45,7 @@ kron(const Eigen::MatrixBase<DerivedA>& a, const Eigen::MatrixBase<DerivedB>& b)
 // Transpose permutation for an M×N matrix A: vec(Aᵀ) = K·vec(A) (printed T_{N,M})
 // [Blanco10, (7.3)], [Magnus99, K_mn]
 template <int M, int N>
-Eigen::Matrix<double, M * N, M * N> commutation_matrix() {
+inline Eigen::Matrix<double, M * N, M * N> commutation_matrix() {
   Eigen::Matrix<double, M * N, M* N> K = Eigen::Matrix<double, M * N, M * N>::Zero();
   // A(i, j) sits at i + j·M in vec(A) and at j + i·N in vec(Aᵀ).
   for (int i = 0; i < M; ++i)
@@ -57,9 +57,9 @@ Eigen::Matrix<double, M * N, M * N> commutation_matrix() {
 // d vec(AB)/d vec(A) = T_Bᵀ ⊗ I₃ (T_B the 4×4 of B)   [Blanco10, (7.11)]
 // d vec(AB)/d vec(B) = I₄ ⊗ R_A                       [Blanco10, (7.12)]
 template <typename T>
-PoseMatT<T> compose(const PoseMatT<T>& A, const PoseMatT<T>& B,
-                    detail::NoDeduce<MatT<T, 12, 12>>* J_AB_A = nullptr,
-                    detail::NoDeduce<MatT<T, 12, 12>>* J_AB_B = nullptr) {
+inline PoseMatT<T> compose(const PoseMatT<T>& A, const PoseMatT<T>& B,
+                           detail::NoDeduce<MatT<T, 12, 12>>* J_AB_A = nullptr,
+                           detail::NoDeduce<MatT<T, 12, 12>>* J_AB_B = nullptr) {
   const Mat3T<T> R_A = A.template leftCols<3>();
   if (J_AB_A) {
     *J_AB_A = kron(to_homogeneous<T>(B).transpose(), Mat3T<T>::Identity());
@@ -74,9 +74,9 @@ PoseMatT<T> compose(const PoseMatT<T>& A, const PoseMatT<T>& B,
 // m ⊕ a = R·a + t   [Blanco10, §7.3.2]
 // d/d vec(m) = [aᵀ 1] ⊗ I₃ (7.14);  d/da = R (7.13)   [Blanco10]
 template <typename T>
-Vec3T<T> compose_point(const PoseMatT<T>& m, const Vec3T<T>& a,
-                       detail::NoDeduce<MatT<T, 3, 12>>* J_out_m = nullptr,
-                       detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr) {
+inline Vec3T<T> compose_point(const PoseMatT<T>& m, const Vec3T<T>& a,
+                              detail::NoDeduce<MatT<T, 3, 12>>* J_out_m = nullptr,
+                              detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr) {
   const Mat3T<T> R = m.template leftCols<3>();
   if (J_out_m) {
     MatT<T, 1, 4> a_h;
@@ -92,7 +92,8 @@ Vec3T<T> compose_point(const PoseMatT<T>& m, const Vec3T<T>& a,
 // Eigen::inverse(const ArrayBase<T>&) by ADL, which fails to instantiate.
 // d vec(m⁻¹)/d vec(m) = [[T₃,₃, 0₉ₓ₃]; [−(I₃ ⊗ tᵀ), −Rᵀ]]   [Blanco10, (7.15)] (block size fixed)
 template <typename T>
-PoseMatT<T> inverse(const PoseMatT<T>& m, detail::NoDeduce<MatT<T, 12, 12>>* J_inv_m = nullptr) {
+inline PoseMatT<T> inverse(const PoseMatT<T>& m,
+                           detail::NoDeduce<MatT<T, 12, 12>>* J_inv_m = nullptr) {
   const Mat3T<T> R = m.template leftCols<3>();
   const Vec3T<T> t = m.col(3);
   if (J_inv_m) {
@@ -110,9 +111,9 @@ PoseMatT<T> inverse(const PoseMatT<T>& m, detail::NoDeduce<MatT<T, 12, 12>>* J_i
 // a ⊖ m = Rᵀ·(a − t)   [Blanco10, §7.3.4]
 // d/da = Rᵀ (7.16);  d/d vec(m) = [I₃ ⊗ (a − t)ᵀ | −Rᵀ] (7.17)-(7.18)   [Blanco10]
 template <typename T>
-Vec3T<T> inverse_compose_point(const Vec3T<T>& a, const PoseMatT<T>& m,
-                               detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr,
-                               detail::NoDeduce<MatT<T, 3, 12>>* J_out_m = nullptr) {
+inline Vec3T<T> inverse_compose_point(const Vec3T<T>& a, const PoseMatT<T>& m,
+                                      detail::NoDeduce<Mat3T<T>>* J_out_a = nullptr,
+                                      detail::NoDeduce<MatT<T, 3, 12>>* J_out_m = nullptr) {
   const Mat3T<T> R = m.template leftCols<3>();
   const Vec3T<T> d = a - m.col(3);
   if (J_out_a) *J_out_a = R.transpose();

@@ -38,7 +38,7 @@ inline Vec2 project_pinhole(const Vec3& p_cam, const PinholeIntrinsics& k,
 
 // Scalar-templated (A.2), forward only (T = double or ceres::Jet).
 template <typename T>
-VecT<T, 2> project_pinhole(const Vec3T<T>& p_cam, const PinholeIntrinsics& k) {
+inline VecT<T, 2> project_pinhole(const Vec3T<T>& p_cam, const PinholeIntrinsics& k) {
   return VecT<T, 2>(T(k.cx) + T(k.fx) * p_cam.x() / p_cam.z(),
                     T(k.cy) + T(k.fy) * p_cam.y() / p_cam.z());
 }
@@ -61,7 +61,8 @@ inline Vec2 project_exp_A_p(const PoseMat& A, const Vec3& p, const PinholeIntrin
 
 // Scalar-templated h(A ⊕ p), forward only.
 template <typename T>
-VecT<T, 2> project_exp_A_p(const PoseMatT<T>& A, const Vec3T<T>& p, const PinholeIntrinsics& k) {
+inline VecT<T, 2> project_exp_A_p(const PoseMatT<T>& A, const Vec3T<T>& p,
+                                  const PinholeIntrinsics& k) {
   return project_pinhole(Vec3T<T>(compose_point(A, p)), k);
 }
 
@@ -87,8 +88,8 @@ inline Vec2 project_p_minus_exp_A(const Vec3& p, const PoseMat& A, const Pinhole
 
 // Scalar-templated h(p ⊖ A), forward only.
 template <typename T>
-VecT<T, 2> project_p_minus_exp_A(const Vec3T<T>& p, const PoseMatT<T>& A,
-                                 const PinholeIntrinsics& k) {
+inline VecT<T, 2> project_p_minus_exp_A(const Vec3T<T>& p, const PoseMatT<T>& A,
+                                        const PinholeIntrinsics& k) {
   return project_pinhole(Vec3T<T>(inverse_compose_point(p, A)), k);
 }
 

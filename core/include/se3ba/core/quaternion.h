@@ -24,7 +24,7 @@ using NoDeduce = typename NoDeduceImpl<X>::type;
 // q / |q|;  (1.7): d(q/|q|)/dq = (|q|²·I₄ − q·qᵀ) / |q|³.  Precondition |q| > 0.  [Blanco10,
 // (1.6)-(1.7)]
 template <typename T>
-QuatT<T> quat_normalize(const QuatT<T>& q, detail::NoDeduce<Mat4T<T>>* J_qn_q = nullptr) {
+inline QuatT<T> quat_normalize(const QuatT<T>& q, detail::NoDeduce<Mat4T<T>>* J_qn_q = nullptr) {
   using std::abs;
   using std::sqrt;
   const T n2 = q.squaredNorm();
@@ -48,7 +48,7 @@ QuatT<T> quat_normalize(const QuatT<T>& q, detail::NoDeduce<Mat4T<T>>* J_qn_q = 
 
 // q or −q so that qr >= 0 (both are the same rotation).  J = +I₄ or −I₄, flipping with the result.
 template <typename T>
-QuatT<T> quat_canonical(const QuatT<T>& q, detail::NoDeduce<Mat4T<T>>* J_qc_q = nullptr) {
+inline QuatT<T> quat_canonical(const QuatT<T>& q, detail::NoDeduce<Mat4T<T>>* J_qc_q = nullptr) {
   const bool flip = q[0] < T(0);
   if (J_qc_q) *J_qc_q = flip ? Mat4T<T>(-Mat4T<T>::Identity()) : Mat4T<T>(Mat4T<T>::Identity());
   return flip ? QuatT<T>(-q) : q;
@@ -56,7 +56,7 @@ QuatT<T> quat_canonical(const QuatT<T>& q, detail::NoDeduce<Mat4T<T>>* J_qc_q = 
 
 // Left-multiplication matrix: a·b = Q_L(a)·b.
 template <typename T>
-Mat4T<T> quat_left_matrix(const QuatT<T>& a) {
+inline Mat4T<T> quat_left_matrix(const QuatT<T>& a) {
   Mat4T<T> m;
   m << a[0], -a[1], -a[2], -a[3],  //
       a[1], a[0], -a[3], a[2],     //
@@ -67,7 +67,7 @@ Mat4T<T> quat_left_matrix(const QuatT<T>& a) {
 
 // Right-multiplication matrix: a·b = Q_R(b)·a.
 template <typename T>
-Mat4T<T> quat_right_matrix(const QuatT<T>& b) {
+inline Mat4T<T> quat_right_matrix(const QuatT<T>& b) {
   Mat4T<T> m;
   m << b[0], -b[1], -b[2], -b[3],  //
       b[1], b[0], b[3], -b[2],     //
@@ -79,9 +79,9 @@ Mat4T<T> quat_right_matrix(const QuatT<T>& b) {
 // Hamilton product a·b = [ar·br − av·bv;  ar·bv + br·av + av×bv].  Bilinear, so
 // d(a·b)/da = Q_R(b), d(a·b)/db = Q_L(a).  No normalization.   [Blanco10, (5.8)-(5.9)]
 template <typename T>
-QuatT<T> quat_multiply(const QuatT<T>& a, const QuatT<T>& b,
-                       detail::NoDeduce<Mat4T<T>>* J_ab_a = nullptr,
-                       detail::NoDeduce<Mat4T<T>>* J_ab_b = nullptr) {
+inline QuatT<T> quat_multiply(const QuatT<T>& a, const QuatT<T>& b,
+                              detail::NoDeduce<Mat4T<T>>* J_ab_a = nullptr,
+                              detail::NoDeduce<Mat4T<T>>* J_ab_b = nullptr) {
   if (J_ab_a) *J_ab_a = quat_right_matrix(b);
   if (J_ab_b) *J_ab_b = quat_left_matrix(a);
   return quat_left_matrix(a) * b;
@@ -89,13 +89,13 @@ QuatT<T> quat_multiply(const QuatT<T>& a, const QuatT<T>& b,
 
 // q* = [qr −qx −qy −qz]: the inverse rotation for a unit q.   [Blanco10, (6.3)]
 template <typename T>
-QuatT<T> quat_conjugate(const QuatT<T>& q) {
+inline QuatT<T> quat_conjugate(const QuatT<T>& q) {
   return QuatT<T>(q[0], -q[1], -q[2], -q[3]);
 }
 
 // Rotation matrix of a unit quaternion (not normalized here).   [Blanco10, (2.19)]
 template <typename T>
-Mat3T<T> quat_to_rotation(const QuatT<T>& q) {
+inline Mat3T<T> quat_to_rotation(const QuatT<T>& q) {
   const T &r = q[0], &x = q[1], &y = q[2], &z = q[3];
   Mat3T<T> R;
   R << r * r + x * x - y * y - z * z, T(2) * (x * y - r * z), T(2) * (z * x + r * y),  //
@@ -109,7 +109,7 @@ Mat3T<T> quat_to_rotation(const QuatT<T>& q) {
 // square root never sees a small argument; accurate for every angle including 180°.
 // Precondition: R orthonormal with det +1 (use checked_pose_matrix for untrusted input).
 template <typename T>
-QuatT<T> rotation_to_quat(const Mat3T<T>& R) {
+inline QuatT<T> rotation_to_quat(const Mat3T<T>& R) {
   using std::sqrt;
   const T tr = R(0, 0) + R(1, 1) + R(2, 2);
   QuatT<T> q;
@@ -131,7 +131,7 @@ QuatT<T> rotation_to_quat(const Mat3T<T>& R) {
 
 // q·[0;a]·q* for a unit q: a + 2qr(v×a) + 2v×(v×a), v = [qx qy qz].
 template <typename T>
-Vec3T<T> quat_rotate(const QuatT<T>& q, const Vec3T<T>& a) {
+inline Vec3T<T> quat_rotate(const QuatT<T>& q, const Vec3T<T>& a) {
   const Vec3T<T> v = q.template tail<3>();
   const Vec3T<T> va = v.cross(a);
   return a + T(2) * (q[0] * va + v.cross(va));
