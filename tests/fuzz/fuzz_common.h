@@ -70,9 +70,12 @@ inline bool same_scene(const BalScene& a, const BalScene& b) {
   return true;
 }
 
-// What validate_scene documents (bal_io.h): every value finite, f > 0, observation indices in
-// range. Returns 1 for valid, 0 for invalid, -1 when the only doubt is a negative focal length
-// (issue 7 asks for it to be rejected; the API contract only says f != 0: either is accepted).
+// What validate_scene documents (bal_io.h): every value finite, f != 0, observation indices in
+// range. Returns 1 for valid, 0 for invalid, -1 for a valid scene with a camera whose f < 0
+// (validate_scene and write_bal accept it, a solve can produce it; read_bal rejects it in a
+// file, so it cannot round-trip). Session 2 fix: this oracle rejected every f <= 0, so its −1
+// branch was dead and the fuzzer reported validate_scene accepting f < 0 as a finding
+// (corpus/validate_scene/finding-negative-focal).
 inline int oracle_valid(const BalScene& scene) {
   bool negative_focal = false;
   for (const BalObservation& o : scene.observations) {
@@ -83,7 +86,7 @@ inline int oracle_valid(const BalScene& scene) {
   for (const BalCamera& c : scene.cameras) {
     if (!c.angle_axis.allFinite() || !c.t.allFinite()) return 0;
     if (!std::isfinite(c.f) || !std::isfinite(c.k1) || !std::isfinite(c.k2)) return 0;
-    if (!(c.f > 0.0)) return 0;
+    if (c.f == 0.0) return 0;  // also −0
     if (c.f < 0.0) negative_focal = true;
   }
   for (const Vec3& p : scene.points) {

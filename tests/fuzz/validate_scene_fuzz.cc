@@ -91,7 +91,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (expected == 0 && valid) finding("validate_scene accepted an invalid scene");
 
   const std::string path = se3ba::fuzz::scratch_path("scene.txt");
-  if (valid) {
+  if (valid && expected == -1) {
+    // f < 0: a solve can produce it, so validate_scene and write_bal accept it, but read_bal
+    // rejects it in a file (a BAL camera with f < 0 is a flipped camera).
+    try {
+      se3ba::write_bal(path, scene);
+    } catch (const std::exception& e) {
+      finding(std::string("write_bal refused a scene validate_scene accepts: ") + e.what());
+    }
+    try {
+      (void)se3ba::read_bal(path);
+      finding("read_bal accepted a camera with f < 0");
+    } catch (const se3ba::FileFormatError&) {
+    } catch (const std::exception& e) {
+      finding(std::string("read_bal threw ") + typeid(e).name() + " for f < 0: " + e.what());
+    }
+    std::remove(path.c_str());
+  } else if (valid) {
     se3ba::fuzz::check_accepted_scene(scene, name);
     try {
       (void)se3ba::compute_stats(scene);

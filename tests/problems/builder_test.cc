@@ -43,6 +43,11 @@ TEST(ParameterizationNames, AreTheDocumentedOnesAndRoundTrip) {
   for (CameraModel m : {CameraModel::kBal, CameraModel::kPinhole}) {
     EXPECT_EQ(parse_camera_model(to_string(m)), m);
   }
+  EXPECT_EQ(to_string(CameraBlock::kJoint), "joint");
+  EXPECT_EQ(to_string(CameraBlock::kSplit), "split");
+  for (CameraBlock b : {CameraBlock::kJoint, CameraBlock::kSplit}) {
+    EXPECT_EQ(parse_camera_block(to_string(b)), b);
+  }
 }
 
 TEST(ParameterizationNames, ParseRejectsUnknownNamesListingTheValidOnes) {
@@ -63,6 +68,14 @@ TEST(ParameterizationNames, ParseRejectsUnknownNamesListingTheValidOnes) {
     EXPECT_NE(std::string(e.what()).find("camera-pose"), std::string::npos) << e.what();
   }
   EXPECT_THROW(parse_camera_model(""), InvalidValueError);
+  try {
+    parse_camera_block("merged");
+    FAIL() << "no exception";
+  } catch (const InvalidValueError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'merged'"), std::string::npos) << what;
+    EXPECT_NE(what.find("joint, split"), std::string::npos) << what;
+  }
 }
 
 TEST(ParameterizationSizes, MatchTheDesignTable) {
