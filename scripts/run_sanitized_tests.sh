@@ -12,7 +12,10 @@ BUILD_DIR="${BUILD_DIR:-build-asan}"
 JOBS="${JOBS:-$(nproc)}"
 SANITIZERS="${SANITIZERS:-address,undefined}"
 
+# -O1 -g1: the usual sanitizer build (line tables for the reports) and about half the compile time
+# of -O2 -g, which matters on CI's two cores.
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSE3BA_SANITIZE="$SANITIZERS" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DSE3BA_BUILD_BENCH=OFF -DCMAKE_COMPILE_WARNING_AS_ERROR=ON
 cmake --build "$BUILD_DIR" -j"$JOBS"
 

@@ -54,6 +54,20 @@ se3ba::Vec2 observe(const Scene& s, int cam, int pt) {
   return se3ba::bal_project_camera_point(p_cam, s.intrinsics[cam].data());
 }
 
+// Noise-free observations: a solve from the perturbed start must reach zero cost.
+bool solves_to_zero_cost(ceres::Problem* problem, const char* label) {
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_SCHUR;
+  options.max_num_iterations = 100;
+  options.function_tolerance = 1e-14;
+  options.gradient_tolerance = 1e-14;
+  options.parameter_tolerance = 1e-14;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, problem, &summary);
+  std::printf("%s: %s\n", label, summary.BriefReport().c_str());
+  return summary.IsSolutionUsable() && summary.final_cost < 1e-12;
+}
+
 // Solves BA with cameras stored as 3×4 matrices on the SE(3) manifold, world-to-camera.
 bool solve_world_to_camera(const Scene& s, std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 0.05);
@@ -85,16 +99,7 @@ bool solve_world_to_camera(const Scene& s, std::mt19937& rng) {
   // [/readme:embed-world-to-camera]
   problem.SetParameterBlockConstant(points[0].data());  // and the scale
 
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_SCHUR;
-  options.max_num_iterations = 100;
-  options.function_tolerance = 1e-14;
-  options.gradient_tolerance = 1e-14;
-  options.parameter_tolerance = 1e-14;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  std::printf("world-to-camera: %s\n", summary.BriefReport().c_str());
-  return summary.IsSolutionUsable() && summary.final_cost < 1e-12;
+  return solves_to_zero_cost(&problem, "world-to-camera");
 }
 
 // The same problem in Ceres' bundle_adjuster layout: one block per camera, [vec([R|t]) | f k1 k2],
@@ -131,16 +136,7 @@ bool solve_joint_camera_block(const Scene& s, std::mt19937& rng) {
   problem.SetParameterBlockConstant(cameras[0].data());
   problem.SetParameterBlockConstant(points[0].data());
 
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_SCHUR;
-  options.max_num_iterations = 100;
-  options.function_tolerance = 1e-14;
-  options.gradient_tolerance = 1e-14;
-  options.parameter_tolerance = 1e-14;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  std::printf("joint camera block: %s\n", summary.BriefReport().c_str());
-  return summary.IsSolutionUsable() && summary.final_cost < 1e-12;
+  return solves_to_zero_cost(&problem, "joint camera block");
 }
 
 // The same problem with the cameras stored as camera poses T_world_cam (p_cam = p ⊖ D).
@@ -172,16 +168,7 @@ bool solve_camera_pose(const Scene& s, std::mt19937& rng) {
   problem.SetParameterBlockConstant(poses[0].data());
   problem.SetParameterBlockConstant(points[0].data());
 
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_SCHUR;
-  options.max_num_iterations = 100;
-  options.function_tolerance = 1e-14;
-  options.gradient_tolerance = 1e-14;
-  options.parameter_tolerance = 1e-14;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  std::printf("camera-pose: %s\n", summary.BriefReport().c_str());
-  return summary.IsSolutionUsable() && summary.final_cost < 1e-12;
+  return solves_to_zero_cost(&problem, "camera-pose");
 }
 
 // [readme:embed-eigen-quat]
