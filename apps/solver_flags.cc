@@ -2,6 +2,7 @@
 
 #include <gflags/gflags.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "apps/app_common.h"
@@ -27,6 +28,8 @@ DEFINE_double(gradient_tolerance, 1e-10, "Solver::Options::gradient_tolerance.")
 DEFINE_double(parameter_tolerance, 1e-8, "Solver::Options::parameter_tolerance.");
 DEFINE_bool(nonmonotonic_steps, false, "Trust-region algorithm can use nonmonotonic steps.");
 DEFINE_bool(inner_iterations, false, "Use inner iterations (Ceres' non-linear refinement).");
+DEFINE_double(initial_trust_region_radius, 1e4,
+              "Solver::Options::initial_trust_region_radius (LM: 1 / the initial damping).");
 
 DEFINE_string(convention, "world-to-camera",
               "world-to-camera (the camera block stores T_cam_world, as BAL does) or camera-pose "
@@ -93,6 +96,8 @@ ceres::Solver::Options solver_options_from_flags(int num_cameras) {
   require(FLAGS_function_tolerance >= 0, "function_tolerance", "must be >= 0");
   require(FLAGS_gradient_tolerance >= 0, "gradient_tolerance", "must be >= 0");
   require(FLAGS_parameter_tolerance >= 0, "parameter_tolerance", "must be >= 0");
+  require(std::isfinite(FLAGS_initial_trust_region_radius) && FLAGS_initial_trust_region_radius > 0,
+          "initial_trust_region_radius", "must be finite and > 0");
   options.max_num_iterations = FLAGS_num_iterations;
   options.num_threads = FLAGS_num_threads;
   options.max_solver_time_in_seconds = FLAGS_max_solver_time;
@@ -101,6 +106,9 @@ ceres::Solver::Options solver_options_from_flags(int num_cameras) {
   options.parameter_tolerance = FLAGS_parameter_tolerance;
   options.use_nonmonotonic_steps = FLAGS_nonmonotonic_steps;
   options.use_inner_iterations = FLAGS_inner_iterations;
+  options.initial_trust_region_radius = FLAGS_initial_trust_region_radius;
+  options.max_trust_region_radius =
+      std::max(options.max_trust_region_radius, options.initial_trust_region_radius);
   std::string error;
   if (!options.IsValid(&error)) throw UsageError("invalid solver options: " + error);
   return options;
@@ -170,7 +178,8 @@ nlohmann::json solver_options_json(const ceres::Solver::Options& options) {
       {"gradient_tolerance", options.gradient_tolerance},
       {"parameter_tolerance", options.parameter_tolerance},
       {"nonmonotonic_steps", options.use_nonmonotonic_steps},
-      {"inner_iterations", options.use_inner_iterations}};
+      {"inner_iterations", options.use_inner_iterations},
+      {"initial_trust_region_radius", options.initial_trust_region_radius}};
   // 1e32 is Ceres' "no limit"; keep the figure finite and plain.
   json["max_solver_time"] = options.max_solver_time_in_seconds;
   return json;

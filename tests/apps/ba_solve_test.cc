@@ -199,6 +199,19 @@ TEST_F(BaSolveTest, RightUpdateLossAndDenseSolverRun) {
   EXPECT_EQ(report["solver_options"]["trust_region_strategy"], "DOGLEG");
 }
 
+TEST_F(BaSolveTest, InitialTrustRegionRadiusReachesCeres) {
+  const std::string scene = small_scene();
+  ASSERT_EQ(solve({"--input=" + scene, "--initial_trust_region_radius=123", "--num_iterations=2",
+                   "--trace=" + path("trace.csv"), "--report=" + path("report.json")})
+                .exit_code,
+            kExitOk);
+  EXPECT_EQ(read_json(path("report.json"))["solver_options"]["initial_trust_region_radius"], 123.0);
+  // Ceres reports the radius in the iteration-0 row of the trace.
+  const std::string trace = read_text(path("trace.csv"));
+  EXPECT_THAT(trace, HasSubstr("\n0,")) << trace;
+  EXPECT_THAT(trace, HasSubstr(",123,")) << trace;
+}
+
 // Both camera-block layouts solve the same problem: the same cost after the same iterations
 // (up to the rounding of a different Schur elimination order), and the report names the layout.
 TEST_F(BaSolveTest, JointAndSplitCameraBlocksReachTheSameCost) {
@@ -357,6 +370,7 @@ TEST_F(BaSolveTest, UnknownFlagValuesAreBadInputNamingTheFlag) {
       {"--loss=l7", "loss"},
       {"--camera_model=fisheye", "camera_model"},
       {"--camera_block=merged", "camera_block"},
+      {"--initial_trust_region_radius=0", "initial_trust_region_radius"},
       {"--covariance_gauge=free", "covariance_gauge"},
       {"--num_threads=0", "num_threads"},
       {"--num_iterations=many", "num_iterations"},
