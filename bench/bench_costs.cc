@@ -38,8 +38,8 @@ const CostSet& cost_set(Parameterization p, Convention c, CameraBlock b) {
       if (b == CameraBlock::kJoint) {
         set.blocks.push_back({set.problem->pose_block(obs.camera), point, nullptr});
       } else {
-        set.blocks.push_back(
-            {set.problem->pose_block(obs.camera), set.problem->intrinsics_block(obs.camera), point});
+        set.blocks.push_back({set.problem->pose_block(obs.camera),
+                              set.problem->intrinsics_block(obs.camera), point});
       }
     }
   }

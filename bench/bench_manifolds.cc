@@ -28,8 +28,8 @@ constexpr int kPoses = 256;
 
 struct Case {
   std::unique_ptr<ceres::Manifold> manifold;
-  std::vector<double> x;      // kPoses ambient points
-  std::vector<double> delta;  // kPoses tangent increments
+  std::vector<double> x;                         // kPoses ambient points
+  std::vector<double> delta;                     // kPoses tangent increments
   bool allocation_allowed_in_jacobians = false;  // Ceres' ProductManifold (see the top)
 };
 

@@ -82,11 +82,10 @@ std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameter
     return std::make_unique<ceres::SubsetManifold>(pose_size + k_size, intrinsics_indices);
   }
   std::unique_ptr<ceres::Manifold> intrinsics =
-      fix_intrinsics
-          ? std::unique_ptr<ceres::Manifold>(
-                std::make_unique<ceres::SubsetManifold>(k_size, intrinsics_indices))
-          : std::unique_ptr<ceres::Manifold>(
-                std::make_unique<ceres::EuclideanManifold<ceres::DYNAMIC>>(k_size));
+      fix_intrinsics ? std::unique_ptr<ceres::Manifold>(
+                           std::make_unique<ceres::SubsetManifold>(k_size, intrinsics_indices))
+                     : std::unique_ptr<ceres::Manifold>(
+                           std::make_unique<ceres::EuclideanManifold<ceres::DYNAMIC>>(k_size));
   return std::make_unique<
       ceres::ProductManifold<std::unique_ptr<ceres::Manifold>, std::unique_ptr<ceres::Manifold>>>(
       std::move(pose), std::move(intrinsics));

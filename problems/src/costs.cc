@@ -136,7 +136,8 @@ struct MatrixPose {
       const Mat<2, 3> J_uv_p = J_uv_pcam * R.transpose();
       if (J_uv_pose != nullptr) {
         RowMap2<12, kStride> J(J_uv_pose);
-        for (int k = 0; k < 3; ++k) J.template block<2, 3>(0, 3 * k) = J_uv_pcam.col(k) * a.transpose();
+        for (int k = 0; k < 3; ++k)
+          J.template block<2, 3>(0, 3 * k) = J_uv_pcam.col(k) * a.transpose();
         J.template block<2, 3>(0, 9) = -J_uv_p;
       }
       if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_p;
@@ -173,7 +174,8 @@ struct UnitQuatPose {
                                                              : Mat<2, 3>(J_uv_pcam * R.transpose());
     if (J_uv_pose != nullptr) {
       RowMap2<7, kStride> J(J_uv_pose);
-      J.template leftCols<3>() = C == Convention::kWorldToCamera ? Mat<2, 3>(J_uv_pcam) : Mat<2, 3>(-J_uv_p);
+      J.template leftCols<3>() =
+          C == Convention::kWorldToCamera ? Mat<2, 3>(J_uv_pcam) : Mat<2, 3>(-J_uv_p);
       J.template rightCols<4>() = J_uv_pcam * J_pcam_q;
     }
     if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_p;
@@ -223,37 +225,37 @@ bool evaluate_reprojection(const Vec2& observed, double const* const* parameters
 
 template <Convention C, CameraBlock B>
 bool BalYPRCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
-                             double** jacobians) const {
-  return evaluate_reprojection<CorePose<PoseYPR, C>, BalModel, B>(this->observed_, parameters, residuals,
-                                                            jacobians);
+                                double** jacobians) const {
+  return evaluate_reprojection<CorePose<PoseYPR, C>, BalModel, B>(this->observed_, parameters,
+                                                                  residuals, jacobians);
 }
 
 template <Convention C, CameraBlock B>
 bool BalQuatCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
-                             double** jacobians) const {
-  return evaluate_reprojection<CorePose<PoseQuat, C>, BalModel, B>(this->observed_, parameters, residuals,
-                                                            jacobians);
+                                 double** jacobians) const {
+  return evaluate_reprojection<CorePose<PoseQuat, C>, BalModel, B>(this->observed_, parameters,
+                                                                   residuals, jacobians);
 }
 
 template <Convention C, CameraBlock B>
 bool BalSE3Cost<C, B>::Evaluate(double const* const* parameters, double* residuals,
-                             double** jacobians) const {
+                                double** jacobians) const {
   return evaluate_reprojection<MatrixPose<C>, BalModel, B>(this->observed_, parameters, residuals,
-                                                            jacobians);
+                                                           jacobians);
 }
 
 template <Convention C, CameraBlock B>
 bool BalSE3QuatCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
-                             double** jacobians) const {
+                                    double** jacobians) const {
   return evaluate_reprojection<UnitQuatPose<C>, BalModel, B>(this->observed_, parameters, residuals,
-                                                            jacobians);
+                                                             jacobians);
 }
 
 template <Convention C, CameraBlock B>
 bool PinholeSE3Cost<C, B>::Evaluate(double const* const* parameters, double* residuals,
-                             double** jacobians) const {
-  return evaluate_reprojection<MatrixPose<C>, PinholeModel, B>(this->observed_, parameters, residuals,
-                                                            jacobians);
+                                    double** jacobians) const {
+  return evaluate_reprojection<MatrixPose<C>, PinholeModel, B>(this->observed_, parameters,
+                                                               residuals, jacobians);
 }
 
 template class BalYPRCost<Convention::kWorldToCamera, CameraBlock::kSplit>;

@@ -344,8 +344,7 @@ TEST_P(BaProblemTest, BlocksHaveTheParameterizationsSizesAndManifold) {
       ASSERT_EQ(cp.ParameterBlockSize(problem.intrinsics_block(i)), 3);
     }
   }
-  EXPECT_EQ(cp.NumParameterBlocks(),
-            (joint ? 1 : 2) * scene.num_cameras() + scene.num_points());
+  EXPECT_EQ(cp.NumParameterBlocks(), (joint ? 1 : 2) * scene.num_cameras() + scene.num_points());
 }
 
 TEST_P(BaProblemTest, OrderingEliminatesPointsFirst) {
@@ -448,10 +447,9 @@ TEST(MakeCameraManifold, IsThePoseManifoldTimesEuclideanIntrinsics) {
     ASSERT_EQ(camera->AmbientSize(), P + 3);
     ASSERT_EQ(camera->TangentSize(), T + 3);
     std::vector<double> x(P + 3);
-    store_world_to_camera(testing::make_pose(testing::rotation_about(Vec3(0.3, -0.2, 0.5), 0.7),
-                                             Vec3(1, 2, 3)),
-                          p,
-                          Convention::kWorldToCamera, x.data());
+    store_world_to_camera(
+        testing::make_pose(testing::rotation_about(Vec3(0.3, -0.2, 0.5), 0.7), Vec3(1, 2, 3)), p,
+        Convention::kWorldToCamera, x.data());
     x[P] = 500, x[P + 1] = 0.1, x[P + 2] = -0.01;
     std::vector<double> delta(T + 3);
     for (int k = 0; k < T + 3; ++k) delta[k] = 0.01 * (k + 1);
@@ -474,8 +472,8 @@ TEST(MakeCameraManifold, IsThePoseManifoldTimesEuclideanIntrinsics) {
     for (int k = 0; k < T + 3; ++k) EXPECT_NEAR(back[k], delta[k], 1e-12) << to_string(p);
   }
   // Euclidean poses with fixed intrinsics: a SubsetManifold over the whole block.
-  const auto ypr = make_camera_manifold(Parameterization::kYPR, UpdateSide::kLeft,
-                                        CameraModel::kPinhole, true);
+  const auto ypr =
+      make_camera_manifold(Parameterization::kYPR, UpdateSide::kLeft, CameraModel::kPinhole, true);
   ASSERT_NE(ypr, nullptr);
   EXPECT_EQ(ypr->AmbientSize(), 10);
   EXPECT_EQ(ypr->TangentSize(), 6);

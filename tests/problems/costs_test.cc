@@ -464,11 +464,10 @@ TEST_P(CostTest, JointCameraBlockPassesGradientCheckerWithCameraManifold) {
       const int tangent = pose_tangent_size(c.parameterization) + (fix_intrinsics ? 0 : K);
       ASSERT_EQ(results.local_jacobians[0].cols(), tangent);
       for (int b = 0; b < 2; ++b) {
-        ASSERT_LT(testing::relative_error(results.local_jacobians[b],
-                                          results.local_numeric_jacobians[b]),
-                  1e-7)
-            << "block " << b << " fix_intrinsics " << fix_intrinsics << " trial " << trial
-            << "\n"
+        ASSERT_LT(
+            testing::relative_error(results.local_jacobians[b], results.local_numeric_jacobians[b]),
+            1e-7)
+            << "block " << b << " fix_intrinsics " << fix_intrinsics << " trial " << trial << "\n"
             << describe(config);
       }
     }

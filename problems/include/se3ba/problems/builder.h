@@ -131,7 +131,7 @@ class BaProblem {
   int num_points_ = 0;
   std::vector<double> cameras_;  // num_cameras × [pose | intrinsics]
   std::vector<double> points_;
-  std::vector<BalObservation> observations_;  // as given (BAL image coordinates)
+  std::vector<BalObservation> observations_;          // as given (BAL image coordinates)
   std::unique_ptr<ceres::Manifold> pose_manifold_;    // kSplit: set on the pose blocks
   std::unique_ptr<ceres::Manifold> camera_manifold_;  // kJoint: set on the camera blocks
   std::unique_ptr<ceres::LossFunction> loss_;
