@@ -12,6 +12,7 @@
 
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "bench_common.h"
@@ -83,46 +84,44 @@ Case make_case(const std::string& which) {
   return c;
 }
 
+// Times call(i) over every pose and sets ns_per_call and allocs_per_call; allocating where it is
+// not allowed marks the benchmark as an error with `message` (a literal: the library keeps the
+// pointer).
+template <typename Call>
+void time_per_pose(benchmark::State& state, bool allocation_allowed, const char* message,
+                   Call call) {
+  long allocations = 0;
+  for (auto _ : state) {
+    AllocationCounter counter;
+    for (int i = 0; i < kPoses; ++i) call(i);
+    allocations += counter.count();
+  }
+  const double calls = static_cast<double>(state.iterations() * kPoses);
+  state.counters["ns_per_call"] =
+      benchmark::Counter(calls, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["allocs_per_call"] = static_cast<double>(allocations) / calls;
+  if (allocations != 0 && !allocation_allowed) state.SkipWithError(message);
+}
+
 void BM_Plus(benchmark::State& state, std::string which) {
   const Case c = make_case(which);
   const int n = c.manifold->AmbientSize(), m = c.manifold->TangentSize();
   std::vector<double> out(n);
-  long allocations = 0;
-  for (auto _ : state) {
-    AllocationCounter counter;
-    for (int i = 0; i < kPoses; ++i) {
-      c.manifold->Plus(&c.x[i * n], &c.delta[i * m], out.data());
-      benchmark::DoNotOptimize(out.data());
-    }
-    allocations += counter.count();
-  }
-  state.counters["ns_per_call"] =
-      benchmark::Counter(static_cast<double>(state.iterations() * kPoses),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  if (allocations != 0) state.SkipWithError("Plus allocated memory");
+  time_per_pose(state, false, "Plus allocated memory", [&](int i) {
+    c.manifold->Plus(&c.x[i * n], &c.delta[i * m], out.data());
+    benchmark::DoNotOptimize(out.data());
+  });
 }
 
 void BM_PlusJacobian(benchmark::State& state, std::string which) {
   const Case c = make_case(which);
   const int n = c.manifold->AmbientSize();
   std::vector<double> J(n * c.manifold->TangentSize());
-  long allocations = 0;
-  for (auto _ : state) {
-    AllocationCounter counter;
-    for (int i = 0; i < kPoses; ++i) {
-      c.manifold->PlusJacobian(&c.x[i * n], J.data());
-      benchmark::DoNotOptimize(J.data());
-    }
-    allocations += counter.count();
-  }
-  state.counters["ns_per_call"] =
-      benchmark::Counter(static_cast<double>(state.iterations() * kPoses),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["allocs_per_call"] =
-      static_cast<double>(allocations) / static_cast<double>(state.iterations() * kPoses);
-  if (allocations != 0 && !c.allocation_allowed_in_jacobians) {
-    state.SkipWithError("PlusJacobian allocated memory");
-  }
+  time_per_pose(state, c.allocation_allowed_in_jacobians, "PlusJacobian allocated memory",
+                [&](int i) {
+                  c.manifold->PlusJacobian(&c.x[i * n], J.data());
+                  benchmark::DoNotOptimize(J.data());
+                });
 }
 
 // Two residual rows (one reprojection residual block), as Ceres' evaluator calls it.
@@ -133,23 +132,12 @@ void BM_RightMultiplyByPlusJacobian(benchmark::State& state, std::string which) 
   std::mt19937 rng(3);
   std::normal_distribution<double> d(0.0, 1.0);
   for (double& a : ambient) a = d(rng);
-  long allocations = 0;
-  for (auto _ : state) {
-    AllocationCounter counter;
-    for (int i = 0; i < kPoses; ++i) {
-      c.manifold->RightMultiplyByPlusJacobian(&c.x[i * n], 2, ambient.data(), tangent.data());
-      benchmark::DoNotOptimize(tangent.data());
-    }
-    allocations += counter.count();
-  }
-  state.counters["ns_per_call"] =
-      benchmark::Counter(static_cast<double>(state.iterations() * kPoses),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["allocs_per_call"] =
-      static_cast<double>(allocations) / static_cast<double>(state.iterations() * kPoses);
-  if (allocations != 0 && !c.allocation_allowed_in_jacobians) {
-    state.SkipWithError("RightMultiplyByPlusJacobian allocated memory");
-  }
+  time_per_pose(state, c.allocation_allowed_in_jacobians,
+                "RightMultiplyByPlusJacobian allocated memory", [&](int i) {
+                  c.manifold->RightMultiplyByPlusJacobian(&c.x[i * n], 2, ambient.data(),
+                                                          tangent.data());
+                  benchmark::DoNotOptimize(tangent.data());
+                });
 }
 
 }  // namespace
