@@ -112,6 +112,13 @@ nlohmann::json machine_json() {
           {"se3ba_commit", git_commit()}};
 }
 
+nlohmann::json input_json(const std::string& path, const BalScene& scene) {
+  return {{"path", path},
+          {"num_cameras", scene.num_cameras()},
+          {"num_points", scene.num_points()},
+          {"num_observations", scene.num_observations()}};
+}
+
 void check_output_writable(const std::string& path, const std::string& flag) {
   namespace fs = std::filesystem;
   if (path.empty()) return;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "se3ba/core/errors.h"
+#include "se3ba/problems/scene.h"
 
 namespace se3ba {
 
@@ -47,6 +48,9 @@ void raise_sigint_for_testing();  // what a Ctrl-C does (test hook)
 // The machine a report was made on: CPU model (from /proc/cpuinfo), number of cores, and the
 // se3ba version and git commit.
 nlohmann::json machine_json();
+
+// The "input" object of a report: the scene file's path and its sizes.
+nlohmann::json input_json(const std::string& path, const BalScene& scene);
 std::string cpu_model();
 int num_cores();
 

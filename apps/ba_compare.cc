@@ -107,11 +107,7 @@ int run() {
 
   nlohmann::json report = {{"tool", "ba_compare"},
                            {"machine", machine_json()},
-                           {"input",
-                            {{"path", FLAGS_input},
-                             {"num_cameras", scene.num_cameras()},
-                             {"num_points", scene.num_points()},
-                             {"num_observations", scene.num_observations()}}},
+                           {"input", input_json(FLAGS_input, scene)},
                            {"model", build_options_json(builds.front())},
                            {"perturbation", perturb_options_json(perturb)},
                            {"solver_options", solver_options_json(solver)},

@@ -175,11 +175,7 @@ int run() {
   if (!FLAGS_report.empty()) {
     nlohmann::json report = {{"tool", "ba_solve"},
                              {"machine", machine_json()},
-                             {"input",
-                              {{"path", FLAGS_input},
-                               {"num_cameras", scene.num_cameras()},
-                               {"num_points", scene.num_points()},
-                               {"num_observations", scene.num_observations()}}},
+                             {"input", input_json(FLAGS_input, scene)},
                              {"model", build_options_json(build)},
                              {"parameterization", to_string(build.parameterization)},
                              {"perturbation", perturb_options_json(perturb)},

@@ -171,6 +171,18 @@ TEST(AppCommonTest, MachineDescription) {
   EXPECT_TRUE(json.contains("se3ba_commit"));
 }
 
+TEST(AppCommonTest, InputDescriptionNamesThePathAndTheSizes) {
+  BalScene scene;
+  scene.cameras.resize(2);
+  scene.points.resize(3);
+  scene.observations.resize(5);
+  const nlohmann::json json = input_json("scene.txt", scene);
+  EXPECT_EQ(json["path"], "scene.txt");
+  EXPECT_EQ(json["num_cameras"], 2);
+  EXPECT_EQ(json["num_points"], 3);
+  EXPECT_EQ(json["num_observations"], 5);
+}
+
 TEST(AppCommonTest, RunToolMapsExceptionsToExitCodes) {
   EXPECT_EQ(run_tool("t", [] { return 7; }), 7);
   EXPECT_EQ(run_tool("t", []() -> int { throw FileIoError("x"); }), kExitIoError);
