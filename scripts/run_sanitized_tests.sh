@@ -20,17 +20,11 @@ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSE3BA_SANITIZE="$
 cmake --build "$BUILD_DIR" -j"$JOBS"
 
 # Any report fails the test that triggered it (-fno-sanitize-recover=all makes UBSan abort too).
-# Ceres, glog and the standard library are not instrumented. LeakSanitizer needs ptrace: where a
-# container forbids it, it dies with a fatal error at every exit, so probe it once and turn leak
-# detection off there (with a warning) instead of failing every test.
-leaks=1
+# Ceres, glog and the standard library are not instrumented. Leak detection stays on where
+# LeakSanitizer can run (scripts/lsan_works.sh).
 probe=$(find "$BUILD_DIR/tests/core" -maxdepth 1 -type f -name 'core_*_test' | head -n 1)
-if [ -n "$probe" ] &&
-  ! ASAN_OPTIONS=detect_leaks=1 "$probe" --gtest_list_tests > "$BUILD_DIR/lsan_probe.log" 2>&1 &&
-  grep -q "LeakSanitizer has encountered a fatal error" "$BUILD_DIR/lsan_probe.log"; then
-  echo "run_sanitized_tests: WARNING: LeakSanitizer cannot run here; leak detection off" >&2
-  leaks=0
-fi
+leaks=1
+if [ -n "$probe" ]; then leaks=$(bash scripts/lsan_works.sh "$probe" --gtest_list_tests); fi
 export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:detect_leaks=$leaks}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$JOBS" -LE 'bench|consumer' \

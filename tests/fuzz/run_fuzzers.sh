@@ -20,18 +20,9 @@ fi
 CXX=clang++ cmake -S "$ROOT/tests/fuzz" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo > /dev/null
 cmake --build "$BUILD_DIR" -j"$JOBS"
 
-# LeakSanitizer needs ptrace; where the container forbids it, it dies with a fatal error at the
-# first exit. Probe once and run without leak detection there (with a warning) rather than fail.
-leaks=1
 probe_input="$BUILD_DIR/lsan_probe_input"
 : > "$probe_input"
-if ! ASAN_OPTIONS=detect_leaks=1 "$BUILD_DIR/fuzz_validate_scene" "$probe_input" \
-    > "$BUILD_DIR/lsan_probe.log" 2>&1; then
-  if grep -q "LeakSanitizer has encountered a fatal error" "$BUILD_DIR/lsan_probe.log"; then
-    echo "run_fuzzers: WARNING: LeakSanitizer cannot run here; fuzzing without leak detection" >&2
-    leaks=0
-  fi
-fi
+leaks=$(bash "$ROOT/scripts/lsan_works.sh" "$BUILD_DIR/fuzz_validate_scene" "$probe_input")
 export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=$leaks:allocator_may_return_null=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 ARTIFACTS="$BUILD_DIR/artifacts"
