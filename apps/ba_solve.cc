@@ -16,7 +16,8 @@
 
 DEFINE_string(input, "", "BAL scene to solve (.txt, or .txt.bz2).");
 DEFINE_string(parameterization, "se3",
-              "se3, se3_quat, se3_decoupled, quat, quat_manifold, ypr or angle_axis_autodiff");
+              "se3, se3_quat, se3_decoupled, se3_chart, quat, quat_manifold, ypr or "
+              "angle_axis_autodiff");
 DEFINE_string(output, "", "Write the solved scene here (BAL; .bz2 compresses).");
 DEFINE_string(initial_ply, "", "Write the (perturbed) start as PLY here.");
 DEFINE_string(final_ply, "", "Write the solution as PLY here.");

@@ -193,6 +193,10 @@ std::string native_tangent_description(const BuildOptions& build) {
     case Parameterization::kSE3Decoupled:
       return "[dt; w] of " + pose + ": t <- t + dt, R <- " +
              (side == "left" ? "Exp(w) * R" : "R * Exp(w)");
+    case Parameterization::kSE3Chart:
+      return "chart coordinates xi = [t; w] of " + pose +
+             " anchored at the solution (xi = 0), where they are the se(3) tangent of the left "
+             "update e^eps * D";
     case Parameterization::kQuat:
       return "[dx dy dz; dq(3)] of " + pose +
              ": R^3 x Ceres QuaternionManifold set on the 7 additive parameters for the estimate "

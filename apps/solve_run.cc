@@ -33,6 +33,12 @@ ceres::CallbackReturnType TraceCallback::operator()(const ceres::IterationSummar
 SolveResult solve_problem(BaProblem* problem, ceres::Solver::Options options, int raise_sigint_at) {
   SolveResult result;
   result.initial_rms_px = problem->rms_reprojection_error_px();
+  if (options.use_inner_iterations && problem->chart_cache() != nullptr) {
+    // Ceres rejects inner iterations on a problem with an EvaluationCallback.
+    throw UsageError(
+        "--inner_iterations does not work with --parameterization=se3_chart (its chart cache is "
+        "a Ceres EvaluationCallback); use --parameterization=se3");
+  }
   TraceCallback trace(raise_sigint_at);
   problem->set_ordering(&options);
   options.callbacks.push_back(&trace);

@@ -20,6 +20,9 @@ DEFINE_string(trust_region_strategy, "levenberg_marquardt", "levenberg_marquardt
 DEFINE_string(dogleg, "traditional_dogleg", "traditional_dogleg or subspace_dogleg");
 DEFINE_string(sparse_linear_algebra_library, "suite_sparse",
               "suite_sparse, eigen_sparse, accelerate_sparse or cx_sparse (as built into Ceres)");
+DEFINE_string(dense_linear_algebra_library, "eigen",
+              "eigen or lapack (as built into Ceres): the dense factorization of dense_schur, "
+              "dense_qr and dense_normal_cholesky");
 DEFINE_int32(num_iterations, 50, "Maximum number of solver iterations.");
 DEFINE_int32(num_threads, 1, "Number of threads.");
 DEFINE_double(max_solver_time, 1e32, "Maximum solve time in seconds.");
@@ -90,6 +93,10 @@ ceres::Solver::Options solver_options_from_flags(int num_cameras) {
           "sparse_linear_algebra_library", FLAGS_sparse_linear_algebra_library,
           ceres::StringToSparseLinearAlgebraLibraryType,
           "suite_sparse, eigen_sparse, accelerate_sparse, cx_sparse, no_sparse");
+  options.dense_linear_algebra_library_type =
+      parse_ceres_enum<ceres::DenseLinearAlgebraLibraryType>(
+          "dense_linear_algebra_library", FLAGS_dense_linear_algebra_library,
+          ceres::StringToDenseLinearAlgebraLibraryType, "eigen, lapack");
   require(FLAGS_num_iterations >= 0, "num_iterations", "must be >= 0");
   require(FLAGS_num_threads >= 1, "num_threads", "must be >= 1");
   require(FLAGS_max_solver_time > 0, "max_solver_time", "must be > 0 seconds");

@@ -32,8 +32,14 @@ const CostSet& cost_set(Parameterization p, Convention c, CameraBlock b) {
     options.convention = c;
     options.camera_block = b;
     set.problem = std::make_unique<BaProblem>(scene, options);
+    const ChartCache* chart = set.problem->chart_cache();
     for (const auto& obs : scene.observations) {
-      set.costs.push_back(make_reprojection_cost(p, c, CameraModel::kBal, obs.uv, b));
+      // se3_chart as in a solve: around the problem's anchors, reading its current chart points.
+      set.costs.push_back(chart != nullptr
+                              ? make_chart_reprojection_cost(c, CameraModel::kBal, obs.uv, b,
+                                                             chart->anchor(obs.camera),
+                                                             &chart->point(obs.camera))
+                              : make_reprojection_cost(p, c, CameraModel::kBal, obs.uv, b));
       const double* point = set.problem->point_block(obs.point);
       if (b == CameraBlock::kJoint) {
         set.blocks.push_back({set.problem->pose_block(obs.camera), point, nullptr});

@@ -52,6 +52,7 @@ struct RunFigures {
   double seconds_per_iteration, jacobian_s, linear_solver_s, total_s, final_cost;
   double time_1e4 = NAN, time_1e6 = NAN;
   int iterations_1e4 = -1, iterations_1e6 = -1, iterations = 0;
+  int jacobian_evaluations = 0;  // successful steps + 1, not iterations + 1
 };
 
 double median(std::vector<double> v) {
@@ -93,6 +94,7 @@ RunFigures run_once(const BalScene& scene, const BuildOptions& build,
   f.total_s = s.total_time_in_seconds;
   f.seconds_per_iteration = s.minimizer_time_in_seconds / std::max(1, f.iterations);
   f.jacobian_s = s.jacobian_evaluation_time_in_seconds;
+  f.jacobian_evaluations = s.num_jacobian_evaluations;
   f.linear_solver_s = s.linear_solver_time_in_seconds;
   f.final_cost = s.final_cost;
   for (const TraceRow& row : r.trace) {
@@ -187,7 +189,7 @@ int run() {
     };
     const auto per_iter = [](const RunFigures& f) { return f.seconds_per_iteration; };
     const auto jac_per_iter = [](const RunFigures& f) {
-      return f.jacobian_s / std::max(1, f.iterations + 1);
+      return f.jacobian_s / std::max(1, f.jacobian_evaluations);
     };
     const auto ls_per_iter = [](const RunFigures& f) {
       return f.linear_solver_s / std::max(1, f.iterations);

@@ -60,6 +60,7 @@ std::unique_ptr<ceres::Manifold> make_pose_manifold(Parameterization parameteriz
     case Parameterization::kQuatManifold:
       return std::make_unique<
           ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::QuaternionManifold>>();
+    case Parameterization::kSE3Chart:  // Euclidean in ξ (chart.h)
     case Parameterization::kQuat:
     case Parameterization::kYPR:
     case Parameterization::kAngleAxisAutodiff:
@@ -108,6 +109,9 @@ void store_world_to_camera(const PoseMat& T_cam_world, Parameterization paramete
     case Parameterization::kYPR:
       Eigen::Map<PoseYPR>{block} = to_ypr(D);
       return;
+    case Parameterization::kSE3Chart:
+      Eigen::Map<Vec6>{block} = pose_to_chart(PoseMat::Identity(), D);
+      return;
     case Parameterization::kAngleAxisAutodiff: {
       const Mat3 R = D.leftCols<3>();
       ceres::RotationMatrixToAngleAxis(R.data(), block);
@@ -133,6 +137,9 @@ PoseMat load_world_to_camera(const double* block, Parameterization parameterizat
     case Parameterization::kYPR:
       D = to_matrix(PoseYPR(Eigen::Map<const PoseYPR>(block)));
       break;
+    case Parameterization::kSE3Chart:
+      D = chart_to_pose(PoseMat::Identity(), Vec6(Eigen::Map<const Vec6>(block)));
+      break;
     case Parameterization::kAngleAxisAutodiff: {
       Mat3 R;
       ceres::AngleAxisToRotationMatrix(block, R.data());
@@ -156,9 +163,10 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
       observations_(scene.observations) {
   const Parameterization param = options_.parameterization;
   const bool pinhole = options_.camera_model == CameraModel::kPinhole;
-  if (pinhole && param != Parameterization::kSE3 && param != Parameterization::kSE3Decoupled) {
+  if (pinhole && param != Parameterization::kSE3 && param != Parameterization::kSE3Decoupled &&
+      param != Parameterization::kSE3Chart) {
     throw InvalidValueError(
-        "the pinhole camera model needs the se3 or se3_decoupled "
+        "the pinhole camera model needs the se3, se3_decoupled or se3_chart "
         "parameterization, not " +
         to_string(param));
   }
@@ -175,7 +183,10 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
     }
   }
 
-  // Parameter storage, converted from BAL's world-to-camera angle-axis.
+  // Parameter storage, converted from BAL's world-to-camera angle-axis. se3_chart: ξ = 0 around
+  // the starting pose as anchor.
+  const bool chart = param == Parameterization::kSE3Chart;
+  std::vector<PoseMat> anchors;
   cameras_.resize(static_cast<size_t>(num_cameras_) * camera_size());
   for (int i = 0; i < num_cameras_; ++i) {
     const BalCamera& camera = scene.cameras[i];
@@ -187,8 +198,17 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
     } else {
       k[0] = camera.f, k[1] = camera.k1, k[2] = camera.k2;
     }
-    store_world_to_camera(T_cam_world, param, options_.convention, pose_block(i));
+    if (chart) {
+      anchors.push_back(options_.convention == Convention::kWorldToCamera
+                            ? T_cam_world
+                            : PoseMat(inverse(T_cam_world)));
+      Eigen::Map<Vec6>{pose_block(i)}.setZero();
+    } else {
+      store_world_to_camera(T_cam_world, param, options_.convention, pose_block(i));
+    }
   }
+  if (chart)
+    chart_cache_ = std::make_unique<ChartCache>(std::move(anchors), cameras_.data(), camera_size());
   points_.resize(static_cast<size_t>(num_points_) * 3);
   for (int j = 0; j < num_points_; ++j) Eigen::Map<Vec3>{point_block(j)} = scene.points[j];
 
@@ -196,6 +216,7 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.evaluation_callback = chart_cache_.get();  // se3_chart only
   problem_ = std::make_unique<ceres::Problem>(problem_options);
   const bool joint = options_.camera_block == CameraBlock::kJoint;
   if (joint) {
@@ -206,8 +227,11 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
   }
   for (const BalObservation& o : observations_) {
     const Vec2 uv = pinhole ? Vec2(o.uv.x(), -o.uv.y()) : o.uv;
-    auto cost = make_reprojection_cost(param, options_.convention, options_.camera_model, uv,
-                                       options_.camera_block);
+    auto cost = chart ? make_chart_reprojection_cost(
+                            options_.convention, options_.camera_model, uv, options_.camera_block,
+                            chart_cache_->anchor(o.camera), &chart_cache_->point(o.camera))
+                      : make_reprojection_cost(param, options_.convention, options_.camera_model,
+                                               uv, options_.camera_block);
     if (joint) {
       problem_->AddResidualBlock(cost.release(), loss_.get(), pose_block(o.camera),
                                  point_block(o.point));
@@ -257,9 +281,19 @@ void BaProblem::set_ordering(ceres::Solver::Options* options) const {
 }
 
 PoseMat BaProblem::camera_world_to_camera(int camera) const {
-  const PoseMat T =
-      load_world_to_camera(pose_block(camera), options_.parameterization, options_.convention);
+  PoseMat T;
+  if (chart_cache_) {
+    const PoseMat D = chart_to_pose(chart_cache_->anchor(camera),
+                                    Vec6(Eigen::Map<const Vec6>(pose_block(camera))));
+    T = options_.convention == Convention::kWorldToCamera ? D : PoseMat(inverse(D));
+  } else {
+    T = load_world_to_camera(pose_block(camera), options_.parameterization, options_.convention);
+  }
   return options_.camera_model == CameraModel::kPinhole ? flip_bal_pinhole_frame(T) : T;
+}
+
+const PoseMat* BaProblem::chart_anchor(int camera) const {
+  return chart_cache_ ? &chart_cache_->anchor(camera) : nullptr;
 }
 
 BalScene BaProblem::to_scene() const {

@@ -1,11 +1,17 @@
 #include "se3ba/problems/costs.h"
 
 #include <Eigen/Geometry>  // cross()
+#include <optional>
 
 #include "se3ba/core/compose.h"
 #include "se3ba/core/errors.h"
+#include "se3ba/core/lie.h"
 #include "se3ba/core/projection.h"
 #include "se3ba/core/quaternion.h"
+
+// The per-residual pieces below are small; GCC's inliner gave up on some of them once the
+// translation unit held every cost (perf showed BalModel::project out of line), so force it.
+#define SE3BA_HOT_INLINE inline __attribute__((always_inline))
 
 namespace se3ba {
 namespace {
@@ -25,8 +31,8 @@ using RowMap2 = Eigen::Map<RowMat2<N>, 0, Eigen::OuterStride<kStride>>;
 struct BalModel {
   static constexpr int kSize = 3;
   template <int kStride>
-  static bool project(const Vec3& p_cam, const double* k, Vec2* uv, Mat<2, 3>* J_uv_pcam,
-                      double* J_uv_k) {
+  SE3BA_HOT_INLINE static bool project(const Vec3& p_cam, const double* k, Vec2* uv,
+                                       Mat<2, 3>* J_uv_pcam, double* J_uv_k) {
     if (p_cam.z() == 0.0) return false;
     const double inv_z = 1.0 / p_cam.z();
     const Vec2 q(-p_cam.x() * inv_z, -p_cam.y() * inv_z);
@@ -182,12 +188,64 @@ struct UnitQuatPose {
   }
 };
 
+// se3_chart: ξ = [ρ; ω] around an anchor (chart.h); D(ξ) and J_l(ω) from the camera's cached
+// ChartPoint when current, else computed here (no trigonometry on the cached path).
+template <Convention C>
+struct ChartPose {
+  static constexpr int kSize = 6;
+  const PoseMat* anchor = nullptr;
+  const ChartPoint* cached = nullptr;
+  std::optional<ChartPoint> local;  // computed here when `cached` is not current
+  const ChartPoint* c = nullptr;
+  Vec3 p_cam;
+  Vec3 b;  // world-to-camera: p_cam − ρ = Exp(ω)·(A ⊕ p);  camera-pose: p − ρ
+
+  SE3BA_HOT_INLINE void transform(const double* xi, const Vec3& p_world, bool /*with_jacobians*/) {
+    c = cached;
+    if (c == nullptr || !c->at(xi)) {
+      local = chart_point(*anchor, xi);
+      c = &*local;
+    }
+    const Eigen::Map<const Vec3> rho(xi);
+    if constexpr (C == Convention::kWorldToCamera) {
+      p_cam = c->R * p_world + c->t;
+      b = p_cam - rho;
+    } else {
+      b = p_world - rho;
+      p_cam = c->R.transpose() * (p_world - c->t);
+    }
+  }
+
+  template <int kStride>
+  SE3BA_HOT_INLINE void jacobians(const Mat<2, 3>& J_uv_pcam, double* J_uv_pose,
+                                  double* J_uv_point) const {
+    if constexpr (C == Convention::kWorldToCamera) {
+      // (10.18) chained with (chart′): J_pcam_ξ = [I | −[p_cam − ρ]×·J_l(ω)];  d/dp = R
+      if (J_uv_pose != nullptr) {
+        RowMap2<6, kStride> J(J_uv_pose);
+        J.template leftCols<3>() = J_uv_pcam;
+        J.template rightCols<3>() = -(J_uv_pcam * hat(b)) * c->J_l;
+      }
+      if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_pcam * c->R;
+    } else {
+      // (10.20) chained with (chart′): J_pcam_ξ = [−Rᵀ | Rᵀ·[p − ρ]×·J_l(ω)];  d/dp = Rᵀ
+      const Mat<2, 3> J_uv_p = J_uv_pcam * c->R.transpose();
+      if (J_uv_pose != nullptr) {
+        RowMap2<6, kStride> J(J_uv_pose);
+        J.template leftCols<3>() = -J_uv_p;
+        J.template rightCols<3>() = (J_uv_p * hat(b)) * c->J_l;
+      }
+      if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_p;
+    }
+  }
+};
+
 // r = h(p_cam(pose, point), intrinsics) − observed, with the requested Jacobians. kSplit:
 // parameters = {pose, intrinsics, point}; kJoint: {[pose | intrinsics], point}, and the camera
 // Jacobian is [J_uv_pose | J_uv_intrinsics] (row stride pose + intrinsics size).
 template <class Pose, class Camera, CameraBlock B>
 bool evaluate_reprojection(const Vec2& observed, double const* const* parameters, double* residuals,
-                           double** jacobians) {
+                           double** jacobians, Pose& pose) {
   constexpr bool kJoint = B == CameraBlock::kJoint;
   constexpr int kCameraSize = Pose::kSize + Camera::kSize;
   constexpr int kPoseStride = kJoint ? kCameraSize : Pose::kSize;
@@ -207,7 +265,6 @@ bool evaluate_reprojection(const Vec2& observed, double const* const* parameters
   double* J_uv_point = jacobians != nullptr ? jacobians[kJoint ? 1 : 2] : nullptr;
   const bool chain = J_uv_pose != nullptr || J_uv_point != nullptr;
 
-  Pose pose;
   pose.transform(pose_params, Vec3(point[0], point[1], point[2]), chain);
   Vec2 uv;
   Mat<2, 3> J_uv_pcam;
@@ -226,38 +283,62 @@ bool evaluate_reprojection(const Vec2& observed, double const* const* parameters
 template <Convention C, CameraBlock B>
 bool BalYPRCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                                 double** jacobians) const {
+  CorePose<PoseYPR, C> pose;
   return evaluate_reprojection<CorePose<PoseYPR, C>, BalModel, B>(this->observed_, parameters,
-                                                                  residuals, jacobians);
+                                                                  residuals, jacobians, pose);
 }
 
 template <Convention C, CameraBlock B>
 bool BalQuatCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                                  double** jacobians) const {
+  CorePose<PoseQuat, C> pose;
   return evaluate_reprojection<CorePose<PoseQuat, C>, BalModel, B>(this->observed_, parameters,
-                                                                   residuals, jacobians);
+                                                                   residuals, jacobians, pose);
 }
 
 template <Convention C, CameraBlock B>
 bool BalSE3Cost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                                 double** jacobians) const {
+  MatrixPose<C> pose;
   return evaluate_reprojection<MatrixPose<C>, BalModel, B>(this->observed_, parameters, residuals,
-                                                           jacobians);
+                                                           jacobians, pose);
 }
 
 template <Convention C, CameraBlock B>
 bool BalSE3QuatCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                                     double** jacobians) const {
+  UnitQuatPose<C> pose;
   return evaluate_reprojection<UnitQuatPose<C>, BalModel, B>(this->observed_, parameters, residuals,
-                                                             jacobians);
+                                                             jacobians, pose);
 }
 
 template <Convention C, CameraBlock B>
 bool PinholeSE3Cost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                                     double** jacobians) const {
+  MatrixPose<C> pose;
   return evaluate_reprojection<MatrixPose<C>, PinholeModel, B>(this->observed_, parameters,
-                                                               residuals, jacobians);
+                                                               residuals, jacobians, pose);
 }
 
+template <Convention C, CameraModel M, CameraBlock B>
+bool SE3ChartCost<C, M, B>::Evaluate(double const* const* parameters, double* residuals,
+                                     double** jacobians) const {
+  using Camera = std::conditional_t<M == CameraModel::kPinhole, PinholeModel, BalModel>;
+  ChartPose<C> pose;
+  pose.anchor = &anchor_;
+  pose.cached = cached_;
+  return evaluate_reprojection<ChartPose<C>, Camera, B>(this->observed_, parameters, residuals,
+                                                        jacobians, pose);
+}
+
+template class SE3ChartCost<Convention::kWorldToCamera, CameraModel::kBal, CameraBlock::kSplit>;
+template class SE3ChartCost<Convention::kWorldToCamera, CameraModel::kBal, CameraBlock::kJoint>;
+template class SE3ChartCost<Convention::kCameraPose, CameraModel::kBal, CameraBlock::kSplit>;
+template class SE3ChartCost<Convention::kCameraPose, CameraModel::kBal, CameraBlock::kJoint>;
+template class SE3ChartCost<Convention::kWorldToCamera, CameraModel::kPinhole, CameraBlock::kSplit>;
+template class SE3ChartCost<Convention::kWorldToCamera, CameraModel::kPinhole, CameraBlock::kJoint>;
+template class SE3ChartCost<Convention::kCameraPose, CameraModel::kPinhole, CameraBlock::kSplit>;
+template class SE3ChartCost<Convention::kCameraPose, CameraModel::kPinhole, CameraBlock::kJoint>;
 template class BalYPRCost<Convention::kWorldToCamera, CameraBlock::kSplit>;
 template class BalYPRCost<Convention::kWorldToCamera, CameraBlock::kJoint>;
 template class BalYPRCost<Convention::kCameraPose, CameraBlock::kSplit>;
@@ -284,6 +365,12 @@ namespace {
 template <Convention C, CameraBlock B>
 std::unique_ptr<ceres::CostFunction> make_cost(Parameterization parameterization,
                                                CameraModel camera_model, const Vec2& observed) {
+  if (parameterization == Parameterization::kSE3Chart) {
+    if (camera_model == CameraModel::kPinhole) {
+      return std::make_unique<SE3ChartCost<C, CameraModel::kPinhole, B>>(observed);
+    }
+    return std::make_unique<SE3ChartCost<C, CameraModel::kBal, B>>(observed);
+  }
   const bool matrix_storage = parameterization == Parameterization::kSE3 ||
                               parameterization == Parameterization::kSE3Decoupled;
   if (camera_model == CameraModel::kPinhole) {
@@ -308,6 +395,8 @@ std::unique_ptr<ceres::CostFunction> make_cost(Parameterization parameterization
       return std::make_unique<BalYPRCost<C, B>>(observed);
     case Parameterization::kAngleAxisAutodiff:
       return make_angle_axis_autodiff_cost(C, B, observed);
+    case Parameterization::kSE3Chart:
+      break;  // above
   }
   throw InvalidValueError("unknown parameterization");
 }
@@ -333,6 +422,40 @@ std::unique_ptr<ceres::CostFunction> make_reprojection_cost(Parameterization par
                                                      camera_block)
              : make_cost<Convention::kCameraPose>(parameterization, camera_model, observed,
                                                   camera_block);
+}
+
+namespace {
+
+template <Convention C, CameraBlock B>
+std::unique_ptr<ceres::CostFunction> make_chart_cost(CameraModel camera_model, const Vec2& observed,
+                                                     const PoseMat& anchor,
+                                                     const ChartPoint* cached) {
+  if (camera_model == CameraModel::kPinhole) {
+    return std::make_unique<SE3ChartCost<C, CameraModel::kPinhole, B>>(observed, anchor, cached);
+  }
+  return std::make_unique<SE3ChartCost<C, CameraModel::kBal, B>>(observed, anchor, cached);
+}
+
+template <Convention C>
+std::unique_ptr<ceres::CostFunction> make_chart_cost(CameraModel camera_model, const Vec2& observed,
+                                                     CameraBlock camera_block,
+                                                     const PoseMat& anchor,
+                                                     const ChartPoint* cached) {
+  return camera_block == CameraBlock::kJoint
+             ? make_chart_cost<C, CameraBlock::kJoint>(camera_model, observed, anchor, cached)
+             : make_chart_cost<C, CameraBlock::kSplit>(camera_model, observed, anchor, cached);
+}
+
+}  // namespace
+
+std::unique_ptr<ceres::CostFunction> make_chart_reprojection_cost(
+    Convention convention, CameraModel camera_model, const Vec2& observed, CameraBlock camera_block,
+    const PoseMat& anchor, const ChartPoint* cached) {
+  return convention == Convention::kWorldToCamera
+             ? make_chart_cost<Convention::kWorldToCamera>(camera_model, observed, camera_block,
+                                                           anchor, cached)
+             : make_chart_cost<Convention::kCameraPose>(camera_model, observed, camera_block,
+                                                        anchor, cached);
 }
 
 }  // namespace se3ba

@@ -8,10 +8,11 @@
 namespace se3ba {
 namespace {
 
-constexpr std::array<std::pair<Parameterization, const char*>, 7> kParameterizationNames = {{
+constexpr std::array<std::pair<Parameterization, const char*>, 8> kParameterizationNames = {{
     {Parameterization::kSE3, "se3"},
     {Parameterization::kSE3Quat, "se3_quat"},
     {Parameterization::kSE3Decoupled, "se3_decoupled"},
+    {Parameterization::kSE3Chart, "se3_chart"},
     {Parameterization::kQuat, "quat"},
     {Parameterization::kQuatManifold, "quat_manifold"},
     {Parameterization::kYPR, "ypr"},
@@ -85,6 +86,7 @@ int pose_ambient_size(Parameterization p) {
     case Parameterization::kQuat:
     case Parameterization::kQuatManifold:
       return 7;
+    case Parameterization::kSE3Chart:
     case Parameterization::kYPR:
     case Parameterization::kAngleAxisAutodiff:
       return 6;

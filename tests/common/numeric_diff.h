@@ -2,6 +2,7 @@
 #pragma once
 
 #include <ceres/jet.h>
+#include <ceres/rotation.h>
 
 #include <Eigen/Core>
 #include <random>
@@ -51,6 +52,18 @@ Eigen::Matrix<double, M, N> jet_jacobian(F&& f, const Eigen::Matrix<double, N, 1
 template <typename A, typename B>
 double relative_error(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
   return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+// Exp(ω) for doubles and Jets, by Ceres' angle-axis → quaternion → matrix route (independent of
+// lie.h). Not ceres::AngleAxisToRotationMatrix: its (1 − cos θ)·w·wᵀ term loses the derivative for
+// θ ≈ 1e-8 (Jet errors ~1e-9 seen).
+template <typename T>
+Eigen::Matrix<T, 3, 3> exp_by_quaternion(const T* angle_axis) {
+  T q[4];
+  ceres::AngleAxisToQuaternion(angle_axis, q);
+  Eigen::Matrix<T, 3, 3, Eigen::RowMajor> R;
+  ceres::QuaternionToRotation(q, R.data());  // row-major output
+  return R;
 }
 
 // Uniformly random unit quaternion [qr qx qy qz] with qr >= 0.

@@ -28,8 +28,9 @@ using testing::kSeed;
 // ---- parameterization.h ------------------------------------------------------------------
 
 TEST(ParameterizationNames, AreTheDocumentedOnesAndRoundTrip) {
-  const std::vector<std::string> names = {"se3",           "se3_quat", "se3_decoupled",      "quat",
-                                          "quat_manifold", "ypr",      "angle_axis_autodiff"};
+  const std::vector<std::string> names = {
+      "se3",  "se3_quat",      "se3_decoupled", "se3_chart",
+      "quat", "quat_manifold", "ypr",           "angle_axis_autodiff"};
   ASSERT_EQ(std::size(kAllParameterizations), names.size());
   for (size_t i = 0; i < names.size(); ++i) {
     EXPECT_EQ(to_string(kAllParameterizations[i]), names[i]);
@@ -90,6 +91,7 @@ TEST(ParameterizationSizes, MatchTheDesignTable) {
                       {Parameterization::kSE3, 12, 6, true, true},
                       {Parameterization::kSE3Quat, 7, 6, true, true},
                       {Parameterization::kSE3Decoupled, 12, 6, true, true},
+                      {Parameterization::kSE3Chart, 6, 6, false, false},
                       {Parameterization::kAngleAxisAutodiff, 6, 6, false, false}};
   for (const Row& r : rows) {
     EXPECT_EQ(pose_ambient_size(r.p), r.ambient) << to_string(r.p);
@@ -649,9 +651,11 @@ TEST_P(PinholeFromBalTest, ToSceneUndoesTheFrameFlip) {
 
 std::vector<BuildCase> pinhole_cases() {
   std::vector<BuildCase> cases;
-  for (Parameterization p : {Parameterization::kSE3, Parameterization::kSE3Decoupled}) {
+  for (Parameterization p :
+       {Parameterization::kSE3, Parameterization::kSE3Decoupled, Parameterization::kSE3Chart}) {
     for (Convention c : kAllConventions) {
       for (UpdateSide s : {UpdateSide::kLeft, UpdateSide::kRight}) {
+        if (s == UpdateSide::kRight && !has_update_side(p)) continue;
         cases.push_back({p, c, s, CameraModel::kPinhole});
       }
     }

@@ -59,6 +59,9 @@ std::vector<CostCase> all_cases() {
         cases.push_back({p, c, CameraModel::kPinhole, UpdateSide::kLeft});
         cases.push_back({p, c, CameraModel::kPinhole, UpdateSide::kRight});
       }
+      if (p == Parameterization::kSE3Chart) {
+        cases.push_back({p, c, CameraModel::kPinhole, UpdateSide::kLeft});
+      }
     }
   }
   return cases;
@@ -86,6 +89,10 @@ struct Twin {
     } else if constexpr (P == Parameterization::kAngleAxisAutodiff) {
       ceres::AngleAxisToRotationMatrix(pose, R.data());
       t = Vec3T<T>(pose[3], pose[4], pose[5]);
+    } else if constexpr (P == Parameterization::kSE3Chart) {
+      // ξ = [ρ; ω] around the identity anchor: D = [Exp(ω) | ρ] (Ceres' rotations for Exp).
+      R = testing::exp_by_quaternion(pose + 3);
+      t = Vec3T<T>(pose[0], pose[1], pose[2]);
     } else {
       R = Eigen::Map<const Mat3T<T>>(pose);
       t = Vec3T<T>(pose[9], pose[10], pose[11]);
@@ -106,9 +113,11 @@ struct Twin {
 };
 
 constexpr int ambient(Parameterization p) {
-  return p == Parameterization::kSE3 || p == Parameterization::kSE3Decoupled        ? 12
-         : p == Parameterization::kYPR || p == Parameterization::kAngleAxisAutodiff ? 6
-                                                                                    : 7;
+  return p == Parameterization::kSE3 || p == Parameterization::kSE3Decoupled ? 12
+         : p == Parameterization::kYPR || p == Parameterization::kAngleAxisAutodiff ||
+                 p == Parameterization::kSE3Chart
+             ? 6
+             : 7;
 }
 
 template <Parameterization P, Convention C, CameraModel M>
@@ -122,7 +131,8 @@ std::unique_ptr<ceres::CostFunction> twin_of(const Vec2& observed) {
 template <Parameterization P>
 std::unique_ptr<ceres::CostFunction> twin_for(const CostCase& c, const Vec2& observed) {
   const bool wc = c.convention == Convention::kWorldToCamera;
-  if constexpr (P == Parameterization::kSE3 || P == Parameterization::kSE3Decoupled) {
+  if constexpr (P == Parameterization::kSE3 || P == Parameterization::kSE3Decoupled ||
+                P == Parameterization::kSE3Chart) {
     if (c.camera_model == CameraModel::kPinhole) {
       return wc ? twin_of<P, Convention::kWorldToCamera, CameraModel::kPinhole>(observed)
                 : twin_of<P, Convention::kCameraPose, CameraModel::kPinhole>(observed);
@@ -140,6 +150,8 @@ std::unique_ptr<ceres::CostFunction> make_twin(const CostCase& c, const Vec2& ob
       return twin_for<Parameterization::kSE3Quat>(c, observed);
     case Parameterization::kSE3Decoupled:
       return twin_for<Parameterization::kSE3Decoupled>(c, observed);
+    case Parameterization::kSE3Chart:
+      return twin_for<Parameterization::kSE3Chart>(c, observed);
     case Parameterization::kQuat:
       return twin_for<Parameterization::kQuat>(c, observed);
     case Parameterization::kQuatManifold:
@@ -502,7 +514,8 @@ INSTANTIATE_TEST_SUITE_P(AllCosts, CostTest, ::testing::ValuesIn(all_cases()), c
 TEST(MakeReprojectionCost, PinholeNeedsMatrixStorage) {
   for (Parameterization p : kAllParameterizations) {
     for (Convention c : kAllConventions) {
-      const bool matrix = p == Parameterization::kSE3 || p == Parameterization::kSE3Decoupled;
+      const bool matrix = p == Parameterization::kSE3 || p == Parameterization::kSE3Decoupled ||
+                          p == Parameterization::kSE3Chart;
       if (matrix) {
         EXPECT_NO_THROW(make_reprojection_cost(p, c, CameraModel::kPinhole, Vec2::Zero()));
       } else {

@@ -62,6 +62,9 @@ std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameter
 void store_world_to_camera(const PoseMat& T_cam_world, Parameterization parameterization,
                            Convention convention, double* block);
 
+// se3_chart stores ξ around the identity anchor here, ξ = [t; Log R] of the stored D (BaProblem
+// anchors each camera at its starting pose instead, see chart_anchor).
+
 // The world-to-camera transform held by a pose block (inverse of store_world_to_camera;
 // quaternions are normalized first).
 PoseMat load_world_to_camera(const double* block, Parameterization parameterization,
@@ -116,6 +119,13 @@ class BaProblem {
   // Current T_cam_world in the BAL camera frame (the pinhole frame flip undone).
   PoseMat camera_world_to_camera(int camera) const;
 
+  // se3_chart: the anchor A of a camera's chart (the pose block holds ξ, D = D(ξ) around A, in
+  // the convention's D and the model's frame); nullptr for the other parameterizations.
+  const PoseMat* chart_anchor(int camera) const;
+  // se3_chart: the anchors and cached chart points (the problem's EvaluationCallback); nullptr
+  // for the other parameterizations.
+  const ChartCache* chart_cache() const { return chart_cache_.get(); }
+
   // sqrt(mean |r|²) over the observations, without the loss, at the current parameters.
   // NaN if a residual cannot be evaluated (a point with P_z == 0).
   double rms_reprojection_error_px() const;
@@ -135,6 +145,8 @@ class BaProblem {
   std::unique_ptr<ceres::Manifold> pose_manifold_;    // kSplit: set on the pose blocks
   std::unique_ptr<ceres::Manifold> camera_manifold_;  // kJoint: set on the camera blocks
   std::unique_ptr<ceres::LossFunction> loss_;
+  std::unique_ptr<ChartCache>
+      chart_cache_;  // se3_chart: anchors, the problem's evaluation callback
   std::unique_ptr<ceres::Problem> problem_;  // last: destroyed before what it points to
 };
 

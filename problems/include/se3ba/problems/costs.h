@@ -26,6 +26,7 @@
 
 #include "se3ba/core/types.h"
 #include "se3ba/problems/camera_models.h"
+#include "se3ba/problems/chart.h"
 #include "se3ba/problems/parameterization.h"
 
 namespace se3ba {
@@ -102,6 +103,29 @@ class PinholeSE3Cost final : public ReprojectionCost<12, 4, B> {
                 double** jacobians) const override;
 };
 
+// `se3_chart` (chart.h), BAL (kBal) or pinhole (kPinhole) model: pose block ξ = [ρ; ω] (6),
+// Euclidean for Ceres, so the Jacobian is already the tangent one:
+//   world-to-camera: J_pcam_ξ = [I | −[p_cam − ρ]×·J_l(ω)],   J_pcam_p = R;
+//   camera-pose:     J_pcam_ξ = [−Rᵀ | Rᵀ·[p − ρ]×·J_l(ω)],   J_pcam_p = Rᵀ;
+// i.e. (10.18) / (10.20) chained with (chart′), and exactly them at ξ = 0. D(ξ) and J_l(ω) come
+// from `cached` (the camera's ChartPoint in BaProblem's ChartCache) when it is at ξ, otherwise
+// they are computed from `anchor` (identity by default: ξ is then [t; Log R] of D itself).
+template <Convention C, CameraModel M = CameraModel::kBal, CameraBlock B = CameraBlock::kSplit>
+class SE3ChartCost final : public ReprojectionCost<6, M == CameraModel::kPinhole ? 4 : 3, B> {
+ public:
+  explicit SE3ChartCost(const Vec2& observed, const PoseMat& anchor = PoseMat::Identity(),
+                        const ChartPoint* cached = nullptr)
+      : ReprojectionCost < 6,
+  M == CameraModel::kPinhole ? 4 : 3, B > (observed), anchor_(anchor), cached_(cached) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+  const PoseMat& anchor() const { return anchor_; }
+
+ private:
+  PoseMat anchor_;
+  const ChartPoint* cached_;
+};
+
 // The autodiff baseline: Ceres' bundle_adjuster SnavelyReprojectionError. kJoint is that example
 // exactly: camera [angle-axis(3), t(3), f, k1, k2] (9), AutoDiffCostFunction<…, 2, 9, 3>. kSplit
 // splits the camera into pose [angle-axis(3), t(3)] and intrinsics [f, k1, k2].
@@ -160,11 +184,18 @@ std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost(Convention co
 
 // The cost of one observation for a parameterization, convention and camera model:
 //   se3, se3_decoupled → BalSE3Cost (kBal) / PinholeSE3Cost (kPinhole);  se3_quat → BalSE3QuatCost;
-//   quat, quat_manifold → BalQuatCost;  ypr → BalYPRCost;  angle_axis_autodiff → BalAngleAxisError.
+//   quat, quat_manifold → BalQuatCost;  ypr → BalYPRCost;  angle_axis_autodiff → BalAngleAxisError;
+//   se3_chart → SE3ChartCost around the identity anchor (see make_chart_reprojection_cost);
 // in the block layout `camera_block`.
 // Throws InvalidValueError for the pinhole model with a non-matrix parameterization.
 std::unique_ptr<ceres::CostFunction> make_reprojection_cost(
     Parameterization parameterization, Convention convention, CameraModel camera_model,
     const Vec2& observed, CameraBlock camera_block = CameraBlock::kSplit);
+
+// SE3ChartCost for a runtime convention, camera model and layout, around `anchor`, reading
+// `cached` (may be null) when it is current.
+std::unique_ptr<ceres::CostFunction> make_chart_reprojection_cost(
+    Convention convention, CameraModel camera_model, const Vec2& observed, CameraBlock camera_block,
+    const PoseMat& anchor, const ChartPoint* cached);
 
 }  // namespace se3ba

@@ -10,6 +10,8 @@
 //   se3                  12       6        vec([R|t]) column-major    e^ε·x (or x·e^ε)
 //   se3_quat             7        6        [x y z qr qx qy qz]        e^ε·x (or x·e^ε)
 //   se3_decoupled        12       6        vec([R|t]) column-major    R ← Exp(ω)·R, t ← t + δt
+//   se3_chart            6        6        ξ = [ρ; ω] around an anchor ξ + δ (chart.h: the left update
+//                                          pose D(ξ) = [Exp(ω)R_a | Exp(ω)t_a + ρ]  to first order)
 //   angle_axis_autodiff  6        6        [angle-axis(3), t(3)]      x + δ (Ceres bundle_adjuster)
 // clang-format on
 //
@@ -27,6 +29,7 @@ enum class Parameterization {
   kSE3,
   kSE3Quat,
   kSE3Decoupled,
+  kSE3Chart,
   kQuat,
   kQuatManifold,
   kYPR,
@@ -41,17 +44,15 @@ enum class Convention { kWorldToCamera, kCameraPose };
 enum class CameraBlock { kJoint, kSplit };
 
 // Every parameterization, in the order of the enum (for loops in apps and tests).
-inline constexpr Parameterization kAllParameterizations[] = {Parameterization::kSE3,
-                                                             Parameterization::kSE3Quat,
-                                                             Parameterization::kSE3Decoupled,
-                                                             Parameterization::kQuat,
-                                                             Parameterization::kQuatManifold,
-                                                             Parameterization::kYPR,
-                                                             Parameterization::kAngleAxisAutodiff};
+inline constexpr Parameterization kAllParameterizations[] = {
+    Parameterization::kSE3,          Parameterization::kSE3Quat,
+    Parameterization::kSE3Decoupled, Parameterization::kSE3Chart,
+    Parameterization::kQuat,         Parameterization::kQuatManifold,
+    Parameterization::kYPR,          Parameterization::kAngleAxisAutodiff};
 inline constexpr Convention kAllConventions[] = {Convention::kWorldToCamera,
                                                  Convention::kCameraPose};
 
-// Names: se3 se3_quat se3_decoupled quat quat_manifold ypr angle_axis_autodiff.
+// Names: se3 se3_quat se3_decoupled se3_chart quat quat_manifold ypr angle_axis_autodiff.
 // parse_* throw InvalidValueError listing the valid names.
 Parameterization parse_parameterization(const std::string& s);
 std::string to_string(Parameterization p);
