@@ -15,7 +15,7 @@
 #include "se3ba/problems/stats.h"
 
 DEFINE_string(input, "", "BAL scene to solve (.txt, or .txt.bz2).");
-DEFINE_string(parameterization, "se3",
+DEFINE_string(parameterization, "se3_chart",
               "se3, se3_quat, se3_decoupled, se3_chart, quat, quat_manifold, ypr or "
               "angle_axis_autodiff");
 DEFINE_string(output, "", "Write the solved scene here (BAL; .bz2 compresses).");

@@ -148,6 +148,11 @@ BuildOptions build_options_from_flags(Parameterization parameterization) {
     throw UsageError("--convention=" + FLAGS_convention + ": " + e.what());
   }
   options.update = parse_update_side(FLAGS_update);
+  if (parameterization == Parameterization::kSE3Chart && options.update == UpdateSide::kRight) {
+    throw UsageError(
+        "--update=right: se3_chart is the left update e^eps * x (chart.h); for the right update "
+        "use --parameterization=se3 --update=right");
+  }
   try {
     options.camera_model = parse_camera_model(FLAGS_camera_model);
   } catch (const InputError& e) {

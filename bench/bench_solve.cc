@@ -30,7 +30,8 @@
 DEFINE_string(bench_input, "", "BAL scene; empty: generate one with --bench_generate_*");
 DEFINE_int32(bench_reps, 5, "Runs per candidate (interleaved)");
 DEFINE_string(bench_threads, "1,2", "Thread counts to measure");
-DEFINE_string(bench_parameterizations, "se3,se3_quat,se3_decoupled,quat,quat_manifold,ypr",
+DEFINE_string(bench_parameterizations,
+              "se3_chart,se3,se3_quat,se3_decoupled,quat,quat_manifold,ypr",
               "Candidates (ba_solve defaults); the baseline angle_axis_autodiff is always run");
 DEFINE_double(bench_best_cost, 0,
               "Best known cost; 0: found by 500-iteration solves; < 0: not needed (scaling runs: "

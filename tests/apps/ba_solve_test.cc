@@ -125,7 +125,8 @@ TEST_F(BaSolveTest, SolvesEveryShippedSceneAndLowersTheCost) {
     EXPECT_LT(report["final_cost"].get<double>(), report["initial_cost"].get<double>());
     EXPECT_LT(report["final_rms_px"].get<double>(), report["initial_rms_px"].get<double>());
     EXPECT_EQ(report["exit_code"], 0);
-    EXPECT_EQ(report["parameterization"], "se3");
+    EXPECT_EQ(report["parameterization"], "se3_chart");  // the default
+    EXPECT_EQ(report["model"]["update"], "left");
     EXPECT_FALSE(report["machine"]["cpu_model"].get<std::string>().empty());
     EXPECT_GE(report["machine"]["num_cores"].get<int>(), 1);
     EXPECT_FALSE(report["machine"]["se3ba_version"].get<std::string>().empty());
@@ -185,12 +186,29 @@ TEST_F(BaSolveTest, EveryParameterizationAndConventionLowersTheCost) {
   }
 }
 
+// se3_chart (the default) is the left update and uses a Ceres EvaluationCallback: --update=right
+// and --inner_iterations are refused with a message naming the flag, nothing is written.
+TEST_F(BaSolveTest, ChartRefusesTheRightUpdateAndInnerIterations) {
+  const std::string scene = small_scene();
+  for (const std::string& flag :
+       {std::string("--update=right"), std::string("--inner_iterations")}) {
+    const ProcessResult r = solve({"--input=" + scene, flag, "--output=" + path("solved.txt")});
+    EXPECT_EQ(r.exit_code, kExitBadInput) << r.output;
+    EXPECT_THAT(r.output, HasSubstr(flag.substr(0, flag.find('=')))) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("se3_chart")) << r.output;
+    EXPECT_FALSE(fs::exists(path("solved.txt")));
+  }
+  const ProcessResult se3 = solve({"--input=" + scene, "--parameterization=se3",
+                                   "--inner_iterations", "--output=" + path("solved.txt")});
+  EXPECT_EQ(se3.exit_code, kExitOk) << se3.output;
+}
+
 TEST_F(BaSolveTest, RightUpdateLossAndDenseSolverRun) {
   const std::string scene = small_scene();
   const ProcessResult r =
-      solve({"--input=" + scene, "--update=right", "--loss=huber", "--loss_scale=2",
-             "--linear_solver=dense_schur", "--trust_region_strategy=dogleg", "--fix_intrinsics",
-             "--report=" + path("report.json")});
+      solve({"--input=" + scene, "--parameterization=se3", "--update=right", "--loss=huber",
+             "--loss_scale=2", "--linear_solver=dense_schur", "--trust_region_strategy=dogleg",
+             "--fix_intrinsics", "--report=" + path("report.json")});
   ASSERT_EQ(r.exit_code, kExitOk) << r.output;
   const nlohmann::json report = read_json(path("report.json"));
   EXPECT_EQ(report["model"]["update"], "right");

@@ -37,7 +37,7 @@ TEST(RealDataTest, DefaultsMatchTheAngleAxisBaselineOnLadybug49) {
   const double b = baseline["final_cost"].get<double>();
   EXPECT_LT(a, se3["initial_cost"].get<double>());
   EXPECT_LE(std::abs(a - b), 1e-3 * b) << "se3 " << a << " vs angle_axis_autodiff " << b;
-  EXPECT_EQ(se3["parameterization"], "se3");
+  EXPECT_EQ(se3["parameterization"], "se3_chart");  // ba_solve's default
   EXPECT_EQ(se3["solver_options"], baseline["solver_options"]);
 }
 
