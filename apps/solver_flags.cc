@@ -23,6 +23,9 @@ DEFINE_string(sparse_linear_algebra_library, "suite_sparse",
 DEFINE_string(dense_linear_algebra_library, "eigen",
               "eigen or lapack (as built into Ceres): the dense factorization of dense_schur, "
               "dense_qr and dense_normal_cholesky");
+DEFINE_bool(jacobi_scaling, true,
+            "Solver::Options::jacobi_scaling: scale the Jacobian's columns to unit norm before "
+            "each linear solve (the LM step is the same in exact arithmetic)");
 DEFINE_int32(num_iterations, 50, "Maximum number of solver iterations.");
 DEFINE_int32(num_threads, 1, "Number of threads.");
 DEFINE_double(max_solver_time, 1e32, "Maximum solve time in seconds.");
@@ -113,6 +116,7 @@ ceres::Solver::Options solver_options_from_flags(int num_cameras) {
   options.parameter_tolerance = FLAGS_parameter_tolerance;
   options.use_nonmonotonic_steps = FLAGS_nonmonotonic_steps;
   options.use_inner_iterations = FLAGS_inner_iterations;
+  options.jacobi_scaling = FLAGS_jacobi_scaling;
   options.initial_trust_region_radius = FLAGS_initial_trust_region_radius;
   options.max_trust_region_radius =
       std::max(options.max_trust_region_radius, options.initial_trust_region_radius);
@@ -184,6 +188,9 @@ nlohmann::json solver_options_json(const ceres::Solver::Options& options) {
       {"dogleg", ceres::DoglegTypeToString(options.dogleg_type)},
       {"sparse_linear_algebra_library",
        ceres::SparseLinearAlgebraLibraryTypeToString(options.sparse_linear_algebra_library_type)},
+      {"dense_linear_algebra_library",
+       ceres::DenseLinearAlgebraLibraryTypeToString(options.dense_linear_algebra_library_type)},
+      {"jacobi_scaling", options.jacobi_scaling},
       {"num_iterations", options.max_num_iterations},
       {"num_threads", options.num_threads},
       {"function_tolerance", options.function_tolerance},

@@ -9,6 +9,7 @@
 // The candidates use ba_solve's default solver options (apps/solver_flags.cc) unless solver flags
 // and build flags (e.g. --camera_block=split) are given; the baseline is Ceres' bundle_adjuster:
 // its 9-parameter camera block, autodiff, and its options (sparse_schur, jacobi, LM).
+#include <ceres/rotation.h>
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 #include <sys/resource.h>
@@ -45,6 +46,10 @@ DEFINE_double(bench_generate_max_depth, 0,
               "Generated scene: farthest visible depth, world units (0: 3 x the scene scale of "
               "10); shorter makes shorter tracks");
 DEFINE_double(bench_generate_k1, 0, "Generated scene radial distortion k1");
+DEFINE_bool(bench_normalize, false,
+            "Before every run, move the world frame as Ceres' bundle_adjuster does (BALProblem::"
+            "Normalize): origin at the per-axis median point, scale so the median L1 distance of "
+            "the points to it is 100. Reprojection costs are unchanged");
 
 namespace se3ba {
 namespace {
@@ -62,6 +67,33 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double median_of(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// A similarity change of the world frame, X' = s·(X − c): camera centres C' = s·(C − c), rotations
+// unchanged, t' = −R·C'. Projections, hence every residual and the cost, are unchanged.
+void normalize_world_frame(BalScene* scene) {
+  if (scene->points.empty()) return;
+  Vec3 c;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> x;
+    for (const Vec3& p : scene->points) x.push_back(p[axis]);
+    c[axis] = median_of(x);
+  }
+  std::vector<double> l1;
+  for (const Vec3& p : scene->points) l1.push_back((p - c).lpNorm<1>());
+  const double s = 100.0 / median_of(l1);
+  for (Vec3& p : scene->points) p = s * (p - c);
+  for (BalCamera& camera : scene->cameras) {
+    Mat3 R;
+    ceres::AngleAxisToRotationMatrix(camera.angle_axis.data(), R.data());
+    const Vec3 centre = -R.transpose() * camera.t;
+    camera.t = -R * (s * (centre - c));
+  }
 }
 
 ceres::Solver::Options baseline_options(int threads) {
@@ -139,6 +171,10 @@ int run() {
     perturb_scene(&scene, perturb);
     scene_name = "generated " + g.layout + " " + std::to_string(g.num_cameras) + "x" +
                  std::to_string(g.num_points);
+  }
+  if (FLAGS_bench_normalize) {
+    normalize_world_frame(&scene);
+    scene_name += " (world frame normalized as Ceres' bundle_adjuster does)";
   }
   std::printf("scene: %s (%d cameras, %d points, %d observations)\n", scene_name.c_str(),
               scene.num_cameras(), scene.num_points(), scene.num_observations());

@@ -217,6 +217,22 @@ TEST_F(BaSolveTest, RightUpdateLossAndDenseSolverRun) {
   EXPECT_EQ(report["solver_options"]["trust_region_strategy"], "DOGLEG");
 }
 
+TEST_F(BaSolveTest, DenseLibraryAndJacobiScalingReachCeres) {
+  const std::string scene = small_scene();
+  for (const bool lapack : {false, true}) {
+    const std::vector<std::string> flags = {
+        "--input=" + scene, "--report=" + path("report.json"),
+        lapack ? "--dense_linear_algebra_library=lapack" : "--dense_linear_algebra_library=eigen",
+        lapack ? "--jacobi_scaling=false" : "--jacobi_scaling=true"};
+    const ProcessResult r = solve(flags);
+    ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+    const nlohmann::json options = read_json(path("report.json"))["solver_options"];
+    EXPECT_EQ(options["dense_linear_algebra_library"], lapack ? "LAPACK" : "EIGEN");
+    EXPECT_EQ(options["jacobi_scaling"], !lapack);
+    EXPECT_EQ(options["linear_solver"], "DENSE_SCHUR");  // auto, for a few cameras
+  }
+}
+
 TEST_F(BaSolveTest, InitialTrustRegionRadiusReachesCeres) {
   const std::string scene = small_scene();
   ASSERT_EQ(solve({"--input=" + scene, "--initial_trust_region_radius=123", "--num_iterations=2",
@@ -388,6 +404,7 @@ TEST_F(BaSolveTest, UnknownFlagValuesAreBadInputNamingTheFlag) {
       {"--loss=l7", "loss"},
       {"--camera_model=fisheye", "camera_model"},
       {"--camera_block=merged", "camera_block"},
+      {"--dense_linear_algebra_library=mkl", "dense_linear_algebra_library"},
       {"--initial_trust_region_radius=0", "initial_trust_region_radius"},
       {"--covariance_gauge=free", "covariance_gauge"},
       {"--num_threads=0", "num_threads"},
