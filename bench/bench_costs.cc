@@ -37,7 +37,7 @@ const CostSet& cost_set(Parameterization p, Convention c, CameraBlock b) {
       // se3_chart as in a solve: around the problem's anchors, reading its current chart points.
       set.costs.push_back(chart != nullptr
                               ? make_chart_reprojection_cost(c, CameraModel::kBal, obs.uv, b,
-                                                             chart->anchor(obs.camera),
+                                                             &chart->anchor(obs.camera),
                                                              &chart->point(obs.camera))
                               : make_reprojection_cost(p, c, CameraModel::kBal, obs.uv, b));
       const double* point = set.problem->point_block(obs.point);

@@ -229,7 +229,7 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
     const Vec2 uv = pinhole ? Vec2(o.uv.x(), -o.uv.y()) : o.uv;
     auto cost = chart ? make_chart_reprojection_cost(
                             options_.convention, options_.camera_model, uv, options_.camera_block,
-                            chart_cache_->anchor(o.camera), &chart_cache_->point(o.camera))
+                            &chart_cache_->anchor(o.camera), &chart_cache_->point(o.camera))
                       : make_reprojection_cost(param, options_.convention, options_.camera_model,
                                                uv, options_.camera_block);
     if (joint) {

@@ -325,7 +325,7 @@ bool SE3ChartCost<C, M, B>::Evaluate(double const* const* parameters, double* re
                                      double** jacobians) const {
   using Camera = std::conditional_t<M == CameraModel::kPinhole, PinholeModel, BalModel>;
   ChartPose<C> pose;
-  pose.anchor = &anchor_;
+  pose.anchor = anchor_;
   pose.cached = cached_;
   return evaluate_reprojection<ChartPose<C>, Camera, B>(this->observed_, parameters, residuals,
                                                         jacobians, pose);
@@ -428,7 +428,7 @@ namespace {
 
 template <Convention C, CameraBlock B>
 std::unique_ptr<ceres::CostFunction> make_chart_cost(CameraModel camera_model, const Vec2& observed,
-                                                     const PoseMat& anchor,
+                                                     const PoseMat* anchor,
                                                      const ChartPoint* cached) {
   if (camera_model == CameraModel::kPinhole) {
     return std::make_unique<SE3ChartCost<C, CameraModel::kPinhole, B>>(observed, anchor, cached);
@@ -439,7 +439,7 @@ std::unique_ptr<ceres::CostFunction> make_chart_cost(CameraModel camera_model, c
 template <Convention C>
 std::unique_ptr<ceres::CostFunction> make_chart_cost(CameraModel camera_model, const Vec2& observed,
                                                      CameraBlock camera_block,
-                                                     const PoseMat& anchor,
+                                                     const PoseMat* anchor,
                                                      const ChartPoint* cached) {
   return camera_block == CameraBlock::kJoint
              ? make_chart_cost<C, CameraBlock::kJoint>(camera_model, observed, anchor, cached)
@@ -450,7 +450,7 @@ std::unique_ptr<ceres::CostFunction> make_chart_cost(CameraModel camera_model, c
 
 std::unique_ptr<ceres::CostFunction> make_chart_reprojection_cost(
     Convention convention, CameraModel camera_model, const Vec2& observed, CameraBlock camera_block,
-    const PoseMat& anchor, const ChartPoint* cached) {
+    const PoseMat* anchor, const ChartPoint* cached) {
   return convention == Convention::kWorldToCamera
              ? make_chart_cost<Convention::kWorldToCamera>(camera_model, observed, camera_block,
                                                            anchor, cached)

@@ -234,7 +234,7 @@ class ChartCostTest : public ::testing::TestWithParam<ChartCase> {
                                             const ChartPoint* cached = nullptr) const {
     const ChartCase& c = GetParam();
     return make_chart_reprojection_cost(c.convention, c.camera_model, config.observed,
-                                        c.camera_block, config.anchor, cached);
+                                        c.camera_block, &config.anchor, cached);
   }
 };
 
@@ -246,7 +246,7 @@ TEST_P(ChartCostTest, PassesGradientCheckerAndMatchesTheAutodiffTwin) {
     const ChartConfig config = random_chart_config(rng, c, trial);
     // Split layout for the oracles; the joint cost is compared entry by entry below.
     const auto split = make_chart_reprojection_cost(c.convention, c.camera_model, config.observed,
-                                                    CameraBlock::kSplit, config.anchor, nullptr);
+                                                    CameraBlock::kSplit, &config.anchor, nullptr);
     ceres::NumericDiffOptions numeric_diff_options;
     numeric_diff_options.ridders_relative_initial_step_size = 1e-4;
     const std::vector<const ceres::Manifold*> euclidean = {nullptr, nullptr, nullptr};
@@ -332,6 +332,18 @@ TEST_P(ChartCostTest, AtZeroTheJacobianIsTheSe3TangentJacobian) {
     EXPECT_LT(testing::relative_error(J_xi, J_tangent), 1e-12) << "trial " << trial;
     EXPECT_LT(testing::relative_error(chart.residuals, r), 1e-12);
   }
+}
+
+// The anchor is borrowed, not copied; no anchor means the identity.
+TEST(SE3ChartCost, BorrowsItsAnchorAndDefaultsToTheIdentity) {
+  std::mt19937 rng(kSeed);
+  const PoseMat anchor = testing::random_pose(rng);
+  const SE3ChartCost<Convention::kWorldToCamera> anchored(Vec2::Zero(), &anchor);
+  EXPECT_EQ(&anchored.anchor(), &anchor);
+  const SE3ChartCost<Convention::kCameraPose, CameraModel::kPinhole, CameraBlock::kJoint> identity(
+      Vec2::Zero());
+  EXPECT_EQ(identity.anchor(), PoseMat::Identity());
+  EXPECT_EQ(identity.parameter_block_sizes(), (std::vector<int32_t>{6 + 4, 3}));
 }
 
 INSTANTIATE_TEST_SUITE_P(AllChartCosts, ChartCostTest, ::testing::ValuesIn(chart_cases()),

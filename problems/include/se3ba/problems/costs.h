@@ -109,20 +109,24 @@ class PinholeSE3Cost final : public ReprojectionCost<12, 4, B> {
 //   camera-pose:     J_pcam_ξ = [−Rᵀ | Rᵀ·[p − ρ]×·J_l(ω)],   J_pcam_p = Rᵀ;
 // i.e. (10.18) / (10.20) chained with (chart′), and exactly them at ξ = 0. D(ξ) and J_l(ω) come
 // from `cached` (the camera's ChartPoint in BaProblem's ChartCache) when it is at ξ, otherwise
-// they are computed from `anchor` (identity by default: ξ is then [t; Log R] of D itself).
+// they are computed from `*anchor` (nullptr: the identity, and ξ is then [t; Log R] of D itself).
+// Both pointers are borrowed (BaProblem's ChartCache owns them) and must outlive the cost; they
+// are pointers so that a problem's million costs do not each carry a copy of their anchor.
 template <Convention C, CameraModel M = CameraModel::kBal, CameraBlock B = CameraBlock::kSplit>
-class SE3ChartCost final : public ReprojectionCost<6, M == CameraModel::kPinhole ? 4 : 3, B> {
+class SE3ChartCost final : public ReprojectionCost<6, (M == CameraModel::kPinhole ? 4 : 3), B> {
  public:
-  explicit SE3ChartCost(const Vec2& observed, const PoseMat& anchor = PoseMat::Identity(),
+  explicit SE3ChartCost(const Vec2& observed, const PoseMat* anchor = nullptr,
                         const ChartPoint* cached = nullptr)
-      : ReprojectionCost < 6,
-  M == CameraModel::kPinhole ? 4 : 3, B > (observed), anchor_(anchor), cached_(cached) {}
+      : ReprojectionCost<6, (M == CameraModel::kPinhole ? 4 : 3), B>(observed),
+        anchor_(anchor != nullptr ? anchor : &kIdentityAnchor),
+        cached_(cached) {}
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
-  const PoseMat& anchor() const { return anchor_; }
+  const PoseMat& anchor() const { return *anchor_; }
 
  private:
-  PoseMat anchor_;
+  static inline const PoseMat kIdentityAnchor = PoseMat::Identity();
+  const PoseMat* anchor_;
   const ChartPoint* cached_;
 };
 
@@ -192,10 +196,10 @@ std::unique_ptr<ceres::CostFunction> make_reprojection_cost(
     Parameterization parameterization, Convention convention, CameraModel camera_model,
     const Vec2& observed, CameraBlock camera_block = CameraBlock::kSplit);
 
-// SE3ChartCost for a runtime convention, camera model and layout, around `anchor`, reading
-// `cached` (may be null) when it is current.
+// SE3ChartCost for a runtime convention, camera model and layout, around `*anchor` (nullptr:
+// identity), reading `*cached` (may be null) when it is current; both must outlive the cost.
 std::unique_ptr<ceres::CostFunction> make_chart_reprojection_cost(
     Convention convention, CameraModel camera_model, const Vec2& observed, CameraBlock camera_block,
-    const PoseMat& anchor, const ChartPoint* cached);
+    const PoseMat* anchor, const ChartPoint* cached);
 
 }  // namespace se3ba
