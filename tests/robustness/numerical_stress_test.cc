@@ -300,10 +300,7 @@ ceres::Solver::Options quick_options() {
 TEST(BadStarts, PointsBehindCamerasGiveADefinedOutcomeInEveryParameterization) {
   const BalScene start = with_points_behind(8);
   ASSERT_GE(count_behind(start), 8);
-  for (const Parameterization param :
-       {Parameterization::kSE3, Parameterization::kSE3Quat, Parameterization::kSE3Decoupled,
-        Parameterization::kQuat, Parameterization::kQuatManifold, Parameterization::kYPR,
-        Parameterization::kAngleAxisAutodiff}) {
+  for (const Parameterization param : kAllParameterizations) {
     BuildOptions build;
     build.parameterization = param;
     BaProblem problem(start, build);
