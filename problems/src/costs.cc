@@ -278,46 +278,49 @@ bool evaluate_reprojection(const Vec2& observed, double const* const* parameters
   return true;
 }
 
+// The same with a default-constructed pose model (all but se3_chart's, which carries pointers).
+template <class Pose, class Camera, CameraBlock B>
+bool evaluate_reprojection(const Vec2& observed, double const* const* parameters, double* residuals,
+                           double** jacobians) {
+  Pose pose;
+  return evaluate_reprojection<Pose, Camera, B>(observed, parameters, residuals, jacobians, pose);
+}
+
 }  // namespace
 
 template <Convention C, CameraBlock B>
 bool BalYPRCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                                 double** jacobians) const {
-  CorePose<PoseYPR, C> pose;
   return evaluate_reprojection<CorePose<PoseYPR, C>, BalModel, B>(this->observed_, parameters,
-                                                                  residuals, jacobians, pose);
+                                                                  residuals, jacobians);
 }
 
 template <Convention C, CameraBlock B>
 bool BalQuatCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                                  double** jacobians) const {
-  CorePose<PoseQuat, C> pose;
   return evaluate_reprojection<CorePose<PoseQuat, C>, BalModel, B>(this->observed_, parameters,
-                                                                   residuals, jacobians, pose);
+                                                                   residuals, jacobians);
 }
 
 template <Convention C, CameraBlock B>
 bool BalSE3Cost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                                 double** jacobians) const {
-  MatrixPose<C> pose;
   return evaluate_reprojection<MatrixPose<C>, BalModel, B>(this->observed_, parameters, residuals,
-                                                           jacobians, pose);
+                                                           jacobians);
 }
 
 template <Convention C, CameraBlock B>
 bool BalSE3QuatCost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                                     double** jacobians) const {
-  UnitQuatPose<C> pose;
   return evaluate_reprojection<UnitQuatPose<C>, BalModel, B>(this->observed_, parameters, residuals,
-                                                             jacobians, pose);
+                                                             jacobians);
 }
 
 template <Convention C, CameraBlock B>
 bool PinholeSE3Cost<C, B>::Evaluate(double const* const* parameters, double* residuals,
                                     double** jacobians) const {
-  MatrixPose<C> pose;
   return evaluate_reprojection<MatrixPose<C>, PinholeModel, B>(this->observed_, parameters,
-                                                               residuals, jacobians, pose);
+                                                               residuals, jacobians);
 }
 
 template <Convention C, CameraModel M, CameraBlock B>
