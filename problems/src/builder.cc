@@ -37,6 +37,12 @@ std::unique_ptr<ceres::LossFunction> make_loss(const std::string& name, double s
                           "'; expected one of: none, huber, cauchy, soft_l1");
 }
 
+// The pose a camera block stores for a convention, from T_cam_world, and back (inverse(·) is its
+// own inverse): world-to-camera D = T_cam_world (10.17), camera-pose D = T_cam_world⁻¹ (10.20).
+PoseMat convention_pose(const PoseMat& T, Convention convention) {
+  return convention == Convention::kWorldToCamera ? T : PoseMat(inverse(T));
+}
+
 void check_indices(const std::vector<int>& indices, int size, const char* what) {
   for (int i : indices) {
     if (i < 0 || i >= size) {
@@ -94,8 +100,7 @@ std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameter
 
 void store_world_to_camera(const PoseMat& T_cam_world, Parameterization parameterization,
                            Convention convention, double* block) {
-  const PoseMat D =
-      convention == Convention::kWorldToCamera ? T_cam_world : PoseMat(inverse(T_cam_world));
+  const PoseMat D = convention_pose(T_cam_world, convention);
   switch (parameterization) {
     case Parameterization::kSE3:
     case Parameterization::kSE3Decoupled:
@@ -147,7 +152,7 @@ PoseMat load_world_to_camera(const double* block, Parameterization parameterizat
       break;
     }
   }
-  return convention == Convention::kWorldToCamera ? D : PoseMat(inverse(D));
+  return convention_pose(D, convention);
 }
 
 PoseMat flip_bal_pinhole_frame(const PoseMat& T_cam_world) {
@@ -199,9 +204,7 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
       k[0] = camera.f, k[1] = camera.k1, k[2] = camera.k2;
     }
     if (chart) {
-      anchors.push_back(options_.convention == Convention::kWorldToCamera
-                            ? T_cam_world
-                            : PoseMat(inverse(T_cam_world)));
+      anchors.push_back(convention_pose(T_cam_world, options_.convention));
       Eigen::Map<Vec6>{pose_block(i)}.setZero();
     } else {
       store_world_to_camera(T_cam_world, param, options_.convention, pose_block(i));
@@ -285,7 +288,7 @@ PoseMat BaProblem::camera_world_to_camera(int camera) const {
   if (chart_cache_) {
     const PoseMat D = chart_to_pose(chart_cache_->anchor(camera),
                                     Vec6(Eigen::Map<const Vec6>(pose_block(camera))));
-    T = options_.convention == Convention::kWorldToCamera ? D : PoseMat(inverse(D));
+    T = convention_pose(D, options_.convention);
   } else {
     T = load_world_to_camera(pose_block(camera), options_.parameterization, options_.convention);
   }
