@@ -15,6 +15,7 @@
 
 #include "common/bal_camera.h"
 #include "common/numeric_diff.h"
+#include "common/param_names.h"
 #include "common/random_poses.h"
 #include "se3ba/core/quaternion.h"
 #include "se3ba/problems/generator.h"
@@ -249,10 +250,7 @@ std::string build_case_name(const ::testing::TestParamInfo<BuildCase>& info) {
                      to_string(info.param.convention) +
                      (info.param.update == UpdateSide::kLeft ? "_left" : "_right") + "_" +
                      to_string(info.param.camera_block);
-  for (char& ch : name) {
-    if (ch == '-') ch = '_';
-  }
-  return name;
+  return testing::gtest_name(name);
 }
 
 class BaProblemTest : public ::testing::TestWithParam<BuildCase> {

@@ -15,6 +15,7 @@
 
 #include "common/bal_camera.h"
 #include "common/numeric_diff.h"
+#include "common/param_names.h"
 #include "common/random_poses.h"
 #include "se3ba/ceres/manifolds.h"
 #include "se3ba/core/lie.h"
@@ -110,10 +111,7 @@ struct ChartCase {
 std::string chart_case_name(const ::testing::TestParamInfo<ChartCase>& info) {
   std::string name = to_string(info.param.convention) + "_" + to_string(info.param.camera_model) +
                      "_" + to_string(info.param.camera_block);
-  for (char& ch : name) {
-    if (ch == '-') ch = '_';
-  }
-  return name;
+  return testing::gtest_name(name);
 }
 
 std::vector<ChartCase> chart_cases() {

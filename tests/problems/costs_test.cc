@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/numeric_diff.h"
+#include "common/param_names.h"
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/projection.h"
 #include "se3ba/core/quaternion.h"
@@ -43,10 +44,7 @@ std::string case_name(const ::testing::TestParamInfo<CostCase>& info) {
   std::string name = to_string(info.param.parameterization) + "_" +
                      to_string(info.param.convention) + "_" + to_string(info.param.camera_model) +
                      (info.param.update == UpdateSide::kLeft ? "_left" : "_right");
-  for (char& c : name) {
-    if (c == '-') c = '_';
-  }
-  return name;
+  return testing::gtest_name(name);
 }
 
 std::vector<CostCase> all_cases() {
