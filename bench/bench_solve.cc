@@ -69,6 +69,8 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// The element at n/2 of the sorted values, as BALProblem::Normalize takes it (median() above
+// averages the middle two and drops non-finite values: a different centre for even n).
 double median_of(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
