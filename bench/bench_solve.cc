@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -26,6 +27,7 @@
 #include "apps/solver_flags.h"
 #include "se3ba/problems/bal_io.h"
 #include "se3ba/problems/builder.h"
+#include "se3ba/problems/costs.h"
 #include "se3ba/problems/generator.h"
 
 DEFINE_string(bench_input, "", "BAL scene; empty: generate one with --bench_generate_*");
@@ -109,20 +111,64 @@ ceres::Solver::Options baseline_options(int threads) {
   return o;
 }
 
-// The baseline's problem: Ceres' bundle_adjuster layout, one 9-parameter camera block.
-BuildOptions baseline_build() {
-  BuildOptions build;
-  build.parameterization = Parameterization::kAngleAxisAutodiff;
-  build.camera_block = CameraBlock::kJoint;
-  return build;
-}
+// The baseline's problem, built as Ceres' examples/bundle_adjuster.cc builds it (BALProblem and
+// BuildProblem): one parameter array [cameras (9 each) | points (3 each)], one residual block per
+// observation in file order, each parameter block added by its first residual block (so Ceres'
+// blocks and the costs lie interleaved in memory, as in the example), and the example's default
+// user ordering (points, then cameras). The cost is make_angle_axis_autodiff_cost, the example's
+// SnavelyReprojectionError as an AutoDiffCostFunction<…, 2, 9, 3>.
+class ExampleProblem {
+ public:
+  explicit ExampleProblem(const BalScene& scene)
+      : num_cameras_(scene.num_cameras()),
+        parameters_(9 * scene.num_cameras() + 3 * scene.num_points()) {
+    for (int i = 0; i < scene.num_cameras(); ++i) {
+      const BalCamera& c = scene.cameras[i];
+      double* camera = camera_block(i);
+      for (int k = 0; k < 3; ++k) camera[k] = c.angle_axis[k], camera[3 + k] = c.t[k];
+      camera[6] = c.f, camera[7] = c.k1, camera[8] = c.k2;
+    }
+    for (int j = 0; j < scene.num_points(); ++j) {
+      for (int k = 0; k < 3; ++k) point_block(j)[k] = scene.points[j][k];
+    }
+    for (const BalObservation& o : scene.observations) {
+      problem_.AddResidualBlock(
+          make_angle_axis_autodiff_cost(Convention::kWorldToCamera, CameraBlock::kJoint, o.uv)
+              .release(),
+          nullptr, camera_block(o.camera), point_block(o.point));
+    }
+  }
 
-RunFigures run_once(const BalScene& scene, const BuildOptions& build,
-                    ceres::Solver::Options options, double best_cost) {
-  BaProblem problem(scene, build);
-  options.minimizer_progress_to_stdout = false;
-  options.logging_type = ceres::SILENT;
-  const SolveResult r = solve_problem(&problem, options);
+  SolveResult solve(ceres::Solver::Options options) {
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    const int num_points = static_cast<int>(parameters_.size() - 9 * num_cameras_) / 3;
+    for (int j = 0; j < num_points; ++j) {
+      if (problem_.HasParameterBlock(point_block(j)))
+        ordering->AddElementToGroup(point_block(j), 0);
+    }
+    for (int i = 0; i < num_cameras_; ++i) {
+      if (problem_.HasParameterBlock(camera_block(i)))
+        ordering->AddElementToGroup(camera_block(i), 1);
+    }
+    options.linear_solver_ordering = ordering;
+    TraceCallback trace;
+    options.callbacks.push_back(&trace);
+    SolveResult result;
+    ceres::Solve(options, &problem_, &result.summary);
+    result.trace = trace.rows();
+    return result;
+  }
+
+ private:
+  double* camera_block(int i) { return &parameters_[9 * i]; }
+  double* point_block(int j) { return &parameters_[9 * num_cameras_ + 3 * j]; }
+
+  int num_cameras_;
+  std::vector<double> parameters_;
+  ceres::Problem problem_;
+};
+
+RunFigures figures_of(const SolveResult& r, double best_cost) {
   RunFigures f;
   const auto& s = r.summary;
   f.iterations = static_cast<int>(s.iterations.size()) - 1;
@@ -143,6 +189,25 @@ RunFigures run_once(const BalScene& scene, const BuildOptions& build,
     }
   }
   return f;
+}
+
+ceres::Solver::Options quiet(ceres::Solver::Options options) {
+  options.minimizer_progress_to_stdout = false;
+  options.logging_type = ceres::SILENT;
+  return options;
+}
+
+// A candidate: a BaProblem built as ba_solve builds it, solved as ba_solve solves it.
+RunFigures run_once(const BalScene& scene, const BuildOptions& build,
+                    const ceres::Solver::Options& options, double best_cost) {
+  BaProblem problem(scene, build);
+  return figures_of(solve_problem(&problem, quiet(options)), best_cost);
+}
+
+RunFigures run_baseline(const BalScene& scene, const ceres::Solver::Options& options,
+                        double best_cost) {
+  ExampleProblem problem(scene);
+  return figures_of(problem.solve(quiet(options)), best_cost);
 }
 
 std::vector<std::string> split(const std::string& s) {
@@ -189,8 +254,8 @@ int run() {
     o.parameter_tolerance = 1e-14;
     o.gradient_tolerance = 1e-14;
     best_cost = run_once(scene, build_options_from_flags(Parameterization::kSE3), o, 0).final_cost;
-    const double baseline_best = run_once(
-                                     scene, baseline_build(),
+    const double baseline_best = run_baseline(
+                                     scene,
                                      [&] {
                                        auto b = baseline_options(1);
                                        b.max_num_iterations = 500;
@@ -211,8 +276,7 @@ int run() {
     const int threads = std::stoi(threads_str);
     std::map<std::string, std::vector<RunFigures>> runs;
     for (int rep = 0; rep < FLAGS_bench_reps; ++rep) {
-      runs[kBaseline].push_back(
-          run_once(scene, baseline_build(), baseline_options(threads), best_cost));
+      runs[kBaseline].push_back(run_baseline(scene, baseline_options(threads), best_cost));
       for (const std::string& c : candidates) {
         ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras());
         o.num_threads = threads;

@@ -228,18 +228,44 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
   } else {
     pose_manifold_ = make_pose_manifold(param, options_.update);
   }
+  // Memory layout (RESULTS.md §2.5): Ceres visits its ParameterBlocks and ResidualBlocks in the
+  // Schur order (points, then cameras; residuals grouped by point, as BAL files store them) and
+  // each visit is a chain of dependent loads. So the parameter blocks are added first, in that
+  // order, and every cost is built before the first residual block: then Ceres' blocks, and our
+  // costs, each lie contiguously in the order they are visited.
+  std::vector<char> point_observed(num_points_, 0), camera_observed(num_cameras_, 0);
+  for (const BalObservation& o : observations_)
+    point_observed[o.point] = camera_observed[o.camera] = 1;
+  for (int j = 0; j < num_points_; ++j) {
+    if (point_observed[j]) problem_->AddParameterBlock(point_block(j), 3);
+  }
+  for (int i = 0; i < num_cameras_; ++i) {
+    if (!camera_observed[i]) continue;
+    if (joint) {
+      problem_->AddParameterBlock(pose_block(i), camera_size());
+    } else {
+      problem_->AddParameterBlock(pose_block(i), pose_ambient_size());
+      problem_->AddParameterBlock(intrinsics_block(i), intrinsics_size());
+    }
+  }
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  costs.reserve(observations_.size());
   for (const BalObservation& o : observations_) {
     const Vec2 uv = pinhole ? Vec2(o.uv.x(), -o.uv.y()) : o.uv;
-    auto cost = chart ? make_chart_reprojection_cost(
-                            options_.convention, options_.camera_model, uv, options_.camera_block,
-                            &chart_cache_->anchor(o.camera), &chart_cache_->point(o.camera))
-                      : make_reprojection_cost(param, options_.convention, options_.camera_model,
-                                               uv, options_.camera_block);
+    costs.push_back(chart
+                        ? make_chart_reprojection_cost(
+                              options_.convention, options_.camera_model, uv, options_.camera_block,
+                              &chart_cache_->anchor(o.camera), &chart_cache_->point(o.camera))
+                        : make_reprojection_cost(param, options_.convention, options_.camera_model,
+                                                 uv, options_.camera_block));
+  }
+  for (size_t k = 0; k < observations_.size(); ++k) {
+    const BalObservation& o = observations_[k];
     if (joint) {
-      problem_->AddResidualBlock(cost.release(), loss_.get(), pose_block(o.camera),
+      problem_->AddResidualBlock(costs[k].release(), loss_.get(), pose_block(o.camera),
                                  point_block(o.point));
     } else {
-      problem_->AddResidualBlock(cost.release(), loss_.get(), pose_block(o.camera),
+      problem_->AddResidualBlock(costs[k].release(), loss_.get(), pose_block(o.camera),
                                  intrinsics_block(o.camera), point_block(o.point));
     }
   }

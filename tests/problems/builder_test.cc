@@ -559,6 +559,39 @@ TEST(BaProblemOptions, LossIsAppliedAsCeresDefinesIt) {
   }
 }
 
+// The memory layout of RESULTS.md §2.5: parameter blocks added in the order Ceres' Schur solvers
+// visit them (observed points by index, then observed cameras), residual blocks in observation
+// order. Problem::Evaluate orders the Jacobian's columns by insertion, which makes it visible.
+TEST(BaProblemOptions, ParameterBlocksAreAddedPointsFirstThenCameras) {
+  BalScene scene = test_scene();
+  scene.points.push_back(Vec3(1, 2, 30));  // a point without observations
+  const int observed_points = scene.num_points() - 1;
+  for (const CameraBlock layout : {CameraBlock::kJoint, CameraBlock::kSplit}) {
+    BuildOptions options;
+    options.camera_block = layout;
+    BaProblem problem(scene, options);
+    EXPECT_FALSE(problem.problem().HasParameterBlock(problem.point_block(observed_points)));
+    ceres::CRSMatrix jacobian;
+    ASSERT_TRUE(problem.problem().Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr,
+                                           nullptr, &jacobian));
+    ASSERT_EQ(jacobian.num_rows, 2 * scene.num_observations());
+    const int camera_tangent = 6 + problem.intrinsics_size();  // columns are tangent (se3)
+    ASSERT_EQ(jacobian.num_cols, 3 * observed_points + scene.num_cameras() * camera_tangent);
+    for (int k = 0; k < scene.num_observations(); ++k) {
+      const BalObservation& o = scene.observations[k];
+      const int point_col = 3 * o.point;
+      const int camera_col = 3 * observed_points + o.camera * camera_tangent;
+      std::vector<int> cols(jacobian.cols.begin() + jacobian.rows[2 * k],
+                            jacobian.cols.begin() + jacobian.rows[2 * k + 1]);
+      std::sort(cols.begin(), cols.end());
+      std::vector<int> expected;
+      for (int c = 0; c < 3; ++c) expected.push_back(point_col + c);
+      for (int c = 0; c < camera_tangent; ++c) expected.push_back(camera_col + c);
+      EXPECT_EQ(cols, expected) << to_string(layout) << ", observation " << k;
+    }
+  }
+}
+
 TEST(BaProblemOptions, CameraWithoutObservationsIsKeptButNotInTheProblem) {
   BalScene scene = test_scene();
   BalCamera extra;
