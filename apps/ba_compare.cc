@@ -18,8 +18,11 @@
 #include "se3ba/problems/generator.h"
 
 DEFINE_string(input, "", "BAL scene (.txt, or .txt.bz2).");
-DEFINE_string(parameterizations, "ypr,quat,quat_manifold,se3,se3_decoupled,angle_axis_autodiff",
-              "Comma-separated parameterizations to run, in this order.");
+DEFINE_string(parameterizations,
+              "ypr,quat,quat_manifold,se3,se3_quat,se3_decoupled,se3_chart,angle_axis_autodiff",
+              "Comma-separated parameterizations to run, in this order (default: all of them; "
+              "with --update=right the default skips se3_chart, which has no update side).");
+DECLARE_string(update);  // solver_flags.cc
 DEFINE_string(out_dir, "",
               "Directory for trace.csv, summary.md, report.json and the plots "
               "(created if missing).");
@@ -47,8 +50,15 @@ int run() {
   if (FLAGS_input.empty()) throw UsageError("--input is required (a BAL .txt or .txt.bz2 file)");
   if (FLAGS_out_dir.empty()) throw UsageError("--out_dir is required");
   std::vector<Parameterization> parameterizations;
+  const bool default_list = gflags::GetCommandLineFlagInfoOrDie("parameterizations").is_default;
   for (const std::string& name : split_list(FLAGS_parameterizations)) {
-    parameterizations.push_back(parse_parameterization_flag(name, "parameterizations"));
+    const Parameterization p = parse_parameterization_flag(name, "parameterizations");
+    if (default_list && p == Parameterization::kSE3Chart &&
+        parse_update_side(FLAGS_update) == UpdateSide::kRight) {
+      std::cout << "ba_compare: --update=right: se3_chart (no update side) is left out\n";
+      continue;
+    }
+    parameterizations.push_back(p);
   }
   if (parameterizations.empty()) throw UsageError("--parameterizations names no parameterization");
   std::vector<BuildOptions> builds;

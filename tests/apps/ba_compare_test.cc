@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,6 +13,7 @@
 
 #include "apps/app_common.h"
 #include "apps/process.h"
+#include "se3ba/problems/parameterization.h"
 
 namespace se3ba {
 namespace {
@@ -20,7 +22,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 const std::string kNadir = std::string(SE3BA_DATA_DIR) + "/nadir-16-300.txt";
-const char* kAll = "ypr,quat,quat_manifold,se3,se3_decoupled,angle_axis_autodiff";
+const char* kAll =
+    "ypr,quat,quat_manifold,se3,se3_quat,se3_decoupled,se3_chart,angle_axis_autodiff";
 
 class BaCompareTest : public ::testing::Test {
  protected:
@@ -70,9 +73,9 @@ TEST_F(BaCompareTest, WritesEveryFileForEveryParameterizationOnTheNadirScene) {
   const std::string summary = read_text(out("summary.md"));
   EXPECT_THAT(summary, HasSubstr("| parameterization | final cost | RMS px | iterations |"));
   const nlohmann::json report = nlohmann::json::parse(read_text(out("report.json")));
-  ASSERT_EQ(report["runs"].size(), 6u);
-  for (const std::string name :
-       {"ypr", "quat", "quat_manifold", "se3", "se3_decoupled", "angle_axis_autodiff"}) {
+  ASSERT_EQ(report["runs"].size(), 8u);
+  for (const std::string name : {"ypr", "quat", "quat_manifold", "se3", "se3_quat", "se3_decoupled",
+                                 "se3_chart", "angle_axis_autodiff"}) {
     EXPECT_GE(rows.count(name) ? rows.at(name) : 0, 2) << name;
     EXPECT_THAT(summary, HasSubstr("| " + name + " |"));
   }
@@ -91,6 +94,37 @@ TEST_F(BaCompareTest, WritesEveryFileForEveryParameterizationOnTheNadirScene) {
     EXPECT_NE(entry.path().filename().string()[0], '.') << entry.path();
   }
   EXPECT_EQ(files, 5);
+}
+
+// Without --parameterizations every parameterization runs (so a new one cannot be forgotten);
+// with --update=right the default leaves out se3_chart, which has no update side, and says so.
+TEST_F(BaCompareTest, DefaultListRunsEveryParameterization) {
+  for (const std::string update : {"left", "right"}) {
+    const ProcessResult r = compare({"--input=" + kNadir, "--out_dir=" + dir_.string(),
+                                     "--fix_intrinsics", "--gnuplot=", "--update=" + update});
+    ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+    const nlohmann::json report = nlohmann::json::parse(read_text(out("report.json")));
+    std::vector<std::string> ran, expected;
+    for (const auto& run : report["runs"]) ran.push_back(run["parameterization"]);
+    for (const Parameterization p : kAllParameterizations) {
+      if (update == "left" || p != Parameterization::kSE3Chart) expected.push_back(to_string(p));
+    }
+    std::sort(ran.begin(), ran.end());
+    std::sort(expected.begin(), expected.end());
+    EXPECT_EQ(ran, expected) << update;
+    EXPECT_EQ(r.output.find("se3_chart (no update side) is left out") != std::string::npos,
+              update == "right")
+        << r.output;
+  }
+}
+
+TEST_F(BaCompareTest, ExplicitSe3ChartWithRightUpdateIsRefused) {
+  const ProcessResult r =
+      compare({"--input=" + kNadir, "--out_dir=" + dir_.string(), "--gnuplot=", "--update=right",
+               "--parameterizations=se3,se3_chart"});
+  EXPECT_EQ(r.exit_code, kExitBadInput) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--update"));
+  EXPECT_FALSE(fs::exists(out("report.json")));
 }
 
 // The README's claim ([Blanco10, §10.1]): at pitch −90° (the shipped nadir scene) YPR needs
