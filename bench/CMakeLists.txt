@@ -16,3 +16,17 @@ if(TARGET se3ba_apps)
   add_executable(bench_solve bench_solve.cc)
   target_link_libraries(bench_solve PRIVATE se3ba_apps se3ba_warnings)
 endif()
+
+# A smoke test of the runner (≈ 1 s, default label): a tiny generated scene, one repetition, the
+# table printed with the baseline (built as Ceres' example builds it) and a candidate row whose
+# time-to-1e-4 and 1e-6 columns are numbers.
+if(TARGET bench_solve AND SE3BA_BUILD_TESTS)
+  add_test(NAME bench_solve_smoke
+           COMMAND bench_solve --bench_generate_layout=trajectory --bench_generate_cameras=8
+                   --bench_generate_points=300 --bench_reps=1 --bench_threads=1
+                   --bench_parameterizations=se3_chart --bench_iterations=30
+                   --bench_function_tolerance=0)
+  set_tests_properties(bench_solve_smoke PROPERTIES LABELS apps TIMEOUT 120
+    PASS_REGULAR_EXPRESSION
+    "angle_axis_autodiff \\(Ceres example options\\) \\| [0-9.]+ \\| 1\\.000 .*\n\\| se3_chart \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9]+ \\|")
+endif()

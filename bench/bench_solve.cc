@@ -41,6 +41,10 @@ DEFINE_double(bench_best_cost, 0,
               "no time-to-tolerance figures)");
 DEFINE_int32(bench_iterations, 0,
              "If > 0, every run (baseline too) stops after this many iterations (scaling runs)");
+DEFINE_double(bench_function_tolerance, -1,
+              "If >= 0, every run (baseline too) uses this Solver::Options::function_tolerance; "
+              "0 runs each solve to the iteration limit (with --bench_iterations=100: the 1e-6 "
+              "figures, which no solve reaches before Ceres' default tolerance stops it)");
 DEFINE_string(bench_generate_layout, "ring", "Generated scene layout (no --bench_input)");
 DEFINE_int32(bench_generate_cameras, 50, "Generated scene cameras");
 DEFINE_int32(bench_generate_points, 5000, "Generated scene points");
@@ -107,6 +111,7 @@ ceres::Solver::Options baseline_options(int threads) {
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   o.max_num_iterations = FLAGS_bench_iterations > 0 ? FLAGS_bench_iterations : 50;
+  if (FLAGS_bench_function_tolerance >= 0) o.function_tolerance = FLAGS_bench_function_tolerance;
   o.num_threads = threads;
   return o;
 }
@@ -281,6 +286,9 @@ int run() {
         ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras());
         o.num_threads = threads;
         if (FLAGS_bench_iterations > 0) o.max_num_iterations = FLAGS_bench_iterations;
+        if (FLAGS_bench_function_tolerance >= 0) {
+          o.function_tolerance = FLAGS_bench_function_tolerance;
+        }
         runs[c].push_back(
             run_once(scene, build_options_from_flags(parse_parameterization(c)), o, best_cost));
       }
