@@ -5,8 +5,10 @@
 #include <ceres/product_manifold.h>
 #include <ceres/rotation.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <utility>
 #include <vector>
 
@@ -229,10 +231,11 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
     pose_manifold_ = make_pose_manifold(param, options_.update);
   }
   // Memory layout (RESULTS.md §2.5): Ceres visits its ParameterBlocks and ResidualBlocks in the
-  // Schur order (points, then cameras; residuals grouped by point, as BAL files store them) and
-  // each visit is a chain of dependent loads. So the parameter blocks are added first, in that
-  // order, and every cost is built before the first residual block: then Ceres' blocks, and our
-  // costs, each lie contiguously in the order they are visited.
+  // Schur order (points, then cameras; residuals grouped by point) and each visit is a chain of
+  // dependent loads. So the parameter blocks are added first, in that order, the residual blocks
+  // grouped by point (stable: BAL files and generate_scene already are), and every cost is built
+  // before the first residual block: then Ceres' blocks, and our costs, each lie contiguously in
+  // the order they are visited.
   std::vector<char> point_observed(num_points_, 0), camera_observed(num_cameras_, 0);
   for (const BalObservation& o : observations_)
     point_observed[o.point] = camera_observed[o.camera] = 1;
@@ -248,9 +251,14 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
       problem_->AddParameterBlock(intrinsics_block(i), intrinsics_size());
     }
   }
+  residual_observations_.resize(observations_.size());
+  std::iota(residual_observations_.begin(), residual_observations_.end(), 0);
+  std::stable_sort(residual_observations_.begin(), residual_observations_.end(),
+                   [&](int a, int b) { return observations_[a].point < observations_[b].point; });
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   costs.reserve(observations_.size());
-  for (const BalObservation& o : observations_) {
+  for (const int k : residual_observations_) {
+    const BalObservation& o = observations_[k];
     const Vec2 uv = pinhole ? Vec2(o.uv.x(), -o.uv.y()) : o.uv;
     costs.push_back(chart
                         ? make_chart_reprojection_cost(
@@ -259,13 +267,13 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
                         : make_reprojection_cost(param, options_.convention, options_.camera_model,
                                                  uv, options_.camera_block));
   }
-  for (size_t k = 0; k < observations_.size(); ++k) {
-    const BalObservation& o = observations_[k];
+  for (size_t r = 0; r < costs.size(); ++r) {
+    const BalObservation& o = observations_[residual_observations_[r]];
     if (joint) {
-      problem_->AddResidualBlock(costs[k].release(), loss_.get(), pose_block(o.camera),
+      problem_->AddResidualBlock(costs[r].release(), loss_.get(), pose_block(o.camera),
                                  point_block(o.point));
     } else {
-      problem_->AddResidualBlock(costs[k].release(), loss_.get(), pose_block(o.camera),
+      problem_->AddResidualBlock(costs[r].release(), loss_.get(), pose_block(o.camera),
                                  intrinsics_block(o.camera), point_block(o.point));
     }
   }

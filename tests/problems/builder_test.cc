@@ -8,7 +8,9 @@
 #include <ceres/rotation.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
 #include <string>
 #include <vector>
@@ -589,6 +591,47 @@ TEST(BaProblemOptions, ParameterBlocksAreAddedPointsFirstThenCameras) {
       for (int c = 0; c < camera_tangent; ++c) expected.push_back(camera_col + c);
       EXPECT_EQ(cols, expected) << to_string(layout) << ", observation " << k;
     }
+  }
+}
+
+// Residual blocks are grouped by point whatever the scene's order; residual_observations() says
+// which observation each one is (the identity for a scene already grouped by point).
+TEST(BaProblemOptions, ResidualBlocksAreGroupedByPointAndMappedToObservations) {
+  BalScene scene = test_scene();
+  std::vector<int> identity(scene.num_observations());
+  std::iota(identity.begin(), identity.end(), 0);
+  EXPECT_EQ(BaProblem(scene, BuildOptions()).residual_observations(), identity);
+
+  // The same observations camera by camera (as some exporters write them).
+  std::stable_sort(
+      scene.observations.begin(), scene.observations.end(),
+      [](const BalObservation& a, const BalObservation& b) { return a.camera < b.camera; });
+  const std::vector<Vec2> expected = reference_residuals(scene);
+  for (const Parameterization param : {Parameterization::kSE3, Parameterization::kSE3Chart}) {
+    BuildOptions options;
+    options.parameterization = param;
+    BaProblem problem(scene, options);
+    const std::vector<int>& order = problem.residual_observations();
+    ASSERT_EQ(order.size(), scene.observations.size());
+    EXPECT_NE(order, identity);
+    for (size_t r = 1; r < order.size(); ++r) {
+      const BalObservation& a = scene.observations[order[r - 1]];
+      const BalObservation& b = scene.observations[order[r]];
+      ASSERT_TRUE(a.point < b.point || (a.point == b.point && order[r - 1] < order[r])) << r;
+    }
+    std::vector<int> sorted = order;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(sorted, identity) << "a permutation";
+    const std::vector<double> residuals = problem_residuals(&problem);
+    ASSERT_EQ(residuals.size(), 2 * order.size());
+    for (size_t r = 0; r < order.size(); ++r) {
+      EXPECT_NEAR(residuals[2 * r], expected[order[r]].x(), 1e-9) << to_string(param) << " " << r;
+      EXPECT_NEAR(residuals[2 * r + 1], expected[order[r]].y(), 1e-9)
+          << to_string(param) << " " << r;
+    }
+    EXPECT_EQ(problem.to_scene().observations.size(), scene.observations.size());
+    EXPECT_EQ(problem.to_scene().observations[0].camera, scene.observations[0].camera)
+        << "to_scene keeps the scene's order";
   }
 }
 

@@ -73,8 +73,11 @@ PoseMat load_world_to_camera(const double* block, Parameterization parameterizat
 // F·T with F = diag(1, −1, −1): BAL camera frame ↔ pinhole camera frame (its own inverse).
 PoseMat flip_bal_pinhole_frame(const PoseMat& T_cam_world);
 
-// Owns the parameter storage and the ceres::Problem (one residual block per observation, in the
-// scene's observation order). Not copyable; move-constructible (the parameter blocks stay put).
+// Owns the parameter storage and the ceres::Problem: one residual block per observation, grouped
+// by point (the order Ceres' Schur solvers visit them, RESULTS.md §2.5); within a point, and for
+// a scene already grouped by point (BAL files, generate_scene), in the scene's observation order.
+// residual_observations() maps the one to the other. Not copyable; move-constructible (the
+// parameter blocks stay put).
 class BaProblem {
  public:
   // Throws InvalidValueError on bad options (unknown loss, loss_scale <= 0, fixed index out of
@@ -91,6 +94,9 @@ class BaProblem {
   int num_cameras() const { return num_cameras_; }
   int num_points() const { return num_points_; }
   int num_observations() const { return static_cast<int>(observations_.size()); }
+  // Residual block r of problem() (Problem::Evaluate's residuals 2r, 2r + 1) is observation
+  // residual_observations()[r] of the scene; the identity when the scene is grouped by point.
+  const std::vector<int>& residual_observations() const { return residual_observations_; }
 
   // A camera's storage is [pose | intrinsics], contiguous. pose_block(i) is the pose part; with
   // kJoint it is also the camera's one ceres parameter block (pose_ambient_size() +
@@ -142,6 +148,7 @@ class BaProblem {
   std::vector<double> cameras_;  // num_cameras × [pose | intrinsics]
   std::vector<double> points_;
   std::vector<BalObservation> observations_;          // as given (BAL image coordinates)
+  std::vector<int> residual_observations_;            // residual block → observation
   std::unique_ptr<ceres::Manifold> pose_manifold_;    // kSplit: set on the pose blocks
   std::unique_ptr<ceres::Manifold> camera_manifold_;  // kJoint: set on the camera blocks
   std::unique_ptr<ceres::LossFunction> loss_;
