@@ -8,7 +8,8 @@
 //
 // The candidates use ba_solve's default solver options (apps/solver_flags.cc) unless solver flags
 // and build flags (e.g. --camera_block=split) are given; the baseline is Ceres' bundle_adjuster:
-// its 9-parameter camera block, autodiff, and its options (sparse_schur, jacobi, LM).
+// its 9-parameter camera block, autodiff, its problem built as its BuildProblem builds it
+// (ExampleProblem below), and its options (sparse_schur, jacobi, LM).
 #include <ceres/rotation.h>
 #include <gflags/gflags.h>
 #include <glog/logging.h>
