@@ -143,14 +143,7 @@ struct TwinChartError {
     const Vec3T<T> p_cam = convention == Convention::kWorldToCamera
                                ? Vec3T<T>(R * p + D.col(3))
                                : Vec3T<T>(R.transpose() * (p - D.col(3)));
-    Eigen::Matrix<T, 2, 1> uv;
-    if (camera_model == CameraModel::kBal) {
-      uv = bal_project_camera_point(p_cam, k);
-    } else {
-      uv << k[2] + k[0] * p_cam.x() / p_cam.z(), k[3] + k[1] * p_cam.y() / p_cam.z();
-    }
-    residuals[0] = uv[0] - T(observed[0]);
-    residuals[1] = uv[1] - T(observed[1]);
+    testing::camera_model_residual(camera_model, p_cam, k, observed, residuals);
     return true;
   }
 };

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <vector>
 
+#include "common/bal_camera.h"
 #include "common/numeric_diff.h"
 #include "common/param_names.h"
 #include "se3ba/core/conversions.h"
@@ -98,14 +99,7 @@ struct Twin {
     const Vec3T<T> p(point[0], point[1], point[2]);
     const Vec3T<T> p_cam =
         C == Convention::kWorldToCamera ? Vec3T<T>(R * p + t) : Vec3T<T>(R.transpose() * (p - t));
-    Eigen::Matrix<T, 2, 1> uv;
-    if constexpr (M == CameraModel::kBal) {
-      uv = bal_project_camera_point(p_cam, k);
-    } else {
-      uv << k[2] + k[0] * p_cam.x() / p_cam.z(), k[3] + k[1] * p_cam.y() / p_cam.z();
-    }
-    residuals[0] = uv[0] - T(observed[0]);
-    residuals[1] = uv[1] - T(observed[1]);
+    testing::camera_model_residual(M, p_cam, k, observed, residuals);
     return true;
   }
 };
