@@ -50,11 +50,12 @@ int run() {
   if (FLAGS_input.empty()) throw UsageError("--input is required (a BAL .txt or .txt.bz2 file)");
   if (FLAGS_out_dir.empty()) throw UsageError("--out_dir is required");
   std::vector<Parameterization> parameterizations;
-  const bool default_list = gflags::GetCommandLineFlagInfoOrDie("parameterizations").is_default;
+  // The default list leaves se3_chart out under --update=right (it has no update side).
+  const bool skip_chart = gflags::GetCommandLineFlagInfoOrDie("parameterizations").is_default &&
+                          parse_update_side(FLAGS_update) == UpdateSide::kRight;
   for (const std::string& name : split_list(FLAGS_parameterizations)) {
     const Parameterization p = parse_parameterization_flag(name, "parameterizations");
-    if (default_list && p == Parameterization::kSE3Chart &&
-        parse_update_side(FLAGS_update) == UpdateSide::kRight) {
+    if (skip_chart && p == Parameterization::kSE3Chart) {
       std::cout << "ba_compare: --update=right: se3_chart (no update side) is left out\n";
       continue;
     }

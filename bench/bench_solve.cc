@@ -127,6 +127,7 @@ class ExampleProblem {
  public:
   explicit ExampleProblem(const BalScene& scene)
       : num_cameras_(scene.num_cameras()),
+        num_points_(scene.num_points()),
         parameters_(9 * scene.num_cameras() + 3 * scene.num_points()) {
     for (int i = 0; i < scene.num_cameras(); ++i) {
       const BalCamera& c = scene.cameras[i];
@@ -147,8 +148,7 @@ class ExampleProblem {
 
   SolveResult solve(ceres::Solver::Options options) {
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    const int num_points = static_cast<int>(parameters_.size() - 9 * num_cameras_) / 3;
-    for (int j = 0; j < num_points; ++j) {
+    for (int j = 0; j < num_points_; ++j) {
       if (problem_.HasParameterBlock(point_block(j)))
         ordering->AddElementToGroup(point_block(j), 0);
     }
@@ -169,7 +169,7 @@ class ExampleProblem {
   double* camera_block(int i) { return &parameters_[9 * i]; }
   double* point_block(int j) { return &parameters_[9 * num_cameras_ + 3 * j]; }
 
-  int num_cameras_;
+  int num_cameras_, num_points_;
   std::vector<double> parameters_;
   ceres::Problem problem_;
 };

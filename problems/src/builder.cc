@@ -243,12 +243,15 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
     if (point_observed[j]) problem_->AddParameterBlock(point_block(j), 3);
   }
   for (int i = 0; i < num_cameras_; ++i) {
-    if (!camera_observed[i]) continue;
+    if (!camera_observed[i]) continue;  // a camera without observations stays out of the problem
     if (joint) {
       problem_->AddParameterBlock(pose_block(i), camera_size());
+      if (camera_manifold_) problem_->SetManifold(pose_block(i), camera_manifold_.get());
     } else {
       problem_->AddParameterBlock(pose_block(i), pose_ambient_size());
+      if (pose_manifold_) problem_->SetManifold(pose_block(i), pose_manifold_.get());
       problem_->AddParameterBlock(intrinsics_block(i), intrinsics_size());
+      if (options_.fix_intrinsics) problem_->SetParameterBlockConstant(intrinsics_block(i));
     }
   }
   residual_observations_.resize(observations_.size());
@@ -275,15 +278,6 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
     } else {
       problem_->AddResidualBlock(costs[r].release(), loss_.get(), pose_block(o.camera),
                                  intrinsics_block(o.camera), point_block(o.point));
-    }
-  }
-  for (int i = 0; i < num_cameras_; ++i) {
-    if (!problem_->HasParameterBlock(pose_block(i))) continue;  // camera without observations
-    if (joint) {
-      if (camera_manifold_) problem_->SetManifold(pose_block(i), camera_manifold_.get());
-    } else {
-      if (pose_manifold_) problem_->SetManifold(pose_block(i), pose_manifold_.get());
-      if (options_.fix_intrinsics) problem_->SetParameterBlockConstant(intrinsics_block(i));
     }
   }
   for (int i : options_.fixed_cameras) {
