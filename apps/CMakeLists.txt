@@ -1,4 +1,4 @@
-# apps: ba_solve, ba_compare, bal_tool (issue 5).
+# apps: ba_solve, ba_compare, bal_tool. The only part of se3ba that needs gflags and nlohmann_json.
 # The code they share (flags, solve + trace, report, covariance, comparison, subprocess) is a
 # private static library, se3ba_apps, which the apps tests link too; it is not installed.
 include(GNUInstallDirs)
@@ -20,4 +20,6 @@ foreach(_m ${_mains})
   add_executable(${_m} ${_m}.cc)
   target_link_libraries(${_m} PRIVATE se3ba_apps se3ba_warnings)
 endforeach()
-install(TARGETS ${_mains} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(SE3BA_INSTALL)
+  install(TARGETS ${_mains} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -16,8 +16,8 @@
 #include <thread>
 
 #include "se3ba/core/version.h"
-#include "se3ba/problems/atomic_file.h"
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/atomic_file.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba {
 namespace {

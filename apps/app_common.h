@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "se3ba/core/errors.h"
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba {
 

@@ -13,8 +13,8 @@
 #include "apps/process.h"
 #include "apps/solve_run.h"
 #include "apps/solver_flags.h"
-#include "se3ba/problems/atomic_file.h"
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/atomic_file.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/generator.h"
 
 DEFINE_string(input, "", "BAL scene (.txt, or .txt.bz2).");

@@ -9,9 +9,9 @@
 #include "apps/perturb_flags.h"
 #include "apps/solve_run.h"
 #include "apps/solver_flags.h"
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/generator.h"
-#include "se3ba/problems/ply.h"
+#include "se3ba/io/ply.h"
 #include "se3ba/problems/stats.h"
 
 DEFINE_string(input, "", "BAL scene to solve (.txt, or .txt.bz2).");
@@ -51,23 +51,13 @@ constexpr char kUsage[] =
     "iterate; a second Ctrl-C kills at once).";
 
 CovarianceOptions covariance_options_from_flags(int num_threads) {
-  CovarianceOptions options;
-  options.gauge = parse_covariance_gauge(FLAGS_covariance_gauge);
-  options.pixel_sigma = FLAGS_covariance_pixel_sigma;
-  for (const std::string& item : split_list(FLAGS_covariance_cameras)) {
-    try {
-      std::size_t used = 0;
-      options.cameras.push_back(std::stoi(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw UsageError("--covariance_cameras: '" + item + "' is not a camera index");
-    }
-  }
-  if (FLAGS_covariance_max_cameras < 1) throw UsageError("--covariance_max_cameras must be >= 1");
-  options.max_cameras = FLAGS_covariance_max_cameras;
-  options.max_dense_parameters = FLAGS_covariance_max_dense_parameters;
-  options.num_threads = num_threads;
-  return options;
+  CovarianceFlags flags;
+  flags.gauge = FLAGS_covariance_gauge;
+  flags.pixel_sigma = FLAGS_covariance_pixel_sigma;
+  flags.cameras = FLAGS_covariance_cameras;
+  flags.max_cameras = FLAGS_covariance_max_cameras;
+  flags.max_dense_parameters = FLAGS_covariance_max_dense_parameters;
+  return se3ba::covariance_options_from_flags(flags, num_threads);
 }
 
 int run() {
@@ -105,7 +95,7 @@ int run() {
     return kExitInterrupted;
   }
   BaProblem problem(scene, build);
-  if (!FLAGS_covariance.empty()) check_covariance_feasible(&problem, cov_options);
+  if (!FLAGS_covariance.empty()) check_covariance_flags_feasible(&problem, cov_options);
   if (!FLAGS_initial_ply.empty()) write_ply(FLAGS_initial_ply, scene);
 
   std::cout << "ba_solve: " << FLAGS_input << ": " << scene.num_cameras() << " cameras, "
@@ -145,7 +135,8 @@ int run() {
     }
     if (!FLAGS_covariance.empty() && exit_code == kExitOk) {
       try {
-        const CovarianceResult cov = estimate_camera_covariances(solved, build, cov_options);
+        const CovarianceResult cov =
+            estimate_camera_covariances_for_flags(solved, build, cov_options);
         nlohmann::json json = covariance_json(cov, build);
         json["input"] = FLAGS_input;
         write_json_file(FLAGS_covariance, json);

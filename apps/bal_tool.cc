@@ -9,9 +9,9 @@
 
 #include "apps/app_common.h"
 #include "apps/perturb_flags.h"
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/generator.h"
-#include "se3ba/problems/ply.h"
+#include "se3ba/io/ply.h"
 #include "se3ba/problems/stats.h"
 
 DEFINE_string(input, "", "Input BAL scene (perturb, convert, stats).");
@@ -79,11 +79,6 @@ void check_flags_apply(const std::string& command) {
       throw UsageError("'bal_tool " + command + "' needs --" + required);
     }
   }
-}
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 BalScene read_input() {

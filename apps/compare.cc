@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "apps/process.h"
-#include "se3ba/problems/atomic_file.h"
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/atomic_file.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba {
 namespace {

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "apps/app_common.h"
-#include "se3ba/problems/atomic_file.h"
+#include "se3ba/io/atomic_file.h"
 
 namespace se3ba {
 

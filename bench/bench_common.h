@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/generator.h"
 
 namespace se3ba::bench {

@@ -26,7 +26,7 @@
 
 #include "apps/solve_run.h"
 #include "apps/solver_flags.h"
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/costs.h"
 #include "se3ba/problems/generator.h"

@@ -1,26 +1,37 @@
 # Build helpers shared by every module.
 
-# Warnings and build options on a private interface target: never leaked PUBLIC.
-add_library(se3ba_warnings INTERFACE)
-target_compile_options(se3ba_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# Two private interface targets, linked only inside se3ba's build (never exported, never PUBLIC):
+#   se3ba_build_options: code-generation options of se3ba's own targets: -march=native
+#     (SE3BA_MARCH_NATIVE), the sanitizers (SE3BA_SANITIZE) and Debug's NaN-initialized matrices.
+#   se3ba_warnings: -Wall -Wextra -Wpedantic (SE3BA_WARNINGS); it links se3ba_build_options, so
+#     every target that links se3ba_warnings (libraries, tests, apps, benchmarks) gets both.
+add_library(se3ba_build_options INTERFACE)
 if(SE3BA_MARCH_NATIVE)
-  target_compile_options(se3ba_warnings INTERFACE -march=native)
+  target_compile_options(se3ba_build_options INTERFACE -march=native)
 endif()
 if(SE3BA_SANITIZE)
-  target_compile_options(se3ba_warnings INTERFACE -fsanitize=${SE3BA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  target_link_options(se3ba_warnings INTERFACE -fsanitize=${SE3BA_SANITIZE})
+  target_compile_options(se3ba_build_options INTERFACE
+    -fsanitize=${SE3BA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(se3ba_build_options INTERFACE -fsanitize=${SE3BA_SANITIZE})
   if(SE3BA_SANITIZE MATCHES "address")
     # Under ASan (__SANITIZE_ADDRESS__) Eigen stops trusting glibc's 16-byte-aligned malloc and
     # frees through its own handmade_aligned_free; Ceres, built without ASan, allocates Eigen
     # matrices with plain malloc (e.g. GradientChecker::ProbeResults), and freeing those here is a
     # heap-buffer-overflow. Keep Ceres' convention (glibc x86-64 malloc is 16-byte aligned).
-    target_compile_definitions(se3ba_warnings INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+    target_compile_definitions(se3ba_build_options INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   endif()
 endif()
-target_compile_definitions(se3ba_warnings INTERFACE $<$<CONFIG:Debug>:EIGEN_INITIALIZE_MATRICES_BY_NAN>)
+target_compile_definitions(se3ba_build_options INTERFACE
+  $<$<CONFIG:Debug>:EIGEN_INITIALIZE_MATRICES_BY_NAN>)
 
-# se3ba_module(NAME <name> ALIAS <alias> DEPS <public deps...>)
-# A library from <module>/src/*.cc with public headers in <module>/include.
+add_library(se3ba_warnings INTERFACE)
+if(SE3BA_WARNINGS)
+  target_compile_options(se3ba_warnings INTERFACE -Wall -Wextra -Wpedantic)
+endif()
+target_link_libraries(se3ba_warnings INTERFACE se3ba_build_options)
+
+# se3ba_module(NAME <name> EXPORT_NAME <name> DEPS <public deps...> PRIVATE_DEPS <deps...>)
+# A library se3ba::<EXPORT_NAME> from <module>/src/*.cc with public headers in <module>/include.
 function(se3ba_module)
   cmake_parse_arguments(M "" "NAME;EXPORT_NAME" "DEPS;PRIVATE_DEPS" ${ARGN})
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
@@ -32,6 +43,10 @@ function(se3ba_module)
     $<INSTALL_INTERFACE:include>)
   target_compile_features(${M_NAME} PUBLIC cxx_std_17)
   target_link_libraries(${M_NAME} PUBLIC ${M_DEPS} PRIVATE $<BUILD_INTERFACE:se3ba_warnings> ${M_PRIVATE_DEPS})
+  # Static libraries that can go into a shared one, unless the parent project decides.
+  if(NOT DEFINED CMAKE_POSITION_INDEPENDENT_CODE)
+    set_target_properties(${M_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  endif()
 endfunction()
 
 # se3ba_tests(LABEL <label> LIBS <libs...>)

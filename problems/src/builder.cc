@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <utility>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/errors.h"
 #include "se3ba/core/matrix_ops.h"
+#include "se3ba/ceres/held_coordinates.h"
 
 namespace se3ba {
 namespace {
@@ -54,107 +56,71 @@ void check_indices(const std::vector<int>& indices, int size, const char* what) 
   }
 }
 
+// The indices of a model's parameters that `options` holds constant.
+std::vector<int> constant_intrinsics(const BuildOptions& options, CameraModel model) {
+  const CameraModelInfo& info = camera_model_info(model);
+  std::vector<int> constant;
+  for (int k = 0; k < info.num_params; ++k) {
+    auto in = [k](const std::vector<int>& v) { return std::find(v.begin(), v.end(), k) != v.end(); };
+    if (options.fix_intrinsics || (options.fix_focal_length && in(info.focal)) ||
+        (options.fix_principal_point && in(info.principal_point)) ||
+        (options.fix_extra_params && in(info.extra))) {
+      constant.push_back(k);
+    }
+  }
+  return constant;
+}
+
 }  // namespace
 
 std::unique_ptr<ceres::Manifold> make_pose_manifold(Parameterization parameterization,
                                                     UpdateSide update) {
-  switch (parameterization) {
-    case Parameterization::kSE3:
-      return make_se3_manifold("matrix", update);
-    case Parameterization::kSE3Quat:
-      return make_se3_manifold("quat", update);
-    case Parameterization::kSE3Decoupled:
-      return make_se3_manifold("decoupled", update);
-    case Parameterization::kQuatManifold:
-      return std::make_unique<
-          ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::QuaternionManifold>>();
-    case Parameterization::kSE3Chart:  // Euclidean in ξ (chart.h)
-    case Parameterization::kQuat:
-    case Parameterization::kYPR:
-    case Parameterization::kAngleAxisAutodiff:
-      return nullptr;
-  }
-  return nullptr;
+  return parameterization_info(parameterization).make_manifold(update);
 }
 
 std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameterization,
-                                                      UpdateSide update, CameraModel camera_model,
-                                                      bool fix_intrinsics) {
+                                                      UpdateSide update, int k_size,
+                                                      const std::vector<int>& constant,
+                                                      const std::vector<int>& held_pose_tangent) {
   const int pose_size = pose_ambient_size(parameterization);
-  const int k_size = intrinsics_size(camera_model);
-  std::unique_ptr<ceres::Manifold> pose = make_pose_manifold(parameterization, update);
-  std::vector<int> intrinsics_indices(k_size);
-  for (int i = 0; i < k_size; ++i) intrinsics_indices[i] = i;
+  std::unique_ptr<ceres::Manifold> pose = make_held_coordinates_manifold(
+      make_pose_manifold(parameterization, update), pose_size, held_pose_tangent);
   if (pose == nullptr) {
-    if (!fix_intrinsics) return nullptr;  // x + δ on all of [pose | intrinsics]
-    for (int& i : intrinsics_indices) i += pose_size;
-    return std::make_unique<ceres::SubsetManifold>(pose_size + k_size, intrinsics_indices);
+    if (constant.empty()) return nullptr;  // x + δ on all of [pose | intrinsics]
+    std::vector<int> indices = constant;
+    for (int& i : indices) i += pose_size;
+    return std::make_unique<ceres::SubsetManifold>(pose_size + k_size, indices);
   }
   std::unique_ptr<ceres::Manifold> intrinsics =
-      fix_intrinsics ? std::unique_ptr<ceres::Manifold>(
-                           std::make_unique<ceres::SubsetManifold>(k_size, intrinsics_indices))
-                     : std::unique_ptr<ceres::Manifold>(
-                           std::make_unique<ceres::EuclideanManifold<ceres::DYNAMIC>>(k_size));
+      !constant.empty() ? std::unique_ptr<ceres::Manifold>(
+                              std::make_unique<ceres::SubsetManifold>(k_size, constant))
+                        : std::unique_ptr<ceres::Manifold>(
+                              std::make_unique<ceres::EuclideanManifold<ceres::DYNAMIC>>(k_size));
   return std::make_unique<
       ceres::ProductManifold<std::unique_ptr<ceres::Manifold>, std::unique_ptr<ceres::Manifold>>>(
       std::move(pose), std::move(intrinsics));
 }
 
-void store_world_to_camera(const PoseMat& T_cam_world, Parameterization parameterization,
-                           Convention convention, double* block) {
-  const PoseMat D = convention_pose(T_cam_world, convention);
-  switch (parameterization) {
-    case Parameterization::kSE3:
-    case Parameterization::kSE3Decoupled:
-      Eigen::Map<Vec12>{block} = vec(D);
-      return;
-    case Parameterization::kSE3Quat:
-    case Parameterization::kQuat:
-    case Parameterization::kQuatManifold:
-      Eigen::Map<PoseQuat>{block} = to_quat(D);
-      return;
-    case Parameterization::kYPR:
-      Eigen::Map<PoseYPR>{block} = to_ypr(D);
-      return;
-    case Parameterization::kSE3Chart:
-      Eigen::Map<Vec6>{block} = pose_to_chart(PoseMat::Identity(), D);
-      return;
-    case Parameterization::kAngleAxisAutodiff: {
-      const Mat3 R = D.leftCols<3>();
-      ceres::RotationMatrixToAngleAxis(R.data(), block);
-      Eigen::Map<Vec3>{block + 3} = D.col(3);
-      return;
-    }
+std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameterization,
+                                                      UpdateSide update, CameraModel camera_model,
+                                                      bool fix_intrinsics) {
+  const int k_size = intrinsics_size(camera_model);
+  std::vector<int> constant;
+  if (fix_intrinsics) {
+    for (int i = 0; i < k_size; ++i) constant.push_back(i);
   }
+  return make_camera_manifold(parameterization, update, k_size, constant, {});
+}
+
+void store_world_to_camera(const PoseMat& T_cam_world, Parameterization parameterization,
+                           Convention convention, double* block, const PoseMat& anchor) {
+  parameterization_info(parameterization)
+      .store(convention_pose(T_cam_world, convention), anchor, block);
 }
 
 PoseMat load_world_to_camera(const double* block, Parameterization parameterization,
-                             Convention convention) {
-  PoseMat D;
-  switch (parameterization) {
-    case Parameterization::kSE3:
-    case Parameterization::kSE3Decoupled:
-      D = unvec(Vec12(Eigen::Map<const Vec12>(block)));
-      break;
-    case Parameterization::kSE3Quat:
-    case Parameterization::kQuat:
-    case Parameterization::kQuatManifold:
-      D = to_matrix(PoseQuat(Eigen::Map<const PoseQuat>(block)));
-      break;
-    case Parameterization::kYPR:
-      D = to_matrix(PoseYPR(Eigen::Map<const PoseYPR>(block)));
-      break;
-    case Parameterization::kSE3Chart:
-      D = chart_to_pose(PoseMat::Identity(), Vec6(Eigen::Map<const Vec6>(block)));
-      break;
-    case Parameterization::kAngleAxisAutodiff: {
-      Mat3 R;
-      ceres::AngleAxisToRotationMatrix(block, R.data());
-      D << R, Eigen::Map<const Vec3>(block + 3);
-      break;
-    }
-  }
-  return convention_pose(D, convention);
+                             Convention convention, const PoseMat& anchor) {
+  return convention_pose(parameterization_info(parameterization).load(block, anchor), convention);
 }
 
 PoseMat flip_bal_pinhole_frame(const PoseMat& T_cam_world) {
@@ -163,95 +129,256 @@ PoseMat flip_bal_pinhole_frame(const PoseMat& T_cam_world) {
   return flipped;
 }
 
-BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
-    : options_(options),
-      num_cameras_(scene.num_cameras()),
-      num_points_(scene.num_points()),
-      observations_(scene.observations) {
-  const Parameterization param = options_.parameterization;
-  const bool pinhole = options_.camera_model == CameraModel::kPinhole;
-  if (pinhole && param != Parameterization::kSE3 && param != Parameterization::kSE3Decoupled &&
-      param != Parameterization::kSE3Chart) {
-    throw InvalidValueError(
-        "the pinhole camera model needs the se3, se3_decoupled or se3_chart "
-        "parameterization, not " +
-        to_string(param));
+BaScene ba_scene_from_bal(const BalScene& scene, CameraModel model) {
+  if (model != CameraModel::kBal && model != CameraModel::kPinhole) {
+    throw InvalidValueError("a BAL scene is solved with the bal or pinhole camera model, not " +
+                            to_string(model));
   }
+  const bool pinhole = model == CameraModel::kPinhole;
+  BaScene out;
+  out.intrinsics.resize(scene.cameras.size());
+  out.images.resize(scene.cameras.size());
+  for (std::size_t i = 0; i < scene.cameras.size(); ++i) {
+    const BalCamera& camera = scene.cameras[i];
+    PoseMat T_cam_world = bal_camera_to_matrix(camera);
+    BaIntrinsics& k = out.intrinsics[i];
+    k.model = model;
+    if (pinhole) {
+      T_cam_world = flip_bal_pinhole_frame(T_cam_world);
+      k.params = {camera.f, camera.f, 0.0, 0.0};
+    } else {
+      k.params = {camera.f, camera.k1, camera.k2};
+    }
+    out.images[i].T_cam_world = T_cam_world;
+    out.images[i].intrinsics = static_cast<int>(i);
+  }
+  out.points = scene.points;
+  out.observations = scene.observations;
+  if (pinhole) {
+    for (BalObservation& o : out.observations) o.uv.y() = -o.uv.y();
+  }
+  return out;
+}
+
+BalScene ba_scene_to_bal(const BaScene& scene) {
+  BalScene out;
+  out.cameras.resize(scene.images.size());
+  bool pinhole = false;
+  for (std::size_t i = 0; i < scene.images.size(); ++i) {
+    const BaImage& image = scene.images[i];
+    const BaIntrinsics& k = scene.intrinsics.at(static_cast<std::size_t>(image.intrinsics));
+    if (k.model != CameraModel::kBal && k.model != CameraModel::kPinhole) {
+      throw InvalidValueError("image " + std::to_string(i) + ": the " + to_string(k.model) +
+                              " camera model has no BAL form");
+    }
+    pinhole = k.model == CameraModel::kPinhole;
+    const PoseMat T = pinhole ? flip_bal_pinhole_frame(image.T_cam_world) : image.T_cam_world;
+    BalCamera& camera = out.cameras[i];
+    const Mat3 R = T.leftCols<3>();
+    ceres::RotationMatrixToAngleAxis(R.data(), camera.angle_axis.data());
+    camera.t = T.col(3);
+    if (pinhole) {
+      camera.f = 0.5 * (k.params[0] + k.params[1]);
+      camera.k1 = camera.k2 = 0.0;
+    } else {
+      camera.f = k.params[0], camera.k1 = k.params[1], camera.k2 = k.params[2];
+    }
+  }
+  out.points = scene.points;
+  out.observations = scene.observations;
+  if (pinhole) {
+    for (BalObservation& o : out.observations) o.uv.y() = -o.uv.y();
+  }
+  return out;
+}
+
+BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
+    : BaProblem(ba_scene_from_bal(scene, options.camera_model), options) {
+  from_bal_ = true;
+}
+
+BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
+    : options_(options), num_points_(scene.num_points()), observations_(scene.observations) {
+  const Parameterization param = options_.parameterization;
+  const ParameterizationInfo& info = parameterization_info(param);
+  const int num_images = scene.num_images();
+  const int num_intrinsics = static_cast<int>(scene.intrinsics.size());
   loss_ = make_loss(options_.loss, options_.loss_scale);
-  check_indices(options_.fixed_cameras, num_cameras_, "camera");
+  check_indices(options_.fixed_cameras, num_images, "camera");
+  check_indices(options_.fixed_translation_x_cameras, num_images, "camera");
   check_indices(options_.fixed_points, num_points_, "point");
+  for (int k = 0; k < num_intrinsics; ++k) {
+    const BaIntrinsics& in = scene.intrinsics[k];
+    if (static_cast<int>(in.params.size()) != se3ba::intrinsics_size(in.model)) {
+      throw InvalidValueError("intrinsics " + std::to_string(k) + ": the " + to_string(in.model) +
+                              " camera model has " + std::to_string(se3ba::intrinsics_size(in.model)) +
+                              " parameters, got " + std::to_string(in.params.size()));
+    }
+  }
+  std::vector<int> users(num_intrinsics, 0);
+  for (int i = 0; i < num_images; ++i) {
+    const int k = scene.images[i].intrinsics;
+    if (k < 0 || k >= num_intrinsics) {
+      throw InvalidValueError("image " + std::to_string(i) + " refers to intrinsics " +
+                              std::to_string(k) + " (scene has " + std::to_string(num_intrinsics) +
+                              ")");
+    }
+    ++users[k];
+  }
   for (size_t i = 0; i < observations_.size(); ++i) {
     const BalObservation& o = observations_[i];
-    if (o.camera < 0 || o.camera >= num_cameras_ || o.point < 0 || o.point >= num_points_) {
+    if (o.camera < 0 || o.camera >= num_images || o.point < 0 || o.point >= num_points_) {
       throw InvalidValueError("observation " + std::to_string(i) + " refers to camera " +
                               std::to_string(o.camera) + ", point " + std::to_string(o.point) +
-                              " (scene has " + std::to_string(num_cameras_) + " cameras, " +
+                              " (scene has " + std::to_string(num_images) + " cameras, " +
                               std::to_string(num_points_) + " points)");
     }
   }
 
-  // Parameter storage, converted from BAL's world-to-camera angle-axis. se3_chart: ξ = 0 around
-  // the starting pose as anchor.
-  const bool chart = param == Parameterization::kSE3Chart;
-  std::vector<PoseMat> anchors;
-  cameras_.resize(static_cast<size_t>(num_cameras_) * camera_size());
-  for (int i = 0; i < num_cameras_; ++i) {
-    const BalCamera& camera = scene.cameras[i];
-    PoseMat T_cam_world = bal_camera_to_matrix(camera);
-    double* k = intrinsics_block(i);
-    if (pinhole) {
-      T_cam_world = flip_bal_pinhole_frame(T_cam_world);
-      k[0] = camera.f, k[1] = camera.f, k[2] = 0.0, k[3] = 0.0;
-    } else {
-      k[0] = camera.f, k[1] = camera.k1, k[2] = camera.k2;
+  // Storage. Where every image has its own intrinsics of one model (BAL), a camera is
+  // [pose | intrinsics], contiguous, and may be one joint block; otherwise poses lie contiguously
+  // and the intrinsics apart, in split blocks.
+  const int pose_size = info.ambient_size;
+  bool own = num_intrinsics == num_images;
+  for (int i = 0; own && i < num_images; ++i) {
+    own = users[scene.images[i].intrinsics] == 1 &&
+          scene.intrinsics[scene.images[i].intrinsics].model == scene.intrinsics[0].model;
+  }
+  camera_block_ = own ? options_.camera_block : CameraBlock::kSplit;
+  const bool joint = camera_block_ == CameraBlock::kJoint;
+  images_.resize(num_images);
+  intrinsics_.resize(num_intrinsics);
+  std::size_t size = 0;
+  for (int i = 0; i < num_images; ++i) {
+    const int k = scene.images[i].intrinsics;
+    images_[i].offset = size;
+    images_[i].intrinsics = k;
+    size += pose_size;
+    intrinsics_[k].model = scene.intrinsics[k].model;
+    if (own) {
+      intrinsics_[k].storage = 0;
+      intrinsics_[k].offset = size;
+      size += scene.intrinsics[k].params.size();
     }
-    if (chart) {
+  }
+  cameras_.resize(size);
+  if (!own) {
+    std::size_t k_size = 0;
+    for (int k = 0; k < num_intrinsics; ++k) {
+      intrinsics_[k].model = scene.intrinsics[k].model;
+      intrinsics_[k].storage = 1;
+      intrinsics_[k].offset = k_size;
+      k_size += scene.intrinsics[k].params.size();
+    }
+    intrinsics_storage_.resize(k_size);
+  }
+  for (int k = 0; k < num_intrinsics; ++k) {
+    std::copy(scene.intrinsics[k].params.begin(), scene.intrinsics[k].params.end(),
+              intrinsics_parameters(k));
+  }
+  // Poses; se3_chart: ξ = 0 around the starting pose as anchor.
+  std::vector<PoseMat> anchors;
+  for (int i = 0; i < num_images; ++i) {
+    const PoseMat& T_cam_world = scene.images[i].T_cam_world;
+    if (info.chart) {
       anchors.push_back(convention_pose(T_cam_world, options_.convention));
       Eigen::Map<Vec6>{pose_block(i)}.setZero();
     } else {
       store_world_to_camera(T_cam_world, param, options_.convention, pose_block(i));
     }
   }
-  if (chart)
-    chart_cache_ = std::make_unique<ChartCache>(std::move(anchors), cameras_.data(), camera_size());
+  if (info.chart) {
+    // The ChartCache reads every camera's ξ at a fixed stride: the poses' spacing.
+    const int stride = num_images > 1 ? static_cast<int>(images_[1].offset - images_[0].offset)
+                                      : pose_size;
+    chart_cache_ = std::make_unique<ChartCache>(std::move(anchors), cameras_.data(), stride);
+  }
   points_.resize(static_cast<size_t>(num_points_) * 3);
   for (int j = 0; j < num_points_; ++j) Eigen::Map<Vec3>{point_block(j)} = scene.points[j];
 
-  // The problem: one residual block per observation; manifold and loss owned here.
+  // The problem: one residual block per observation; manifolds and loss owned here.
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.evaluation_callback = chart_cache_.get();  // se3_chart only
   problem_ = std::make_unique<ceres::Problem>(problem_options);
-  const bool joint = options_.camera_block == CameraBlock::kJoint;
-  if (joint) {
-    camera_manifold_ = make_camera_manifold(param, options_.update, options_.camera_model,
-                                            options_.fix_intrinsics);
-  } else {
-    pose_manifold_ = make_pose_manifold(param, options_.update);
-  }
+
+  // Manifolds, one per kind of block: (model, held pose coordinate) for joint camera blocks, the
+  // pose (held or not) and each model's partly constant intrinsics for split ones.
+  std::vector<char> held_x(num_images, 0), fixed(num_images, 0);
+  for (int i : options_.fixed_translation_x_cameras) held_x[i] = 1;
+  for (int i : options_.fixed_cameras) fixed[i] = 1;
+  const std::vector<int> held = {info.translation_x_index};
+  std::map<std::pair<int, int>, ceres::Manifold*> joint_manifolds;  // (model, held)
+  std::map<int, ceres::Manifold*> pose_manifolds;                   // held
+  std::map<int, ceres::Manifold*> intrinsics_manifolds;             // model (partly constant)
+  auto keep = [this](std::unique_ptr<ceres::Manifold> m) {
+    manifolds_.push_back(std::move(m));
+    return manifolds_.back().get();
+  };
+  auto joint_manifold = [&](int i) -> ceres::Manifold* {
+    const CameraModel model = intrinsics_[images_[i].intrinsics].model;
+    const auto key = std::make_pair(static_cast<int>(model), static_cast<int>(held_x[i]));
+    auto it = joint_manifolds.find(key);
+    if (it != joint_manifolds.end()) return it->second;
+    return joint_manifolds[key] = keep(make_camera_manifold(
+               param, options_.update, se3ba::intrinsics_size(model),
+               constant_intrinsics(options_, model), held_x[i] ? held : std::vector<int>{}));
+  };
+  auto pose_manifold = [&](int i) -> ceres::Manifold* {
+    auto it = pose_manifolds.find(held_x[i]);
+    if (it != pose_manifolds.end()) return it->second;
+    return pose_manifolds[held_x[i]] = keep(make_held_coordinates_manifold(
+               make_pose_manifold(param, options_.update), pose_size,
+               held_x[i] ? held : std::vector<int>{}));
+  };
+
   // Memory layout (RESULTS.md §2.5): Ceres visits its ParameterBlocks and ResidualBlocks in the
   // Schur order (points, then cameras; residuals grouped by point) and each visit is a chain of
   // dependent loads. So the parameter blocks are added first, in that order, the residual blocks
   // grouped by point (stable: BAL files and generate_scene already are), and every cost is built
   // before the first residual block: then Ceres' blocks, and our costs, each lie contiguously in
   // the order they are visited.
-  std::vector<char> point_observed(num_points_, 0), camera_observed(num_cameras_, 0);
+  std::vector<char> point_observed(num_points_, 0), camera_observed(num_images, 0);
   for (const BalObservation& o : observations_)
     point_observed[o.point] = camera_observed[o.camera] = 1;
   for (int j = 0; j < num_points_; ++j) {
     if (point_observed[j]) problem_->AddParameterBlock(point_block(j), 3);
   }
-  for (int i = 0; i < num_cameras_; ++i) {
+  std::vector<char> intrinsics_added(num_intrinsics, 0);
+  auto add_intrinsics = [&](int k) {
+    if (intrinsics_added[k]) return;
+    intrinsics_added[k] = 1;
+    const int k_size = intrinsics_size_of(k);
+    problem_->AddParameterBlock(intrinsics_parameters(k), k_size);
+    const std::vector<int> constant = constant_intrinsics(options_, intrinsics_[k].model);
+    if (static_cast<int>(constant.size()) == k_size) {
+      problem_->SetParameterBlockConstant(intrinsics_parameters(k));
+    } else if (!constant.empty()) {
+      const int model = static_cast<int>(intrinsics_[k].model);
+      auto it = intrinsics_manifolds.find(model);
+      ceres::Manifold* m =
+          it != intrinsics_manifolds.end()
+              ? it->second
+              : (intrinsics_manifolds[model] =
+                     keep(std::make_unique<ceres::SubsetManifold>(k_size, constant)));
+      problem_->SetManifold(intrinsics_parameters(k), m);
+    }
+  };
+  for (int i = 0; i < num_images; ++i) {
     if (!camera_observed[i]) continue;  // a camera without observations stays out of the problem
     if (joint) {
       problem_->AddParameterBlock(pose_block(i), camera_size());
-      if (camera_manifold_) problem_->SetManifold(pose_block(i), camera_manifold_.get());
+      if (ceres::Manifold* m = joint_manifold(i)) problem_->SetManifold(pose_block(i), m);
     } else {
-      problem_->AddParameterBlock(pose_block(i), pose_ambient_size());
-      if (pose_manifold_) problem_->SetManifold(pose_block(i), pose_manifold_.get());
-      problem_->AddParameterBlock(intrinsics_block(i), intrinsics_size());
-      if (options_.fix_intrinsics) problem_->SetParameterBlockConstant(intrinsics_block(i));
+      problem_->AddParameterBlock(pose_block(i), pose_size);
+      if (ceres::Manifold* m = pose_manifold(i)) problem_->SetManifold(pose_block(i), m);
+      if (own) add_intrinsics(images_[i].intrinsics);
+    }
+  }
+  if (!joint) {
+    for (int i = 0; i < num_images; ++i) {
+      if (camera_observed[i]) add_intrinsics(images_[i].intrinsics);
     }
   }
   residual_observations_.resize(observations_.size());
@@ -260,15 +387,18 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
                    [&](int a, int b) { return observations_[a].point < observations_[b].point; });
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   costs.reserve(observations_.size());
-  for (const int k : residual_observations_) {
-    const BalObservation& o = observations_[k];
-    const Vec2 uv = pinhole ? Vec2(o.uv.x(), -o.uv.y()) : o.uv;
-    costs.push_back(chart
-                        ? make_chart_reprojection_cost(
-                              options_.convention, options_.camera_model, uv, options_.camera_block,
-                              &chart_cache_->anchor(o.camera), &chart_cache_->point(o.camera))
-                        : make_reprojection_cost(param, options_.convention, options_.camera_model,
-                                                 uv, options_.camera_block));
+  for (const int r : residual_observations_) {
+    const BalObservation& o = observations_[r];
+    CostArgs args;
+    args.convention = options_.convention;
+    args.camera_model = intrinsics_[images_[o.camera].intrinsics].model;
+    args.camera_block = camera_block_;
+    args.observed = o.uv;
+    if (chart_cache_) {
+      args.anchor = &chart_cache_->anchor(o.camera);
+      args.cached = &chart_cache_->point(o.camera);
+    }
+    costs.push_back(info.make_cost(args));
   }
   for (size_t r = 0; r < costs.size(); ++r) {
     const BalObservation& o = observations_[residual_observations_[r]];
@@ -280,10 +410,12 @@ BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
                                  intrinsics_block(o.camera), point_block(o.point));
     }
   }
-  for (int i : options_.fixed_cameras) {
-    if (!problem_->HasParameterBlock(pose_block(i))) continue;
+  for (int i = 0; i < num_images; ++i) {
+    if (!fixed[i] || !problem_->HasParameterBlock(pose_block(i))) continue;
     problem_->SetParameterBlockConstant(pose_block(i));
-    if (!joint) problem_->SetParameterBlockConstant(intrinsics_block(i));
+    if (!joint && users[images_[i].intrinsics] == 1) {
+      problem_->SetParameterBlockConstant(intrinsics_block(i));
+    }
   }
   for (int j : options_.fixed_points) {
     if (problem_->HasParameterBlock(point_block(j))) {
@@ -300,11 +432,11 @@ void BaProblem::set_ordering(ceres::Solver::Options* options) const {
     double* point = const_cast<double*>(point_block(j));
     if (problem_->HasParameterBlock(point)) ordering->AddElementToGroup(point, 0);
   }
-  for (int i = 0; i < num_cameras_; ++i) {
+  for (int i = 0; i < num_cameras(); ++i) {
     double* pose = const_cast<double*>(pose_block(i));
     if (!problem_->HasParameterBlock(pose)) continue;
     ordering->AddElementToGroup(pose, 1);
-    if (options_.camera_block == CameraBlock::kSplit) {
+    if (camera_block_ == CameraBlock::kSplit) {
       ordering->AddElementToGroup(const_cast<double*>(intrinsics_block(i)), 1);
     }
   }
@@ -312,43 +444,44 @@ void BaProblem::set_ordering(ceres::Solver::Options* options) const {
 }
 
 PoseMat BaProblem::camera_world_to_camera(int camera) const {
-  PoseMat T;
-  if (chart_cache_) {
-    const PoseMat D = chart_to_pose(chart_cache_->anchor(camera),
-                                    Vec6(Eigen::Map<const Vec6>(pose_block(camera))));
-    T = convention_pose(D, options_.convention);
-  } else {
-    T = load_world_to_camera(pose_block(camera), options_.parameterization, options_.convention);
-  }
-  return options_.camera_model == CameraModel::kPinhole ? flip_bal_pinhole_frame(T) : T;
+  const PoseMat* anchor = chart_anchor(camera);
+  const PoseMat T = load_world_to_camera(pose_block(camera), options_.parameterization,
+                                         options_.convention,
+                                         anchor != nullptr ? *anchor : PoseMat::Identity());
+  return from_bal_ && intrinsics_model(intrinsics_index(camera)) == CameraModel::kPinhole
+             ? flip_bal_pinhole_frame(T)
+             : T;
 }
+
+PoseMat BaProblem::T_world_cam(int camera) const { return inverse(camera_world_to_camera(camera)); }
 
 const PoseMat* BaProblem::chart_anchor(int camera) const {
   return chart_cache_ ? &chart_cache_->anchor(camera) : nullptr;
 }
 
-BalScene BaProblem::to_scene() const {
-  BalScene scene;
-  scene.cameras.resize(num_cameras_);
-  for (int i = 0; i < num_cameras_; ++i) {
-    BalCamera& camera = scene.cameras[i];
-    const PoseMat T = camera_world_to_camera(i);
-    const Mat3 R = T.leftCols<3>();
-    ceres::RotationMatrixToAngleAxis(R.data(), camera.angle_axis.data());
-    camera.t = T.col(3);
-    const double* k = intrinsics_block(i);
-    if (options_.camera_model == CameraModel::kPinhole) {
-      camera.f = 0.5 * (k[0] + k[1]);
-      camera.k1 = camera.k2 = 0.0;
-    } else {
-      camera.f = k[0], camera.k1 = k[1], camera.k2 = k[2];
-    }
+BaScene BaProblem::to_ba_scene() const {
+  BaScene scene;
+  scene.intrinsics.resize(intrinsics_.size());
+  for (int k = 0; k < num_intrinsics(); ++k) {
+    scene.intrinsics[k].model = intrinsics_[k].model;
+    scene.intrinsics[k].params.assign(intrinsics_parameters(k),
+                                      intrinsics_parameters(k) + intrinsics_size_of(k));
+  }
+  scene.images.resize(images_.size());
+  for (int i = 0; i < num_cameras(); ++i) {
+    const PoseMat* anchor = chart_anchor(i);
+    scene.images[i].T_cam_world =
+        load_world_to_camera(pose_block(i), options_.parameterization, options_.convention,
+                             anchor != nullptr ? *anchor : PoseMat::Identity());
+    scene.images[i].intrinsics = images_[i].intrinsics;
   }
   scene.points.resize(num_points_);
   for (int j = 0; j < num_points_; ++j) scene.points[j] = Eigen::Map<const Vec3>(point_block(j));
   scene.observations = observations_;
   return scene;
 }
+
+BalScene BaProblem::to_scene() const { return ba_scene_to_bal(to_ba_scene()); }
 
 double BaProblem::evaluate_cost(bool apply_loss) const {
   ceres::Problem::EvaluateOptions evaluate_options;
@@ -363,6 +496,19 @@ double BaProblem::evaluate_cost(bool apply_loss) const {
 double BaProblem::rms_reprojection_error_px() const {
   if (observations_.empty()) return 0.0;
   return std::sqrt(2.0 * evaluate_cost(false) / static_cast<double>(observations_.size()));
+}
+
+std::vector<double> BaProblem::reprojection_errors_px() const {
+  std::vector<double> errors(observations_.size(), std::numeric_limits<double>::quiet_NaN());
+  ceres::Problem::EvaluateOptions evaluate_options;
+  evaluate_options.apply_loss_function = false;
+  std::vector<double> residuals;
+  if (!problem_->Evaluate(evaluate_options, nullptr, &residuals, nullptr, nullptr)) return errors;
+  for (std::size_t r = 0; r < residual_observations_.size(); ++r) {
+    errors[static_cast<std::size_t>(residual_observations_[r])] =
+        std::hypot(residuals[2 * r], residuals[2 * r + 1]);
+  }
+  return errors;
 }
 
 double BaProblem::cost() const { return evaluate_cost(true); }

@@ -1,17 +1,9 @@
-#include "se3ba/problems/costs.h"
+// The autodiff baseline with the BAL model. In its own translation unit: next to the analytic
+// costs, GCC's unit-growth limit stopped inlining the Jet arithmetic and the baseline ran 2×
+// slower than Ceres' example.
+#include "autodiff_cost.h"
 
 namespace se3ba {
-
-std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost(Convention convention,
-                                                                   CameraBlock camera_block,
-                                                                   const Vec2& observed) {
-  constexpr Convention kW = Convention::kWorldToCamera, kP = Convention::kCameraPose;
-  if (camera_block == CameraBlock::kJoint) {
-    return convention == kW ? BalAngleAxisError<kW, CameraBlock::kJoint>::create(observed)
-                            : BalAngleAxisError<kP, CameraBlock::kJoint>::create(observed);
-  }
-  return convention == kW ? BalAngleAxisError<kW, CameraBlock::kSplit>::create(observed)
-                          : BalAngleAxisError<kP, CameraBlock::kSplit>::create(observed);
-}
-
+template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<BalCameraModel>(
+    const CostArgs&);
 }  // namespace se3ba

@@ -10,7 +10,7 @@
 #include "se3ba/core/errors.h"
 #include "se3ba/core/types.h"
 #include "se3ba/problems/camera_models.h"
-#include "se3ba/problems/ply.h"
+#include "se3ba/io/ply.h"
 
 namespace se3ba {
 namespace {

@@ -1,23 +1,19 @@
 #include "se3ba/problems/parameterization.h"
 
+#include <ceres/manifold.h>
+#include <ceres/product_manifold.h>
+#include <ceres/rotation.h>
+
 #include <array>
 #include <utility>
 
+#include "se3ba/core/conversions.h"
 #include "se3ba/core/errors.h"
+#include "se3ba/core/matrix_ops.h"
+#include "se3ba/problems/chart.h"
 
 namespace se3ba {
 namespace {
-
-constexpr std::array<std::pair<Parameterization, const char*>, 8> kParameterizationNames = {{
-    {Parameterization::kSE3, "se3"},
-    {Parameterization::kSE3Quat, "se3_quat"},
-    {Parameterization::kSE3Decoupled, "se3_decoupled"},
-    {Parameterization::kSE3Chart, "se3_chart"},
-    {Parameterization::kQuat, "quat"},
-    {Parameterization::kQuatManifold, "quat_manifold"},
-    {Parameterization::kYPR, "ypr"},
-    {Parameterization::kAngleAxisAutodiff, "angle_axis_autodiff"},
-}};
 
 constexpr std::array<std::pair<Convention, const char*>, 2> kConventionNames = {{
     {Convention::kWorldToCamera, "world-to-camera"},
@@ -29,10 +25,10 @@ constexpr std::array<std::pair<CameraBlock, const char*>, 2> kCameraBlockNames =
     {CameraBlock::kSplit, "split"},
 }};
 
-constexpr std::array<std::pair<CameraModel, const char*>, 2> kCameraModelNames = {{
-    {CameraModel::kBal, "bal"},
-    {CameraModel::kPinhole, "pinhole"},
-}};
+[[noreturn]] void unknown_name(const std::string& s, const char* what, const std::string& valid) {
+  throw InvalidValueError("unknown " + std::string(what) + " '" + s +
+                          "'; expected one of: " + valid);
+}
 
 template <typename E, size_t N>
 E parse_name(const std::array<std::pair<E, const char*>, N>& names, const std::string& s,
@@ -43,8 +39,7 @@ E parse_name(const std::array<std::pair<E, const char*>, N>& names, const std::s
     valid += valid.empty() ? "" : ", ";
     valid += name;
   }
-  throw InvalidValueError("unknown " + std::string(what) + " '" + s +
-                          "'; expected one of: " + valid);
+  unknown_name(s, what, valid);
 }
 
 template <typename E, size_t N>
@@ -57,10 +52,111 @@ std::string name_of(const std::array<std::pair<E, const char*>, N>& names, E val
 
 }  // namespace
 
-Parameterization parse_parameterization(const std::string& s) {
-  return parse_name(kParameterizationNames, s, "parameterization");
+// ---- the descriptors' manifolds, store and load ------------------------------------------
+
+template <Parameterization P>
+std::unique_ptr<ceres::Manifold> make_manifold_for(UpdateSide update) {
+  if constexpr (P == Parameterization::kSE3) {
+    return make_se3_manifold("matrix", update);
+  } else if constexpr (P == Parameterization::kSE3Quat) {
+    return make_se3_manifold("quat", update);
+  } else if constexpr (P == Parameterization::kSE3Decoupled) {
+    return make_se3_manifold("decoupled", update);
+  } else if constexpr (P == Parameterization::kQuatManifold) {
+    // [x y z | qr qx qy qz]: Ceres' quaternion order is [w x y z], the same as ours.
+    return std::make_unique<
+        ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::QuaternionManifold>>();
+  } else {
+    return nullptr;  // Euclidean: se3_chart (in ξ, chart.h), quat, ypr, angle_axis_autodiff
+  }
 }
-std::string to_string(Parameterization p) { return name_of(kParameterizationNames, p); }
+
+template <Parameterization P>
+void store_pose_for(const PoseMat& D, const PoseMat& anchor, double* block) {
+  if constexpr (P == Parameterization::kSE3 || P == Parameterization::kSE3Decoupled) {
+    Eigen::Map<Vec12>{block} = vec(D);
+  } else if constexpr (P == Parameterization::kSE3Quat || P == Parameterization::kQuat ||
+                       P == Parameterization::kQuatManifold) {
+    Eigen::Map<PoseQuat>{block} = to_quat(D);
+  } else if constexpr (P == Parameterization::kYPR) {
+    Eigen::Map<PoseYPR>{block} = to_ypr(D);
+  } else if constexpr (P == Parameterization::kSE3Chart) {
+    Eigen::Map<Vec6>{block} = pose_to_chart(anchor, D);
+  } else {
+    static_assert(P == Parameterization::kAngleAxisAutodiff);
+    const Mat3 R = D.leftCols<3>();
+    ceres::RotationMatrixToAngleAxis(R.data(), block);
+    Eigen::Map<Vec3>{block + 3} = D.col(3);
+  }
+}
+
+template <Parameterization P>
+PoseMat load_pose_for(const double* block, const PoseMat& anchor) {
+  if constexpr (P == Parameterization::kSE3 || P == Parameterization::kSE3Decoupled) {
+    return unvec(Vec12(Eigen::Map<const Vec12>(block)));
+  } else if constexpr (P == Parameterization::kSE3Quat || P == Parameterization::kQuat ||
+                       P == Parameterization::kQuatManifold) {
+    return to_matrix(PoseQuat(Eigen::Map<const PoseQuat>(block)));
+  } else if constexpr (P == Parameterization::kYPR) {
+    return to_matrix(PoseYPR(Eigen::Map<const PoseYPR>(block)));
+  } else if constexpr (P == Parameterization::kSE3Chart) {
+    return chart_to_pose(anchor, Vec6(Eigen::Map<const Vec6>(block)));
+  } else {
+    static_assert(P == Parameterization::kAngleAxisAutodiff);
+    Mat3 R;
+    ceres::AngleAxisToRotationMatrix(block, R.data());
+    PoseMat D;
+    D << R, Eigen::Map<const Vec3>(block + 3);
+    return D;
+  }
+}
+
+#define SE3BA_INSTANTIATE_DESCRIPTOR(P)                                                       \
+  template std::unique_ptr<ceres::Manifold> make_manifold_for<Parameterization::P>(UpdateSide); \
+  template void store_pose_for<Parameterization::P>(const PoseMat&, const PoseMat&, double*);  \
+  template PoseMat load_pose_for<Parameterization::P>(const double*, const PoseMat&);
+SE3BA_INSTANTIATE_DESCRIPTOR(kSE3)
+SE3BA_INSTANTIATE_DESCRIPTOR(kSE3Quat)
+SE3BA_INSTANTIATE_DESCRIPTOR(kSE3Decoupled)
+SE3BA_INSTANTIATE_DESCRIPTOR(kSE3Chart)
+SE3BA_INSTANTIATE_DESCRIPTOR(kQuat)
+SE3BA_INSTANTIATE_DESCRIPTOR(kQuatManifold)
+SE3BA_INSTANTIATE_DESCRIPTOR(kYPR)
+SE3BA_INSTANTIATE_DESCRIPTOR(kAngleAxisAutodiff)
+#undef SE3BA_INSTANTIATE_DESCRIPTOR
+
+// ---- names ----------------------------------------------------------------------------------
+
+Parameterization parse_parameterization(const std::string& s) {
+  for (const ParameterizationInfo& info : kParameterizations) {
+    if (s == info.name) return info.id;
+  }
+  unknown_name(s, "parameterization", parameterization_names());
+}
+
+std::string to_string(Parameterization p) { return parameterization_info(p).name; }
+
+std::string parameterization_names() {
+  std::string names;
+  for (const ParameterizationInfo& info : kParameterizations) {
+    names += names.empty() ? "" : ", ";
+    names += info.name;
+  }
+  return names;
+}
+
+std::string describe_tangent(Parameterization p, Convention c, UpdateSide update) {
+  const ParameterizationInfo& info = parameterization_info(p);
+  std::string text = update == UpdateSide::kRight && info.tangent_right != nullptr
+                         ? info.tangent_right
+                         : info.tangent_left;
+  const std::string pose = c == Convention::kWorldToCamera
+                               ? "T_cam_world (world-to-camera, as stored)"
+                               : "T_world_cam (the camera pose, as stored)";
+  const std::size_t at = text.find("%P");
+  if (at != std::string::npos) text.replace(at, 2, pose);
+  return text;
+}
 
 Convention parse_convention(const std::string& s) {
   return parse_name(kConventionNames, s, "convention");
@@ -73,38 +169,20 @@ CameraBlock parse_camera_block(const std::string& s) {
 std::string to_string(CameraBlock b) { return name_of(kCameraBlockNames, b); }
 
 CameraModel parse_camera_model(const std::string& s) {
-  return parse_name(kCameraModelNames, s, "camera model");
-}
-std::string to_string(CameraModel m) { return name_of(kCameraModelNames, m); }
-
-int pose_ambient_size(Parameterization p) {
-  switch (p) {
-    case Parameterization::kSE3:
-    case Parameterization::kSE3Decoupled:
-      return 12;
-    case Parameterization::kSE3Quat:
-    case Parameterization::kQuat:
-    case Parameterization::kQuatManifold:
-      return 7;
-    case Parameterization::kSE3Chart:
-    case Parameterization::kYPR:
-    case Parameterization::kAngleAxisAutodiff:
-      return 6;
+  std::string valid;
+  for (const CameraModelInfo& info : camera_model_infos()) {
+    if (s == info.name) return info.model;
+    valid += valid.empty() ? "" : ", ";
+    valid += info.name;
   }
-  return 0;
+  unknown_name(s, "camera model", valid);
 }
+std::string to_string(CameraModel m) { return camera_model_info(m).name; }
 
-int pose_tangent_size(Parameterization p) { return p == Parameterization::kQuat ? 7 : 6; }
-
-int intrinsics_size(CameraModel m) { return m == CameraModel::kPinhole ? 4 : 3; }
-
-bool has_manifold(Parameterization p) {
-  return has_update_side(p) || p == Parameterization::kQuatManifold;
-}
-
-bool has_update_side(Parameterization p) {
-  return p == Parameterization::kSE3 || p == Parameterization::kSE3Quat ||
-         p == Parameterization::kSE3Decoupled;
-}
+int pose_ambient_size(Parameterization p) { return parameterization_info(p).ambient_size; }
+int pose_tangent_size(Parameterization p) { return parameterization_info(p).tangent_size; }
+int intrinsics_size(CameraModel m) { return camera_model_info(m).num_params; }
+bool has_manifold(Parameterization p) { return parameterization_info(p).has_manifold; }
+bool has_update_side(Parameterization p) { return parameterization_info(p).has_update_side; }
 
 }  // namespace se3ba

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/camera_models.h"
 
 namespace se3ba {

@@ -10,10 +10,10 @@
 
 #include "apps/app_common.h"
 #include "apps/process.h"
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/parameterization.h"
-#include "se3ba/problems/ply.h"
+#include "se3ba/io/ply.h"
 
 namespace se3ba {
 namespace {

@@ -11,7 +11,7 @@
 
 #include "apps/app_common.h"
 #include "apps/process.h"
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 
 namespace se3ba {
 namespace {

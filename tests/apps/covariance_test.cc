@@ -18,7 +18,7 @@
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/parameterization.h"
-#include "se3ba/problems/ply.h"
+#include "se3ba/io/ply.h"
 
 namespace se3ba {
 namespace {

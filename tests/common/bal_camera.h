@@ -5,7 +5,7 @@
 
 #include "se3ba/core/types.h"
 #include "se3ba/problems/camera_models.h"
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba::testing {
 

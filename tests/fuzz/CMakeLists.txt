@@ -1,7 +1,7 @@
 # libFuzzer targets for the BAL reader and the scene validator (issue 7). A standalone project,
 # built by tests/fuzz/run_fuzzers.sh with clang and -fsanitize=fuzzer,address,undefined:
 #   cmake -S tests/fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ && cmake --build build-fuzz
-# It compiles only the problems/ sources the targets need (the reader, atomic output, stats),
+# It compiles only the io/ and problems/ sources the targets need (the reader, atomic output, stats),
 # instrumented for coverage and with ASan + UBSan. The same targets are also built without
 # libFuzzer by tests/robustness/CMakeLists.txt (replay_main.cc) to replay the corpus in ctest.
 cmake_minimum_required(VERSION 3.16)
@@ -23,11 +23,12 @@ find_package(BZip2 REQUIRED)
 
 set(_flags -fsanitize=${SE3BA_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
 add_library(se3ba_fuzz_problems STATIC
-  ${SE3BA_ROOT}/problems/src/bal_io.cc
-  ${SE3BA_ROOT}/problems/src/atomic_file.cc
+  ${SE3BA_ROOT}/io/src/bal_io.cc
+  ${SE3BA_ROOT}/io/src/atomic_file.cc
+  ${SE3BA_ROOT}/io/src/errors.cc
   ${SE3BA_ROOT}/problems/src/stats.cc)
 target_include_directories(se3ba_fuzz_problems PUBLIC
-  ${SE3BA_ROOT}/core/include ${SE3BA_ROOT}/problems/include ${CMAKE_CURRENT_SOURCE_DIR})
+  ${SE3BA_ROOT}/core/include ${SE3BA_ROOT}/io/include ${SE3BA_ROOT}/problems/include ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(se3ba_fuzz_problems PUBLIC Eigen3::Eigen Ceres::ceres BZip2::BZip2)
 target_compile_options(se3ba_fuzz_problems PUBLIC ${_flags} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(se3ba_fuzz_problems PUBLIC -fsanitize=${SE3BA_FUZZ_SANITIZERS})

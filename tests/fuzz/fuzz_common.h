@@ -14,8 +14,8 @@
 #include <string>
 #include <typeinfo>
 
-#include "se3ba/problems/bal_io.h"
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/bal_io.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba {
 namespace fuzz {

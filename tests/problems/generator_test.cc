@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "se3ba/problems/camera_models.h"
-#include "se3ba/problems/ply.h"
+#include "se3ba/io/ply.h"
 
 namespace se3ba {
 namespace {

@@ -15,11 +15,11 @@
 #include <vector>
 
 #include "robustness_util.h"
-#include "se3ba/problems/atomic_file.h"
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/atomic_file.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/camera_models.h"
 #include "se3ba/problems/generator.h"
-#include "se3ba/problems/ply.h"
+#include "se3ba/io/ply.h"
 
 #ifdef SE3BA_BA_SOLVE
 #include "apps/app_common.h"

@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "robustness_util.h"
-#include "se3ba/problems/atomic_file.h"
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/atomic_file.h"
+#include "se3ba/io/bal_io.h"
 
 namespace se3ba {
 namespace {

@@ -18,12 +18,12 @@
 #include "se3ba/core/errors.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/quaternion.h"
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/camera_models.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/parameterization.h"
-#include "se3ba/problems/ply.h"
+#include "se3ba/io/ply.h"
 
 namespace se3ba {
 namespace {

@@ -7,16 +7,17 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "robustness_util.h"
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/stats.h"
 
 #ifdef SE3BA_BA_SOLVE
+#include <nlohmann/json.hpp>
+
 #include "apps/app_common.h"
 #endif
 

@@ -33,8 +33,8 @@
 #include <string>
 #include <vector>
 
-#include "se3ba/problems/bal_io.h"
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/bal_io.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba {
 namespace robustness {

@@ -25,6 +25,8 @@ template <typename T, int N>
 using VecT = Eigen::Matrix<T, N, 1>;
 
 template <typename T>
+using Vec2T = VecT<T, 2>;
+template <typename T>
 using Vec3T = VecT<T, 3>;
 template <typename T>
 using Vec4T = VecT<T, 4>;

@@ -1,13 +1,7 @@
-// BaProblem: a BAL scene turned into a ceres::Problem for one parameterization, convention,
-// update side, camera model and robust loss, with the parameter storage it owns; and the pose
-// storage conversions it uses (world-to-camera 3×4 ↔ the stored pose block).
-//
-// Pinhole model from a BAL scene. BAL cameras look down −z and project q = −P/P_z; the pinhole
-// camera of Appendix A looks down +z. The pinhole camera frame is the BAL frame rotated by π about
-// x, F = diag(1, −1, −1) (a rotation, so every parameterization stays valid):
-//   T_pin = F·T_bal,  fx = fy = f,  cx = cy = 0,  observations (u, v) → (u, −v).
-// With k1 = k2 = 0 this gives u_pin = u_bal, v_pin = −v_bal, so r_pin = diag(1, −1)·r_bal: the
-// same |r| and the same cost. (No rotation makes v keep its sign: BAL's x, y, −z is a reflection.)
+// BaProblem: a scene (BaScene, or a BAL scene through ba_scene_from_bal) turned into a
+// ceres::Problem for one parameterization, convention, update side, block layout and robust
+// loss, with the parameter storage it owns; and the pose storage conversions it uses
+// (world-to-camera 3×4 ↔ the stored pose block, through the parameterization's descriptor).
 #pragma once
 
 #include <ceres/manifold.h>
@@ -20,10 +14,11 @@
 
 #include "se3ba/ceres/manifolds.h"
 #include "se3ba/core/types.h"
+#include "se3ba/problems/ba_scene.h"
 #include "se3ba/problems/camera_models.h"
 #include "se3ba/problems/costs.h"
 #include "se3ba/problems/parameterization.h"
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba {
 
@@ -31,58 +26,74 @@ struct BuildOptions {
   Parameterization parameterization = Parameterization::kSE3;
   Convention convention = Convention::kWorldToCamera;
   UpdateSide update = UpdateSide::kLeft;  // se3, se3_quat, se3_decoupled only; ignored otherwise
-  CameraModel camera_model = CameraModel::kBal;  // kPinhole: se3 and se3_decoupled only
-  std::string loss = "none";                     // none|huber|cauchy|soft_l1
-  double loss_scale = 1.0;                       // > 0, in pixels
+  // The model a BalScene is built with (kBal or kPinhole, ba_scene_from_bal); a BaScene brings its
+  // own models and this is ignored.
+  CameraModel camera_model = CameraModel::kBal;
+  std::string loss = "none";  // none|huber|cauchy|soft_l1
+  double loss_scale = 1.0;    // > 0, in pixels
+  // Intrinsics held constant: all of them, or by kind (camera_models.h: focal lengths, principal
+  // point, extra = distortion; COLMAP's refine_focal_length, refine_principal_point and
+  // refine_extra_params negated).
   bool fix_intrinsics = false;
+  bool fix_focal_length = false;
+  bool fix_principal_point = false;
+  bool fix_extra_params = false;
   // kJoint (default): one [pose | intrinsics] block per camera, whose manifold is the pose
-  // manifold × Euclidean (or constant) intrinsics. kSplit: separate pose and intrinsics blocks.
+  // manifold × Euclidean (or constant) intrinsics; possible where every image has its own
+  // intrinsics, else kSplit is used (camera_block() says which). kSplit: separate pose and
+  // intrinsics blocks.
   CameraBlock camera_block = CameraBlock::kJoint;
-  std::vector<int> fixed_cameras;  // pose AND intrinsics of these cameras are held constant
+  std::vector<int> fixed_cameras;  // pose AND own intrinsics of these images are held constant
+  // The translation-x tangent coordinate (ParameterizationInfo::translation_x_index) of these
+  // images' poses is held constant: with fixed_cameras = {first}, {second} here is the gauge of
+  // COLMAP's bundle adjuster (first pose fixed, the second's tx: the scale).
+  std::vector<int> fixed_translation_x_cameras;
   std::vector<int> fixed_points;
 };
 
-// The ceres::Manifold of a pose block, or nullptr for the Euclidean ones (ypr, quat,
-// angle_axis_autodiff). quat_manifold: ProductManifold<EuclideanManifold<3>, QuaternionManifold>
-// over [x y z | qr qx qy qz] (Ceres' quaternion order is [w x y z], the same as ours).
+// The ceres::Manifold of a pose block, or nullptr for the Euclidean ones (the descriptor's).
 std::unique_ptr<ceres::Manifold> make_pose_manifold(Parameterization parameterization,
                                                     UpdateSide update);
 
 // The ceres::Manifold of a joint [pose | intrinsics] camera block: ProductManifold of the pose
-// manifold and EuclideanManifold (SubsetManifold holding all of them constant when
-// fix_intrinsics); for the Euclidean pose parameterizations nullptr, or a SubsetManifold over the
-// whole block holding the intrinsics when fix_intrinsics.
+// manifold and EuclideanManifold (SubsetManifold holding the constant ones); for the Euclidean
+// pose parameterizations nullptr, or a SubsetManifold over the whole block holding the constant
+// intrinsics. `constant_intrinsics`: indices into the intrinsics; fix_intrinsics: all of them.
 std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameterization,
                                                       UpdateSide update, CameraModel camera_model,
                                                       bool fix_intrinsics);
+std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameterization,
+                                                      UpdateSide update, int intrinsics_size,
+                                                      const std::vector<int>& constant_intrinsics,
+                                                      const std::vector<int>& held_pose_tangent);
 
 // Writes the pose block (pose_ambient_size(parameterization) values) of a camera whose
 // world-to-camera transform is T_cam_world: kWorldToCamera stores T_cam_world itself,
-// kCameraPose stores its inverse T_world_cam. Quaternions come out unit with qr >= 0.
+// kCameraPose stores its inverse T_world_cam. Quaternions come out unit with qr >= 0. se3_chart
+// stores ξ around `anchor` (the convention's pose; BaProblem anchors each camera at its starting
+// pose, see chart_anchor); without one, the identity, and ξ = [t; Log R] of the stored D.
 void store_world_to_camera(const PoseMat& T_cam_world, Parameterization parameterization,
-                           Convention convention, double* block);
-
-// se3_chart stores ξ around the identity anchor here, ξ = [t; Log R] of the stored D (BaProblem
-// anchors each camera at its starting pose instead, see chart_anchor).
+                           Convention convention, double* block,
+                           const PoseMat& anchor = PoseMat::Identity());
 
 // The world-to-camera transform held by a pose block (inverse of store_world_to_camera;
 // quaternions are normalized first).
 PoseMat load_world_to_camera(const double* block, Parameterization parameterization,
-                             Convention convention);
-
-// F·T with F = diag(1, −1, −1): BAL camera frame ↔ pinhole camera frame (its own inverse).
-PoseMat flip_bal_pinhole_frame(const PoseMat& T_cam_world);
+                             Convention convention, const PoseMat& anchor = PoseMat::Identity());
 
 // Owns the parameter storage and the ceres::Problem: one residual block per observation, grouped
 // by point (the order Ceres' Schur solvers visit them, RESULTS.md §2.5); within a point, and for
 // a scene already grouped by point (BAL files, generate_scene), in the scene's observation order.
-// residual_observations() maps the one to the other. Not copyable; move-constructible (the
-// parameter blocks stay put).
+// residual_observations() maps the one to the other. "Camera" below is an image (a pose block);
+// its intrinsics block may be shared with other images (COLMAP cameras). Not copyable;
+// move-constructible (the parameter blocks stay put).
 class BaProblem {
  public:
   // Throws InvalidValueError on bad options (unknown loss, loss_scale <= 0, fixed index out of
-  // range, pinhole with a non-matrix parameterization) or an observation index out of range.
+  // range, a camera model the parameterization does not support), bad intrinsics or an
+  // observation index out of range.
   BaProblem(const BalScene& scene, const BuildOptions& options);
+  BaProblem(const BaScene& scene, const BuildOptions& options);
   BaProblem(const BaProblem&) = delete;
   BaProblem& operator=(const BaProblem&) = delete;
   BaProblem(BaProblem&&) = default;
@@ -91,26 +102,41 @@ class BaProblem {
 
   ceres::Problem& problem() { return *problem_; }
   const BuildOptions& options() const { return options_; }
-  int num_cameras() const { return num_cameras_; }
+  // The layout in use: options().camera_block, or kSplit where intrinsics are shared.
+  CameraBlock camera_block() const { return camera_block_; }
+  int num_cameras() const { return static_cast<int>(images_.size()); }
+  int num_intrinsics() const { return static_cast<int>(intrinsics_.size()); }
   int num_points() const { return num_points_; }
   int num_observations() const { return static_cast<int>(observations_.size()); }
   // Residual block r of problem() (Problem::Evaluate's residuals 2r, 2r + 1) is observation
   // residual_observations()[r] of the scene; the identity when the scene is grouped by point.
   const std::vector<int>& residual_observations() const { return residual_observations_; }
 
-  // A camera's storage is [pose | intrinsics], contiguous. pose_block(i) is the pose part; with
-  // kJoint it is also the camera's one ceres parameter block (pose_ambient_size() +
-  // intrinsics_size() values), with kSplit the pose parameter block. intrinsics_block(i) points
-  // into the same storage (its own parameter block with kSplit only).
-  double* pose_block(int camera) { return &cameras_[camera * camera_size()]; }
-  const double* pose_block(int camera) const { return &cameras_[camera * camera_size()]; }
+  // Where every image has its own intrinsics of one model, a camera's storage is
+  // [pose | intrinsics], contiguous: with kJoint that is the camera's one ceres parameter block
+  // (camera_size() values), with kSplit pose and intrinsics are two blocks. Otherwise the poses
+  // lie contiguously and each intrinsics block on its own. pose_block(i) is the pose part,
+  // intrinsics_block(i) the intrinsics camera i uses.
+  double* pose_block(int camera) { return &cameras_[images_[camera].offset]; }
+  const double* pose_block(int camera) const { return &cameras_[images_[camera].offset]; }
   int pose_ambient_size() const { return se3ba::pose_ambient_size(options_.parameterization); }
   int pose_tangent_size() const { return se3ba::pose_tangent_size(options_.parameterization); }
-  double* intrinsics_block(int camera) { return pose_block(camera) + pose_ambient_size(); }
-  const double* intrinsics_block(int camera) const {
-    return pose_block(camera) + pose_ambient_size();
+  double* intrinsics_block(int camera) {
+    return intrinsics_parameters(images_[camera].intrinsics);
   }
-  int intrinsics_size() const { return se3ba::intrinsics_size(options_.camera_model); }
+  const double* intrinsics_block(int camera) const {
+    return intrinsics_parameters(images_[camera].intrinsics);
+  }
+  // Intrinsics block k (shared by the images that use it), its model and size.
+  double* intrinsics_parameters(int k) { return storage(intrinsics_[k].storage) + intrinsics_[k].offset; }
+  const double* intrinsics_parameters(int k) const {
+    return storage(intrinsics_[k].storage) + intrinsics_[k].offset;
+  }
+  CameraModel intrinsics_model(int k) const { return intrinsics_[k].model; }
+  int intrinsics_index(int camera) const { return images_[camera].intrinsics; }
+  // Intrinsics size of the first camera (of every camera when all have one model).
+  int intrinsics_size() const { return intrinsics_.empty() ? 0 : intrinsics_size_of(0); }
+  int intrinsics_size_of(int k) const { return se3ba::intrinsics_size(intrinsics_[k].model); }
   int camera_size() const { return pose_ambient_size() + intrinsics_size(); }
   double* point_block(int point) { return &points_[3 * point]; }
   const double* point_block(int point) const { return &points_[3 * point]; }
@@ -118,12 +144,18 @@ class BaProblem {
   // Schur ordering: points in group 0 (eliminated first), camera blocks in group 1.
   void set_ordering(ceres::Solver::Options* options) const;
 
-  // Back to BAL storage (world-to-camera angle-axis, f, k1, k2). Pinhole: f = (fx + fy)/2,
-  // k1 = k2 = 0, the principal point is dropped (BAL has none); observations as in the input.
+  // Back to BAL storage (ba_scene_to_bal; BAL and pinhole models only, one intrinsics block per
+  // camera; throws InvalidValueError otherwise).
   BalScene to_scene() const;
+  // The current values as a BaScene (the input's structure and observations).
+  BaScene to_ba_scene() const;
 
-  // Current T_cam_world in the BAL camera frame (the pinhole frame flip undone).
+  // Current T_cam_world in the input's camera frame (for a BalScene, the BAL frame: the pinhole
+  // frame flip undone).
   PoseMat camera_world_to_camera(int camera) const;
+  // The camera's pose T_world_cam = camera_world_to_camera(camera)⁻¹ (maps camera-frame points
+  // to the world), whatever the parameterization, convention and chart anchor.
+  PoseMat T_world_cam(int camera) const;
 
   // se3_chart: the anchor A of a camera's chart (the pose block holds ξ, D = D(ξ) around A, in
   // the convention's D and the model's frame); nullptr for the other parameterizations.
@@ -135,25 +167,45 @@ class BaProblem {
   // sqrt(mean |r|²) over the observations, without the loss, at the current parameters.
   // NaN if a residual cannot be evaluated (a point with P_z == 0).
   double rms_reprojection_error_px() const;
+  // Per observation (scene order), |r| in pixels at the current parameters (NaN where it cannot
+  // be evaluated).
+  std::vector<double> reprojection_errors_px() const;
 
   // ½·Σ ρ(|r|²) as Ceres reports it (with the loss). NaN if it cannot be evaluated.
   double cost() const;
 
  private:
+  struct Image {
+    std::size_t offset = 0;  // of the pose block in cameras_
+    int intrinsics = 0;
+  };
+  struct Intrinsics {
+    CameraModel model = CameraModel::kBal;
+    int storage = 0;  // 0: in cameras_ (beside its image's pose), 1: in intrinsics_storage_
+    std::size_t offset = 0;
+  };
+  double* storage(int which) {
+    return which == 0 ? cameras_.data() : intrinsics_storage_.data();
+  }
+  const double* storage(int which) const {
+    return which == 0 ? cameras_.data() : intrinsics_storage_.data();
+  }
   double evaluate_cost(bool apply_loss) const;
 
   BuildOptions options_;
-  int num_cameras_ = 0;
+  bool from_bal_ = false;  // built from a BalScene (to_scene, camera_world_to_camera undo its frame)
+  CameraBlock camera_block_ = CameraBlock::kJoint;
   int num_points_ = 0;
-  std::vector<double> cameras_;  // num_cameras × [pose | intrinsics]
+  std::vector<Image> images_;
+  std::vector<Intrinsics> intrinsics_;
+  std::vector<double> cameras_;             // poses, each followed by its own intrinsics if any
+  std::vector<double> intrinsics_storage_;  // shared intrinsics blocks
   std::vector<double> points_;
-  std::vector<BalObservation> observations_;          // as given (BAL image coordinates)
-  std::vector<int> residual_observations_;            // residual block → observation
-  std::unique_ptr<ceres::Manifold> pose_manifold_;    // kSplit: set on the pose blocks
-  std::unique_ptr<ceres::Manifold> camera_manifold_;  // kJoint: set on the camera blocks
+  std::vector<BalObservation> observations_;  // as given (the model's image coordinates)
+  std::vector<int> residual_observations_;    // residual block → observation
+  std::vector<std::unique_ptr<ceres::Manifold>> manifolds_;  // set on the blocks
   std::unique_ptr<ceres::LossFunction> loss_;
-  std::unique_ptr<ChartCache>
-      chart_cache_;  // se3_chart: anchors, the problem's evaluation callback
+  std::unique_ptr<ChartCache> chart_cache_;  // se3_chart: anchors, the evaluation callback
   std::unique_ptr<ceres::Problem> problem_;  // last: destroyed before what it points to
 };
 

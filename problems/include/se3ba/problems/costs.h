@@ -1,15 +1,21 @@
-// Reprojection cost functions for bundle adjustment: one hand-written analytic
-// ceres::SizedCostFunction per pose parameterization and convention, plus the autodiff baseline
-// of Ceres' own bundle_adjuster example.
+// Reprojection cost functions for bundle adjustment. A cost is a pose model (how a
+// parameterization's pose block maps a world point into the camera) composed with a camera model
+// (camera_models.h: how a camera-frame point becomes a pixel):
 //
-// Every cost has, with CameraBlock::kSplit (the default), three parameter blocks, in this order:
-//   pose        the stored camera block (ambient size, parameterization.h),
-//   intrinsics  BAL [f, k1, k2] (3) or pinhole [fx, fy, cx, cy] (4),
+//   r = uv_M(p_cam(pose, point), intrinsics) − observed        (2-vector, pixels)
+//
+// ReprojectionCostOf<P, C, M, B> is that composition for parameterization P, convention C,
+// camera model M and block layout B, with hand-written analytic Jacobians; for
+// angle_axis_autodiff the same model goes through Ceres autodiff (AngleAxisError, the formulation
+// of Ceres' own bundle_adjuster example and the baseline every speed figure is compared with).
+//
+// Parameter blocks: with CameraBlock::kSplit three, in this order:
+//   pose        the stored pose block (the parameterization's ambient size, parameterization.h),
+//   intrinsics  the camera model's parameters (camera_models.h),
 //   point       [x y z] in the world frame (3);
 // with CameraBlock::kJoint two: camera [pose | intrinsics] (one block, the layout of Ceres'
-// bundle_adjuster) and point. Either way the residual is a 2-vector r = predicted − observed,
-// in pixels, and the values and Jacobians are the same numbers (the joint Jacobian is the split
-// pose and intrinsics Jacobians side by side).
+// bundle_adjuster) and point. Either way the values and Jacobians are the same numbers (the
+// joint Jacobian is the split pose and intrinsics Jacobians side by side).
 // Conventions: kWorldToCamera p_cam = D ⊕ p (10.17); kCameraPose p_cam = p ⊖ D (10.20). [Blanco10]
 // Jacobians are with respect to the AMBIENT parameters of each block; for the manifold
 // parameterizations Ceres multiplies them by the manifold's PlusJacobian.
@@ -49,96 +55,98 @@ class ReprojectionCost : public ReprojectionCostBase<kPoseSize, kIntrinsicsSize,
   Vec2 observed_;
 };
 
-// BAL model, pose [x y z yaw pitch roll] (x + δ update).
-// D ⊕ p: (3.2)-(3.3); p ⊖ D: (4.3).   [Blanco10]
-template <Convention C, CameraBlock B = CameraBlock::kSplit>
-class BalYPRCost final : public ReprojectionCost<6, 3, B> {
+// The analytic cost of parameterization P (any but kAngleAxisAutodiff), convention C, camera
+// model M, layout B. Pose models and their Jacobians:
+//   ypr            [x y z yaw pitch roll]: D ⊕ p (3.2)-(3.3); p ⊖ D (4.3).
+//   quat,          [x y z qr qx qy qz], q normalized inside the cost, so the Jacobian includes
+//   quat_manifold  (1.7): D ⊕ p (3.8)-(3.10); p ⊖ D (4.4)-(4.5).
+//   se3,           vec([R|t]) (12, column-major [r1; r2; r3; t]):
+//   se3_decoupled  d(D⊕p)/d vec(D) = [p_x·I, p_y·I, p_z·I, I] (7.14);
+//                  d(p⊖D)/d vec(D) = [I ⊗ (p − t)ᵀ | −Rᵀ] (7.18).
+//   se3_quat       [x y z qr qx qy qz] kept unit by the SE(3) manifold: q is not normalized, R(q)
+//                  is the quadratic form (2.19), so the Jacobian is (3.9) / (4.5) without (1.7).
+//   se3_chart      ξ = [ρ; ω] around an anchor A (chart.h), Euclidean for Ceres:
+//                  world-to-camera J_pcam_ξ = [I | −[p_cam − ρ]×·J_l(ω)], J_pcam_p = R;
+//                  camera-pose     J_pcam_ξ = [−Rᵀ | Rᵀ·[p − ρ]×·J_l(ω)], J_pcam_p = Rᵀ;
+//                  i.e. (10.18) / (10.20) chained with (chart′), exactly them at ξ = 0. D(ξ) and
+//                  J_l(ω) come from `cached` (the camera's ChartPoint in BaProblem's ChartCache)
+//                  when it is at ξ, else they are computed from `*anchor` (nullptr: identity).
+//                  Both pointers are borrowed and must outlive the cost.   [Blanco10]
+namespace internal {
+// se3_chart's borrowed anchor and cached chart point; nothing for the other parameterizations
+// (an empty base: their costs stay as small as before).
+template <bool kChart>
+class ChartRefs {
  public:
-  using ReprojectionCost<6, 3, B>::ReprojectionCost;
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
-};
-
-// BAL model, pose [x y z qr qx qy qz] with q normalized inside the cost, so the Jacobian
-// includes (1.7); used by `quat` (x + δ) and `quat_manifold`. D ⊕ p: (3.8)-(3.10);
-// p ⊖ D: (4.4)-(4.5).   [Blanco10]
-template <Convention C, CameraBlock B = CameraBlock::kSplit>
-class BalQuatCost final : public ReprojectionCost<7, 3, B> {
- public:
-  using ReprojectionCost<7, 3, B>::ReprojectionCost;
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
-};
-
-// BAL model, pose vec([R|t]) (12, column-major [r1; r2; r3; t]); used by `se3` and
-// `se3_decoupled`. d(D⊕p)/d vec(D) = [p_x·I, p_y·I, p_z·I, I] (7.14);
-// d(p⊖D)/d vec(D) = [I ⊗ (p − t)ᵀ | −Rᵀ] (7.18).   [Blanco10]
-template <Convention C, CameraBlock B = CameraBlock::kSplit>
-class BalSE3Cost final : public ReprojectionCost<12, 3, B> {
- public:
-  using ReprojectionCost<12, 3, B>::ReprojectionCost;
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
-};
-
-// BAL model, pose [x y z qr qx qy qz] kept unit by the SE(3) manifold (`se3_quat`): q is NOT
-// normalized (cheaper), R(q) is the homogeneous quadratic form (2.19), so the ambient Jacobian
-// is (3.9) / (4.5) without the (1.7) factor, e.g. with q = [w; v]:
-// d(R(q)·p)/dq = 2·[w·p + v×p | (v·p)·I + v·pᵀ − p·vᵀ − w·[p]×].   [Blanco10]
-template <Convention C, CameraBlock B = CameraBlock::kSplit>
-class BalSE3QuatCost final : public ReprojectionCost<7, 3, B> {
- public:
-  using ReprojectionCost<7, 3, B>::ReprojectionCost;
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
-};
-
-// Pinhole model of Appendix A (intrinsics [fx, fy, cx, cy], camera looks down +z), pose
-// vec([R|t]) (12): h(D⊕p) (A.6)-(A.8) and h(p⊖D) (A.11)-(A.13), w.r.t. vec(D).   [Blanco10]
-template <Convention C, CameraBlock B = CameraBlock::kSplit>
-class PinholeSE3Cost final : public ReprojectionCost<12, 4, B> {
- public:
-  using ReprojectionCost<12, 4, B>::ReprojectionCost;
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
-};
-
-// `se3_chart` (chart.h), BAL (kBal) or pinhole (kPinhole) model: pose block ξ = [ρ; ω] (6),
-// Euclidean for Ceres, so the Jacobian is already the tangent one:
-//   world-to-camera: J_pcam_ξ = [I | −[p_cam − ρ]×·J_l(ω)],   J_pcam_p = R;
-//   camera-pose:     J_pcam_ξ = [−Rᵀ | Rᵀ·[p − ρ]×·J_l(ω)],   J_pcam_p = Rᵀ;
-// i.e. (10.18) / (10.20) chained with (chart′), and exactly them at ξ = 0. D(ξ) and J_l(ω) come
-// from `cached` (the camera's ChartPoint in BaProblem's ChartCache) when it is at ξ, otherwise
-// they are computed from `*anchor` (nullptr: the identity, and ξ is then [t; Log R] of D itself).
-// Both pointers are borrowed (BaProblem's ChartCache owns them) and must outlive the cost; they
-// are pointers so that a problem's million costs do not each carry a copy of their anchor.
-template <Convention C, CameraModel M = CameraModel::kBal, CameraBlock B = CameraBlock::kSplit>
-class SE3ChartCost final : public ReprojectionCost<6, (M == CameraModel::kPinhole ? 4 : 3), B> {
- public:
-  explicit SE3ChartCost(const Vec2& observed, const PoseMat* anchor = nullptr,
-                        const ChartPoint* cached = nullptr)
-      : ReprojectionCost<6, (M == CameraModel::kPinhole ? 4 : 3), B>(observed),
-        anchor_(anchor != nullptr ? anchor : &kIdentityAnchor),
-        cached_(cached) {}
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
-  const PoseMat& anchor() const { return *anchor_; }
+  ChartRefs(const PoseMat* /*anchor*/, const ChartPoint* /*cached*/) {}
+  const PoseMat& anchor() const { return kIdentity; }
+  const ChartPoint* cached() const { return nullptr; }
 
  private:
-  static inline const PoseMat kIdentityAnchor = PoseMat::Identity();
+  static inline const PoseMat kIdentity = PoseMat::Identity();
+};
+template <>
+class ChartRefs<true> {
+ public:
+  ChartRefs(const PoseMat* anchor, const ChartPoint* cached)
+      : anchor_(anchor != nullptr ? anchor : &kIdentity), cached_(cached) {}
+  const PoseMat& anchor() const { return *anchor_; }
+  const ChartPoint* cached() const { return cached_; }
+
+ private:
+  static inline const PoseMat kIdentity = PoseMat::Identity();
   const PoseMat* anchor_;
   const ChartPoint* cached_;
 };
+}  // namespace internal
 
-// The autodiff baseline: Ceres' bundle_adjuster SnavelyReprojectionError. kJoint is that example
-// exactly: camera [angle-axis(3), t(3), f, k1, k2] (9), AutoDiffCostFunction<…, 2, 9, 3>. kSplit
-// splits the camera into pose [angle-axis(3), t(3)] and intrinsics [f, k1, k2].
-// kWorldToCamera: P = R(aa)·X + t (BAL's storage); kCameraPose: the pose part is the camera
-// pose, P = R(aa)ᵀ·(X − t).
-template <Convention C, CameraBlock B = CameraBlock::kSplit>
-class BalAngleAxisError {
+template <Parameterization P, Convention C, class M, CameraBlock B = CameraBlock::kSplit>
+class ReprojectionCostOf final
+    : public ReprojectionCost<ParameterizationTraits<P>::kAmbientSize, M::kNumParams, B>,
+      private internal::ChartRefs<P == Parameterization::kSE3Chart> {
  public:
-  explicit BalAngleAxisError(const Vec2& observed) : observed_(observed) {}
+  using Base = ReprojectionCost<ParameterizationTraits<P>::kAmbientSize, M::kNumParams, B>;
+  using Refs = internal::ChartRefs<P == Parameterization::kSE3Chart>;
+  explicit ReprojectionCostOf(const Vec2& observed, const PoseMat* anchor = nullptr,
+                              const ChartPoint* cached = nullptr)
+      : Base(observed), Refs(anchor, cached) {
+    static_assert(P != Parameterization::kAngleAxisAutodiff, "use AngleAxisError");
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+  // se3_chart: the chart's anchor (identity for the other parameterizations).
+  using Refs::anchor;
+};
+
+// The BAL-model costs by their names.
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+using BalYPRCost = ReprojectionCostOf<Parameterization::kYPR, C, BalCameraModel, B>;
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+using BalQuatCost = ReprojectionCostOf<Parameterization::kQuat, C, BalCameraModel, B>;
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+using BalSE3Cost = ReprojectionCostOf<Parameterization::kSE3, C, BalCameraModel, B>;
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+using BalSE3QuatCost = ReprojectionCostOf<Parameterization::kSE3Quat, C, BalCameraModel, B>;
+// Pinhole model of Appendix A (COLMAP's PINHOLE) with vec([R|t]): h(D⊕p) (A.6)-(A.8),
+// h(p⊖D) (A.11)-(A.13).   [Blanco10]
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+using PinholeSE3Cost = ReprojectionCostOf<Parameterization::kSE3, C, PinholeCameraModel, B>;
+// se3_chart with the BAL (kBal) or pinhole (kPinhole) model.
+template <Convention C, CameraModel K = CameraModel::kBal, CameraBlock B = CameraBlock::kSplit>
+using SE3ChartCost =
+    ReprojectionCostOf<Parameterization::kSE3Chart, C,
+                       std::conditional_t<K == CameraModel::kPinhole, PinholeCameraModel,
+                                          BalCameraModel>,
+                       B>;
+
+// The autodiff baseline: the angle-axis pose of Ceres' bundle_adjuster example (world-to-camera
+// P = R(aa)·X + t; camera-pose P = R(aa)ᵀ·(X − t)) with camera model M's templated projection.
+// With the BAL model and kJoint it is Ceres' SnavelyReprojectionError exactly: camera
+// [angle-axis(3), t(3), f, k1, k2] (9), AutoDiffCostFunction<…, 2, 9, 3>.
+template <class M, Convention C, CameraBlock B = CameraBlock::kSplit>
+class AngleAxisError {
+ public:
+  explicit AngleAxisError(const Vec2& observed) : observed_(observed) {}
 
   template <typename T>
   bool operator()(const T* pose, const T* intrinsics, const T* point, T* residuals) const {
@@ -152,26 +160,27 @@ class BalAngleAxisError {
       ceres::AngleAxisRotatePoint(aa_inverse, d.data(), p_cam.data());
     }
     if (p_cam.z() == T(0.0)) return false;
-    const Eigen::Matrix<T, 2, 1> uv = bal_project_camera_point(p_cam, intrinsics);
+    Eigen::Matrix<T, 2, 1> uv;
+    if (!M::project(p_cam, intrinsics, &uv)) return false;
     residuals[0] = uv[0] - T(observed_[0]);
     residuals[1] = uv[1] - T(observed_[1]);
     return true;
   }
 
-  // kJoint: camera = [pose(6) | intrinsics(3)].
+  // kJoint: camera = [pose(6) | intrinsics].
   template <typename T>
   bool operator()(const T* camera, const T* point, T* residuals) const {
     return (*this)(camera, camera + 6, point, residuals);
   }
 
-  // AutoDiffCostFunction<BalAngleAxisError, 2, 6, 3, 3> (kSplit) or <…, 2, 9, 3> (kJoint).
+  // AutoDiffCostFunction<AngleAxisError, 2, 6, K, 3> (kSplit) or <…, 2, 6 + K, 3> (kJoint).
   static std::unique_ptr<ceres::CostFunction> create(const Vec2& observed) {
     if constexpr (B == CameraBlock::kSplit) {
-      return std::make_unique<ceres::AutoDiffCostFunction<BalAngleAxisError, 2, 6, 3, 3>>(
-          new BalAngleAxisError(observed));
+      return std::make_unique<ceres::AutoDiffCostFunction<AngleAxisError, 2, 6, M::kNumParams, 3>>(
+          new AngleAxisError(observed));
     } else {
-      return std::make_unique<ceres::AutoDiffCostFunction<BalAngleAxisError, 2, 9, 3>>(
-          new BalAngleAxisError(observed));
+      return std::make_unique<ceres::AutoDiffCostFunction<AngleAxisError, 2, 6 + M::kNumParams, 3>>(
+          new AngleAxisError(observed));
     }
   }
 
@@ -179,27 +188,40 @@ class BalAngleAxisError {
   Vec2 observed_;
 };
 
-// BalAngleAxisError<C, B>::create for a runtime convention and layout. Defined in its own
-// translation unit (costs_autodiff.cc): next to the analytic costs, GCC's unit-growth limit
-// stopped inlining the Jet arithmetic and the baseline ran 2× slower than Ceres' example.
-std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost(Convention convention,
-                                                                   CameraBlock camera_block,
-                                                                   const Vec2& observed);
+// Ceres' bundle_adjuster SnavelyReprojectionError (the BAL model).
+template <Convention C, CameraBlock B = CameraBlock::kSplit>
+using BalAngleAxisError = AngleAxisError<BalCameraModel, C, B>;
 
-// The cost of one observation for a parameterization, convention and camera model:
-//   se3, se3_decoupled → BalSE3Cost (kBal) / PinholeSE3Cost (kPinhole);  se3_quat → BalSE3QuatCost;
-//   quat, quat_manifold → BalQuatCost;  ypr → BalYPRCost;  angle_axis_autodiff → BalAngleAxisError;
-//   se3_chart → SE3ChartCost around the identity anchor (see make_chart_reprojection_cost);
-// in the block layout `camera_block`.
-// Throws InvalidValueError for the pinhole model with a non-matrix parameterization.
+// What a cost is built from: the observation, and for se3_chart the camera's anchor and cached
+// chart point (borrowed; nullptr: identity anchor, nothing cached).
+struct CostArgs {
+  Convention convention = Convention::kWorldToCamera;
+  CameraModel camera_model = CameraModel::kBal;
+  CameraBlock camera_block = CameraBlock::kSplit;
+  Vec2 observed = Vec2::Zero();
+  const PoseMat* anchor = nullptr;
+  const ChartPoint* cached = nullptr;
+};
+
+// The cost of one observation for a parameterization (its descriptor's cost factory):
+// ReprojectionCostOf<P, C, M, B>, or AngleAxisError<M, C, B> for angle_axis_autodiff.
+std::unique_ptr<ceres::CostFunction> make_reprojection_cost(Parameterization parameterization,
+                                                            const CostArgs& args);
+
+// The same, from the arguments one by one (se3_chart around the identity anchor).
 std::unique_ptr<ceres::CostFunction> make_reprojection_cost(
     Parameterization parameterization, Convention convention, CameraModel camera_model,
     const Vec2& observed, CameraBlock camera_block = CameraBlock::kSplit);
 
-// SE3ChartCost for a runtime convention, camera model and layout, around `*anchor` (nullptr:
-// identity), reading `*cached` (may be null) when it is current; both must outlive the cost.
+// se3_chart around `*anchor` (nullptr: identity), reading `*cached` (may be null) when current.
 std::unique_ptr<ceres::CostFunction> make_chart_reprojection_cost(
     Convention convention, CameraModel camera_model, const Vec2& observed, CameraBlock camera_block,
     const PoseMat* anchor, const ChartPoint* cached);
+
+// The cost factories of the descriptor table (parameterization.cc), one per parameterization;
+// each is a template over the pose model, instantiated for every camera model × convention ×
+// layout in costs_*.cc.
+template <Parameterization P>
+std::unique_ptr<ceres::CostFunction> make_cost_for(const CostArgs& args);
 
 }  // namespace se3ba

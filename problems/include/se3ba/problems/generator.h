@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba {
 

@@ -1,5 +1,5 @@
 // Atomic file output (temp file in the same directory + rename).
-#include "se3ba/problems/atomic_file.h"
+#include "se3ba/io/atomic_file.h"
 
 #include <bzlib.h>
 #include <fcntl.h>
@@ -15,14 +15,12 @@
 #include <streambuf>
 #include <vector>
 
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/errors.h"
 
 namespace se3ba {
 namespace {
 
 constexpr std::size_t kBz2Buffer = std::size_t{1} << 18;
-
-std::string errno_message() { return std::strerror(errno); }
 
 // The process umask, read without changing it (Linux: /proc/self/status), else 022.
 mode_t current_umask() {
@@ -101,7 +99,7 @@ class Bz2OutBuf : public std::streambuf {
       }
       const std::size_t produced = out_.size() - stream_.avail_out;
       sink_->write(out_.data(), static_cast<std::streamsize>(produced));
-      if (!*sink_) throw FileIoError(path_ + ": write failed: " + errno_message());
+      if (!*sink_) throw FileIoError(path_ + ": write failed: " + errno_text());
       if (action == BZ_RUN && stream_.avail_in == 0) break;
       if (action == BZ_FINISH && rc == BZ_STREAM_END) break;
     }
@@ -145,18 +143,18 @@ void write_file_atomically(const std::string& path, const std::function<void(std
   const int fd = ::mkstemp(temp_buffer.data());
   if (fd < 0) {
     throw FileIoError(path + ": cannot create a temporary file in '" + dir.string() +
-                      "': " + errno_message());
+                      "': " + errno_text());
   }
   temp = temp_buffer.data();
   TempFileGuard guard(temp);
   const mode_t mode = target_exists ? (target_stat.st_mode & 07777) : (0666 & ~current_umask());
   const bool chmod_ok = ::fchmod(fd, mode) == 0;
   ::close(fd);
-  if (!chmod_ok) throw FileIoError(temp + ": cannot set permissions: " + errno_message());
+  if (!chmod_ok) throw FileIoError(temp + ": cannot set permissions: " + errno_text());
 
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw FileIoError(temp + ": cannot open for writing: " + errno_message());
+    if (!out) throw FileIoError(temp + ": cannot open for writing: " + errno_text());
     if (compression == Compression::kBzip2) {
       Bz2OutBuf buffer(&out, path);
       std::ostream compressed(&buffer);
@@ -168,17 +166,17 @@ void write_file_atomically(const std::string& path, const std::function<void(std
       write(out);
     }
     out.flush();
-    if (!out) throw FileIoError(path + ": write failed: " + errno_message());
+    if (!out) throw FileIoError(path + ": write failed: " + errno_text());
     out.close();
-    if (out.fail()) throw FileIoError(path + ": closing the file failed: " + errno_message());
+    if (out.fail()) throw FileIoError(path + ": closing the file failed: " + errno_text());
   }
   const int sync_fd = ::open(temp.c_str(), O_RDONLY);
-  if (sync_fd < 0) throw FileIoError(temp + ": cannot reopen for fsync: " + errno_message());
+  if (sync_fd < 0) throw FileIoError(temp + ": cannot reopen for fsync: " + errno_text());
   const bool sync_ok = ::fsync(sync_fd) == 0;
   ::close(sync_fd);
-  if (!sync_ok) throw FileIoError(path + ": fsync failed: " + errno_message());
+  if (!sync_ok) throw FileIoError(path + ": fsync failed: " + errno_text());
   if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    throw FileIoError(path + ": cannot rename the temporary file into place: " + errno_message());
+    throw FileIoError(path + ": cannot rename the temporary file into place: " + errno_text());
   }
   guard.release();
 }

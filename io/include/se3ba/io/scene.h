@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "se3ba/core/errors.h"
 #include "se3ba/core/types.h"
+#include "se3ba/io/errors.h"
 
 namespace se3ba {
 
@@ -36,18 +36,6 @@ struct BalScene {
   int num_cameras() const { return static_cast<int>(cameras.size()); }
   int num_points() const { return static_cast<int>(points.size()); }
   int num_observations() const { return static_cast<int>(observations.size()); }
-};
-
-// A malformed or unreadable scene file: the message names file, line and what was expected.
-class FileFormatError : public InputError {
- public:
-  using InputError::InputError;
-};
-
-// The file cannot be opened, read or written.
-class FileIoError : public InputError {
- public:
-  using InputError::InputError;
 };
 
 }  // namespace se3ba

@@ -1,5 +1,5 @@
 // Tests of the PLY export and of bal_camera_center.
-#include "se3ba/problems/ply.h"
+#include "se3ba/io/ply.h"
 
 #include <ceres/rotation.h>
 #include <gmock/gmock.h>

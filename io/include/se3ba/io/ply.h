@@ -4,7 +4,7 @@
 #include <string>
 
 #include "se3ba/core/types.h"
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba {
 

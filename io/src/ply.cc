@@ -1,13 +1,12 @@
 // ASCII PLY export of camera centres and points.
-#include "se3ba/problems/ply.h"
-
-#include <ceres/rotation.h>
+#include "se3ba/io/ply.h"
 
 #include <charconv>
 #include <cmath>
 #include <string>
 
-#include "se3ba/problems/atomic_file.h"
+#include "se3ba/core/lie.h"
+#include "se3ba/io/atomic_file.h"
 
 namespace se3ba {
 namespace {
@@ -31,11 +30,8 @@ void append_vertex(std::string* out, const Vec3& p, const char* colour) {
 }  // namespace
 
 Vec3 bal_camera_center(const BalCamera& camera) {
-  // C = −Rᵀ·t, and Rᵀ = R(−angle_axis).
-  const Vec3 minus_angle_axis = -camera.angle_axis;
-  Vec3 rt_t;
-  ceres::AngleAxisRotatePoint(minus_angle_axis.data(), camera.t.data(), rt_t.data());
-  return -rt_t;
+  // C = −Rᵀ·t with R = Exp(angle_axis) (9.4).
+  return -(so3_exp(camera.angle_axis).transpose() * camera.t);
 }
 
 void write_ply(const std::string& path, const BalScene& scene) {

@@ -1,6 +1,6 @@
 // BAL reader (plain text or bzip2, streaming, std::from_chars) and writer (std::to_chars,
 // optional bzip2, atomic).
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 
 #include <bzlib.h>
 #include <sys/stat.h>
@@ -17,7 +17,7 @@
 #include <optional>
 #include <vector>
 
-#include "se3ba/problems/atomic_file.h"
+#include "se3ba/io/atomic_file.h"
 
 namespace se3ba {
 namespace {
@@ -31,8 +31,6 @@ constexpr std::int64_t kMaxBz2Ratio = 16;
 constexpr std::int64_t kMinBytesPerObservation = 8;  // "0 0 0 0\n"
 constexpr std::int64_t kMinBytesPerCamera = 18;      // 9 values
 constexpr std::int64_t kMinBytesPerPoint = 6;        // 3 values
-
-std::string errno_text() { return std::strerror(errno); }
 
 struct FileCloser {
   void operator()(std::FILE* f) const {
@@ -478,11 +476,6 @@ void write_bal_text(std::ostream& out, const BalScene& scene) {
     }
   }
   w.flush();
-}
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 [[noreturn]] void invalid(const std::string& name, const std::string& what) {

@@ -13,7 +13,7 @@
 #include <ostream>
 #include <string>
 
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba {
 

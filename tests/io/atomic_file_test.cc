@@ -1,5 +1,5 @@
 // Tests of write_file_atomically: content, replacement, no partial or temporary files on failure.
-#include "se3ba/problems/atomic_file.h"
+#include "se3ba/io/atomic_file.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,8 +12,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "se3ba/problems/bal_io.h"
-#include "se3ba/problems/scene.h"
+#include "se3ba/io/bal_io.h"
+#include "se3ba/io/scene.h"
 
 namespace se3ba {
 namespace {

@@ -1,5 +1,5 @@
 // Tests of read_bal / write_bal / validate_scene: the format, every rejection, round trips.
-#include "se3ba/problems/bal_io.h"
+#include "se3ba/io/bal_io.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "se3ba/problems/atomic_file.h"
+#include "se3ba/io/atomic_file.h"
 #include "se3ba/problems/generator.h"
 
 // Largest single allocation while g_track_allocations is set (checks that absurd header counts

@@ -1,0 +1,16 @@
+// The autodiff baseline with the pinhole and COLMAP camera models (Ceres autodiff of the same
+// model the analytic costs implement: the reference of their speed figures).
+#include "autodiff_cost.h"
+
+namespace se3ba {
+template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<PinholeCameraModel>(
+    const CostArgs&);
+template std::unique_ptr<ceres::CostFunction>
+make_angle_axis_autodiff_cost<SimplePinholeCameraModel>(const CostArgs&);
+template std::unique_ptr<ceres::CostFunction>
+make_angle_axis_autodiff_cost<SimpleRadialCameraModel>(const CostArgs&);
+template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<RadialCameraModel>(
+    const CostArgs&);
+template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<OpenCVCameraModel>(
+    const CostArgs&);
+}  // namespace se3ba

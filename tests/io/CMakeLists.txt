@@ -1,0 +1,1 @@
+se3ba_tests(LABEL io LIBS se3ba::problems)
