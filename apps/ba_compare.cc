@@ -1,13 +1,17 @@
-// ba_compare: solves one BAL scene with several camera-pose parameterizations from the identical
-// start with identical solver options, and writes trace.csv, summary.md, report.json and the
-// plots cost_vs_iteration.svg and cost_vs_time.svg (gnuplot) into --out_dir.
+// ba_compare: solves one BAL scene or COLMAP sparse model with several camera-pose
+// parameterizations from the identical start with identical solver options, and writes
+// trace.csv, summary.md, report.json and the plots cost_vs_iteration.svg and cost_vs_time.svg
+// (gnuplot) into --out_dir.
 #include <gflags/gflags.h>
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "apps/app_common.h"
+#include "apps/colmap_app.h"
+#include "apps/colmap_flags.h"
 #include "apps/compare.h"
 #include "apps/perturb_flags.h"
 #include "apps/process.h"
@@ -17,12 +21,18 @@
 #include "se3ba/io/bal_io.h"
 #include "se3ba/problems/generator.h"
 
-DEFINE_string(input, "", "BAL scene (.txt, or .txt.bz2).");
+DEFINE_string(input, "",
+              "BAL scene (.txt, or .txt.bz2), or a COLMAP sparse model folder (see "
+              "--input_format, --refine_*, --fix_images, --gauge).");
 DEFINE_string(parameterizations,
               "ypr,quat,quat_manifold,se3,se3_quat,se3_decoupled,se3_chart,angle_axis_autodiff",
               "Comma-separated parameterizations to run, in this order (default: all of them; "
               "with --update=right the default skips se3_chart, which has no update side).");
 DECLARE_string(update);  // solver_flags.cc
+DECLARE_string(gauge);   // colmap_flags.cc
+DECLARE_bool(refine_focal_length);
+DECLARE_bool(refine_principal_point);
+DECLARE_bool(refine_extra_params);
 DEFINE_string(out_dir, "",
               "Directory for trace.csv, summary.md, report.json and the plots "
               "(created if missing).");
@@ -33,9 +43,11 @@ namespace se3ba {
 namespace {
 
 constexpr char kUsage[] =
-    "solves one BAL scene with several parameterizations and compares their convergence.\n"
-    "  ba_compare --input=scene.txt --out_dir=DIR [--parameterizations=ypr,quat,...]\n"
+    "solves one BAL scene or COLMAP model with several parameterizations and compares their\n"
+    "convergence.\n"
+    "  ba_compare --input=scene.txt|sparse/0 --out_dir=DIR [--parameterizations=ypr,quat,...]\n"
     "             [solver flags as ba_solve] [--rotation_sigma=... (perturbed start)]\n"
+    "             [COLMAP input: --input_format --refine_* --fix_images --gauge as ba_solve]\n"
     "Writes DIR/trace.csv, DIR/summary.md, DIR/report.json, DIR/cost_vs_iteration.svg and\n"
     "DIR/cost_vs_time.svg (the plots need gnuplot; without it the tool says so and writes the\n"
     "rest). Exit status: 0 done; 2 bad input; 3 every run failed; 4 I/O error; 5 interrupted.";
@@ -47,7 +59,11 @@ std::string number(double value) {
 }
 
 int run() {
-  if (FLAGS_input.empty()) throw UsageError("--input is required (a BAL .txt or .txt.bz2 file)");
+  if (FLAGS_input.empty()) {
+    throw UsageError("--input is required (a BAL .txt or .txt.bz2 file, or a COLMAP model folder)");
+  }
+  const bool colmap = is_colmap_input(FLAGS_input);
+  check_colmap_flag_values();
   if (FLAGS_out_dir.empty()) throw UsageError("--out_dir is required");
   std::vector<Parameterization> parameterizations;
   // The default list leaves se3_chart out under --update=right (it has no update side).
@@ -63,17 +79,38 @@ int run() {
   }
   if (parameterizations.empty()) throw UsageError("--parameterizations names no parameterization");
   std::vector<BuildOptions> builds;
-  for (Parameterization p : parameterizations) builds.push_back(build_options_from_flags(p));
+  for (Parameterization p : parameterizations) {
+    builds.push_back(build_options_from_flags(p));
+    if (!colmap) apply_colmap_flags_to_bal(&builds.back());
+  }
   ceres::Solver::Options solver = solver_options_from_flags();
   solver.minimizer_progress_to_stdout = FLAGS_progress;
   const PerturbOptions perturb = perturb_options_from_flags();
   install_sigint_handler();
 
-  BalScene scene = read_bal(FLAGS_input, make_read_progress(FLAGS_input));
-  validate_scene(scene, FLAGS_input);
-  solver = solver_options_from_flags(scene.num_cameras());  // --linear_solver=auto needs the shape
+  // The start: a BAL scene, or a COLMAP model as a BaScene (each build with COLMAP's options).
+  BalScene scene;
+  std::optional<ColmapInput> colmap_input;
+  BaScene colmap_scene;
+  if (colmap) {
+    colmap_input = read_colmap_input(FLAGS_input, colmap_input_format_from_flags());
+    std::cout << "ba_compare: " << FLAGS_input << ": read the COLMAP "
+              << describe_colmap_format(colmap_input->format) << " model\n";
+    colmap_scene = colmap_input_scene(*colmap_input);
+    if (perturbs(perturb)) perturb_ba_scene(&colmap_scene, perturb);
+    for (BuildOptions& build : builds)
+      apply_colmap_flags(colmap_input->model, colmap_scene, &build);
+  } else {
+    scene = read_bal(FLAGS_input, make_read_progress(FLAGS_input));
+    validate_scene(scene, FLAGS_input);
+    if (perturbs(perturb)) perturb_scene(&scene, perturb);
+  }
+  const int num_images = colmap ? colmap_scene.num_images() : scene.num_cameras();
+  const int num_points = colmap ? colmap_scene.num_points() : scene.num_points();
+  const int num_observations = colmap ? colmap_scene.num_observations() : scene.num_observations();
+  // --linear_solver=auto needs the shape.
+  solver = solver_options_from_flags(num_images);
   solver.minimizer_progress_to_stdout = FLAGS_progress;
-  if (perturbs(perturb)) perturb_scene(&scene, perturb);
   std::error_code ec;
   std::filesystem::create_directories(FLAGS_out_dir, ec);
   if (ec || !std::filesystem::is_directory(FLAGS_out_dir)) {
@@ -82,12 +119,19 @@ int run() {
   }
   const std::string dir = FLAGS_out_dir + "/";
 
-  std::cout << "ba_compare: " << FLAGS_input << ": " << scene.num_cameras() << " cameras, "
-            << scene.num_points() << " points, " << scene.num_observations() << " observations\n";
+  const std::string counts =
+      colmap ? std::to_string(colmap_input->model.cameras.size()) + " COLMAP cameras, " +
+                   std::to_string(num_images) + " images, " + std::to_string(num_points) +
+                   " points, " + std::to_string(num_observations) + " observations"
+             : std::to_string(num_images) + " cameras, " + std::to_string(num_points) +
+                   " points, " + std::to_string(num_observations) + " observations";
+  std::cout << "ba_compare: " << FLAGS_input << ": " << counts << "\n";
   std::vector<CompareRun> runs;
   bool interrupted = false;
+  CameraBlock camera_block_used = builds.front().camera_block;
   for (const BuildOptions& build : builds) {
-    BaProblem problem(scene, build);
+    BaProblem problem = colmap ? BaProblem(colmap_scene, build) : BaProblem(scene, build);
+    if (runs.empty()) camera_block_used = problem.camera_block();
     CompareRun run{to_string(build.parameterization), solve_problem(&problem, solver)};
     std::cout << run.name << ":\n" << human_summary(run.result);
     interrupted = run.result.interrupted;
@@ -99,11 +143,9 @@ int run() {
   for (const CompareRun& run : runs) traces.push_back({run.name, &run.result.trace});
   write_trace_csv(dir + "trace.csv", traces, "parameterization");
   const std::string heading =
-      "# ba_compare: " + FLAGS_input + "\n\n" + std::to_string(scene.num_cameras()) + " cameras, " +
-      std::to_string(scene.num_points()) + " points, " + std::to_string(scene.num_observations()) +
-      " observations; convention " + to_string(builds.front().convention) + ", update " +
-      update_side_name(builds.front().update) + "; linear solver " +
-      ceres::LinearSolverTypeToString(solver.linear_solver_type) + ", " +
+      "# ba_compare: " + FLAGS_input + "\n\n" + counts + "; convention " +
+      to_string(builds.front().convention) + ", update " + update_side_name(builds.front().update) +
+      "; linear solver " + ceres::LinearSolverTypeToString(solver.linear_solver_type) + ", " +
       ceres::TrustRegionStrategyTypeToString(solver.trust_region_strategy_type) + ", at most " +
       std::to_string(solver.max_num_iterations) + " iterations" +
       (perturbs(perturb)
@@ -111,24 +153,50 @@ int run() {
                  " deg, translation_sigma " + number(perturb.translation_sigma) + ", point_sigma " +
                  number(perturb.point_sigma) + ", seed " + std::to_string(perturb.seed) + ")"
            : std::string("; start as in the file")) +
-      (builds.front().fix_intrinsics ? "; intrinsics fixed" : "; intrinsics free") +
+      (colmap ? "; COLMAP options: refine_focal_length " +
+                    std::string(FLAGS_refine_focal_length ? "true" : "false") +
+                    ", refine_principal_point " +
+                    std::string(FLAGS_refine_principal_point ? "true" : "false") +
+                    ", refine_extra_params " +
+                    std::string(FLAGS_refine_extra_params ? "true" : "false") + ", gauge " +
+                    FLAGS_gauge + (builds.front().fix_intrinsics ? ", intrinsics fixed" : "")
+              : std::string(builds.front().fix_intrinsics ? "; intrinsics fixed"
+                                                          : "; intrinsics free")) +
       (interrupted ? "\n\n**Interrupted by SIGINT: later runs are missing.**" : "");
   const std::string summary = summary_markdown(runs, heading);
   write_file_atomically(dir + "summary.md", [&](std::ostream& out) { out << summary; });
 
-  nlohmann::json report = {{"tool", "ba_compare"},
-                           {"machine", machine_json()},
-                           {"input", input_json(FLAGS_input, scene)},
-                           {"model", build_options_json(builds.front())},
-                           {"perturbation", perturb_options_json(perturb)},
-                           {"solver_options", solver_options_json(solver)},
-                           {"best_final_cost", finite_or_null(best_final_cost(runs))},
-                           {"interrupted", interrupted},
-                           {"runs", nlohmann::json::array()}};
+  nlohmann::json report = {
+      {"tool", "ba_compare"},
+      {"machine", machine_json()},
+      {"input", colmap ? colmap_input_json(*colmap_input) : input_json(FLAGS_input, scene)},
+      {"model", build_options_json(builds.front())},
+      {"perturbation", perturb_options_json(perturb)},
+      {"solver_options", solver_options_json(solver)},
+      {"best_final_cost", finite_or_null(best_final_cost(runs))},
+      {"interrupted", interrupted},
+      {"runs", nlohmann::json::array()}};
   for (const CompareRun& run : runs) {
     nlohmann::json entry = solve_result_json(run.result);
     entry["parameterization"] = run.name;
+    if (colmap) {
+      const int residuals = run.result.summary.num_residuals_reduced;
+      entry["colmap_cost_px"] = {
+          {"initial", finite_or_null(colmap_cost_px(run.result.summary.initial_cost, residuals))},
+          {"final", finite_or_null(colmap_cost_px(run.result.summary.final_cost, residuals))}};
+    }
     report["runs"].push_back(entry);
+  }
+  if (colmap) {
+    report["colmap"] = {
+        {"format_read", to_string(colmap_input->format)},
+        {"counts",
+         {{"cameras", colmap_input->model.cameras.size()},
+          {"images", colmap_input->model.images.size()},
+          {"points", colmap_input->model.points3D.size()},
+          {"observations", colmap_input->model.num_observations()},
+          {"points2D", colmap_input->model.num_points2D()}}},
+        {"options", colmap_options_json(colmap_input->model, builds.front(), camera_block_used)}};
   }
 
   const std::string gnuplot = find_executable(FLAGS_gnuplot);

@@ -1,24 +1,36 @@
-// ba_solve: solves a BAL scene with one camera-pose parameterization and writes the solution,
-// a JSON report, a per-iteration trace, PLY views and camera covariances on request.
+// ba_solve: solves a BAL scene or a COLMAP sparse model with one camera-pose parameterization and
+// writes the solution, a JSON report, a per-iteration trace, PLY views and (BAL) camera
+// covariances on request.
 #include <gflags/gflags.h>
 
+#include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "apps/app_common.h"
+#include "apps/colmap_app.h"
+#include "apps/colmap_flags.h"
 #include "apps/covariance.h"
 #include "apps/perturb_flags.h"
 #include "apps/solve_run.h"
 #include "apps/solver_flags.h"
 #include "se3ba/io/bal_io.h"
-#include "se3ba/problems/generator.h"
 #include "se3ba/io/ply.h"
+#include "se3ba/problems/colmap_scene.h"
+#include "se3ba/problems/generator.h"
 #include "se3ba/problems/stats.h"
 
-DEFINE_string(input, "", "BAL scene to solve (.txt, or .txt.bz2).");
+DEFINE_string(input, "",
+              "BAL scene to solve (.txt, or .txt.bz2), or a COLMAP sparse model folder "
+              "(cameras, images, points3D as .bin or .txt; see --input_format).");
 DEFINE_string(parameterization, "se3_chart",
               "se3, se3_quat, se3_decoupled, se3_chart, quat, quat_manifold, ypr or "
               "angle_axis_autodiff");
-DEFINE_string(output, "", "Write the solved scene here (BAL; .bz2 compresses).");
+DEFINE_string(output, "",
+              "Write the solved scene here: BAL input a BAL file (.bz2 compresses); COLMAP input "
+              "a COLMAP model into this folder (empty or new; see --output_format).");
+DEFINE_string(output_format, "",
+              "COLMAP input: bin or txt, the format of --output (default: the input's).");
 DEFINE_string(initial_ply, "", "Write the (perturbed) start as PLY here.");
 DEFINE_string(final_ply, "", "Write the solution as PLY here.");
 DEFINE_string(report, "", "Write every figure of the run as JSON here.");
@@ -36,15 +48,22 @@ DEFINE_int32(covariance_max_dense_parameters, 2000,
              "null_space refuses problems with more free tangent parameters.");
 DEFINE_bool(full_report, false, "Print Ceres' full report after the solve.");
 DEFINE_bool(progress, true, "Print Ceres' per-iteration progress line and the read progress.");
+DECLARE_string(gauge);  // colmap_flags.cc
 DEFINE_int32(debug_raise_sigint_at_iteration, -1, "Test hook: raise SIGINT at this iteration.");
 
 namespace se3ba {
 namespace {
 
 constexpr char kUsage[] =
-    "solves a BAL bundle-adjustment problem.\n"
+    "solves a BAL bundle-adjustment problem or a COLMAP sparse model.\n"
     "  ba_solve --input=scene.txt[.bz2] [--parameterization=se3] [--output=solved.txt]\n"
     "           [--report=report.json] [--trace=trace.csv] [--covariance=cameras.json] ...\n"
+    "  ba_solve --input=sparse/0 [--input_format=bin|txt] [--output=DIR --output_format=bin|txt]\n"
+    "           [--refine_focal_length=true --refine_principal_point=false\n"
+    "            --refine_extra_params=true] [--fix_images=ID|NAME,...] [--gauge=colmap|none] ...\n"
+    "A --input folder is a COLMAP model (COLMAP's bundle_adjuster defaults; --gauge=colmap: the\n"
+    "first image's pose fixed, the second image's translation x held). --output=DIR must be an\n"
+    "empty or new folder; it is written only after a usable solve.\n"
     "Exit status: 0 converged or stopped at a limit with a usable solution; 2 bad input (flag,\n"
     "flag value, malformed scene); 3 solver or covariance failure; 4 I/O error; 5 interrupted\n"
     "(SIGINT: the solve stops after the current iteration, outputs hold the last accepted\n"
@@ -60,11 +79,24 @@ CovarianceOptions covariance_options_from_flags(int num_threads) {
   return se3ba::covariance_options_from_flags(flags, num_threads);
 }
 
+// ba_solve on a COLMAP model folder.
+int run_colmap();
+
 int run() {
   // Every flag is checked before the (possibly long) read.
-  if (FLAGS_input.empty()) throw UsageError("--input is required (a BAL .txt or .txt.bz2 file)");
+  if (FLAGS_input.empty()) {
+    throw UsageError("--input is required (a BAL .txt or .txt.bz2 file, or a COLMAP model folder)");
+  }
+  if (is_colmap_input(FLAGS_input)) return run_colmap();
   const Parameterization parameterization = parse_parameterization_flag(FLAGS_parameterization);
-  const BuildOptions build = build_options_from_flags(parameterization);
+  BuildOptions build = build_options_from_flags(parameterization);
+  check_colmap_flag_values();
+  apply_colmap_flags_to_bal(&build);
+  if (!FLAGS_output_format.empty()) {
+    throw UsageError(
+        "--output_format applies to COLMAP input (a model folder); BAL output is "
+        "chosen by the file name (use bal_tool convert for COLMAP output)");
+  }
   ceres::Solver::Options solver = solver_options_from_flags();
   const PerturbOptions perturb = perturb_options_from_flags();
   CovarianceOptions cov_options;
@@ -175,6 +207,162 @@ int run() {
                              {"covariance", covariance_status},
                              {"outputs", outputs},
                              {"exit_code", exit_code}};
+    report.update(solve_result_json(result));
+    write_json_file(FLAGS_report, report);
+  }
+  return exit_code;
+}
+
+int run_colmap() {
+  const Parameterization parameterization = parse_parameterization_flag(FLAGS_parameterization);
+  BuildOptions build = build_options_from_flags(parameterization);
+  ceres::Solver::Options solver = solver_options_from_flags();
+  const PerturbOptions perturb = perturb_options_from_flags();
+  check_colmap_flag_values();
+  const std::optional<ColmapFormat> input_format = colmap_input_format_from_flags();
+  const std::optional<ColmapFormat> output_format =
+      parse_colmap_format_flag(FLAGS_output_format, "output_format");
+  if (!FLAGS_covariance.empty()) {
+    throw UsageError(
+        "--covariance is not available for COLMAP input yet (the estimate reads BAL "
+        "cameras); run without it");
+  }
+  if (FLAGS_output.empty() && output_format) throw UsageError("--output_format needs --output");
+  if (!FLAGS_output.empty()) check_colmap_output_dir(FLAGS_output, "output");
+  for (const auto& [flag, path] :
+       {std::pair<std::string, std::string>{"initial_ply", FLAGS_initial_ply},
+        {"final_ply", FLAGS_final_ply},
+        {"report", FLAGS_report},
+        {"trace", FLAGS_trace}}) {
+    check_not_same_file(FLAGS_input, path, flag);
+    check_output_writable(path, flag);
+  }
+  install_sigint_handler();
+
+  const ColmapInput input = read_colmap_input(FLAGS_input, input_format);
+  std::cout << "ba_solve: " << FLAGS_input << ": read the COLMAP "
+            << describe_colmap_format(input.format) << " model\n";
+  BaScene scene = colmap_input_scene(input);
+  solver = solver_options_from_flags(scene.num_images());  // --linear_solver=auto needs the shape
+  if (const int behind = count_behind_camera(scene); behind > 0) {
+    std::cerr << "ba_solve: warning: " << FLAGS_input << ": " << behind << " of "
+              << scene.num_observations()
+              << " observations are behind their camera (P_z <= 0) at the start\n";
+  }
+  if (perturbs(perturb)) perturb_ba_scene(&scene, perturb);
+  if (sigint_received()) {
+    std::cerr << "ba_solve: interrupted by SIGINT before solving\n";
+    return kExitInterrupted;
+  }
+  apply_colmap_flags(input.model, scene, &build);
+  BaProblem problem(scene, build);
+  const double initial_mean_px = mean_reprojection_error_px(problem);
+  if (!FLAGS_initial_ply.empty()) write_ply(FLAGS_initial_ply, camera_centers(scene), scene.points);
+
+  std::cout << "ba_solve: " << FLAGS_input << ": " << input.model.cameras.size() << " cameras, "
+            << scene.num_images() << " images, " << scene.num_points() << " points, "
+            << scene.num_observations() << " observations; " << to_string(build.parameterization)
+            << ", " << to_string(build.convention) << ", " << update_side_name(build.update)
+            << "; gauge " << FLAGS_gauge << "\n";
+  solver.minimizer_progress_to_stdout = FLAGS_progress;
+  const SolveResult result = solve_problem(&problem, solver, FLAGS_debug_raise_sigint_at_iteration);
+  if (FLAGS_full_report) std::cout << result.summary.FullReport() << "\n";
+  std::cout << human_summary(result);
+  const double final_mean_px = mean_reprojection_error_px(problem);
+  const int num_residuals = result.summary.num_residuals_reduced;
+  const double initial_cost_px = colmap_cost_px(result.summary.initial_cost, num_residuals);
+  const double final_cost_px = colmap_cost_px(result.summary.final_cost, num_residuals);
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "  COLMAP cost %.6g px -> %.6g px (sqrt(cost / %d residuals))   mean reprojection "
+                "error %.4g px -> %.4g px\n",
+                initial_cost_px, final_cost_px, num_residuals, initial_mean_px, final_mean_px);
+  std::cout << line;
+  int exit_code = solve_exit_code(result);
+  ColmapModel solved = input.model;
+  update_colmap_model(problem, &solved);
+  if (exit_code != kExitSolverFailure) {
+    // A focal length driven to <= 0 is no usable camera (and not a valid COLMAP one).
+    for (const ColmapCamera& camera : solved.cameras) {
+      const CameraModel model = *camera_model_from_colmap_id(camera.model_id);
+      try {
+        check_camera_params(model, camera.params.data(), static_cast<int>(camera.params.size()),
+                            "camera " + std::to_string(camera.camera_id));
+      } catch (const InputError& e) {
+        std::cerr << "ba_solve: " << FLAGS_input << ": the solve left " << e.what()
+                  << ": no usable solution; nothing written\n";
+        exit_code = kExitSolverFailure;
+        break;
+      }
+    }
+  }
+
+  nlohmann::json outputs = nlohmann::json::object();
+  const ColmapFormat written_format = output_format.value_or(input.format);
+  if (exit_code != kExitSolverFailure) {
+    if (!FLAGS_output.empty()) {
+      write_colmap_output(FLAGS_output, solved, written_format);
+      outputs["output"] = FLAGS_output;
+      std::cout << "  written: COLMAP " << describe_colmap_format(written_format) << " model in "
+                << FLAGS_output << "\n";
+    }
+    if (!FLAGS_final_ply.empty()) {
+      const BaScene final_scene = problem.to_ba_scene();
+      write_ply(FLAGS_final_ply, camera_centers(final_scene), final_scene.points);
+      outputs["final_ply"] = FLAGS_final_ply;
+    }
+  } else {
+    std::cerr << "ba_solve: the solver failed (" << result.summary.message
+              << "); no solution written\n";
+  }
+  if (!FLAGS_initial_ply.empty()) outputs["initial_ply"] = FLAGS_initial_ply;
+  if (!FLAGS_trace.empty()) {
+    write_trace_csv(FLAGS_trace, {{"", &result.trace}});
+    outputs["trace"] = FLAGS_trace;
+  }
+  if (!FLAGS_report.empty()) {
+    nlohmann::json model = build_options_json(build);
+    std::string camera_models;
+    for (const ColmapCamera& camera : input.model.cameras) {
+      const std::string name = find_colmap_camera_model(camera.model_id)->name;
+      if (camera_models.find(name) == std::string::npos) {
+        camera_models += (camera_models.empty() ? "" : ",") + name;
+      }
+    }
+    model["camera_model"] = camera_models;
+    model["camera_block"] = to_string(problem.camera_block());
+    nlohmann::json colmap = {
+        {"format_read", to_string(input.format)},
+        {"output_format", FLAGS_output.empty() ? nlohmann::json(nullptr)
+                                               : nlohmann::json(to_string(written_format))},
+        {"counts",
+         {{"cameras", input.model.cameras.size()},
+          {"images", input.model.images.size()},
+          {"points", input.model.points3D.size()},
+          {"observations", input.model.num_observations()},
+          {"points2D", input.model.num_points2D()}}},
+        {"options", colmap_options_json(input.model, build, problem.camera_block())},
+        {"cameras", colmap_cameras_json(input.model, solved)},
+        {"num_residuals", num_residuals},
+        {"num_parameters", result.summary.num_effective_parameters_reduced},
+        {"cost_px",
+         {{"initial", finite_or_null(initial_cost_px)}, {"final", finite_or_null(final_cost_px)}}},
+        {"rms_reprojection_error_px",
+         {{"initial", finite_or_null(result.initial_rms_px)},
+          {"final", finite_or_null(result.final_rms_px)}}},
+        {"mean_reprojection_error_px",
+         {{"initial", finite_or_null(initial_mean_px)}, {"final", finite_or_null(final_mean_px)}}}};
+    nlohmann::json report = {{"tool", "ba_solve"},
+                             {"machine", machine_json()},
+                             {"input", colmap_input_json(input)},
+                             {"model", model},
+                             {"parameterization", to_string(build.parameterization)},
+                             {"perturbation", perturb_options_json(perturb)},
+                             {"solver_options", solver_options_json(solver)},
+                             {"covariance", nullptr},
+                             {"outputs", outputs},
+                             {"exit_code", exit_code},
+                             {"colmap", colmap}};
     report.update(solve_result_json(result));
     write_json_file(FLAGS_report, report);
   }

@@ -1,23 +1,48 @@
-// bal_tool: the scene utilities of problems/ from the command line:
-//   generate  a synthetic scene (generator.h)          perturb  a Ceres-style perturbation
-//   convert   BAL .txt <-> .txt.bz2, or to .ply        stats    sizes, tracks, initial error
+// bal_tool: the scene utilities of problems/ from the command line, on BAL files and COLMAP
+// sparse model folders:
+//   generate  a synthetic scene (generator.h, colmap_generator.h)   perturb  a Ceres-style
+//   convert   BAL .txt <-> .txt.bz2 <-> COLMAP bin/txt, or to .ply        perturbation
+//   stats     sizes, tracks, initial error (for COLMAP: model_analyzer's figures)
 #include <gflags/gflags.h>
 
+#include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "apps/app_common.h"
+#include "apps/colmap_app.h"
 #include "apps/perturb_flags.h"
+#include "se3ba/core/quaternion.h"
 #include "se3ba/io/bal_io.h"
-#include "se3ba/problems/generator.h"
+#include "se3ba/io/colmap.h"
 #include "se3ba/io/ply.h"
+#include "se3ba/problems/colmap_generator.h"
+#include "se3ba/problems/colmap_scene.h"
+#include "se3ba/problems/generator.h"
+#include "se3ba/problems/parameterization.h"
 #include "se3ba/problems/stats.h"
 
-DEFINE_string(input, "", "Input BAL scene (perturb, convert, stats).");
+DEFINE_string(input, "", "Input BAL scene or COLMAP model folder (perturb, convert, stats).");
 DEFINE_string(output, "",
-              "Output file (generate, perturb, convert): BAL .txt, .txt.bz2 "
-              "(compressed) or, for convert, .ply.");
+              "Output (generate, perturb, convert): a BAL file .txt, .txt.bz2 (compressed) or, "
+              "for convert, .ply; or a COLMAP model folder (empty or new).");
+DEFINE_string(format, "",
+              "generate: bal (default) or colmap. convert: colmap writes a COLMAP model folder, "
+              "bal a BAL (or .ply) file; default: colmap when --output is an existing folder, "
+              "ends in '/' or --output_format is given, else bal.");
+DEFINE_string(camera_model, "simple_radial",
+              "generate --format=colmap: simple_pinhole, pinhole, simple_radial, radial or "
+              "opencv (COLMAP's models; principal point at the image centre, mild distortion).");
+DEFINE_bool(shared_camera, true,
+            "generate --format=colmap: one camera shared by every image (true) or one camera per "
+            "image (false).");
+DEFINE_string(input_format, "",
+              "COLMAP input: bin or txt (default: bin when its three files are there, else txt).");
+DEFINE_string(output_format, "",
+              "COLMAP output: bin (default for generate and BAL input) or txt; perturb and convert "
+              "of a COLMAP model default to the input's format.");
 DEFINE_string(json, "", "stats: also write the statistics as JSON here.");
 DEFINE_string(layout, "ring", "generate: ring, trajectory or nadir.");
 DEFINE_int32(num_cameras, 10, "generate: number of cameras.");
@@ -38,14 +63,19 @@ namespace se3ba {
 namespace {
 
 constexpr char kUsage[] =
-    "BAL scene utilities.\n"
+    "BAL scene and COLMAP model utilities.\n"
     "  bal_tool generate --layout=ring|trajectory|nadir [--num_cameras=10 --num_points=500 ...]\n"
     "                    --output=scene.txt[.bz2]\n"
-    "  bal_tool perturb  --input=a.txt --output=b.txt [--rotation_sigma=deg "
+    "  bal_tool generate --format=colmap --camera_model=simple_pinhole|pinhole|simple_radial|\n"
+    "                    radial|opencv [--shared_camera=true|false] [--output_format=bin|txt]\n"
+    "                    --output=DIR\n"
+    "  bal_tool perturb  --input=a.txt|DIR --output=b.txt|DIR [--rotation_sigma=deg "
     "--translation_sigma=s\n"
     "                    --point_sigma=s --random_seed=n]\n"
-    "  bal_tool convert  --input=a.txt --output=a.txt.bz2 | a.txt | a.ply\n"
-    "  bal_tool stats    --input=a.txt [--json=stats.json]\n"
+    "  bal_tool convert  --input=a.txt --output=a.txt.bz2 | a.txt | a.ply | DIR [--output_format]\n"
+    "  bal_tool convert  --input=DIR [--input_format] --output=a.txt | a.ply | DIR2\n"
+    "  bal_tool stats    --input=a.txt|DIR [--json=stats.json]\n"
+    "A --input folder is a COLMAP sparse model; an --output folder must be empty or new.\n"
     "Exit status: 0 done; 2 bad input; 4 I/O error.";
 
 // The flags each command uses; setting another one of bal_tool's flags is a usage error.
@@ -53,11 +83,13 @@ const std::map<std::string, std::set<std::string>>& command_flags() {
   static const std::map<std::string, std::set<std::string>> flags = {
       {"generate",
        {"output", "layout", "num_cameras", "num_points", "pixel_noise", "focal", "k1", "k2",
-        "min_track", "image_half_size", "scale", "up_axis", "seed"}},
+        "min_track", "image_half_size", "scale", "up_axis", "seed", "format", "camera_model",
+        "shared_camera", "output_format"}},
       {"perturb",
-       {"input", "output", "rotation_sigma", "translation_sigma", "point_sigma", "random_seed"}},
-      {"convert", {"input", "output"}},
-      {"stats", {"input", "json"}}};
+       {"input", "output", "rotation_sigma", "translation_sigma", "point_sigma", "random_seed",
+        "input_format", "output_format"}},
+      {"convert", {"input", "output", "format", "input_format", "output_format"}},
+      {"stats", {"input", "json", "input_format"}}};
   return flags;
 }
 
@@ -87,7 +119,65 @@ BalScene read_input() {
   return scene;
 }
 
+bool flag_given(const char* name) { return !gflags::GetCommandLineFlagInfoOrDie(name).is_default; }
+
+// The BAL input of perturb, convert and stats takes no COLMAP input flag.
+void refuse_input_format_for_bal() {
+  if (flag_given("input_format")) {
+    throw UsageError(
+        "--input_format applies to COLMAP input (a model folder), not to the BAL file " +
+        FLAGS_input);
+  }
+}
+
+ColmapInput read_colmap_flags_input() {
+  return read_colmap_input(FLAGS_input,
+                           parse_colmap_format_flag(FLAGS_input_format, "input_format"));
+}
+
+// The camera centres C = −Rᵀ·t of a model's images (any camera model).
+std::vector<Vec3> colmap_camera_centers(const ColmapModel& model) {
+  std::vector<Vec3> centers;
+  for (const ColmapImage& image : model.images) {
+    const Mat3 R = quat_to_rotation(quat_normalize(Quat(image.qvec)));
+    centers.push_back(-(R.transpose() * image.tvec));
+  }
+  return centers;
+}
+
+// Sets every 3D point's ERROR to its mean reprojection error at the model's values
+// (update_colmap_model on a copy: the poses, intrinsics and points are kept bit for bit).
+void set_point_errors(ColmapModel* model) {
+  const BaProblem problem(ba_scene_from_colmap(*model), BuildOptions{});
+  ColmapModel updated = *model;
+  update_colmap_model(problem, &updated);
+  for (std::size_t j = 0; j < model->points3D.size(); ++j) {
+    model->points3D[j].error = updated.points3D[j].error;
+  }
+}
+
 int generate() {
+  if (FLAGS_format != "" && FLAGS_format != "bal" && FLAGS_format != "colmap") {
+    throw UsageError("--format=" + FLAGS_format +
+                     " is not a valid value for generate; expected bal or colmap");
+  }
+  const bool colmap = FLAGS_format == "colmap";
+  if (!colmap) {
+    for (const char* flag : {"camera_model", "shared_camera", "output_format"}) {
+      if (flag_given(flag)) {
+        throw UsageError(std::string("--") + flag +
+                         " applies to 'bal_tool generate --format=colmap'");
+      }
+    }
+  } else {
+    for (const char* flag : {"k1", "k2"}) {
+      if (flag_given(flag)) {
+        throw UsageError(std::string("--") + flag +
+                         " does not apply to --format=colmap (its distortion is the camera "
+                         "model's, fixed and mild; see --help)");
+      }
+    }
+  }
   GeneratorOptions options;
   options.layout = FLAGS_layout;
   options.num_cameras = FLAGS_num_cameras;
@@ -101,6 +191,34 @@ int generate() {
   options.scale = FLAGS_scale;
   options.up_axis = FLAGS_up_axis;
   options.seed = static_cast<uint32_t>(FLAGS_seed);
+  if (colmap) {
+    CameraModel model;
+    try {
+      model = parse_camera_model(FLAGS_camera_model);
+    } catch (const InputError& e) {
+      throw UsageError("--camera_model=" + FLAGS_camera_model + ": " + e.what());
+    }
+    if (camera_model_info(model).colmap_id < 0) {
+      throw UsageError("--camera_model=" + FLAGS_camera_model +
+                       " is not a COLMAP model; expected simple_pinhole, pinhole, simple_radial, "
+                       "radial or opencv");
+    }
+    const std::optional<ColmapFormat> format =
+        parse_colmap_format_flag(FLAGS_output_format, "output_format");
+    check_colmap_output_dir(FLAGS_output, "output");
+    const ColmapModel generated = generate_colmap_model(options, model, FLAGS_shared_camera);
+    const ColmapFormat written = format.value_or(ColmapFormat::kBinary);
+    write_colmap_output(FLAGS_output, generated, written);
+    std::cout << "bal_tool generate: " << options.layout << " scene, "
+              << camera_model_info(model).colmap_name << " camera"
+              << (FLAGS_shared_camera ? " shared by " : " per image, ") << generated.images.size()
+              << " images, " << generated.points3D.size() << " points, "
+              << generated.num_observations() << " observations ("
+              << generated.num_points2D() - generated.num_observations()
+              << " keypoints without a 3D point) -> " << FLAGS_output << " (COLMAP "
+              << describe_colmap_format(written) << ")\n";
+    return kExitOk;
+  }
   const BalScene scene = generate_scene(options);
   write_bal(FLAGS_output, scene);
   std::cout << "bal_tool generate: " << options.layout << " scene, " << scene.num_cameras()
@@ -109,7 +227,30 @@ int generate() {
   return kExitOk;
 }
 
+int perturb_colmap() {
+  const PerturbOptions options = perturb_options_from_flags();
+  const std::optional<ColmapFormat> format =
+      parse_colmap_format_flag(FLAGS_output_format, "output_format");
+  check_colmap_output_dir(FLAGS_output, "output");
+  ColmapInput input = read_colmap_flags_input();
+  BaScene scene = colmap_input_scene(input);
+  perturb_ba_scene(&scene, options);
+  // The perturbed poses and points back into the model, ERROR at the perturbed values.
+  const BaProblem problem(scene, BuildOptions{});
+  update_colmap_model(problem, &input.model);
+  const ColmapFormat written = format.value_or(input.format);
+  write_colmap_output(FLAGS_output, input.model, written);
+  std::cout << "bal_tool perturb: " << FLAGS_input << " -> " << FLAGS_output << " (COLMAP "
+            << describe_colmap_format(written) << ")\n";
+  return kExitOk;
+}
+
 int perturb() {
+  if (is_colmap_input(FLAGS_input)) return perturb_colmap();
+  refuse_input_format_for_bal();
+  if (flag_given("output_format")) {
+    throw UsageError("--output_format applies to COLMAP output; perturb writes a BAL input as BAL");
+  }
   check_not_same_file(FLAGS_input, FLAGS_output, "output");
   const PerturbOptions options = perturb_options_from_flags();
   BalScene scene = read_input();
@@ -119,7 +260,81 @@ int perturb() {
   return kExitOk;
 }
 
+// Whether convert writes a COLMAP model folder (--format, --output_format, or the output).
+bool convert_to_colmap() {
+  if (FLAGS_format == "colmap") return true;
+  if (FLAGS_format == "bal") {
+    if (flag_given("output_format")) {
+      throw UsageError("--output_format applies to COLMAP output, not to --format=bal");
+    }
+    return false;
+  }
+  if (!FLAGS_format.empty()) {
+    throw UsageError("--format=" + FLAGS_format +
+                     " is not a valid value for convert; expected colmap or bal");
+  }
+  std::error_code ec;
+  return flag_given("output_format") || std::filesystem::is_directory(FLAGS_output, ec) ||
+         FLAGS_output.back() == '/';
+}
+
+int convert_colmap(bool to_colmap) {
+  const std::optional<ColmapFormat> format =
+      parse_colmap_format_flag(FLAGS_output_format, "output_format");
+  if (to_colmap) {
+    check_colmap_output_dir(FLAGS_output, "output");
+  } else {
+    check_not_same_file(FLAGS_input, FLAGS_output, "output");
+    check_output_writable(FLAGS_output, "output");
+  }
+  const ColmapInput input = read_colmap_flags_input();
+  std::string what;
+  if (to_colmap) {
+    const ColmapFormat written = format.value_or(input.format);
+    write_colmap_output(FLAGS_output, input.model, written);
+    what = "COLMAP " + describe_colmap_format(written);
+  } else if (ends_with(FLAGS_output, ".ply")) {
+    std::vector<Vec3> points;
+    for (const ColmapPoint3D& p : input.model.points3D) points.push_back(p.xyz);
+    write_ply(FLAGS_output, colmap_camera_centers(input.model), points);
+    what = "PLY: " + std::to_string(input.model.images.size()) + " camera centres, " +
+           std::to_string(points.size()) + " points";
+  } else {
+    BalScene scene;
+    try {
+      scene = colmap_to_bal(input.model);
+    } catch (const InvalidValueError& e) {
+      throw InvalidValueError(FLAGS_input + ": " + e.what());
+    }
+    write_bal(FLAGS_output, scene);
+    what = "BAL: " + std::to_string(scene.num_cameras()) + " cameras (one per image), " +
+           std::to_string(scene.num_points()) + " points, " +
+           std::to_string(scene.num_observations()) + " observations";
+  }
+  std::cout << "bal_tool convert: " << FLAGS_input << " (COLMAP "
+            << describe_colmap_format(input.format) << ") -> " << FLAGS_output << " (" << what
+            << ")\n";
+  return kExitOk;
+}
+
 int convert() {
+  const bool to_colmap = convert_to_colmap();
+  if (is_colmap_input(FLAGS_input)) return convert_colmap(to_colmap);
+  refuse_input_format_for_bal();
+  if (to_colmap) {
+    const std::optional<ColmapFormat> format =
+        parse_colmap_format_flag(FLAGS_output_format, "output_format");
+    check_colmap_output_dir(FLAGS_output, "output");
+    ColmapModel model = bal_to_colmap(read_input());
+    set_point_errors(&model);
+    const ColmapFormat written = format.value_or(ColmapFormat::kBinary);
+    write_colmap_output(FLAGS_output, model, written);
+    std::cout << "bal_tool convert: " << FLAGS_input << " -> " << FLAGS_output << " (COLMAP "
+              << describe_colmap_format(written) << ": " << model.images.size()
+              << " RADIAL cameras and images, " << model.points3D.size()
+              << " points, ERROR = each point's mean reprojection error)\n";
+    return kExitOk;
+  }
   check_not_same_file(FLAGS_input, FLAGS_output, "output");
   const BalScene scene = read_input();
   if (ends_with(FLAGS_output, ".ply")) {
@@ -131,7 +346,21 @@ int convert() {
   return kExitOk;
 }
 
+int stats_colmap() {
+  const ColmapStats s = compute_colmap_stats(read_colmap_flags_input());
+  std::cout << format_colmap_stats(s);
+  if (!FLAGS_json.empty()) {
+    check_not_same_file(FLAGS_input, FLAGS_json, "json");
+    nlohmann::json json = colmap_stats_json(s);
+    json["input"] = FLAGS_input;
+    write_json_file(FLAGS_json, json);
+  }
+  return kExitOk;
+}
+
 int stats() {
+  if (is_colmap_input(FLAGS_input)) return stats_colmap();
+  refuse_input_format_for_bal();
   const SceneStats s = compute_stats(read_input());
   std::cout << format_stats(s);
   if (!FLAGS_json.empty()) {

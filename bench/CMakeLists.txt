@@ -1,4 +1,4 @@
-# Benchmarks (issue 6): never part of the default ctest run.
+# Benchmarks: never part of the default ctest run.
 find_package(benchmark REQUIRED)
 add_library(se3ba_bench_common STATIC bench_alloc.cc)
 target_link_libraries(se3ba_bench_common PUBLIC se3ba::problems benchmark::benchmark PRIVATE se3ba_warnings)

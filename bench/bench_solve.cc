@@ -121,7 +121,7 @@ ceres::Solver::Options baseline_options(int threads) {
 // BuildProblem): one parameter array [cameras (9 each) | points (3 each)], one residual block per
 // observation in file order, each parameter block added by its first residual block (so Ceres'
 // blocks and the costs lie interleaved in memory, as in the example), and the example's default
-// user ordering (points, then cameras). The cost is make_angle_axis_autodiff_cost, the example's
+// user ordering (points, then cameras). The cost is BalAngleAxisError, the example's
 // SnavelyReprojectionError as an AutoDiffCostFunction<…, 2, 9, 3>.
 class ExampleProblem {
  public:
@@ -140,8 +140,7 @@ class ExampleProblem {
     }
     for (const BalObservation& o : scene.observations) {
       problem_.AddResidualBlock(
-          make_angle_axis_autodiff_cost(Convention::kWorldToCamera, CameraBlock::kJoint, o.uv)
-              .release(),
+          BalAngleAxisError<Convention::kWorldToCamera, CameraBlock::kJoint>::create(o.uv).release(),
           nullptr, camera_block(o.camera), point_block(o.point));
     }
   }

@@ -49,10 +49,18 @@ function(se3ba_module)
   endif()
 endfunction()
 
-# se3ba_tests(LABEL <label> LIBS <libs...>)
-# One gtest executable per tests/<dir>/*_test.cc, registered with ctest under LABEL.
+# se3ba_tests(LABEL <label> LIBS <libs...> [DEFINITIONS <defs...>] [DEPENDS <targets...>]
+#             [TIMEOUT <seconds>] [UNDISCOVERED <stems...>])
+# One gtest executable <label>_<stem> per tests/<dir>/<stem>.cc (*_test.cc), its tests registered
+# with ctest under LABEL (each with TIMEOUT, if given); DEFINITIONS are added to its compile
+# definitions, DEPENDS are built before it. An UNDISCOVERED stem is built but not registered:
+# the caller adds its ctest test.
 function(se3ba_tests)
-  cmake_parse_arguments(T "" "LABEL" "LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL;TIMEOUT" "LIBS;DEFINITIONS;DEPENDS;UNDISCOVERED" ${ARGN})
+  set(_properties LABELS ${T_LABEL})
+  if(T_TIMEOUT)
+    list(APPEND _properties TIMEOUT ${T_TIMEOUT})
+  endif()
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
   foreach(_t ${_tests})
     get_filename_component(_name ${_t} NAME_WE)
@@ -60,11 +68,16 @@ function(se3ba_tests)
     add_executable(${_exe} ${_t})
     target_link_libraries(${_exe} PRIVATE ${T_LIBS} Ceres::ceres GTest::gmock GTest::gtest_main se3ba_warnings)
     target_include_directories(${_exe} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-    target_compile_definitions(${_exe} PRIVATE
+    target_compile_definitions(${_exe} PRIVATE ${T_DEFINITIONS}
       SE3BA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       SE3BA_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
       SE3BA_SHARED_BAL_DIR="${PROJECT_SOURCE_DIR}/../shared/data/bal"
       SE3BA_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    gtest_discover_tests(${_exe} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+    if(T_DEPENDS)
+      add_dependencies(${_exe} ${T_DEPENDS})
+    endif()
+    if(NOT _name IN_LIST T_UNDISCOVERED)
+      gtest_discover_tests(${_exe} PROPERTIES ${_properties} DISCOVERY_TIMEOUT 60)
+    endif()
   endforeach()
 endfunction()

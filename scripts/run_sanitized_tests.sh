@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds se3ba with AddressSanitizer + UndefinedBehaviorSanitizer (-DSE3BA_SANITIZE, wired into
-# the private se3ba_warnings target) in a separate build directory and runs the ctest suite under
+# the private se3ba_build_options target, which se3ba_warnings and so every se3ba target links)
+# in a separate build directory and runs the ctest suite under
 # them, all but the benchmarks and the consumer builds (labels bench, consumer: the consumer
 # projects are separate CMake builds that do not use the sanitizer flags). CI runs this.
 #   scripts/run_sanitized_tests.sh [extra ctest arguments, e.g. -L robustness]

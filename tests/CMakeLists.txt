@@ -6,6 +6,7 @@ add_subdirectory(ceres)
 add_subdirectory(problems)
 if(SE3BA_BUILD_APPS)
   add_subdirectory(apps)
+  add_subdirectory(colmap)
 endif()
 
 # Embedding (label consumer): install + find_package (all components; only se3ba::ceres without
@@ -36,7 +37,9 @@ if(SE3BA_IS_TOP_PROJECT)
     -P ${_consumer_dir}/check_readme_snippets.cmake)
   set_tests_properties(${_consumer_tests} readme_snippets PROPERTIES LABELS consumer TIMEOUT 900)
   # The consumer builds each compile se3ba or its headers with -j2; run them one at a time.
+  # consumer_add_subdirectory compiles all of se3ba's libraries (a few minutes on two idle cores).
   set_tests_properties(${_consumer_tests} PROPERTIES RUN_SERIAL TRUE)
+  set_tests_properties(consumer_add_subdirectory PROPERTIES TIMEOUT 1800)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robustness/CMakeLists.txt)
   add_subdirectory(robustness)

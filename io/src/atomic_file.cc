@@ -1,26 +1,22 @@
 // Atomic file output (temp file in the same directory + rename).
 #include "se3ba/io/atomic_file.h"
 
-#include <bzlib.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
-#include <streambuf>
 #include <vector>
 
+#include "se3ba/io/bzip2_stream.h"
 #include "se3ba/io/errors.h"
 
 namespace se3ba {
 namespace {
-
-constexpr std::size_t kBz2Buffer = std::size_t{1} << 18;
 
 // The process umask, read without changing it (Linux: /proc/self/status), else 022.
 mode_t current_umask() {
@@ -52,65 +48,6 @@ class TempFileGuard {
 
  private:
   std::string path_;
-};
-
-// A std::streambuf that bzip2-compresses (BZ2_bzCompress) into another stream.
-class Bz2OutBuf : public std::streambuf {
- public:
-  Bz2OutBuf(std::ostream* sink, std::string path)
-      : sink_(sink), path_(std::move(path)), in_(kBz2Buffer), out_(kBz2Buffer) {
-    std::memset(&stream_, 0, sizeof(stream_));
-    const int rc = BZ2_bzCompressInit(&stream_, /*blockSize100k=*/9, /*verbosity=*/0,
-                                      /*workFactor=*/0);
-    if (rc != BZ_OK) {
-      throw FileIoError(path_ + ": cannot initialize bzip2 compression (libbz2 error " +
-                        std::to_string(rc) + ")");
-    }
-    setp(in_.data(), in_.data() + in_.size());
-  }
-  ~Bz2OutBuf() override { BZ2_bzCompressEnd(&stream_); }
-  Bz2OutBuf(const Bz2OutBuf&) = delete;
-  Bz2OutBuf& operator=(const Bz2OutBuf&) = delete;
-
-  // Compresses what is buffered and writes the end of the bzip2 stream.
-  void finish() { compress(BZ_FINISH); }
-
- protected:
-  int_type overflow(int_type ch) override {
-    compress(BZ_RUN);
-    if (!traits_type::eq_int_type(ch, traits_type::eof())) {
-      *pptr() = traits_type::to_char_type(ch);
-      pbump(1);
-    }
-    return traits_type::not_eof(ch);
-  }
-
- private:
-  void compress(int action) {
-    stream_.next_in = pbase();
-    stream_.avail_in = static_cast<unsigned int>(pptr() - pbase());
-    for (;;) {
-      stream_.next_out = out_.data();
-      stream_.avail_out = static_cast<unsigned int>(out_.size());
-      const int rc = BZ2_bzCompress(&stream_, action);
-      if (rc < 0) {
-        throw FileIoError(path_ + ": bzip2 compression failed (libbz2 error " + std::to_string(rc) +
-                          ")");
-      }
-      const std::size_t produced = out_.size() - stream_.avail_out;
-      sink_->write(out_.data(), static_cast<std::streamsize>(produced));
-      if (!*sink_) throw FileIoError(path_ + ": write failed: " + errno_text());
-      if (action == BZ_RUN && stream_.avail_in == 0) break;
-      if (action == BZ_FINISH && rc == BZ_STREAM_END) break;
-    }
-    setp(in_.data(), in_.data() + in_.size());
-  }
-
-  std::ostream* sink_;
-  std::string path_;
-  bz_stream stream_;
-  std::vector<char> in_;
-  std::vector<char> out_;
 };
 
 }  // namespace

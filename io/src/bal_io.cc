@@ -1,29 +1,31 @@
-// BAL reader (plain text or bzip2, streaming, std::from_chars) and writer (std::to_chars,
-// optional bzip2, atomic).
+// BAL reader (plain text or bzip2, streaming, std::from_chars), scene validator and writer
+// (std::to_chars, optional bzip2, atomic). Bytes come from bzip2_stream.h, tokens from
+// text_tokenizer.h.
 #include "se3ba/io/bal_io.h"
 
-#include <bzlib.h>
 #include <sys/stat.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <optional>
-#include <vector>
+#include <string>
 
 #include "se3ba/io/atomic_file.h"
+#include "se3ba/io/bzip2_stream.h"
+#include "se3ba/io/errors.h"
+#include "text_tokenizer.h"
 
 namespace se3ba {
 namespace {
 
-constexpr std::size_t kReadChunk = std::size_t{1} << 18;   // bytes decoded per refill
-constexpr std::size_t kMaxTokenLength = 256;               // longer tokens are malformed
+using text_detail::printable;
+using text_detail::Tokenizer;
+
 constexpr std::size_t kWriteChunk = std::size_t{1} << 20;  // bytes buffered before a write
 // Reservations from header counts are bounded by what the file can hold. Plain text: every value
 // takes at least 2 bytes (a character and a separator). bzip2: assume at most this ratio.
@@ -38,263 +40,6 @@ struct FileCloser {
   }
 };
 using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
-
-// A token as printed in an error message: control bytes escaped, long tokens cut.
-std::string printable(const char* begin, const char* end) {
-  std::string out;
-  const std::size_t n = static_cast<std::size_t>(end - begin);
-  for (std::size_t i = 0; i < std::min<std::size_t>(n, 40); ++i) {
-    const unsigned char c = static_cast<unsigned char>(begin[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      char hex[8];
-      std::snprintf(hex, sizeof(hex), "\\x%02x", c);
-      out += hex;
-    }
-  }
-  if (n > 40) out += "...";
-  return out;
-}
-
-// Raw bytes of the (decompressed) file.
-class ByteSource {
- public:
-  virtual ~ByteSource() = default;
-  // Reads up to n bytes into dst; returns 0 only at the end of the data.
-  virtual std::size_t read(char* dst, std::size_t n) = 0;
-  // Bytes of the file on disk consumed so far (compressed bytes for bzip2).
-  virtual std::uint64_t consumed() const = 0;
-};
-
-class PlainSource : public ByteSource {
- public:
-  PlainSource(std::FILE* file, std::string path, std::string prefix)
-      : file_(file), path_(std::move(path)), prefix_(std::move(prefix)) {}
-
-  std::size_t read(char* dst, std::size_t n) override {
-    if (prefix_pos_ < prefix_.size()) {
-      const std::size_t k = std::min(n, prefix_.size() - prefix_pos_);
-      std::memcpy(dst, prefix_.data() + prefix_pos_, k);
-      prefix_pos_ += k;
-      consumed_ += k;
-      return k;
-    }
-    const std::size_t k = std::fread(dst, 1, n, file_);
-    if (k == 0 && std::ferror(file_)) throw FileIoError(path_ + ": read error: " + errno_text());
-    consumed_ += k;
-    return k;
-  }
-  std::uint64_t consumed() const override { return consumed_; }
-
- private:
-  std::FILE* file_;
-  std::string path_;
-  std::string prefix_;
-  std::size_t prefix_pos_ = 0;
-  std::uint64_t consumed_ = 0;
-};
-
-// libbz2's streaming reader (BZ2_bzRead); concatenated streams (pbzip2) are read in sequence.
-class Bz2Source : public ByteSource {
- public:
-  Bz2Source(std::FILE* file, std::string path, std::string prefix)
-      : file_(file), path_(std::move(path)) {
-    open(prefix.data(), static_cast<int>(prefix.size()));
-  }
-  ~Bz2Source() override { close(); }
-  Bz2Source(const Bz2Source&) = delete;
-  Bz2Source& operator=(const Bz2Source&) = delete;
-
-  std::size_t read(char* dst, std::size_t n) override {
-    const int want = static_cast<int>(std::min<std::size_t>(n, INT_MAX));
-    while (!done_) {
-      int error = BZ_OK;
-      const int got = BZ2_bzRead(&error, handle_, dst, want);
-      if (error == BZ_OK) {
-        if (got > 0) return static_cast<std::size_t>(got);
-        continue;
-      }
-      if (error == BZ_STREAM_END) {
-        next_stream();
-        if (got > 0) return static_cast<std::size_t>(got);
-        continue;
-      }
-      fail(error);
-    }
-    return 0;
-  }
-
-  std::uint64_t consumed() const override {
-    const long pos = std::ftell(file_);
-    return pos < 0 ? 0 : static_cast<std::uint64_t>(pos);
-  }
-
- private:
-  void open(char* unused, int num_unused) {
-    int error = BZ_OK;
-    handle_ = BZ2_bzReadOpen(&error, file_, /*verbosity=*/0, /*small=*/0, unused, num_unused);
-    if (error != BZ_OK) {
-      handle_ = nullptr;
-      fail(error);
-    }
-  }
-  void close() {
-    if (handle_ == nullptr) return;
-    int error = BZ_OK;
-    BZ2_bzReadClose(&error, handle_);
-    handle_ = nullptr;
-  }
-  // After the end of one stream: continue with the next one, if any bytes follow.
-  void next_stream() {
-    int error = BZ_OK;
-    void* unused = nullptr;
-    int num_unused = 0;
-    BZ2_bzReadGetUnused(&error, handle_, &unused, &num_unused);
-    if (error != BZ_OK) fail(error);
-    std::vector<char> rest(static_cast<char*>(unused), static_cast<char*>(unused) + num_unused);
-    close();
-    if (rest.empty()) {
-      const int c = std::fgetc(file_);
-      if (c == EOF) {
-        if (std::ferror(file_)) throw FileIoError(path_ + ": read error: " + errno_text());
-        done_ = true;
-        return;
-      }
-      rest.push_back(static_cast<char>(c));
-    }
-    open(rest.data(), static_cast<int>(rest.size()));
-  }
-  [[noreturn]] void fail(int error) const {
-    switch (error) {
-      case BZ_IO_ERROR:
-        throw FileIoError(path_ + ": read error: " + errno_text());
-      case BZ_MEM_ERROR:
-        throw FileIoError(path_ + ": out of memory while decompressing bzip2 data");
-      case BZ_UNEXPECTED_EOF:
-        throw FileFormatError(path_ +
-                              ": corrupt bz2 stream: the compressed data ends early "
-                              "(truncated file?)");
-      case BZ_DATA_ERROR_MAGIC:
-        throw FileFormatError(path_ + ": corrupt bz2 stream: bad stream header (expected 'BZh')");
-      case BZ_DATA_ERROR:
-        throw FileFormatError(path_ + ": corrupt bz2 stream: data integrity (CRC) error");
-      default:
-        throw FileFormatError(path_ + ": corrupt bz2 stream: libbz2 error " +
-                              std::to_string(error));
-    }
-  }
-
-  std::FILE* file_;
-  std::string path_;
-  BZFILE* handle_ = nullptr;
-  bool done_ = false;
-};
-
-inline bool is_space(char c) {
-  return c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-// Whitespace-separated tokens from a ByteSource, with line numbers, refilled in chunks.
-class Tokenizer {
- public:
-  Tokenizer(ByteSource* source, const std::string& path, std::uint64_t file_size,
-            const std::function<void(double)>& progress)
-      : source_(source),
-        path_(path),
-        file_size_(file_size),
-        progress_(progress),
-        buffer_(kReadChunk + kMaxTokenLength + 1) {}
-
-  // The next token as [*begin, *end), valid until the next call; false at the end of the data.
-  bool next(const char** begin, const char** end) { return skip_space() && scan_token(begin, end); }
-
-  // Skips whitespace; true if no token follows.
-  bool at_end() { return !skip_space(); }
-
-  long line() const { return line_; }  // line of the last token (or of the end of the data)
-  long last_token_line() const { return last_token_line_; }  // 0 before the first token
-  const std::string& path() const { return path_; }
-
-  void report_done() const {
-    if (progress_) progress_(1.0);
-  }
-
- private:
-  // Skips whitespace, counting lines; false if no token follows.
-  bool skip_space() {
-    for (;;) {
-      while (pos_ < end_) {
-        const char c = buffer_[pos_];
-        if (c == '\n') {
-          ++line_;
-        } else if (!is_space(c)) {
-          return true;
-        }
-        ++pos_;
-      }
-      if (!fill()) return false;
-    }
-  }
-
-  bool scan_token(const char** begin, const char** end) {
-    std::size_t i = pos_;
-    for (;;) {
-      while (i < end_ && !is_space(buffer_[i])) ++i;
-      if (i < end_ || eof_) break;
-      if (i - pos_ > kMaxTokenLength) break;
-      const std::size_t scanned = i - pos_;
-      if (!fill()) {
-        i = end_;
-        break;
-      }
-      i = pos_ + scanned;
-    }
-    if (i - pos_ > kMaxTokenLength) {
-      throw FileFormatError(path_ + ":" + std::to_string(line_) + ": token longer than " +
-                            std::to_string(kMaxTokenLength) + " characters: '" +
-                            printable(buffer_.data() + pos_, buffer_.data() + i) + "'");
-    }
-    *begin = buffer_.data() + pos_;
-    *end = buffer_.data() + i;
-    pos_ = i;
-    last_token_line_ = line_;
-    return true;
-  }
-
-  // Moves the unread bytes [pos_, end_) to the front and reads more; false if none came.
-  bool fill() {
-    if (eof_) return false;
-    const std::size_t keep = end_ - pos_;
-    if (keep > 0 && pos_ > 0) std::memmove(buffer_.data(), buffer_.data() + pos_, keep);
-    pos_ = 0;
-    end_ = keep;
-    const std::size_t got = source_->read(buffer_.data() + end_, buffer_.size() - end_);
-    end_ += got;
-    if (got == 0) eof_ = true;
-    if (progress_ && file_size_ > 0) {
-      const double fraction =
-          std::min(1.0, static_cast<double>(source_->consumed()) / static_cast<double>(file_size_));
-      if (fraction > last_fraction_) {
-        last_fraction_ = fraction;
-        progress_(fraction);
-      }
-    }
-    return got > 0;
-  }
-
-  ByteSource* source_;
-  const std::string& path_;
-  std::uint64_t file_size_;
-  const std::function<void(double)>& progress_;
-  std::vector<char> buffer_;
-  std::size_t pos_ = 0;
-  std::size_t end_ = 0;
-  bool eof_ = false;
-  long line_ = 1;
-  long last_token_line_ = 0;
-  double last_fraction_ = 0.0;
-};
 
 // What a token is, e.g. {"camera index", "observation", 12} → "camera index of observation 12";
 // the text is only built for an error message.

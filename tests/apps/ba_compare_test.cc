@@ -13,6 +13,8 @@
 
 #include "apps/app_common.h"
 #include "apps/process.h"
+#include "common/files.h"
+#include "common/json.h"
 #include "se3ba/problems/parameterization.h"
 
 namespace se3ba {
@@ -20,36 +22,23 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using testing::read_bytes;
+using testing::read_json;
 
 const std::string kNadir = std::string(SE3BA_DATA_DIR) + "/nadir-16-300.txt";
 const char* kAll =
     "ypr,quat,quat_manifold,se3,se3_quat,se3_decoupled,se3_chart,angle_axis_autodiff";
 
-class BaCompareTest : public ::testing::Test {
+// dir_ is not created: ba_compare creates its --out_dir.
+class BaCompareTest : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("se3ba_ba_compare_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string out(const std::string& name) const { return (dir_ / name).string(); }
+  BaCompareTest() : ScratchDirTest("se3ba_ba_compare_", /*create=*/false) {}
 
   static ProcessResult compare(std::vector<std::string> args) {
     args.insert(args.begin(), SE3BA_BA_COMPARE);
     return run_process(args);
   }
-
-  fs::path dir_;
 };
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // parameterization → rows of trace.csv.
 std::map<std::string, int> trace_rows(const std::string& csv) {
@@ -69,10 +58,10 @@ TEST_F(BaCompareTest, WritesEveryFileForEveryParameterizationOnTheNadirScene) {
   const ProcessResult r = compare({"--input=" + kNadir, "--out_dir=" + dir_.string(),
                                    "--fix_intrinsics", std::string("--parameterizations=") + kAll});
   ASSERT_EQ(r.exit_code, kExitOk) << r.output;
-  const std::map<std::string, int> rows = trace_rows(read_text(out("trace.csv")));
-  const std::string summary = read_text(out("summary.md"));
+  const std::map<std::string, int> rows = trace_rows(read_bytes(path("trace.csv")));
+  const std::string summary = read_bytes(path("summary.md"));
   EXPECT_THAT(summary, HasSubstr("| parameterization | final cost | RMS px | iterations |"));
-  const nlohmann::json report = nlohmann::json::parse(read_text(out("report.json")));
+  const nlohmann::json report = read_json(path("report.json"));
   ASSERT_EQ(report["runs"].size(), 8u);
   for (const std::string name : {"ypr", "quat", "quat_manifold", "se3", "se3_quat", "se3_decoupled",
                                  "se3_chart", "angle_axis_autodiff"}) {
@@ -83,7 +72,7 @@ TEST_F(BaCompareTest, WritesEveryFileForEveryParameterizationOnTheNadirScene) {
     EXPECT_LT(run["final_cost"].get<double>(), run["initial_cost"].get<double>());
   }
   for (const char* plot : {"cost_vs_iteration.svg", "cost_vs_time.svg"}) {
-    const std::string svg = read_text(out(plot));
+    const std::string svg = read_bytes(path(plot));
     EXPECT_THAT(svg, HasSubstr("<svg")) << plot;
     EXPECT_THAT(svg, HasSubstr("se3_decoupled")) << plot;
   }
@@ -103,7 +92,7 @@ TEST_F(BaCompareTest, DefaultListRunsEveryParameterization) {
     const ProcessResult r = compare({"--input=" + kNadir, "--out_dir=" + dir_.string(),
                                      "--fix_intrinsics", "--gnuplot=", "--update=" + update});
     ASSERT_EQ(r.exit_code, kExitOk) << r.output;
-    const nlohmann::json report = nlohmann::json::parse(read_text(out("report.json")));
+    const nlohmann::json report = read_json(path("report.json"));
     std::vector<std::string> ran, expected;
     for (const auto& run : report["runs"]) ran.push_back(run["parameterization"]);
     for (const Parameterization p : kAllParameterizations) {
@@ -124,7 +113,7 @@ TEST_F(BaCompareTest, ExplicitSe3ChartWithRightUpdateIsRefused) {
                "--parameterizations=se3,se3_chart"});
   EXPECT_EQ(r.exit_code, kExitBadInput) << r.output;
   EXPECT_THAT(r.output, HasSubstr("--update"));
-  EXPECT_FALSE(fs::exists(out("report.json")));
+  EXPECT_FALSE(fs::exists(path("report.json")));
 }
 
 // The README's claim ([Blanco10, §10.1]): at pitch −90° (the shipped nadir scene) YPR needs
@@ -134,7 +123,7 @@ TEST_F(BaCompareTest, YprStrugglesAtGimbalLockWhereTheManifoldDoesNot) {
       compare({"--input=" + kNadir, "--out_dir=" + dir_.string(), "--fix_intrinsics",
                "--parameterizations=ypr,se3", "--gnuplot="});
   ASSERT_EQ(r.exit_code, kExitOk) << r.output;
-  const nlohmann::json report = nlohmann::json::parse(read_text(out("report.json")));
+  const nlohmann::json report = read_json(path("report.json"));
   const auto& ypr = report["runs"][0];
   const auto& se3 = report["runs"][1];
   ASSERT_EQ(ypr["parameterization"], "ypr");
@@ -149,9 +138,9 @@ TEST_F(BaCompareTest, WithoutGnuplotSaysSoAndWritesCsvAndSummary) {
                                    "--parameterizations=se3", "--gnuplot=/nonexistent/gnuplot"});
   ASSERT_EQ(r.exit_code, kExitOk) << r.output;
   EXPECT_THAT(r.output, HasSubstr("gnuplot not found"));
-  EXPECT_TRUE(fs::exists(out("trace.csv")));
-  EXPECT_TRUE(fs::exists(out("summary.md")));
-  EXPECT_FALSE(fs::exists(out("cost_vs_iteration.svg")));
+  EXPECT_TRUE(fs::exists(path("trace.csv")));
+  EXPECT_TRUE(fs::exists(path("summary.md")));
+  EXPECT_FALSE(fs::exists(path("cost_vs_iteration.svg")));
 }
 
 TEST_F(BaCompareTest, BadInputGivesItsExitCodeAndNamesTheProblem) {

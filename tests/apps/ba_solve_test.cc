@@ -10,29 +10,25 @@
 
 #include "apps/app_common.h"
 #include "apps/process.h"
+#include "common/files.h"
+#include "common/json.h"
+#include "common/scenes.h"
 #include "se3ba/io/bal_io.h"
+#include "se3ba/io/ply.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/parameterization.h"
-#include "se3ba/io/ply.h"
 
 namespace se3ba {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using testing::read_bytes;
+using testing::read_json;
 
-class BaSolveTest : public ::testing::Test {
+class BaSolveTest : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("se3ba_ba_solve_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  BaSolveTest() : ScratchDirTest("se3ba_ba_solve_") {}
 
   static ProcessResult solve(std::vector<std::string> args) {
     args.insert(args.begin(), SE3BA_BA_SOLVE);
@@ -42,36 +38,11 @@ class BaSolveTest : public ::testing::Test {
 
   // A small perturbed ring scene written to the temp dir.
   std::string small_scene() const {
-    GeneratorOptions g;
-    g.layout = "ring";
-    g.num_cameras = 5;
-    g.num_points = 80;
-    g.seed = 7;
-    BalScene scene = generate_scene(g);
-    PerturbOptions p;
-    p.rotation_sigma = 1.0;
-    p.translation_sigma = 0.05;
-    p.point_sigma = 0.05;
-    perturb_scene(&scene, p);
     const std::string file = path("small.txt");
-    write_bal(file, scene);
+    write_bal(file, testing::perturbed(testing::ring_scene(5, 80, 7), 1.0, 0.05, 0.05));
     return file;
   }
-
-  fs::path dir_;
 };
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::vector<std::string> shipped_scenes() {
   std::vector<std::string> scenes;
@@ -147,7 +118,7 @@ TEST_F(BaSolveTest, SolvesEveryShippedSceneAndLowersTheCost) {
     EXPECT_EQ(solved.num_cameras(), input.num_cameras());
     EXPECT_EQ(solved.num_points(), input.num_points());
 
-    const std::string trace = read_text(path("trace.csv"));
+    const std::string trace = read_bytes(path("trace.csv"));
     std::istringstream lines(trace);
     std::string header, line;
     std::getline(lines, header);
@@ -161,7 +132,7 @@ TEST_F(BaSolveTest, SolvesEveryShippedSceneAndLowersTheCost) {
     }
     EXPECT_EQ(rows, report["iterations"]["total"].get<int>());  // Ceres counts iteration 0
     for (const char* file : {"report.json", "trace.csv", "solved.txt", "final.ply"}) {
-      EXPECT_FALSE(has_non_finite_token(read_text(path(file)))) << file;
+      EXPECT_FALSE(has_non_finite_token(read_bytes(path(file)))) << file;
     }
     EXPECT_TRUE(fs::exists(path("initial.ply")));
     // The human summary and Ceres' per-iteration line are on stdout.
@@ -241,7 +212,7 @@ TEST_F(BaSolveTest, InitialTrustRegionRadiusReachesCeres) {
             kExitOk);
   EXPECT_EQ(read_json(path("report.json"))["solver_options"]["initial_trust_region_radius"], 123.0);
   // Ceres reports the radius in the iteration-0 row of the trace.
-  const std::string trace = read_text(path("trace.csv"));
+  const std::string trace = read_bytes(path("trace.csv"));
   EXPECT_THAT(trace, HasSubstr("\n0,")) << trace;
   EXPECT_THAT(trace, HasSubstr(",123,")) << trace;
 }
@@ -356,10 +327,7 @@ TEST_F(BaSolveTest, SigintStopsTheSolveWritesOutputsAndExitsFive) {
 
 TEST_F(BaSolveTest, SolverFailureExitsThreeAndWritesNoSolution) {
   // A point exactly at the centre of an identity camera has P = 0: its residual is 0/0.
-  GeneratorOptions g;
-  g.num_cameras = 4;
-  g.num_points = 30;
-  BalScene scene = generate_scene(g);
+  BalScene scene = testing::ring_scene(4, 30);
   const BalObservation& o = scene.observations[0];
   scene.cameras[o.camera].angle_axis.setZero();
   scene.cameras[o.camera].t.setZero();
@@ -371,7 +339,7 @@ TEST_F(BaSolveTest, SolverFailureExitsThreeAndWritesNoSolution) {
   EXPECT_FALSE(fs::exists(path("out.txt")));
   const nlohmann::json report = read_json(path("report.json"));
   EXPECT_EQ(report["termination"]["type"], "FAILURE");
-  EXPECT_FALSE(has_non_finite_token(read_text(path("report.json"))));
+  EXPECT_FALSE(has_non_finite_token(read_bytes(path("report.json"))));
 }
 
 TEST_F(BaSolveTest, MissingInputFileIsAnIoError) {
@@ -426,11 +394,11 @@ TEST_F(BaSolveTest, MissingInputFlagIsBadInput) {
 
 TEST_F(BaSolveTest, RefusesToOverwriteItsInput) {
   const std::string scene = small_scene();
-  const std::string before = read_text(scene);
+  const std::string before = read_bytes(scene);
   const ProcessResult r = solve({"--input=" + scene, "--output=" + scene});
   EXPECT_EQ(r.exit_code, kExitBadInput);
   EXPECT_THAT(r.output, HasSubstr("overwrite"));
-  EXPECT_EQ(read_text(scene), before);
+  EXPECT_EQ(read_bytes(scene), before);
 }
 
 TEST_F(BaSolveTest, UnwritableOutputIsAnIoError) {

@@ -11,6 +11,8 @@
 
 #include "apps/app_common.h"
 #include "apps/process.h"
+#include "common/files.h"
+#include "common/json.h"
 #include "se3ba/io/bal_io.h"
 
 namespace se3ba {
@@ -18,31 +20,17 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using testing::read_json;
 
-class BalToolTest : public ::testing::Test {
+class BalToolTest : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("se3ba_bal_tool_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  BalToolTest() : ScratchDirTest("se3ba_bal_tool_") {}
 
   static ProcessResult tool(std::vector<std::string> args) {
     args.insert(args.begin(), SE3BA_BAL_TOOL);
     return run_process(args);
   }
-
-  fs::path dir_;
 };
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
 
 bool same_scene(const BalScene& a, const BalScene& b) {
   if (a.num_cameras() != b.num_cameras() || a.num_points() != b.num_points() ||

@@ -231,19 +231,19 @@ TEST(CovarianceTest, RefusesTooLargeProblemsAndUnknownCameras) {
   CovarianceOptions dense;
   dense.gauge = CovarianceGauge::kNullSpace;
   dense.max_dense_parameters = 100;
-  EXPECT_THROW(estimate_camera_covariances(scene, build(Parameterization::kSE3), dense),
+  EXPECT_THROW(estimate_camera_covariances_for_flags(scene, build(Parameterization::kSE3), dense),
                UsageError);
   CovarianceOptions sparse;
   sparse.max_sparse_parameters = 100;
-  EXPECT_THROW(estimate_camera_covariances(scene, build(Parameterization::kSE3), sparse),
+  EXPECT_THROW(estimate_camera_covariances_for_flags(scene, build(Parameterization::kSE3), sparse),
                UsageError);
   CovarianceOptions missing;
   missing.cameras = {7};
-  EXPECT_THROW(estimate_camera_covariances(scene, build(Parameterization::kSE3), missing),
+  EXPECT_THROW(estimate_camera_covariances_for_flags(scene, build(Parameterization::kSE3), missing),
                UsageError);
   BaProblem problem(scene, build(Parameterization::kSE3));
-  EXPECT_THROW(check_covariance_feasible(&problem, dense), UsageError);
-  EXPECT_NO_THROW(check_covariance_feasible(&problem, CovarianceOptions{}));
+  EXPECT_THROW(check_covariance_flags_feasible(&problem, dense), UsageError);
+  EXPECT_NO_THROW(check_covariance_flags_feasible(&problem, CovarianceOptions{}));
 }
 
 TEST(CovarianceTest, RankDeficientGaugeFixedProblemIsACovarianceError) {
@@ -269,7 +269,7 @@ TEST(CovarianceTest, ChooseGaugeFixingHoldsTheLongestTrackAlongItsLargestOffset)
   EXPECT_EQ(track[gauge.point], *std::max_element(track.begin(), track.end()));
   const Vec3 offset = scene.points[gauge.point] - bal_camera_center(scene.cameras[0]);
   EXPECT_EQ(std::abs(offset[gauge.coordinate]), offset.cwiseAbs().maxCoeff());
-  EXPECT_THROW(choose_gauge_fixing(BalScene{}), UsageError);
+  EXPECT_THROW(choose_gauge_fixing(BalScene{}), CovarianceRequestError);
 }
 
 TEST(CovarianceTest, JsonStatesGaugeFrameAndComponentOrder) {
@@ -288,7 +288,101 @@ TEST(CovarianceTest, JsonStatesGaugeFrameAndComponentOrder) {
               ::testing::HasSubstr(native_tangent_description(options)));
   EXPECT_EQ(parse_covariance_gauge("null_space"), CovarianceGauge::kNullSpace);
   EXPECT_EQ(to_string(CovarianceGauge::kFixFirstCamera), "fix_first_camera");
-  EXPECT_THROW(parse_covariance_gauge("none"), UsageError);
+  EXPECT_THROW(parse_covariance_gauge_flag("none"), UsageError);
+}
+
+TEST(CovarianceTest, FlagsGiveOptionsAndLibraryErrorsNameTheFlags) {
+  CovarianceFlags flags;
+  flags.gauge = "null_space";
+  flags.pixel_sigma = 0.7;
+  flags.cameras = "3, 1";
+  flags.max_cameras = 4;
+  flags.max_dense_parameters = 99;
+  const CovarianceOptions options = covariance_options_from_flags(flags, 3);
+  EXPECT_EQ(options.gauge, CovarianceGauge::kNullSpace);
+  EXPECT_EQ(options.pixel_sigma, 0.7);
+  EXPECT_EQ(options.cameras, (std::vector<int>{3, 1}));
+  EXPECT_EQ(options.max_cameras, 4);
+  EXPECT_EQ(options.max_dense_parameters, 99);
+  EXPECT_EQ(options.num_threads, 3);
+  const auto usage_message = [](const CovarianceFlags& f) {
+    try {
+      covariance_options_from_flags(f, 1);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no UsageError");
+  };
+  CovarianceFlags bad = flags;
+  bad.cameras = "1,x2";
+  EXPECT_EQ(usage_message(bad), "--covariance_cameras: 'x2' is not a camera index");
+  bad = flags;
+  bad.max_cameras = 0;
+  EXPECT_EQ(usage_message(bad), "--covariance_max_cameras must be >= 1");
+  bad = flags;
+  bad.gauge = "free";
+  EXPECT_EQ(
+      usage_message(bad),
+      "--covariance_gauge=free is not a valid value; expected fix_first_camera or null_space");
+
+  // The library's errors, worded as ba_solve always worded them.
+  using Reason = CovarianceRequestError::Reason;
+  const auto mapped = [](Reason reason, long long value, long long limit) {
+    return std::string(
+        covariance_usage_error(CovarianceRequestError(reason, "covariance: x", value, limit))
+            .what());
+  };
+  EXPECT_EQ(mapped(Reason::kPixelSigma, 0, 0), "--covariance_pixel_sigma must be > 0");
+  EXPECT_EQ(mapped(Reason::kMaxCameras, 0, 1), "--covariance_max_cameras must be >= 1");
+  EXPECT_EQ(mapped(Reason::kNoSuchCamera, 7, 5),
+            "--covariance_cameras: camera 7 does not exist (the scene has 5 cameras)");
+  EXPECT_EQ(mapped(Reason::kTooLargeForDense, 225, 100),
+            "--covariance_gauge=null_space needs a dense SVD of the Jacobian, and this problem has "
+            "225 free tangent parameters (> --covariance_max_dense_parameters=100); use "
+            "--covariance_gauge=fix_first_camera");
+  EXPECT_EQ(mapped(Reason::kTooLargeForSparse, 225, 100),
+            "covariance: the problem has 225 free tangent parameters (> "
+            "--covariance_max_sparse_parameters=100); refusing");
+  EXPECT_EQ(mapped(Reason::kEmptyScene, 0, 0), "covariance: x");
+
+  // Through the estimate: the same messages, and the restriction note names the flag.
+  const BalScene scene = tiny_scene(false);
+  CovarianceOptions missing;
+  missing.cameras = {7};
+  try {
+    estimate_camera_covariances_for_flags(scene, build(Parameterization::kSE3), missing);
+    ADD_FAILURE() << "no UsageError";
+  } catch (const UsageError& e) {
+    EXPECT_STREQ(e.what(),
+                 "--covariance_cameras: camera 7 does not exist (the scene has 5 cameras)");
+  }
+  CovarianceOptions few;
+  few.cameras = {4, 1, 3};
+  few.max_cameras = 2;
+  const CovarianceResult result =
+      estimate_camera_covariances_for_flags(scene, build(Parameterization::kSE3), few);
+  EXPECT_EQ(result.restriction_note,
+            "restricted to the first 2 of 3 requested cameras (--covariance_max_cameras=2)");
+}
+
+TEST(CovarianceTest, RankDeficientErrorSuggestsTheFlags) {
+  BalScene scene = tiny_scene(false);
+  std::vector<BalObservation> kept;
+  int seen_by_4 = 0;
+  for (const BalObservation& o : scene.observations) {
+    if (o.camera == 4 && ++seen_by_4 > 1) continue;
+    kept.push_back(o);
+  }
+  scene.observations = kept;
+  try {
+    estimate_camera_covariances_for_flags(scene, build(Parameterization::kSE3, false), {});
+    ADD_FAILURE() << "no CovarianceError";
+  } catch (const CovarianceError& e) {
+    EXPECT_STREQ(e.what(),
+                 "covariance: ceres::Covariance::Compute failed with SPARSE_QR (the gauge-fixed "
+                 "Jacobian is rank deficient: an unconstrained camera or point, or nearly "
+                 "unobservable intrinsics; try --fix_intrinsics or --covariance_gauge=null_space)");
+  }
 }
 
 }  // namespace

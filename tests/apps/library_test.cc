@@ -6,11 +6,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "apps/app_common.h"
 #include "apps/compare.h"
@@ -18,6 +21,8 @@
 #include "apps/process.h"
 #include "apps/solve_run.h"
 #include "apps/solver_flags.h"
+#include "common/files.h"
+#include "common/json.h"
 
 DECLARE_string(linear_solver);
 DECLARE_string(preconditioner);
@@ -35,28 +40,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("se3ba_apps_lib_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  ~TempDir() { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
- private:
-  fs::path dir_;
-};
+constexpr char kScratchPrefix[] = "se3ba_apps_lib_";
 
 TEST(SolverFlagsTest, DefaultLinearSolverIsChosenByTheNumberOfCameras) {
   gflags::FlagSaver saver;
@@ -155,7 +139,7 @@ TEST(AppCommonTest, SplitListTrimsAndDropsEmptyItems) {
 }
 
 TEST(AppCommonTest, SameFileGuardComparesCanonicalPaths) {
-  TempDir dir;
+  const testing::ScratchDir dir(kScratchPrefix);
   { std::ofstream(dir.path("in.txt")) << "x"; }
   EXPECT_THROW(check_not_same_file(dir.path("in.txt"), dir.path("./in.txt"), "output"), UsageError);
   EXPECT_NO_THROW(check_not_same_file(dir.path("in.txt"), dir.path("out.txt"), "output"));
@@ -192,16 +176,16 @@ TEST(AppCommonTest, RunToolMapsExceptionsToExitCodes) {
 }
 
 TEST(AppCommonTest, ReadProgressOnlyForLargeFiles) {
-  TempDir dir;
+  const testing::ScratchDir dir(kScratchPrefix);
   { std::ofstream(dir.path("f.txt")) << std::string(100, 'x'); }
   EXPECT_FALSE(make_read_progress(dir.path("f.txt")));
   EXPECT_TRUE(make_read_progress(dir.path("f.txt"), 10));
 }
 
 TEST(AppCommonTest, WriteJsonFileWritesNullForNonFinite) {
-  TempDir dir;
+  const testing::ScratchDir dir(kScratchPrefix);
   write_json_file(dir.path("a.json"), {{"x", 1.5}, {"y", finite_or_null(std::nan(""))}});
-  const nlohmann::json back = nlohmann::json::parse(read_text(dir.path("a.json")));
+  const nlohmann::json back = testing::read_json(dir.path("a.json"));
   EXPECT_EQ(back["x"], 1.5);
   EXPECT_TRUE(back["y"].is_null());
   EXPECT_THROW(write_json_file(dir.path("no/dir/a.json"), {}), FileIoError);
@@ -221,11 +205,11 @@ std::vector<TraceRow> make_trace(const std::vector<std::pair<double, bool>>& cos
 }
 
 TEST(TraceTest, CsvHasOneRowPerIterationAndNoNonFiniteNumber) {
-  TempDir dir;
+  const testing::ScratchDir dir(kScratchPrefix);
   std::vector<TraceRow> trace = make_trace({{10, false}, {5, true}});
   trace[1].trust_region_radius = std::numeric_limits<double>::infinity();
   write_trace_csv(dir.path("t.csv"), {{"a", &trace}, {"b", &trace}}, "run");
-  const std::string csv = read_text(dir.path("t.csv"));
+  const std::string csv = testing::read_bytes(dir.path("t.csv"));
   EXPECT_EQ(csv.rfind("run,iteration,cost,", 0), 0u);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
   EXPECT_THAT(csv, HasSubstr("b,1,5,"));
@@ -305,9 +289,9 @@ TEST(CompareTest, GnuplotScriptPlotsEveryRunOnLogScales) {
 
 TEST(CompareTest, RenderPlotWritesAnSvgWhenGnuplotIsThere) {
   if (find_executable("gnuplot").empty()) GTEST_SKIP() << "gnuplot not installed";
-  TempDir dir;
+  const testing::ScratchDir dir(kScratchPrefix);
   render_plot("gnuplot", {fake_run("se3", 1.0)}, "iteration", "t", dir.path("p.svg"));
-  EXPECT_THAT(read_text(dir.path("p.svg")), HasSubstr("<svg"));
+  EXPECT_THAT(testing::read_bytes(dir.path("p.svg")), HasSubstr("<svg"));
   EXPECT_THROW(render_plot("false", {fake_run("se3", 1.0)}, "iteration", "t", dir.path("q.svg")),
                FileIoError);
   EXPECT_FALSE(fs::exists(dir.path("q.svg")));
@@ -322,6 +306,52 @@ TEST(ProcessTest, RunsAndCapturesOutputAndStatus) {
   EXPECT_EQ(run_process({"/nonexistent/program"}).exit_code, -1);
   EXPECT_FALSE(find_executable("sh").empty());
   EXPECT_TRUE(find_executable("se3ba-no-such-program").empty());
+}
+
+TEST(ProcessTest, KillsAtTheTimeoutAndInterruptsOnTheMarker) {
+  ProcessOptions slow;
+  slow.timeout_s = 0.2;
+  const ProcessResult killed = run_process({"sleep", "30"}, slow);
+  EXPECT_TRUE(killed.timed_out);
+  EXPECT_EQ(killed.signal, SIGKILL);
+  EXPECT_EQ(killed.exit_code, 128 + SIGKILL);
+  ProcessOptions marked;
+  marked.timeout_s = 30;
+  marked.interrupt_after = "ready";
+  const ProcessResult r = run_process(
+      {"sh", "-c", "trap 'echo got it; exit 7' INT; echo ready; while :; do sleep 0.01; done"},
+      marked);
+  EXPECT_FALSE(r.timed_out);
+  EXPECT_EQ(r.interrupts_sent, 1);
+  EXPECT_EQ(r.exit_code, 7) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("got it"));
+}
+
+TEST(ProcessTest, ReturnsWhenTheChildExitsThoughItsOutputStaysOpen) {
+  // The background sleep keeps the output pipe open for 10 s after sh has exited.
+  const auto start = std::chrono::steady_clock::now();
+  const ProcessResult r = run_process({"sh", "-c", "(sleep 10 &); echo done; exit 2"});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 8.0);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "done\n");
+}
+
+TEST(ProcessTest, RunsAFunctionInAChild) {
+  const ProcessResult r = run_in_child([] {
+    std::printf("from the child\n");
+    return 4;
+  });
+  EXPECT_EQ(r.exit_code, 4);
+  EXPECT_EQ(r.output, "from the child\n");
+  EXPECT_GT(r.max_rss_kb, 0);
+  const ProcessResult thrown = run_in_child([]() -> int { throw std::runtime_error("no"); });
+  EXPECT_EQ(thrown.exit_code, kChildUncaught);
+  EXPECT_THAT(thrown.output, HasSubstr("uncaught no"));
+  if (terminal_available()) {  // a terminal's "\r\n" arrives as "\n"
+    ProcessOptions terminal;
+    terminal.terminal = true;
+    EXPECT_EQ(run_process({"sh", "-c", "echo a; echo b"}, terminal).output, "a\nb\n");
+  }
 }
 
 }  // namespace

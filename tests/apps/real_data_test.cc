@@ -2,14 +2,13 @@
 // 0.1% of the angle_axis_autodiff baseline (Ceres' own bundle_adjuster formulation) with the
 // same options. Skips when ../shared/data/bal is absent.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
 
 #include "apps/app_common.h"
 #include "apps/process.h"
+#include "common/files.h"
+#include "common/json.h"
 
 namespace se3ba {
 namespace {
@@ -19,20 +18,17 @@ namespace fs = std::filesystem;
 TEST(RealDataTest, DefaultsMatchTheAngleAxisBaselineOnLadybug49) {
   const std::string input = std::string(SE3BA_SHARED_BAL_DIR) + "/problem-49-7776-pre.txt";
   if (!fs::exists(input)) GTEST_SKIP() << input << " not present";
-  const fs::path dir = fs::temp_directory_path() / ("se3ba_real_" + std::to_string(getpid()));
-  fs::create_directories(dir);
+  const testing::ScratchDir dir("se3ba_real_");
   const auto solve = [&](const std::string& name, std::vector<std::string> extra) {
     std::vector<std::string> args = {SE3BA_BA_SOLVE, "--input=" + input, "--progress=false",
-                                     "--report=" + (dir / (name + ".json")).string()};
+                                     "--report=" + dir.path(name + ".json")};
     args.insert(args.end(), extra.begin(), extra.end());
     const ProcessResult r = run_process(args);
     EXPECT_EQ(r.exit_code, kExitOk) << r.output;
-    std::ifstream in(dir / (name + ".json"));
-    return nlohmann::json::parse(in);
+    return testing::read_json(dir.path(name + ".json"));
   };
   const nlohmann::json se3 = solve("se3", {});
   const nlohmann::json baseline = solve("baseline", {"--parameterization=angle_axis_autodiff"});
-  fs::remove_all(dir);
   const double a = se3["final_cost"].get<double>();
   const double b = baseline["final_cost"].get<double>();
   EXPECT_LT(a, se3["initial_cost"].get<double>());

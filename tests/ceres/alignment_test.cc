@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/numeric_diff.h"
+#include "common/solver.h"
 #include "se3ba/ceres/manifolds.h"
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/core/quaternion.h"
@@ -137,12 +138,8 @@ TEST_P(AlignmentTest, ConvergesToExactPoseFrom90DegreeError) {
     }
     problem.SetManifold(x.data(), make_se3_manifold(storage, side).release());
 
-    ceres::Solver::Options options;
-    options.linear_solver_type = ceres::DENSE_QR;
-    options.max_num_iterations = 100;
-    options.function_tolerance = 1e-16;
-    options.gradient_tolerance = 1e-16;
-    options.parameter_tolerance = 1e-16;
+    const ceres::Solver::Options options =
+        testing::tight_solver_options(ceres::DENSE_QR, 100, 1e-16, 1e-16, 1e-16);
     ceres::Solver::Summary summary;
     ceres::Solve(options, &problem, &summary);
 

@@ -21,16 +21,9 @@
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/core/quaternion.h"
 
-namespace se3ba {
+// In the helpers' namespace (tests/common): they need no using-declarations.
+namespace se3ba::testing {
 namespace {
-
-using testing::central_diff;
-using testing::jet_jacobian;
-using testing::kSeed;
-using testing::random_quat;
-using testing::random_vec3;
-using testing::relative_error;
-using testing::str;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -298,20 +291,14 @@ TYPED_TEST(Se3ManifoldTest, PlusJacobianMatchesCentralDifferencesAndJets) {
     const Sample s = random_sample(rng, i);
     const auto x = this->ambient(s);
     const Eigen::Matrix<double, N, 6> J_x_eps = this->plus_jacobian(x);
-    const auto J_numeric =
-        central_diff<N, 6>([&](const Vec6& e) { return this->plus(x, e); }, Vec6::Zero().eval());
-    const auto J_jet = jet_jacobian<N, 6>(
-        [&](const auto& e) {
-          using T = typename std::decay_t<decltype(e)>::Scalar;
-          return reference_plus_ambient<St, S, T>(s.q, s.t, e);
-        },
-        Vec6::Zero().eval());
-    ASSERT_LT(relative_error(J_x_eps, J_numeric), 1e-8) << "x = " << str(x) << "\nJ\n"
-                                                        << J_x_eps << "\nnumeric\n"
-                                                        << J_numeric;
-    ASSERT_LT(relative_error(J_x_eps, J_jet), 1e-14) << "x = " << str(x) << "\nJ\n"
-                                                     << J_x_eps << "\njet\n"
-                                                     << J_jet;
+    const auto plus = [&](const Vec6& e) { return this->plus(x, e); };
+    const auto reference = [&](const auto& e) {
+      using T = typename std::decay_t<decltype(e)>::Scalar;
+      return reference_plus_ambient<St, S, T>(s.q, s.t, e);
+    };
+    ASSERT_TRUE(
+        testing::matches_both_oracles(J_x_eps, plus, reference, Vec6(Vec6::Zero()), 1e-8, 1e-14))
+        << "x = " << str(x);
   }
 }
 
@@ -544,4 +531,4 @@ TEST(Se3Manifold, MakeSe3ManifoldRejectsUnknownStorage) {
 }
 
 }  // namespace
-}  // namespace se3ba
+}  // namespace se3ba::testing

@@ -1,5 +1,6 @@
 // gtest assertion helpers shared by the tests: relative-error matchers that print both
-// matrices on failure, and a full-precision one-line form of a vector or matrix.
+// matrices on failure, an analytic Jacobian against both oracles (central differences and Jet
+// autodiff), and a full-precision one-line form of a vector or matrix.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -50,6 +51,37 @@ std::string matrix_str(const Eigen::MatrixBase<Derived>& m) {
   os.precision(17);
   os << m;
   return os.str();
+}
+
+// The analytic Jacobian J (M×N) of f: R^N → R^M at x against both oracles: central differences
+// of f_central (relative_error(J, ·) <= central_tol) and Jet autodiff of f_jet (<= jet_tol). On
+// failure prints x, J, both oracles' Jacobians and both errors.
+template <typename D, typename FCentral, typename FJet, int N>
+::testing::AssertionResult matches_both_oracles(const Eigen::MatrixBase<D>& J, FCentral&& f_central,
+                                                FJet&& f_jet, const Eigen::Matrix<double, N, 1>& x,
+                                                double central_tol, double jet_tol) {
+  constexpr int M = D::RowsAtCompileTime;
+  static_assert(D::ColsAtCompileTime == N, "J must have one column per input");
+  const Eigen::Matrix<double, M, N> J_central = central_diff<M, N>(f_central, x);
+  const Eigen::Matrix<double, M, N> J_jet = jet_jacobian<M, N>(f_jet, x);
+  const double err_central = relative_error(J, J_central);
+  const double err_jet = relative_error(J, J_jet);
+  if (err_central <= central_tol && err_jet <= jet_tol) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << "relative error vs central differences " << err_central << " (tolerance " << central_tol
+         << "), vs Jet " << err_jet << " (tolerance " << jet_tol << ")\nx = " << str(x)
+         << "\nanalytic:\n"
+         << matrix_str(J) << "\ncentral differences:\n"
+         << matrix_str(J_central) << "\nJet:\n"
+         << matrix_str(J_jet);
+}
+
+// The same with one function, generic in the scalar, for both oracles.
+template <typename D, typename F, int N>
+::testing::AssertionResult matches_both_oracles(const Eigen::MatrixBase<D>& J, F&& f,
+                                                const Eigen::Matrix<double, N, 1>& x,
+                                                double central_tol, double jet_tol) {
+  return matches_both_oracles(J, f, f, x, central_tol, jet_tol);
 }
 
 }  // namespace se3ba::testing

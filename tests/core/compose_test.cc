@@ -13,18 +13,9 @@
 #include "common/random_poses.h"
 #include "se3ba/core/conversions.h"
 
-namespace se3ba {
+// In the helpers' namespace (tests/common): they need no using-declarations.
+namespace se3ba::testing {
 namespace {
-
-using testing::central_diff;
-using testing::close;
-using testing::jet_jacobian;
-using testing::kSeed;
-using testing::random_quat;
-using testing::random_vec3;
-using testing::random_ypr_pose;
-using testing::relative_error;
-using testing::str;
 
 constexpr int kTrials = 200;
 constexpr double kCentralTol = 1e-7;
@@ -96,8 +87,7 @@ TEST(ComposeTest, ComposePointYprJacobiansMatchCentralDiffAndJets) {
     compose_point(PoseYPR(x.head<6>()), Vec3(x.tail<3>()), &J_p, &J_a);
     Mat<3, 9> J;
     J << J_p, J_a;
-    ASSERT_TRUE(close(J, (central_diff<3, 9>(f, x)), kCentralTol, "central " + str(x)));
-    ASSERT_TRUE(close(J, (jet_jacobian<3, 9>(f, x)), kJetTol, "jet " + str(x)));
+    ASSERT_TRUE(matches_both_oracles(J, f, x, kCentralTol, kJetTol));
   }
 }
 
@@ -141,8 +131,7 @@ TEST(ComposeTest, ComposePointQuatJacobiansMatchCentralDiffAndJetsForNonUnitQuat
                       1e-14, str(x)));
     Mat<3, 10> J;
     J << J_p, J_a;
-    ASSERT_TRUE(close(J, (central_diff<3, 10>(f, x)), kCentralTol, "central " + str(x)));
-    ASSERT_TRUE(close(J, (jet_jacobian<3, 10>(f, x)), kJetTol, "jet " + str(x)));
+    ASSERT_TRUE(matches_both_oracles(J, f, x, kCentralTol, kJetTol));
   }
 }
 
@@ -198,8 +187,7 @@ TEST(ComposeTest, InverseComposePointYprJacobiansMatchCentralDiffAndJets) {
     inverse_compose_point(Vec3(x.head<3>()), PoseYPR(x.tail<6>()), &J_a, &J_p);
     Mat<3, 9> J;
     J << J_a, J_p;
-    ASSERT_TRUE(close(J, (central_diff<3, 9>(f, x)), kCentralTol, "central " + str(x)));
-    ASSERT_TRUE(close(J, (jet_jacobian<3, 9>(f, x)), kJetTol, "jet " + str(x)));
+    ASSERT_TRUE(matches_both_oracles(J, f, x, kCentralTol, kJetTol));
   }
 }
 
@@ -218,8 +206,7 @@ TEST(ComposeTest, InverseComposePointQuatJacobiansMatchCentralDiffAndJetsForNonU
     inverse_compose_point(Vec3(x.head<3>()), PoseQuat(x.tail<7>()), &J_a, &J_p);
     Mat<3, 10> J;
     J << J_a, J_p;
-    ASSERT_TRUE(close(J, (central_diff<3, 10>(f, x)), kCentralTol, "central " + str(x)));
-    ASSERT_TRUE(close(J, (jet_jacobian<3, 10>(f, x)), kJetTol, "jet " + str(x)));
+    ASSERT_TRUE(matches_both_oracles(J, f, x, kCentralTol, kJetTol));
   }
 }
 
@@ -323,8 +310,7 @@ TEST(ComposeTest, ComposeYprJacobiansMatchCentralDiffAndJets) {
     ++tested;
     Mat<6, 12> J;
     J << J_1, J_2;
-    ASSERT_TRUE(close(J, (central_diff<6, 12>(f, x)), kCentralTol, "central " + str(x)));
-    ASSERT_TRUE(close(J, (jet_jacobian<6, 12>(f, x)), kJetTol, "jet " + str(x)));
+    ASSERT_TRUE(matches_both_oracles(J, f, x, kCentralTol, kJetTol));
   }
   EXPECT_GT(tested, kTrials * 9 / 10);
 }
@@ -349,8 +335,7 @@ TEST(ComposeTest, ComposeQuatJacobiansMatchCentralDiffAndJetsIncludingSignFlips)
     compose(PoseQuat(x.head<7>()), PoseQuat(x.tail<7>()), &J_1, &J_2);
     Mat<7, 14> J;
     J << J_1, J_2;
-    ASSERT_TRUE(close(J, (central_diff<7, 14>(f, x)), kCentralTol, "central " + str(x)));
-    ASSERT_TRUE(close(J, (jet_jacobian<7, 14>(f, x)), kJetTol, "jet " + str(x)));
+    ASSERT_TRUE(matches_both_oracles(J, f, x, kCentralTol, kJetTol));
   }
   EXPECT_GT(flips, kTrials / 4);
 }
@@ -448,8 +433,7 @@ TEST(ComposeTest, InverseYprJacobianMatchesCentralDiffAndJets) {
     const PoseYPR out = inverse(p, &J);
     if (!smooth_ypr(out.tail<3>())) continue;
     ++tested;
-    ASSERT_TRUE(close(J, (central_diff<6, 6>(f, p)), kCentralTol, "central " + str(p)));
-    ASSERT_TRUE(close(J, (jet_jacobian<6, 6>(f, p)), kJetTol, "jet " + str(p)));
+    ASSERT_TRUE(matches_both_oracles(J, f, p, kCentralTol, kJetTol));
   }
   EXPECT_GT(tested, kTrials * 9 / 10);
 }
@@ -464,8 +448,7 @@ TEST(ComposeTest, InverseQuatJacobianMatchesCentralDiffAndJetsIncludingSignFlips
     flips += p[3] < 0;  // conj keeps qr: the result flips exactly when the input has qr < 0
     Mat7 J;
     inverse(p, &J);
-    ASSERT_TRUE(close(J, (central_diff<7, 7>(f, p)), kCentralTol, "central " + str(p)));
-    ASSERT_TRUE(close(J, (jet_jacobian<7, 7>(f, p)), kJetTol, "jet " + str(p)));
+    ASSERT_TRUE(matches_both_oracles(J, f, p, kCentralTol, kJetTol));
   }
   EXPECT_GT(flips, kTrials / 4);
 }
@@ -485,4 +468,4 @@ TEST(ComposeTest, JacobianPointersMayBeNull) {
 }
 
 }  // namespace
-}  // namespace se3ba
+}  // namespace se3ba::testing

@@ -15,19 +15,9 @@
 #include "common/random_poses.h"
 #include "se3ba/core/errors.h"
 
-namespace se3ba {
+// In the helpers' namespace (tests/common): they need no using-declarations.
+namespace se3ba::testing {
 namespace {
-
-using testing::central_diff;
-using testing::close;
-using testing::jet_jacobian;
-using testing::kSeed;
-using testing::random_nonunit_quat;
-using testing::random_quat;
-using testing::random_vec3;
-using testing::random_ypr_pose;
-using testing::relative_error;
-using testing::str;
 
 constexpr int kTrials = 200;
 constexpr double kCentralTol = 1e-7;
@@ -91,8 +81,7 @@ TEST(ConversionsTest, YprToRotationDerivativesMatchCentralDiffAndJets) {
     Mat<9, 3> J;
     J << Eigen::Map<Vec<9>>(dy.data()), Eigen::Map<Vec<9>>(dp.data()),
         Eigen::Map<Vec<9>>(dr.data());
-    ASSERT_TRUE(close(J, (central_diff<9, 3>(f, ypr)), kCentralTol, str(ypr)));
-    ASSERT_TRUE(close(J, (jet_jacobian<9, 3>(f, ypr)), kJetTol, str(ypr)));
+    ASSERT_TRUE(matches_both_oracles(J, f, ypr, kCentralTol, kJetTol));
   }
 }
 
@@ -121,8 +110,7 @@ TEST(ConversionsTest, ToQuatJacobianMatchesCentralDiffAndJetsIncludingSignFlips)
     flips += raw[0] < 0;
     Mat<7, 6> J;
     to_quat(p, &J);
-    ASSERT_TRUE(close(J, (central_diff<7, 6>(f, p)), kCentralTol, "central " + str(p)));
-    ASSERT_TRUE(close(J, (jet_jacobian<7, 6>(f, p)), kJetTol, "jet " + str(p)));
+    ASSERT_TRUE(matches_both_oracles(J, f, p, kCentralTol, kJetTol));
   }
   EXPECT_GT(flips, 10);  // the flip branch was exercised
 }
@@ -459,4 +447,4 @@ TEST(ConversionsTest, CheckedPoseMatrixAcceptsRotationsAndRejectsBadMatrices) {
 }
 
 }  // namespace
-}  // namespace se3ba
+}  // namespace se3ba::testing

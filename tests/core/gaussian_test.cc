@@ -23,6 +23,7 @@
 #include <random>
 #include <sstream>
 
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
 #include "se3ba/core/compose.h"
 #include "se3ba/core/conversions.h"
@@ -33,7 +34,6 @@ namespace se3ba {
 namespace {
 
 using testing::central_diff;
-using testing::jet_jacobian;
 using testing::kSeed;
 using testing::random_vec3;
 
@@ -543,21 +543,20 @@ TEST(GaussianTest, DQuatPoseDEpsMatchesCentralDifferencesAndJets) {
   for (int trial = 0; trial < 20; ++trial) {
     const PoseMat T = random_pose_matrix(rng);
     const Mat<7, 6> J = d_quat_pose_d_eps(T);
-    const Mat<7, 6> J_num = central_diff<7, 6>(
-        [&](const Vec6& eps) { return to_quat(exp_times(eps, T)); }, Vec6::Zero());
-    ASSERT_LT(testing::relative_error(J, J_num), 1e-7) << "T =\n" << T;
-    const Mat<7, 6> J_jet = jet_jacobian<7, 6>(
-        [&](const auto& eps) {
-          using JetT = typename std::decay_t<decltype(eps)>::Scalar;
-          const PoseMatT<JetT> Tj = T.cast<JetT>();
-          const PoseMatT<JetT> E = se3_exp(Vec6T<JetT>(eps));
-          PoseMatT<JetT> out;
-          out.template leftCols<3>() = E.template leftCols<3>() * Tj.template leftCols<3>();
-          out.col(3) = E.template leftCols<3>() * Tj.col(3) + E.col(3);
-          return Vec7T<JetT>(to_quat(out));
-        },
-        Vec6::Zero());
-    ASSERT_LT(testing::relative_error(J, J_jet), 1e-12) << "T =\n" << T;
+    const auto library = [&](const Vec6& eps) { return to_quat(exp_times(eps, T)); };
+    const auto written_out = [&](const auto& eps) {
+      using JetT = typename std::decay_t<decltype(eps)>::Scalar;
+      const PoseMatT<JetT> Tj = T.cast<JetT>();
+      const PoseMatT<JetT> E = se3_exp(Vec6T<JetT>(eps));
+      PoseMatT<JetT> out;
+      out.template leftCols<3>() = E.template leftCols<3>() * Tj.template leftCols<3>();
+      out.col(3) = E.template leftCols<3>() * Tj.col(3) + E.col(3);
+      return Vec7T<JetT>(to_quat(out));
+    };
+    ASSERT_TRUE(
+        testing::matches_both_oracles(J, library, written_out, Vec6(Vec6::Zero()), 1e-7, 1e-12))
+        << "T =\n"
+        << T;
   }
 }
 

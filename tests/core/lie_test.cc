@@ -15,17 +15,9 @@
 #include "common/numeric_diff.h"
 #include "common/random_poses.h"
 
-namespace se3ba {
+// In the helpers' namespace (tests/common): they need no using-declarations.
+namespace se3ba::testing {
 namespace {
-
-using testing::central_diff;
-using testing::jet_jacobian;
-using testing::kSeed;
-using testing::near;
-using testing::random_quat;
-using testing::random_vec3;
-using testing::relative_error;
-using testing::to_4x4;
 
 constexpr int kTrials = 100;
 constexpr double kPi = 3.14159265358979323846;
@@ -75,6 +67,59 @@ const std::vector<double>& special_angles() {
   static const std::vector<double> angles = {0.0, 1e-12,     1e-9, 1e-8,      1e-6, 1e-4, 1e-2,
                                              0.1, 0.4999999, 0.5,  0.5000001, 1.5,  2.5,  3.0};
   return angles;
+}
+
+// special_angles() about random axes, then kTrials rotation vectors with |ω| uniform in [0, hi).
+std::vector<Vec3> so3_points(std::mt19937& rng, double hi) {
+  std::vector<Vec3> points;
+  for (double angle : special_angles()) points.push_back(angle * random_unit(rng));
+  for (int i = 0; i < kTrials; ++i) points.push_back(random_rotvec(rng, 0.0, hi));
+  return points;
+}
+
+// Twists [ρ; ω]: special_angles() about random axes with random ρ, then kTrials random twists
+// with |ω| in [0, hi).
+std::vector<Vec6> se3_points(std::mt19937& rng, double hi) {
+  std::vector<Vec6> points;
+  for (double angle : special_angles()) {
+    Vec6 v;
+    v << random_vec3(rng, 2.0), angle * random_unit(rng);
+    points.push_back(v);
+  }
+  for (int i = 0; i < kTrials; ++i) points.push_back(random_twist(rng, 0.0, hi));
+  return points;
+}
+
+const Vec3 kZero3 = Vec3::Zero();
+const Vec6 kZero6 = Vec6::Zero();
+
+enum class Side { kLeft, kRight };
+
+// δ ↦ log(exp(ω + δ)·exp(ω)ᵀ) (left) or log(exp(ω)ᵀ·exp(ω + δ)) (right): its derivative at
+// δ = 0 is J_l(ω) or J_r(ω).
+auto so3_log_exp_delta(const Vec3& w, Side side) {
+  return [w, side](const auto& d) {
+    using S = typename std::decay_t<decltype(d)>::Scalar;
+    const Vec3T<S> wd = w.cast<S>() + d;
+    if (side == Side::kLeft) {
+      return Vec3T<S>(so3_log<S>(Mat3T<S>(so3_exp<S>(wd) * so3_exp(w).transpose().cast<S>())));
+    }
+    return Vec3T<S>(so3_log<S>(Mat3T<S>(so3_exp(w).transpose().cast<S>() * so3_exp<S>(wd))));
+  };
+}
+
+// δ ↦ log(exp(v + δ)·exp(v)⁻¹) (left) or log(exp(v)⁻¹·exp(v + δ)) (right): its derivative at
+// δ = 0 is J_l(v) or J_r(v).
+auto se3_log_exp_delta(const Vec6& v, Side side) {
+  const PoseMat T_inv = inv(se3_exp(v));
+  return [v, T_inv, side](const auto& d) {
+    using S = typename std::decay_t<decltype(d)>::Scalar;
+    const Vec6T<S> vd = v.cast<S>() + d;
+    if (side == Side::kLeft) {
+      return Vec6T<S>(se3_log<S>(mul<S>(se3_exp<S>(vd), T_inv.cast<S>())));
+    }
+    return Vec6T<S>(se3_log<S>(mul<S>(T_inv.cast<S>(), se3_exp<S>(vd))));
+  };
 }
 
 // ---------------------------------------------------------------- hat / vee
@@ -232,9 +277,7 @@ TEST(So3Log, JetDerivativeMatchesCentralDiffInEveryRegime) {
   // f(δ) = log(exp(δ)·R0): the Jet flows through both exp and log; at δ = 0 it equals
   // J_l(log R0)⁻¹ [Sola18, App. B], a third, analytic oracle.
   std::mt19937 rng(kSeed);
-  std::vector<Vec3> points;
-  for (double angle : special_angles()) points.push_back(angle * random_unit(rng));
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_rotvec(rng, 0.0, kPi - 0.01));
+  const std::vector<Vec3> points = so3_points(rng, kPi - 0.01);
   for (const Vec3& w0 : points) {
     const Mat3 R0 = so3_exp(w0);
     auto f = [&](const auto& d) {
@@ -287,38 +330,20 @@ TEST(So3Exp, JetDerivativeMatchesCentralDiff) {
 TEST(So3LeftJacobian, MatchesDerivativeOfLogExp) {
   // J_l(ω) = d/dδ log(exp(ω + δ)·exp(ω)ᵀ) at δ = 0
   std::mt19937 rng(kSeed);
-  std::vector<Vec3> points;
-  for (double angle : special_angles()) points.push_back(angle * random_unit(rng));
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_rotvec(rng, 0.0, kPi - 0.01));
-  for (const Vec3& w : points) {
-    auto f = [&](const auto& d) {
-      using S = typename std::decay_t<decltype(d)>::Scalar;
-      const Vec3T<S> wd = w.cast<S>() + d;
-      return Vec3T<S>(so3_log<S>(Mat3T<S>(so3_exp<S>(wd) * so3_exp(w).transpose().cast<S>())));
-    };
-    const Vec3 zero = Vec3::Zero();
-    const Mat3 J = so3_left_jacobian(w);
-    ASSERT_TRUE(near(J, central_diff<3, 3>(f, zero), 1e-7)) << "w = " << w.transpose();
-    ASSERT_TRUE(near(J, jet_jacobian<3, 3>(f, zero), 1e-12)) << "w = " << w.transpose();
+  for (const Vec3& w : so3_points(rng, kPi - 0.01)) {
+    ASSERT_TRUE(matches_both_oracles(so3_left_jacobian(w), so3_log_exp_delta(w, Side::kLeft),
+                                     kZero3, 1e-7, 1e-12))
+        << "w = " << w.transpose();
   }
 }
 
 TEST(So3RightJacobian, MatchesDerivativeOfLogExp) {
   // J_r(ω) = d/dδ log(exp(ω)ᵀ·exp(ω + δ)) at δ = 0
   std::mt19937 rng(kSeed);
-  std::vector<Vec3> points;
-  for (double angle : special_angles()) points.push_back(angle * random_unit(rng));
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_rotvec(rng, 0.0, kPi - 0.01));
-  for (const Vec3& w : points) {
-    auto f = [&](const auto& d) {
-      using S = typename std::decay_t<decltype(d)>::Scalar;
-      const Vec3T<S> wd = w.cast<S>() + d;
-      return Vec3T<S>(so3_log<S>(Mat3T<S>(so3_exp(w).transpose().cast<S>() * so3_exp<S>(wd))));
-    };
-    const Vec3 zero = Vec3::Zero();
-    const Mat3 J = so3_right_jacobian(w);
-    ASSERT_TRUE(near(J, central_diff<3, 3>(f, zero), 1e-7)) << "w = " << w.transpose();
-    ASSERT_TRUE(near(J, jet_jacobian<3, 3>(f, zero), 1e-12)) << "w = " << w.transpose();
+  for (const Vec3& w : so3_points(rng, kPi - 0.01)) {
+    ASSERT_TRUE(matches_both_oracles(so3_right_jacobian(w), so3_log_exp_delta(w, Side::kRight),
+                                     kZero3, 1e-7, 1e-12))
+        << "w = " << w.transpose();
   }
 }
 
@@ -342,9 +367,7 @@ TEST(So3Jacobians, InversesAreInverses) {
 TEST(So3Jacobians, JetDerivativeMatchesCentralDiff) {
   // The coefficients are Jet-differentiable in every regime (also across the Taylor threshold).
   std::mt19937 rng(kSeed);
-  std::vector<Vec3> points;
-  for (double angle : special_angles()) points.push_back(angle * random_unit(rng));
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_rotvec(rng, 0.0, kPi));
+  const std::vector<Vec3> points = so3_points(rng, kPi);
   auto flatten = [](const auto& M) {
     using S = typename std::decay_t<decltype(M)>::Scalar;
     return VecT<S, 9>(Eigen::Map<const VecT<S, 9>>(M.data()));
@@ -401,13 +424,7 @@ TEST(So3Jacobians, ContinuousAcrossTaylorThreshold) {
 
 TEST(Se3Exp, MatchesMatrixExponential) {
   std::mt19937 rng(kSeed);
-  std::vector<Vec6> points;
-  for (double angle : special_angles()) {
-    Vec6 v;
-    v << random_vec3(rng, 2.0), angle * random_unit(rng);
-    points.push_back(v);
-  }
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_twist(rng, 0.0, 4.0));
+  const std::vector<Vec6> points = se3_points(rng, 4.0);
   for (const Vec6& v : points) {
     const Mat4 T_ref = hat_se3(v).exp();
     ASSERT_TRUE(near(to_4x4(se3_exp(v)), T_ref, 1e-13)) << "v = " << v.transpose();
@@ -434,13 +451,7 @@ TEST(Se3Exp, JetDerivativeIsCorrectAtZero) {
 
 TEST(Se3Log, LogOfExpIsIdentityBelowPi) {
   std::mt19937 rng(kSeed);
-  std::vector<Vec6> points;
-  for (double angle : special_angles()) {
-    Vec6 v;
-    v << random_vec3(rng, 2.0), angle * random_unit(rng);
-    points.push_back(v);
-  }
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_twist(rng, 0.0, kPi - 1e-3));
+  const std::vector<Vec6> points = se3_points(rng, kPi - 1e-3);
   for (const Vec6& v : points) {
     ASSERT_TRUE(near(se3_log(se3_exp(v)), v, 1e-13)) << "v = " << v.transpose();
   }
@@ -473,13 +484,7 @@ TEST(Se3Log, NearAndAtPiHasNoNanAndRoundTrips) {
 TEST(Se3Log, JetDerivativeMatchesCentralDiff) {
   // f(δ) = log(exp(δ)·T0) = J_l(log T0)⁻¹·δ + O(δ²)   [Barfoot17, §7.1.5]
   std::mt19937 rng(kSeed);
-  std::vector<Vec6> points;
-  for (double angle : special_angles()) {
-    Vec6 v;
-    v << random_vec3(rng, 2.0), angle * random_unit(rng);
-    points.push_back(v);
-  }
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_twist(rng));
+  const std::vector<Vec6> points = se3_points(rng, kPi - 0.1);
   for (const Vec6& v0 : points) {
     const PoseMat T0 = se3_exp(v0);
     auto f = [&](const auto& d) {
@@ -498,60 +503,26 @@ TEST(Se3Log, JetDerivativeMatchesCentralDiff) {
 TEST(Se3LeftJacobian, MatchesDerivativeOfLogExp) {
   // J_l(v) = d/dδ log(exp(v + δ)·exp(v)⁻¹) at δ = 0
   std::mt19937 rng(kSeed);
-  std::vector<Vec6> points;
-  for (double angle : special_angles()) {
-    Vec6 v;
-    v << random_vec3(rng, 2.0), angle * random_unit(rng);
-    points.push_back(v);
-  }
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_twist(rng));
-  for (const Vec6& v : points) {
-    const PoseMat T_inv = inv(se3_exp(v));
-    auto f = [&](const auto& d) {
-      using S = typename std::decay_t<decltype(d)>::Scalar;
-      const Vec6T<S> vd = v.cast<S>() + d;
-      return Vec6T<S>(se3_log<S>(mul<S>(se3_exp<S>(vd), T_inv.cast<S>())));
-    };
-    const Vec6 zero = Vec6::Zero();
-    const Mat6 J = se3_left_jacobian(v);
-    ASSERT_TRUE(near(J, central_diff<6, 6>(f, zero), 1e-7)) << "v = " << v.transpose();
-    ASSERT_TRUE(near(J, jet_jacobian<6, 6>(f, zero), 1e-12)) << "v = " << v.transpose();
+  for (const Vec6& v : se3_points(rng, kPi - 0.1)) {
+    ASSERT_TRUE(matches_both_oracles(se3_left_jacobian(v), se3_log_exp_delta(v, Side::kLeft),
+                                     kZero6, 1e-7, 1e-12))
+        << "v = " << v.transpose();
   }
 }
 
 TEST(Se3RightJacobian, MatchesDerivativeOfLogExp) {
   // J_r(v) = d/dδ log(exp(v)⁻¹·exp(v + δ)) at δ = 0
   std::mt19937 rng(kSeed);
-  std::vector<Vec6> points;
-  for (double angle : special_angles()) {
-    Vec6 v;
-    v << random_vec3(rng, 2.0), angle * random_unit(rng);
-    points.push_back(v);
-  }
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_twist(rng));
-  for (const Vec6& v : points) {
-    const PoseMat T_inv = inv(se3_exp(v));
-    auto f = [&](const auto& d) {
-      using S = typename std::decay_t<decltype(d)>::Scalar;
-      const Vec6T<S> vd = v.cast<S>() + d;
-      return Vec6T<S>(se3_log<S>(mul<S>(T_inv.cast<S>(), se3_exp<S>(vd))));
-    };
-    const Vec6 zero = Vec6::Zero();
-    const Mat6 J = se3_right_jacobian(v);
-    ASSERT_TRUE(near(J, central_diff<6, 6>(f, zero), 1e-7)) << "v = " << v.transpose();
-    ASSERT_TRUE(near(J, jet_jacobian<6, 6>(f, zero), 1e-12)) << "v = " << v.transpose();
+  for (const Vec6& v : se3_points(rng, kPi - 0.1)) {
+    ASSERT_TRUE(matches_both_oracles(se3_right_jacobian(v), se3_log_exp_delta(v, Side::kRight),
+                                     kZero6, 1e-7, 1e-12))
+        << "v = " << v.transpose();
   }
 }
 
 TEST(Se3Jacobians, InversesAreInverses) {
   std::mt19937 rng(kSeed);
-  std::vector<Vec6> points;
-  for (double angle : special_angles()) {
-    Vec6 v;
-    v << random_vec3(rng, 2.0), angle * random_unit(rng);
-    points.push_back(v);
-  }
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_twist(rng, 0.0, kPi));
+  const std::vector<Vec6> points = se3_points(rng, kPi);
   for (const Vec6& v : points) {
     ASSERT_TRUE(near(se3_left_jacobian(v) * se3_left_jacobian_inverse(v), Mat6::Identity(), 1e-12))
         << "v = " << v.transpose();
@@ -566,13 +537,7 @@ TEST(Se3Jacobians, InversesAreInverses) {
 
 TEST(Se3Jacobians, JetDerivativeMatchesCentralDiff) {
   std::mt19937 rng(kSeed);
-  std::vector<Vec6> points;
-  for (double angle : special_angles()) {
-    Vec6 v;
-    v << random_vec3(rng, 2.0), angle * random_unit(rng);
-    points.push_back(v);
-  }
-  for (int i = 0; i < kTrials; ++i) points.push_back(random_twist(rng, 0.0, kPi));
+  const std::vector<Vec6> points = se3_points(rng, kPi);
   auto f = [](const auto& v) {
     using S = typename std::decay_t<decltype(v)>::Scalar;
     const MatT<S, 6, 6> J = se3_left_jacobian<S>(v);
@@ -652,4 +617,4 @@ TEST(Orthonormalize, ReturnsAProperRotationForAReflectedInput) {
 }
 
 }  // namespace
-}  // namespace se3ba
+}  // namespace se3ba::testing

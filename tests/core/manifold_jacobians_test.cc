@@ -21,38 +21,18 @@
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
 
-namespace se3ba {
+// In the helpers' namespace (tests/common): they need no using-declarations.
+namespace se3ba::testing {
 namespace {
-
-using ::se3ba::testing::central_diff;
-using ::se3ba::testing::jet_jacobian;
-using ::se3ba::testing::kSeed;
-using ::se3ba::testing::make_pose;
-using ::se3ba::testing::matrix_str;
-using ::se3ba::testing::random_vec3;
-using ::se3ba::testing::relative_error;
-using ::se3ba::testing::rotation_about;
-using ::se3ba::testing::ScalarOf;
-using ::se3ba::testing::test_poses;
 
 constexpr double kTolDiff = 1e-7;  // analytic vs central differences (relative)
 constexpr double kTolJet = 1e-10;  // analytic vs Jet autodiff (relative)
 
-// Compares an analytic M×6 Jacobian with central differences and Jet autodiff of f at ε = 0.
-// f is generic in the scalar: f(Vec6T<T>) -> VecT<T, M>.
-template <int M, typename F>
-::testing::AssertionResult matches_oracles(const Mat<M, 6>& J_analytic, F&& f) {
-  const Vec6 zero = Vec6::Zero();
-  const Mat<M, 6> J_num = central_diff<M, 6>(f, zero);
-  const Mat<M, 6> J_jet = jet_jacobian<M, 6>(f, zero);
-  const double err_num = relative_error(J_analytic, J_num);
-  const double err_jet = relative_error(J_analytic, J_jet);
-  if (err_num < kTolDiff && err_jet < kTolJet) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << "rel. error vs central diff " << err_num << ", vs Jet " << err_jet << "\nanalytic:\n"
-         << matrix_str(J_analytic) << "\ncentral diff:\n"
-         << matrix_str(J_num) << "\nJet:\n"
-         << matrix_str(J_jet);
+// An analytic M×6 Jacobian against both oracles of f at ε = 0 (f generic in the scalar:
+// f(Vec6T<T>) -> VecT<T, M>).
+template <typename D, typename F>
+::testing::AssertionResult matches_oracles(const Eigen::MatrixBase<D>& J_analytic, F&& f) {
+  return matches_both_oracles(J_analytic, f, Vec6(Vec6::Zero()), kTolDiff, kTolJet);
 }
 
 class ManifoldJacobiansTest : public ::testing::Test {
@@ -65,7 +45,7 @@ class ManifoldJacobiansTest : public ::testing::Test {
 
 TEST_F(ManifoldJacobiansTest, ExpGeneratorAtZeroMatchesDifferences) {  // (10.10)
   const Mat<12, 6> J = d_exp_d_eps_at_zero();
-  ASSERT_TRUE(matches_oracles<12>(J, [](const auto& eps) { return vec(se3_exp(eps)); }));
+  ASSERT_TRUE(matches_oracles(J, [](const auto& eps) { return vec(se3_exp(eps)); }));
   // (10.10) is (10.14) at D = I.
   EXPECT_EQ(J, d_exp_D_d_eps<double>(make_pose(Mat3::Identity(), Vec3::Zero())));
 }
@@ -76,7 +56,7 @@ TEST_F(ManifoldJacobiansTest, ExpTimesPoseMatchesDifferences) {  // (10.14)
       using T = ScalarOf<decltype(eps)>;
       return vec(compose(se3_exp(eps), PoseMatT<T>(D.cast<T>())));
     };
-    ASSERT_TRUE(matches_oracles<12>(d_exp_D_d_eps(D), f)) << "D =\n" << matrix_str(D);
+    ASSERT_TRUE(matches_oracles(d_exp_D_d_eps(D), f)) << "D =\n" << matrix_str(D);
   }
 }
 
@@ -87,7 +67,7 @@ TEST_F(ManifoldJacobiansTest, ExpTimesPoseTimesPointMatchesDifferences) {  // (1
       using T = ScalarOf<decltype(eps)>;
       return compose_point(compose(se3_exp(eps), PoseMatT<T>(D.cast<T>())), Vec3T<T>(p.cast<T>()));
     };
-    ASSERT_TRUE(matches_oracles<3>(d_exp_D_p_d_eps(D, p), f))
+    ASSERT_TRUE(matches_oracles(d_exp_D_p_d_eps(D, p), f))
         << "D =\n"
         << matrix_str(D) << "\np = " << matrix_str(p.transpose());
   }
@@ -101,7 +81,7 @@ TEST_F(ManifoldJacobiansTest, PointMinusExpTimesPoseMatchesDifferences) {  // (1
       return inverse_compose_point(Vec3T<T>(p.cast<T>()),
                                    compose(se3_exp(eps), PoseMatT<T>(D.cast<T>())));
     };
-    ASSERT_TRUE(matches_oracles<3>(d_p_minus_exp_D_d_eps(p, D), f))
+    ASSERT_TRUE(matches_oracles(d_p_minus_exp_D_d_eps(p, D), f))
         << "D =\n"
         << matrix_str(D) << "\np = " << matrix_str(p.transpose());
   }
@@ -116,9 +96,9 @@ TEST_F(ManifoldJacobiansTest, PoseTimesExpTimesPoseMatchesDifferences) {  // (10
       return vec(
           compose(compose(PoseMatT<T>(A.cast<T>()), se3_exp(eps)), PoseMatT<T>(D.cast<T>())));
     };
-    ASSERT_TRUE(matches_oracles<12>(d_A_exp_D_d_eps(A, D), f)) << "A =\n"
-                                                               << matrix_str(A) << "\nD =\n"
-                                                               << matrix_str(D);
+    ASSERT_TRUE(matches_oracles(d_A_exp_D_d_eps(A, D), f)) << "A =\n"
+                                                           << matrix_str(A) << "\nD =\n"
+                                                           << matrix_str(D);
   }
 }
 
@@ -133,7 +113,7 @@ TEST_F(ManifoldJacobiansTest, PoseTimesExpTimesPoseTimesPointMatchesDifferences)
           compose(compose(PoseMatT<T>(A.cast<T>()), se3_exp(eps)), PoseMatT<T>(D.cast<T>()));
       return compose_point(AeD, Vec3T<T>(p.cast<T>()));
     };
-    ASSERT_TRUE(matches_oracles<3>(d_A_exp_D_p_d_eps(A, D, p), f))
+    ASSERT_TRUE(matches_oracles(d_A_exp_D_p_d_eps(A, D, p), f))
         << "A =\n"
         << matrix_str(A) << "\nD =\n"
         << matrix_str(D) << "\np = " << matrix_str(p.transpose());
@@ -151,7 +131,7 @@ TEST_F(ManifoldJacobiansTest, PointMinusPoseTimesExpTimesPoseMatchesDifferences)
           compose(compose(PoseMatT<T>(A.cast<T>()), se3_exp(eps)), PoseMatT<T>(D.cast<T>()));
       return inverse_compose_point(Vec3T<T>(p.cast<T>()), AeD);
     };
-    ASSERT_TRUE(matches_oracles<3>(d_p_minus_A_exp_D_d_eps(p, A, D), f))
+    ASSERT_TRUE(matches_oracles(d_p_minus_A_exp_D_d_eps(p, A, D), f))
         << "A =\n"
         << matrix_str(A) << "\nD =\n"
         << matrix_str(D) << "\np = " << matrix_str(p.transpose());
@@ -164,7 +144,7 @@ TEST_F(ManifoldJacobiansTest, PoseTimesExpMatchesDifferences) {  // right update
       using T = ScalarOf<decltype(eps)>;
       return vec(compose(PoseMatT<T>(D.cast<T>()), se3_exp(eps)));
     };
-    ASSERT_TRUE(matches_oracles<12>(d_D_exp_d_eps(D), f)) << "D =\n" << matrix_str(D);
+    ASSERT_TRUE(matches_oracles(d_D_exp_d_eps(D), f)) << "D =\n" << matrix_str(D);
   }
 }
 
@@ -175,7 +155,7 @@ TEST_F(ManifoldJacobiansTest, PoseTimesExpTimesPointMatchesDifferences) {  // ri
       using T = ScalarOf<decltype(eps)>;
       return compose_point(compose(PoseMatT<T>(D.cast<T>()), se3_exp(eps)), Vec3T<T>(p.cast<T>()));
     };
-    ASSERT_TRUE(matches_oracles<3>(d_D_exp_p_d_eps(D, p), f))
+    ASSERT_TRUE(matches_oracles(d_D_exp_p_d_eps(D, p), f))
         << "D =\n"
         << matrix_str(D) << "\np = " << matrix_str(p.transpose());
   }
@@ -190,7 +170,7 @@ TEST_F(ManifoldJacobiansTest,
       return inverse_compose_point(Vec3T<T>(p.cast<T>()),
                                    compose(PoseMatT<T>(D.cast<T>()), se3_exp(eps)));
     };
-    ASSERT_TRUE(matches_oracles<3>(d_p_minus_D_exp_d_eps(p, D), f))
+    ASSERT_TRUE(matches_oracles(d_p_minus_D_exp_d_eps(p, D), f))
         << "D =\n"
         << matrix_str(D) << "\np = " << matrix_str(p.transpose());
   }
@@ -423,4 +403,4 @@ TEST_F(ManifoldJacobiansTest, PrintedChainRulesOf10_13And10_22Hold) {
 }
 
 }  // namespace
-}  // namespace se3ba
+}  // namespace se3ba::testing

@@ -12,17 +12,9 @@
 #include "common/numeric_diff.h"
 #include "common/random_poses.h"
 
-namespace se3ba {
+// In the helpers' namespace (tests/common): they need no using-declarations.
+namespace se3ba::testing {
 namespace {
-
-using testing::central_diff;
-using testing::jet_jacobian;
-using testing::kSeed;
-using testing::near;
-using testing::random_pose;
-using testing::random_vec3;
-using testing::relative_error;
-using testing::to_4x4;
 
 constexpr int kTrials = 100;
 
@@ -231,8 +223,7 @@ TEST(Inverse, JacobianMatchesCentralDiffAndJets) {
     Mat12 J_inv_m;
     inverse(m, &J_inv_m);
     const Vec12 x = vec(m);
-    ASSERT_TRUE(near(J_inv_m, central_diff<12, 12>(f, x), 1e-8)) << "m =\n" << m;
-    ASSERT_TRUE(near(J_inv_m, jet_jacobian<12, 12>(f, x), 1e-15)) << "m =\n" << m;
+    ASSERT_TRUE(matches_both_oracles(J_inv_m, f, x, 1e-8, 1e-15)) << "m =\n" << m;
     // Block structure as printed (with 0 of size 9×3).
     ASSERT_TRUE((J_inv_m.topLeftCorner<9, 9>() == commutation_matrix<3, 3>()));
     ASSERT_TRUE((J_inv_m.topRightCorner<9, 3>().isZero(0.0)));
@@ -295,4 +286,4 @@ TEST(InverseComposePoint, JacobianIsTheChainRuleOfComposePointAndInverse) {
 }
 
 }  // namespace
-}  // namespace se3ba
+}  // namespace se3ba::testing

@@ -20,19 +20,9 @@
 #include "se3ba/core/manifold_jacobians.h"
 #include "se3ba/core/matrix_ops.h"
 
-namespace se3ba {
+// In the helpers' namespace (tests/common): they need no using-declarations.
+namespace se3ba::testing {
 namespace {
-
-using ::se3ba::testing::central_diff;
-using ::se3ba::testing::jet_jacobian;
-using ::se3ba::testing::kSeed;
-using ::se3ba::testing::make_pose;
-using ::se3ba::testing::matrix_str;
-using ::se3ba::testing::random_vec3;
-using ::se3ba::testing::relative_error;
-using ::se3ba::testing::rotation_about;
-using ::se3ba::testing::ScalarOf;
-using ::se3ba::testing::test_poses;
 
 constexpr double kTolDiff = 1e-7;  // analytic vs central differences (relative)
 constexpr double kTolJet = 1e-10;  // analytic vs Jet autodiff (relative)
@@ -69,21 +59,6 @@ Vec3 camera_point(std::mt19937& rng, int i) {
   return Vec3((u - kCam.cx) * z / kCam.fx, (v - kCam.cy) * z / kCam.fy, z);
 }
 
-// Analytic M×N Jacobian vs central differences and Jet autodiff of f at x.
-template <int M, int N, typename F>
-::testing::AssertionResult matches_oracles(const Mat<M, N>& J_analytic, F&& f, const Vec<N>& x) {
-  const Mat<M, N> J_num = central_diff<M, N>(f, x);
-  const Mat<M, N> J_jet = jet_jacobian<M, N>(f, x);
-  const double err_num = relative_error(J_analytic, J_num);
-  const double err_jet = relative_error(J_analytic, J_jet);
-  if (err_num < kTolDiff && err_jet < kTolJet) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << "rel. error vs central diff " << err_num << ", vs Jet " << err_jet << "\nanalytic:\n"
-         << matrix_str(J_analytic) << "\ncentral diff:\n"
-         << matrix_str(J_num) << "\nJet:\n"
-         << matrix_str(J_jet);
-}
-
 class ProjectionTest : public ::testing::Test {
  protected:
   std::mt19937 rng_{kSeed};
@@ -115,7 +90,8 @@ TEST_F(ProjectionTest, PinholeJacobianMatchesDifferences) {  // (A.3)
       using T = ScalarOf<decltype(x)>;
       return project_pinhole(Vec3T<T>(x), kCam);
     };
-    ASSERT_TRUE((matches_oracles<2, 3>(J_uv_p, f, p))) << "p = " << matrix_str(p.transpose());
+    ASSERT_TRUE(matches_both_oracles(J_uv_p, f, p, kTolDiff, kTolJet))
+        << "p = " << matrix_str(p.transpose());
   }
 }
 
@@ -137,10 +113,10 @@ TEST_F(ProjectionTest, ExpAPJacobiansMatchDifferences) {  // (A.6), (A.8)
       using T = ScalarOf<decltype(x)>;
       return project_pinhole(compose_point(PoseMatT<T>(A.cast<T>()), Vec3T<T>(x)), kCam);
     };
-    ASSERT_TRUE((matches_oracles<2, 6>(J_uv_eps, f_eps, Vec6::Zero())))
+    ASSERT_TRUE(matches_both_oracles(J_uv_eps, f_eps, Vec6(Vec6::Zero()), kTolDiff, kTolJet))
         << "A =\n"
         << matrix_str(A) << "\np = " << matrix_str(p.transpose());
-    ASSERT_TRUE((matches_oracles<2, 3>(J_uv_p, f_p, p)))
+    ASSERT_TRUE(matches_both_oracles(J_uv_p, f_p, p, kTolDiff, kTolJet))
         << "A =\n"
         << matrix_str(A) << "\np = " << matrix_str(p.transpose());
   }
@@ -164,10 +140,10 @@ TEST_F(ProjectionTest, PMinusExpAJacobiansMatchDifferences) {  // (A.11), (A.13)
       using T = ScalarOf<decltype(x)>;
       return project_pinhole(inverse_compose_point(Vec3T<T>(x), PoseMatT<T>(A.cast<T>())), kCam);
     };
-    ASSERT_TRUE((matches_oracles<2, 6>(J_uv_eps, f_eps, Vec6::Zero())))
+    ASSERT_TRUE(matches_both_oracles(J_uv_eps, f_eps, Vec6(Vec6::Zero()), kTolDiff, kTolJet))
         << "A =\n"
         << matrix_str(A) << "\np = " << matrix_str(p.transpose());
-    ASSERT_TRUE((matches_oracles<2, 3>(J_uv_p, f_p, p)))
+    ASSERT_TRUE(matches_both_oracles(J_uv_p, f_p, p, kTolDiff, kTolJet))
         << "A =\n"
         << matrix_str(A) << "\np = " << matrix_str(p.transpose());
   }
@@ -249,4 +225,4 @@ TEST_F(ProjectionTest, A13IsRightOnlyWithTheCompactFormOf10_20) {
 }
 
 }  // namespace
-}  // namespace se3ba
+}  // namespace se3ba::testing

@@ -13,18 +13,9 @@
 #include "common/numeric_diff.h"
 #include "common/random_poses.h"
 
-namespace se3ba {
+// In the helpers' namespace (tests/common): they need no using-declarations.
+namespace se3ba::testing {
 namespace {
-
-using testing::central_diff;
-using testing::close;
-using testing::jet_jacobian;
-using testing::kSeed;
-using testing::random_nonunit_quat;
-using testing::random_quat;
-using testing::random_vec3;
-using testing::relative_error;
-using testing::str;
 
 constexpr int kTrials = 200;
 constexpr double kCentralTol = 1e-8;
@@ -56,8 +47,7 @@ TEST(QuaternionTest, NormalizeJacobianMatchesCentralDiffAndJets) {
     const Quat q = random_nonunit_quat(rng);
     Mat4 J;
     quat_normalize(q, &J);
-    ASSERT_TRUE(close(J, (central_diff<4, 4>(f, q)), kCentralTol, "central " + str(q)));
-    ASSERT_TRUE(close(J, (jet_jacobian<4, 4>(f, q)), kJetTol, "jet " + str(q)));
+    ASSERT_TRUE(matches_both_oracles(J, f, q, kCentralTol, kJetTol));
   }
 }
 
@@ -112,8 +102,7 @@ TEST(QuaternionTest, MultiplyJacobiansMatchCentralDiffAndJets) {
     quat_multiply(a, b, &J_a, &J_b);
     Mat<4, 8> J;
     J << J_a, J_b;
-    ASSERT_TRUE(close(J, (central_diff<4, 8>(f, ab)), kCentralTol, "central " + str(ab)));
-    ASSERT_TRUE(close(J, (jet_jacobian<4, 8>(f, ab)), kJetTol, "jet " + str(ab)));
+    ASSERT_TRUE(matches_both_oracles(J, f, ab, kCentralTol, kJetTol));
   }
 }
 
@@ -251,4 +240,4 @@ TEST(QuaternionTest, ShepperdDerivativesFlowThroughJets) {
 }
 
 }  // namespace
-}  // namespace se3ba
+}  // namespace se3ba::testing

@@ -1,4 +1,4 @@
-# libFuzzer targets for the BAL reader and the scene validator (issue 7). A standalone project,
+# libFuzzer targets for the BAL reader and the scene validator. A standalone project,
 # built by tests/fuzz/run_fuzzers.sh with clang and -fsanitize=fuzzer,address,undefined:
 #   cmake -S tests/fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ && cmake --build build-fuzz
 # It compiles only the io/ and problems/ sources the targets need (the reader, atomic output, stats),
@@ -25,7 +25,13 @@ set(_flags -fsanitize=${SE3BA_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-om
 add_library(se3ba_fuzz_problems STATIC
   ${SE3BA_ROOT}/io/src/bal_io.cc
   ${SE3BA_ROOT}/io/src/atomic_file.cc
+  ${SE3BA_ROOT}/io/src/bzip2_stream.cc
+  ${SE3BA_ROOT}/io/src/text_tokenizer.cc
   ${SE3BA_ROOT}/io/src/errors.cc
+  ${SE3BA_ROOT}/io/src/colmap_model.cc
+  ${SE3BA_ROOT}/io/src/colmap_binary.cc
+  ${SE3BA_ROOT}/io/src/colmap_text.cc
+  ${SE3BA_ROOT}/io/src/colmap_bal.cc
   ${SE3BA_ROOT}/problems/src/stats.cc)
 target_include_directories(se3ba_fuzz_problems PUBLIC
   ${SE3BA_ROOT}/core/include ${SE3BA_ROOT}/io/include ${SE3BA_ROOT}/problems/include ${CMAKE_CURRENT_SOURCE_DIR})
@@ -33,7 +39,7 @@ target_link_libraries(se3ba_fuzz_problems PUBLIC Eigen3::Eigen Ceres::ceres BZip
 target_compile_options(se3ba_fuzz_problems PUBLIC ${_flags} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(se3ba_fuzz_problems PUBLIC -fsanitize=${SE3BA_FUZZ_SANITIZERS})
 
-foreach(_target read_bal_txt read_bal_bz2 validate_scene)
+foreach(_target read_bal_txt read_bal_bz2 validate_scene read_colmap_bin read_colmap_txt)
   add_executable(fuzz_${_target} ${_target}_fuzz.cc)
   target_compile_options(fuzz_${_target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${_target} PRIVATE -fsanitize=fuzzer)

@@ -73,7 +73,7 @@ inline bool same_scene(const BalScene& a, const BalScene& b) {
 // What validate_scene documents (bal_io.h): every value finite, f != 0, observation indices in
 // range. Returns 1 for valid, 0 for invalid, -1 for a valid scene with a camera whose f < 0
 // (validate_scene and write_bal accept it, a solve can produce it; read_bal rejects it in a
-// file, so it cannot round-trip). Session 2 fix: this oracle rejected every f <= 0, so its −1
+// file, so it cannot round-trip). An earlier oracle rejected every f <= 0, so its −1
 // branch was dead and the fuzzer reported validate_scene accepting f < 0 as a finding
 // (corpus/validate_scene/finding-negative-focal).
 inline int oracle_valid(const BalScene& scene) {

@@ -3,14 +3,14 @@
 # their own build directory and runs each for a bounded time, starting from the seed corpus.
 # Exits non-zero on any finding (crash, sanitizer report, leak, timeout, out-of-memory).
 #   tests/fuzz/run_fuzzers.sh [seconds_per_target]      (default 60; env FUZZ_SECONDS too)
-# Environment: BUILD_DIR (default build-fuzz), FUZZ_TARGETS (default: all three), JOBS (build).
+# Environment: BUILD_DIR (default build-fuzz), FUZZ_TARGETS (default: all), JOBS (build).
 # Findings are left in $BUILD_DIR/artifacts/; copy each into tests/fuzz/corpus/<target>/ (the
 # robustness ctest replays the corpus) and add a regression test in tests/robustness/.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 SECONDS_PER_TARGET="${1:-${FUZZ_SECONDS:-60}}"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build-fuzz}"
-TARGETS="${FUZZ_TARGETS:-read_bal_txt read_bal_bz2 validate_scene}"
+TARGETS="${FUZZ_TARGETS:-read_bal_txt read_bal_bz2 validate_scene read_colmap_bin read_colmap_txt}"
 JOBS="${JOBS:-2}"
 
 if ! command -v clang++ > /dev/null; then

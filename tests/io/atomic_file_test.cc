@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/files.h"
 #include "se3ba/io/bal_io.h"
 #include "se3ba/io/scene.h"
 
@@ -20,6 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using testing::read_bytes;
 
 // A fresh empty directory per test.
 std::string fresh_dir(const std::string& name) {
@@ -35,13 +37,6 @@ std::set<std::string> listing(const std::string& dir) {
     names.insert(entry.path().filename().string());
   }
   return names;
-}
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 TEST(WriteFileAtomically, WritesTheContent) {

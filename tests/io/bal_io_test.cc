@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "common/files.h"
 #include "se3ba/io/atomic_file.h"
 #include "se3ba/problems/generator.h"
 
@@ -50,6 +51,7 @@ namespace se3ba {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::read_bytes;
 
 constexpr std::uint32_t kSeed = 20240611;
 
@@ -64,13 +66,6 @@ std::string write_text(const std::string& name, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << text;
   return path;
-}
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // A small valid file: 2 cameras, 3 points, 4 observations; BAL's one-value-per-line layout.

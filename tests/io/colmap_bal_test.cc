@@ -53,10 +53,9 @@ BalScene generated_scene(const std::string& layout, std::uint32_t seed) {
   o.seed = seed;
   BalScene s = generate_scene(o);
   // BAL files list observations camera by camera, as colmap_to_bal does.
-  std::stable_sort(s.observations.begin(), s.observations.end(),
-                   [](const BalObservation& a, const BalObservation& b) {
-                     return a.camera < b.camera;
-                   });
+  std::stable_sort(
+      s.observations.begin(), s.observations.end(),
+      [](const BalObservation& a, const BalObservation& b) { return a.camera < b.camera; });
   return s;
 }
 
@@ -83,9 +82,9 @@ TEST(BalToColmap, ConventionsIdsNamesAndImageSizes) {
   EXPECT_EQ(cam.width, 201u);
   EXPECT_EQ(cam.height, 121u);
   EXPECT_EQ(cam.params, (std::vector<double>{700, 100.5, 60.5, 0.01, -0.002}));
-  EXPECT_EQ(m.cameras[1].width, 7u);  // ⌈2·3.5⌉
+  EXPECT_EQ(m.cameras[1].width, 7u);    // ⌈2·3.5⌉
   EXPECT_EQ(m.cameras[1].height, 15u);  // ⌈2·7.25⌉
-  EXPECT_EQ(m.cameras[2].width, 1u);  // no observations
+  EXPECT_EQ(m.cameras[2].width, 1u);    // no observations
   EXPECT_EQ(m.cameras[2].height, 1u);
   for (std::size_t j = 0; j < 3; ++j) {
     EXPECT_EQ(m.images[j].image_id, j + 1);
@@ -186,17 +185,18 @@ TEST(BalColmapRoundTrip, ThroughBothFileFormats) {
     fs::remove_all(dir);
     write_colmap_model(dir.string(), m, f);
     expect_same_scene(colmap_to_bal(read_colmap_model(dir.string(), f)), s, 1e-12);
+    fs::remove_all(dir);
   }
 }
 
 // Three images on two cameras of every BAL-expressible kind, points out of id order.
 ColmapModel mixed_model() {
   ColmapModel m;
-  m.cameras.push_back({4, 0, 100, 80, {300, 50, 40}});                 // SIMPLE_PINHOLE
-  m.cameras.push_back({2, 1, 100, 80, {310, 310, 49, 41}});            // PINHOLE, fx == fy
-  m.cameras.push_back({9, 2, 100, 80, {320, 51, 42, -0.1}});           // SIMPLE_RADIAL
-  m.cameras.push_back({1, 3, 100, 80, {330, 52, 43, -0.2, 0.05}});     // RADIAL
-  m.cameras.push_back({5, 4, 100, 80, {1, 1, 1, 1, 0, 0, 0, 0}});      // OPENCV, unused
+  m.cameras.push_back({4, 0, 100, 80, {300, 50, 40}});              // SIMPLE_PINHOLE
+  m.cameras.push_back({2, 1, 100, 80, {310, 310, 49, 41}});         // PINHOLE, fx == fy
+  m.cameras.push_back({9, 2, 100, 80, {320, 51, 42, -0.1}});        // SIMPLE_RADIAL
+  m.cameras.push_back({1, 3, 100, 80, {330, 52, 43, -0.2, 0.05}});  // RADIAL
+  m.cameras.push_back({5, 4, 100, 80, {1, 1, 1, 1, 0, 0, 0, 0}});   // OPENCV, unused
   const Vec4 q = Vec4(2, 0.2, -0.4, 0.6);  // not unit: colmap_to_bal normalizes
   auto image = [&](std::uint32_t id, std::uint32_t cam) {
     ColmapImage im;
@@ -220,8 +220,8 @@ ColmapModel mixed_model() {
     if (point >= 0) {
       ColmapPoint3D& pt = m.points3D[static_cast<std::size_t>(point)];
       p.point3D_id = pt.point3D_id;
-      pt.track.push_back({m.images[i].image_id,
-                          static_cast<std::uint32_t>(m.images[i].points2D.size())});
+      pt.track.push_back(
+          {m.images[i].image_id, static_cast<std::uint32_t>(m.images[i].points2D.size())});
     }
     m.images[i].points2D.push_back(p);
   };
@@ -270,8 +270,8 @@ TEST(ColmapToBal, MapsEveryBalExpressibleModel) {
     const std::size_t j = static_cast<std::size_t>(o.camera);
     const ColmapImage& im = m.images[j];
     ColmapCamera cam = m.cameras[static_cast<std::size_t>(m.camera_index(im.camera_id))];
-    if (cam.model_id == 0) cam.params.push_back(0.0);          // k = 0
-    if (cam.model_id == 1) cam.params = {310, 49, 41, 0.0};    // f = fx = fy
+    if (cam.model_id == 0) cam.params.push_back(0.0);        // k = 0
+    if (cam.model_id == 1) cam.params = {310, 49, 41, 0.0};  // f = fx = fy
     const Vec3& X = s.points[static_cast<std::size_t>(o.point)];
     const Vec2 uv = bal_project(s.cameras[j], X);
     const Vec2 xy = colmap_radial_project(im, cam, X);

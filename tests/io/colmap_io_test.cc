@@ -1,8 +1,6 @@
 // COLMAP model files: the camera-model table, the binary and text layouts (checked against
 // bytes and text built here from COLMAP 3.8's documented layout), round trips, format detection,
 // every class of bad input, and the real statue40 model against COLMAP's own tools when present.
-#include "se3ba/io/colmap.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -20,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "se3ba/io/colmap.h"
+
 namespace se3ba {
 namespace {
 
@@ -28,13 +28,24 @@ using ::testing::HasSubstr;
 
 const std::string kStatue40 = std::string(SE3BA_SOURCE_DIR) + "/../shared/data/colmap/statue40";
 
+// Removes the directories fresh_dir made when the test program exits.
+struct DirCleanup {
+  std::vector<fs::path> dirs;
+  ~DirCleanup() {
+    std::error_code ec;
+    for (const fs::path& d : dirs) fs::remove_all(d, ec);
+  }
+};
+
 // A fresh directory under the gtest temp dir, named after the running test.
 std::string fresh_dir(const std::string& suffix = "") {
+  static DirCleanup cleanup;
   const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
   const fs::path dir = fs::path(::testing::TempDir()) /
                        ("se3ba_colmap_" + std::to_string(getpid()) + "_" + info->name() + suffix);
   fs::remove_all(dir);
   fs::create_directories(dir);
+  cleanup.dirs.push_back(dir);
   return dir.string();
 }
 
@@ -222,10 +233,11 @@ std::string g17(double v) {
 // The three .txt files of `m` in COLMAP 3.8's layout, without validation; the model name is
 // written as-is and unknown model ids as "UNKNOWN".
 std::array<std::string, 3> layout_text(const ColmapModel& m) {
-  std::string cams = "# Camera list with one line of data per camera:\n"
-                     "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
-                     "# Number of cameras: " +
-                     std::to_string(m.cameras.size()) + "\n";
+  std::string cams =
+      "# Camera list with one line of data per camera:\n"
+      "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
+      "# Number of cameras: " +
+      std::to_string(m.cameras.size()) + "\n";
   for (const ColmapCamera& c : m.cameras) {
     const ColmapCameraModelInfo* info = find_colmap_camera_model(c.model_id);
     cams += std::to_string(c.camera_id) + " " + (info ? info->name : "UNKNOWN") + " " +
@@ -237,13 +249,13 @@ std::array<std::string, 3> layout_text(const ColmapModel& m) {
   for (const ColmapImage& im : m.images) {
     for (const ColmapPoint2D& p : im.points2D) obs += p.has_point3D() ? 1 : 0;
   }
-  std::string ims = "# Image list with two lines of data per image:\n"
-                    "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
-                    "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
-                    "# Number of images: " +
-                    std::to_string(m.images.size()) + ", mean observations per image: " +
-                    g17(m.images.empty() ? 0.0 : obs / static_cast<double>(m.images.size())) +
-                    "\n";
+  std::string ims =
+      "# Image list with two lines of data per image:\n"
+      "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
+      "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
+      "# Number of images: " +
+      std::to_string(m.images.size()) + ", mean observations per image: " +
+      g17(m.images.empty() ? 0.0 : obs / static_cast<double>(m.images.size())) + "\n";
   for (const ColmapImage& im : m.images) {
     ims += std::to_string(im.image_id);
     for (int k = 0; k < 4; ++k) ims += " " + g17(im.qvec[k]);
@@ -256,12 +268,12 @@ std::array<std::string, 3> layout_text(const ColmapModel& m) {
     }
     ims += line + "\n";
   }
-  std::string pts = "# 3D point list with one line of data per point:\n"
-                    "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
-                    "# Number of points: " +
-                    std::to_string(m.points3D.size()) + ", mean track length: " +
-                    g17(m.points3D.empty() ? 0.0 : obs / static_cast<double>(m.points3D.size())) +
-                    "\n";
+  std::string pts =
+      "# 3D point list with one line of data per point:\n"
+      "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
+      "# Number of points: " +
+      std::to_string(m.points3D.size()) + ", mean track length: " +
+      g17(m.points3D.empty() ? 0.0 : obs / static_cast<double>(m.points3D.size())) + "\n";
   for (const ColmapPoint3D& p : m.points3D) {
     pts += std::to_string(p.point3D_id) + " " + g17(p.xyz.x()) + " " + g17(p.xyz.y()) + " " +
            g17(p.xyz.z()) + " " + std::to_string(p.rgb[0]) + " " + std::to_string(p.rgb[1]) + " " +
@@ -300,11 +312,17 @@ std::string read_error(const std::string& dir, ColmapFormat f) {
 // --- camera models, formats, the index ---------------------------------------------------------
 
 TEST(ColmapCameraModels, TableMatchesColmap38) {
-  const std::vector<std::tuple<int, std::string, int>> expected = {
-      {0, "SIMPLE_PINHOLE", 3}, {1, "PINHOLE", 4},           {2, "SIMPLE_RADIAL", 4},
-      {3, "RADIAL", 5},         {4, "OPENCV", 8},            {5, "OPENCV_FISHEYE", 8},
-      {6, "FULL_OPENCV", 12},   {7, "FOV", 5},               {8, "SIMPLE_RADIAL_FISHEYE", 4},
-      {9, "RADIAL_FISHEYE", 5}, {10, "THIN_PRISM_FISHEYE", 12}};
+  const std::vector<std::tuple<int, std::string, int>> expected = {{0, "SIMPLE_PINHOLE", 3},
+                                                                   {1, "PINHOLE", 4},
+                                                                   {2, "SIMPLE_RADIAL", 4},
+                                                                   {3, "RADIAL", 5},
+                                                                   {4, "OPENCV", 8},
+                                                                   {5, "OPENCV_FISHEYE", 8},
+                                                                   {6, "FULL_OPENCV", 12},
+                                                                   {7, "FOV", 5},
+                                                                   {8, "SIMPLE_RADIAL_FISHEYE", 4},
+                                                                   {9, "RADIAL_FISHEYE", 5},
+                                                                   {10, "THIN_PRISM_FISHEYE", 12}};
   ASSERT_EQ(colmap_camera_models().size(), expected.size());
   for (const auto& [id, name, n] : expected) {
     const ColmapCameraModelInfo* by_id = find_colmap_camera_model(id);
@@ -477,6 +495,23 @@ TEST(ColmapText, RoundTripIsIdentical) {
   EXPECT_EQ(get_files(out, ColmapFormat::kText), get_files(dir, ColmapFormat::kText));
 }
 
+TEST(ColmapText, ExtremeValuesRoundTripBitForBit) {
+  const std::string dir = fresh_dir();
+  ColmapModel m = small_model();
+  const double tiny = std::numeric_limits<double>::denorm_min();
+  const double big = std::numeric_limits<double>::max();
+  m.cameras[1].params = {big, -big, tiny, -tiny};
+  m.cameras[0].width = std::numeric_limits<std::uint64_t>::max();
+  m.images[2].tvec = Vec3(-0.0, std::numeric_limits<double>::min(), 1e-310);
+  m.points3D[2].xyz = Vec3(0.1 + 0.2, 1.0 / 3.0, -2.2250738585072009e-308);
+  m.points3D[2].point3D_id = kColmapInvalidPoint3DId - 1;
+  write_colmap_model(dir, m, ColmapFormat::kText);
+  EXPECT_TRUE(same_model(read_colmap_model(dir, ColmapFormat::kText), m));
+  EXPECT_THAT(read_bytes(dir + "/cameras.txt"),
+              HasSubstr("1.7976931348623157e+308 -1.7976931348623157e+308 "
+                        "4.9406564584124654e-324 -4.9406564584124654e-324\n"));
+}
+
 TEST(ColmapText, ReaderAcceptsCommentsBlankLinesTabsAndCrlf) {
   const std::string dir = fresh_dir();
   const ColmapModel m = small_model();
@@ -601,10 +636,9 @@ TEST(ColmapBinaryBadInput, TruncatedAtEveryByte) {
   const std::array<std::string, 3> good = layout_bytes(small_model());
   const std::array<std::string, 3> names = colmap_file_names(ColmapFormat::kBinary);
   for (int f = 0; f < 3; ++f) {
+    put_files(dir, ColmapFormat::kBinary, good);
     for (std::size_t n = 0; n < good[f].size(); ++n) {
-      std::array<std::string, 3> files = good;
-      files[f] = good[f].substr(0, n);
-      put_files(dir, ColmapFormat::kBinary, files);
+      write_bytes(dir + "/" + names[f], good[f].substr(0, n));
       const std::string error = read_error(dir, ColmapFormat::kBinary);
       ASSERT_THAT(error, HasSubstr(dir + "/" + names[f] + ": ")) << names[f] << " cut to " << n;
       // Either a field ends early or a count no longer fits in what is left.
@@ -701,54 +735,88 @@ struct Broken {
 };
 
 std::vector<Broken> broken_models() {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const double inf = std::numeric_limits<double>::infinity();
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  constexpr double inf = std::numeric_limits<double>::infinity();
   return {
-      {"track names a missing image", [](ColmapModel* m) { m->points3D[0].track[1].image_id = 4; },
-       2, {"point3D 10", "TRACK[1]", "image 4 does not exist"}},
+      {"track names a missing image",
+       [](ColmapModel* m) { m->points3D[0].track[1].image_id = 4; },
+       2,
+       {"point3D 10", "TRACK[1]", "image 4 does not exist"}},
       {"track keypoint index out of range",
-       [](ColmapModel* m) { m->points3D[1].track[0].point2D_idx = 3; }, 2,
+       [](ColmapModel* m) { m->points3D[1].track[0].point2D_idx = 3; },
+       2,
        {"point3D 3", "TRACK[0]", "POINT2D_IDX", "below the image's 3 keypoints"}},
       {"keypoint claims a missing point",
-       [](ColmapModel* m) { m->images[1].points2D[0].point3D_id = 99; }, 1,
+       [](ColmapModel* m) { m->images[1].points2D[0].point3D_id = 99; },
+       1,
        {"image 2", "POINTS2D[0]", "point3D 99 does not exist"}},
       {"keypoint not listed by its point's track",
-       [](ColmapModel* m) { m->images[0].points2D[1].point3D_id = 7; }, 1,
+       [](ColmapModel* m) { m->images[0].points2D[1].point3D_id = 7; },
+       1,
        {"image 5", "POINTS2D[1]", "point3D 7 does not list this keypoint"}},
       {"track element whose keypoint has no point",
-       [](ColmapModel* m) { m->images[0].points2D[0].point3D_id = kColmapInvalidPoint3DId; }, 2,
+       [](ColmapModel* m) { m->images[0].points2D[0].point3D_id = kColmapInvalidPoint3DId; },
+       2,
        {"point3D 10", "TRACK[1]", "no 3D point", "expected point3D 10"}},
       {"track element whose keypoint refers to another point",
-       [](ColmapModel* m) { m->points3D[1].track[1] = {5, 0}; }, 2,
+       [](ColmapModel* m) {
+         m->points3D[1].track[1] = {5, 0};
+       },
+       2,
        {"point3D 3", "TRACK[1]", "refers to point3D 10"}},
       {"duplicate track element",
        [](ColmapModel* m) {
          m->points3D[0].track.push_back({2, 0});
        },
-       2, {"point3D 10", "TRACK[2]", "listed twice"}},
-      {"non-finite camera parameter", [](ColmapModel* m) { m->cameras[1].params[2] = inf; }, 0,
+       2,
+       {"point3D 10", "TRACK[2]", "listed twice"}},
+      {"non-finite camera parameter",
+       [](ColmapModel* m) { m->cameras[1].params[2] = inf; },
+       0,
        {"camera 7", "PARAMS[2]", "finite"}},
-      {"non-finite qvec", [](ColmapModel* m) { m->images[2].qvec[3] = nan; }, 1,
+      {"non-finite qvec",
+       [](ColmapModel* m) { m->images[2].qvec[3] = nan; },
+       1,
        {"image 9", "QZ", "finite"}},
-      {"non-finite tvec", [](ColmapModel* m) { m->images[0].tvec[1] = -inf; }, 1,
+      {"non-finite tvec",
+       [](ColmapModel* m) { m->images[0].tvec[1] = -inf; },
+       1,
        {"image 5", "TY", "finite"}},
-      {"non-finite keypoint", [](ColmapModel* m) { m->images[1].points2D[1].xy.y() = nan; }, 1,
+      {"non-finite keypoint",
+       [](ColmapModel* m) { m->images[1].points2D[1].xy.y() = nan; },
+       1,
        {"image 2", "Y", "finite"}},
-      {"non-finite xyz", [](ColmapModel* m) { m->points3D[1].xyz.x() = inf; }, 2,
+      {"non-finite xyz",
+       [](ColmapModel* m) { m->points3D[1].xyz.x() = inf; },
+       2,
        {"point3D 3", "X", "finite"}},
-      {"non-finite error", [](ColmapModel* m) { m->points3D[2].error = nan; }, 2,
+      {"non-finite error",
+       [](ColmapModel* m) { m->points3D[2].error = nan; },
+       2,
        {"point3D 7", "ERROR", "finite"}},
-      {"zero quaternion", [](ColmapModel* m) { m->images[1].qvec.setZero(); }, 1,
+      {"zero quaternion",
+       [](ColmapModel* m) { m->images[1].qvec.setZero(); },
+       1,
        {"image 2", "zero quaternion"}},
-      {"duplicate camera id", [](ColmapModel* m) { m->cameras[1].camera_id = 1; }, 0,
+      {"duplicate camera id",
+       [](ColmapModel* m) { m->cameras[1].camera_id = 1; },
+       0,
        {"camera 1 (record 2 of 2", "duplicate id", "record 1"}},
-      {"duplicate image id", [](ColmapModel* m) { m->images[2].image_id = 5; }, 1,
+      {"duplicate image id",
+       [](ColmapModel* m) { m->images[2].image_id = 5; },
+       1,
        {"image 5 (record 3 of 3", "duplicate id"}},
-      {"duplicate point id", [](ColmapModel* m) { m->points3D[2].point3D_id = 10; }, 2,
+      {"duplicate point id",
+       [](ColmapModel* m) { m->points3D[2].point3D_id = 10; },
+       2,
        {"point3D 10 (record 3 of 3", "duplicate id"}},
-      {"image refers to a missing camera", [](ColmapModel* m) { m->images[1].camera_id = 3; }, 1,
+      {"image refers to a missing camera",
+       [](ColmapModel* m) { m->images[1].camera_id = 3; },
+       1,
        {"image 2", "CAMERA_ID", "camera 3 does not exist"}},
-      {"empty name", [](ColmapModel* m) { m->images[2].name.clear(); }, 1,
+      {"empty name",
+       [](ColmapModel* m) { m->images[2].name.clear(); },
+       1,
        {"image 9", "NAME", "non-empty"}},
   };
 }
@@ -775,8 +843,8 @@ TEST(ColmapBadModel, EveryFormatAndValidateReportTheRecord) {
       EXPECT_THAT(error, ::testing::StartsWith(file + ":")) << to_string(f);
       for (const std::string& s : b.substrings) EXPECT_THAT(error, HasSubstr(s)) << to_string(f);
       // Cross-record errors say where the record is.
-      EXPECT_THAT(error, ::testing::ContainsRegex(f == ColmapFormat::kBinary ? "byte [0-9]+"
-                                                                              : "line [0-9]+|:[0-9]+:"))
+      EXPECT_THAT(error, ::testing::ContainsRegex(
+                             f == ColmapFormat::kBinary ? "byte [0-9]+" : "line [0-9]+|:[0-9]+:"))
           << to_string(f);
     }
   }
@@ -836,7 +904,9 @@ TEST(ColmapTextBadInput, SyntaxErrorsNameFileLineRecordAndField) {
     std::vector<std::string> expected;
   };
   const std::vector<Case> cases = {
-      {0, "SIMPLE_RADIAL", "SIMPLE_RADIALX",
+      {0,
+       "SIMPLE_RADIAL",
+       "SIMPLE_RADIALX",
        {"cameras.txt:4: camera 1: MODEL: expected a COLMAP 3.8 camera model", "'SIMPLE_RADIALX'"}},
       {0, "-0.015625", "-0.015625 7", {"cameras.txt:4:", "has 4 parameters, got 5"}},
       {0, " -0.015625", "", {"cameras.txt:4:", "has 4 parameters, got 3"}},
@@ -845,12 +915,19 @@ TEST(ColmapTextBadInput, SyntaxErrorsNameFileLineRecordAndField) {
       {0, "7 PINHOLE", "4294967296 PINHOLE", {"cameras.txt:5: CAMERA_ID: expected an integer in"}},
       {0, "-0.015625", "1e999", {"PARAMS[3]: expected a number within double range"}},
       {0, "-0.015625", "nan", {"PARAMS[3]: expected a finite number"}},
-      {0, "-0.015625\n", "-0.015625\ngarbage\n", {"cameras.txt:6: CAMERA_ID: expected"}},
-      {1, "0.5 1 a.jpg", "0.5 1 a.jpg extra",
+      {0,
+       "-0.015625\n",
+       "-0.015625\ngarbage\n",
+       {"cameras.txt:5: CAMERA_ID: expected", "'garbage'"}},
+      {1,
+       "0.5 1 a.jpg",
+       "0.5 1 a.jpg extra",
        {"images.txt:5: image 5: expected 10 fields", "names cannot contain spaces", "'extra'"}},
       {1, " 1 a.jpg", " 1", {"images.txt:5: image 5: NAME: missing"}},
       {1, "0.90000000000000002", "inf", {"images.txt:5: image 5: QW: expected a finite number"}},
-      {1, "10.5 20.25 10 ", "10.5 20.25 ",
+      {1,
+       "10.5 20.25 10 ",
+       "10.5 20.25 ",
        {"images.txt:6: image 5 POINTS2D: expected triples", "8 fields"}},
       {1, "20.25 10", "20.25 x", {"images.txt:6: image 5 POINTS2D: POINT3D_ID[0]: expected"}},
       {1, "20.25 10", "20.25 -2", {"POINT3D_ID[0]: expected a non-negative integer, got '-2'"}},
@@ -862,9 +939,8 @@ TEST(ColmapTextBadInput, SyntaxErrorsNameFileLineRecordAndField) {
       {2, "1 2 3 -1 5 2 2 1", "1 2 3", {"points3D.txt:5: point3D 3: ERROR: expected field 8"}},
   };
   for (const Case& c : cases) {
-    const std::string error = text_error(dir, c.file, [&](std::string* s) {
-      replace_once(s, c.from, c.to);
-    });
+    const std::string error =
+        text_error(dir, c.file, [&](std::string* s) { replace_once(s, c.from, c.to); });
     for (const std::string& e : c.expected) EXPECT_THAT(error, HasSubstr(e)) << c.to;
   }
 }
@@ -965,10 +1041,17 @@ TEST(ColmapStatue40, TextMatchesColmapModelConverter) {
   const std::array<std::string, 3> again_files = get_files(again, ColmapFormat::kText);
   for (int f = 0; f < 3; ++f) EXPECT_TRUE(again_files[f] == colmap_files[f]) << "file " << f;
 
-  // (2) Our text of the binary model: COLMAP's record order comes from its hash maps and it
-  // renormalizes qvec; with COLMAP's normalization applied, the same header and the same lines.
+  // (2) Our text of the binary model: COLMAP's record order comes from its hash maps, and it
+  // renormalizes qvec (last-bit changes). With COLMAP's qvec taken over (after checking it is
+  // the normalized one), the same header and the same lines.
   ColmapModel ours = read_colmap_model(kStatue40);
-  for (ColmapImage& im : ours.images) im.qvec = colmap_normalized(im.qvec);
+  for (ColmapImage& im : ours.images) {
+    const int k = from_colmap.image_index(im.image_id);
+    ASSERT_GE(k, 0) << im.image_id;
+    const Vec4& q = from_colmap.images[static_cast<std::size_t>(k)].qvec;
+    ASSERT_LT((q - colmap_normalized(im.qvec)).norm(), 1e-15) << im.image_id;
+    im.qvec = q;
+  }
   const std::string txt = fresh_dir("_ours");
   write_colmap_model(txt, ours, ColmapFormat::kText);
   const std::array<std::string, 3> our_files = get_files(txt, ColmapFormat::kText);

@@ -19,6 +19,7 @@
 #include "common/numeric_diff.h"
 #include "common/param_names.h"
 #include "common/random_poses.h"
+#include "common/scenes.h"
 #include "se3ba/core/quaternion.h"
 #include "se3ba/problems/generator.h"
 
@@ -188,14 +189,7 @@ BalScene test_scene(double k1 = 0.02, double k2 = 0.001) {
   options.k1 = k1;
   options.k2 = k2;
   options.seed = kSeed;
-  BalScene scene = generate_scene(options);
-  PerturbOptions perturb;
-  perturb.rotation_sigma = 0.5;
-  perturb.translation_sigma = 0.05;
-  perturb.point_sigma = 0.05;
-  perturb.seed = kSeed;
-  perturb_scene(&scene, perturb);
-  return scene;
+  return testing::perturbed(generate_scene(options), 0.5, 0.05, 0.05, kSeed);
 }
 
 // The BAL residual of every observation, straight from camera_models.h.

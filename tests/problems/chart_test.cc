@@ -14,9 +14,12 @@
 #include <vector>
 
 #include "common/bal_camera.h"
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
 #include "common/param_names.h"
 #include "common/random_poses.h"
+#include "common/scenes.h"
+#include "common/solver.h"
 #include "se3ba/ceres/manifolds.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
@@ -82,20 +85,17 @@ TEST(Chart, StepIsTheLeftPerturbationOfChartPrime) {
     expected.topLeftCorner<3, 3>().setIdentity();
     expected.topRightCorner<3, 3>() = hat(Vec3(xi.head<3>())) * c.J_l;
     expected.bottomRightCorner<3, 3>() = c.J_l;
-    const auto J_numeric = testing::central_diff<6, 6>(
-        [&](const Vec6& d) {
-          return left_perturbation<double>(chart_to_pose(anchor, Vec6(xi + d)), D);
-        },
-        Vec6::Zero());
-    const auto J_jet = testing::jet_jacobian<6, 6>(
-        [&](const auto& d) {
-          using T = testing::ScalarOf<decltype(d)>;
-          const Vec6T<T> x = xi.cast<T>() + d;
-          return left_perturbation<T>(twin_chart<T>(anchor, x.data()), D);
-        },
-        Vec6::Zero());
-    EXPECT_LT(testing::relative_error(expected, J_numeric), 1e-7) << "trial " << trial;
-    EXPECT_LT(testing::relative_error(expected, J_jet), 1e-10) << "trial " << trial;
+    const auto chart = [&](const Vec6& d) {
+      return left_perturbation<double>(chart_to_pose(anchor, Vec6(xi + d)), D);
+    };
+    const auto twin = [&](const auto& d) {
+      using T = testing::ScalarOf<decltype(d)>;
+      const Vec6T<T> x = xi.cast<T>() + d;
+      return left_perturbation<T>(twin_chart<T>(anchor, x.data()), D);
+    };
+    EXPECT_TRUE(
+        testing::matches_both_oracles(expected, chart, twin, Vec6(Vec6::Zero()), 1e-7, 1e-10))
+        << "trial " << trial;
     EXPECT_LT(testing::relative_error(c.J_l, so3_left_jacobian(Vec3(xi.tail<3>()))), 1e-15);
   }
 }
@@ -372,14 +372,7 @@ BalScene perturbed_scene() {
   options.num_points = 60;
   options.k1 = 0.02;
   options.seed = kSeed;
-  BalScene scene = generate_scene(options);
-  PerturbOptions perturb;
-  perturb.rotation_sigma = 2.0;  // degrees
-  perturb.translation_sigma = 0.1;
-  perturb.point_sigma = 0.1;
-  perturb.seed = kSeed;
-  perturb_scene(&scene, perturb);
-  return scene;
+  return testing::perturbed(generate_scene(options), 2.0, 0.1, 0.1, kSeed);
 }
 
 // The chart anchored at the starting poses reaches the se3 solution: same cost, same cameras.
@@ -394,12 +387,8 @@ TEST(ChartProblem, SolvesToTheSe3Solution) {
       build.convention = c;
       BaProblem problem(scene, build);
       EXPECT_EQ(problem.chart_cache() != nullptr, p == Parameterization::kSE3Chart);
-      ceres::Solver::Options options;
-      options.linear_solver_type = ceres::DENSE_SCHUR;
-      options.max_num_iterations = 100;
-      options.function_tolerance = 1e-14;
-      options.gradient_tolerance = 1e-14;
-      options.parameter_tolerance = 1e-14;
+      ceres::Solver::Options options =
+          testing::tight_solver_options(ceres::DENSE_SCHUR, 100, 1e-14, 1e-14, 1e-14);
       problem.set_ordering(&options);
       ceres::Solver::Summary summary;
       ceres::Solve(options, &problem.problem(), &summary);

@@ -503,17 +503,23 @@ TEST_P(CostTest, PointInTheCameraPlaneFailsToEvaluate) {
 
 INSTANTIATE_TEST_SUITE_P(AllCosts, CostTest, ::testing::ValuesIn(all_cases()), case_name);
 
-TEST(MakeReprojectionCost, PinholeNeedsMatrixStorage) {
+// Every parameterization composes with every camera model (descriptor cost factory × camera
+// model concept): each builds, with the block sizes of the two.
+TEST(MakeReprojectionCost, EveryParameterizationWithEveryCameraModel) {
   for (Parameterization p : kAllParameterizations) {
     for (Convention c : kAllConventions) {
-      const bool matrix = p == Parameterization::kSE3 || p == Parameterization::kSE3Decoupled ||
-                          p == Parameterization::kSE3Chart;
-      if (matrix) {
-        EXPECT_NO_THROW(make_reprojection_cost(p, c, CameraModel::kPinhole, Vec2::Zero()));
-      } else {
-        EXPECT_THROW(make_reprojection_cost(p, c, CameraModel::kPinhole, Vec2::Zero()),
-                     InvalidValueError)
-            << to_string(p);
+      for (const CameraModelInfo& model : camera_model_infos()) {
+        for (CameraBlock b : {CameraBlock::kSplit, CameraBlock::kJoint}) {
+          const auto cost = make_reprojection_cost(p, c, model.model, Vec2::Zero(), b);
+          ASSERT_NE(cost, nullptr);
+          const std::vector<int32_t> expected =
+              b == CameraBlock::kSplit
+                  ? std::vector<int32_t>{pose_ambient_size(p), model.num_params, 3}
+                  : std::vector<int32_t>{pose_ambient_size(p) + model.num_params, 3};
+          EXPECT_EQ(cost->parameter_block_sizes(), expected)
+              << to_string(p) << " " << model.name << " " << to_string(b);
+          EXPECT_EQ(cost->num_residuals(), 2);
+        }
       }
     }
   }

@@ -177,22 +177,233 @@ TEST(CovarianceTest, PoseTangentToEpsMatchesCentralDifferencesOfThePlus) {
       // intrinsics follow, and do not move the pose).
       ASSERT_GE(oracle.cols(), J_eps_tangent.cols());
       const Eigen::MatrixXd pose_part = oracle.leftCols(J_eps_tangent.cols());
-      EXPECT_LT(testing::relative_error(J_eps_tangent, pose_part), 1e-7) << "analytic\n"
-                                                                         << J_eps_tangent
-                                                                         << "\ncentral diff\n"
-                                                                         << pose_part;
+      EXPECT_LT(testing::relative_error(J_eps_tangent, pose_part), 1e-7)
+          << "analytic\n"
+          << J_eps_tangent << "\ncentral diff\n"
+          << pose_part;
       EXPECT_EQ(oracle.rightCols(oracle.cols() - J_eps_tangent.cols()).norm(), 0.0);
     }
   }
 }
 
+// Figures of the earlier implementation (apps/covariance.cc, whose tangent → ε map was central
+// differences through the pose block's Plus) on solved_scene(), kFixFirstCamera, pixel_sigma 1.
+constexpr double kOldSigmaPx = 0.5054523364;
+struct OldCamera {
+  int camera;
+  double se3_upper[21];  // se3_cov, upper triangle row by row
+  double ypr_diag[6];
+  double quat_diag[7];
+};
+constexpr OldCamera kOldSe3Cameras[] = {
+    {2,
+     {0.02685190236,    -0.02088300587,  -0.0001639555485, -5.426188117e-06, -6.941121189e-05,
+      -3.803219238e-05, 0.01674069509,   0.0001905498385,  5.630456245e-06,  7.645906612e-05,
+      1.694011052e-05,  2.477781041e-05, -3.811289452e-07, 8.880023059e-07,  -2.671030295e-06,
+      4.617503111e-06,  1.467056274e-06, 2.822690596e-07,  9.128499522e-06,  -7.260772896e-07,
+      1.36760102e-05},
+     {0.02774386668, 0.01735910123, 0.0009218767883, 1.367457253e-05, 4.729290138e-06,
+      9.016738416e-06},
+     {0.02774386668, 0.01735910123, 0.0009218767883, 2.041901536e-06, 2.393508861e-06,
+      1.196305626e-06, 1.223787184e-06}},
+    {4,
+     {0.01140322287,    -0.02374243428,  -6.024224706e-05, 5.951211925e-06,  9.792293279e-05,
+      5.129799895e-05,  0.05387550936,   0.000176077116,   -1.036970144e-05, -0.000158356807,
+      -0.0001371155766, 1.551741737e-05, 4.573077504e-07,  -1.654611268e-06, -5.558856225e-07,
+      5.520112319e-06,  1.515534688e-06, -4.264583923e-07, 8.775148545e-06,  -9.12374045e-07,
+      2.138122687e-05},
+     {0.01432427483, 0.05319921498, 0.0007176048223, 2.137991647e-05, 7.542123362e-06,
+      6.753143599e-06},
+     {0.01432427483, 0.05319921498, 0.0007176048223, 8.099599018e-07, 8.474679877e-07,
+      3.434584068e-06, 3.827109976e-06}}};
+// Camera 3's tangent_cov diagonal, in each parameterization's own tangent.
+struct OldTangent {
+  Parameterization parameterization;
+  Convention convention;
+  UpdateSide update;
+  double diag[6];
+};
+constexpr OldTangent kOldTangentDiag[] = {{Parameterization::kSE3,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kLeft,
+                                           {0.002228231758, 0.0009150558992, 0.04309498706,
+                                            7.312873439e-06, 1.3898622e-05, 6.097419988e-06}},
+                                          {Parameterization::kSE3,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kRight,
+                                           {0.02354938882, 0.01978020588, 0.0004832412947,
+                                            4.461780957e-06, 9.092398988e-06, 1.375473548e-05}},
+                                          {Parameterization::kSE3,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kLeft,
+                                           {0.02354938882, 0.01978020588, 0.0004832412947,
+                                            4.461780957e-06, 9.092398988e-06, 1.375473548e-05}},
+                                          {Parameterization::kSE3,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kRight,
+                                           {0.002228231758, 0.0009150558992, 0.04309498706,
+                                            7.312873439e-06, 1.3898622e-05, 6.097419988e-06}},
+                                          {Parameterization::kSE3Quat,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kLeft,
+                                           {0.002228231758, 0.0009150558992, 0.04309498706,
+                                            7.312873439e-06, 1.3898622e-05, 6.097419988e-06}},
+                                          {Parameterization::kSE3Quat,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kRight,
+                                           {0.02354938882, 0.01978020588, 0.0004832412947,
+                                            4.461780957e-06, 9.092398988e-06, 1.375473548e-05}},
+                                          {Parameterization::kSE3Quat,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kLeft,
+                                           {0.02354938882, 0.01978020588, 0.0004832412947,
+                                            4.461780957e-06, 9.092398988e-06, 1.375473548e-05}},
+                                          {Parameterization::kSE3Quat,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kRight,
+                                           {0.002228231758, 0.0009150558992, 0.04309498706,
+                                            7.312873439e-06, 1.3898622e-05, 6.097419988e-06}},
+                                          {Parameterization::kSE3Decoupled,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kLeft,
+                                           {0.0006160951974, 7.033783726e-05, 0.04312640296,
+                                            7.312873439e-06, 1.3898622e-05, 6.097419988e-06}},
+                                          {Parameterization::kSE3Decoupled,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kRight,
+                                           {0.0006160951974, 7.033783726e-05, 0.04312640296,
+                                            4.461780957e-06, 9.092398988e-06, 1.375473548e-05}},
+                                          {Parameterization::kSE3Decoupled,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kLeft,
+                                           {0.02375512834, 0.02098755358, 0.001495592794,
+                                            4.461780957e-06, 9.092398988e-06, 1.375473548e-05}},
+                                          {Parameterization::kSE3Decoupled,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kRight,
+                                           {0.02375512834, 0.02098755358, 0.001495592794,
+                                            7.312873439e-06, 1.3898622e-05, 6.097419988e-06}},
+                                          {Parameterization::kSE3Chart,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kLeft,
+                                           {0.002228231758, 0.0009150558992, 0.04309498706,
+                                            7.312873439e-06, 1.3898622e-05, 6.097419988e-06}},
+                                          {Parameterization::kSE3Chart,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kLeft,
+                                           {0.02354938882, 0.01978020588, 0.0004832412947,
+                                            4.461780957e-06, 9.092398988e-06, 1.375473548e-05}},
+                                          {Parameterization::kQuat,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kLeft,
+                                           {0.0006160951974, 7.033783726e-05, 0.04312640296,
+                                            1.82821836e-06, 3.4746555e-06, 1.524354997e-06}},
+                                          {Parameterization::kQuat,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kLeft,
+                                           {0.02375512834, 0.02098755358, 0.001495592794,
+                                            1.115445239e-06, 2.273099747e-06, 3.438683871e-06}},
+                                          {Parameterization::kQuatManifold,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kLeft,
+                                           {0.0006160951974, 7.033783726e-05, 0.04312640296,
+                                            1.82821836e-06, 3.4746555e-06, 1.524354997e-06}},
+                                          {Parameterization::kQuatManifold,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kLeft,
+                                           {0.02375512834, 0.02098755358, 0.001495592794,
+                                            1.115445239e-06, 2.273099747e-06, 3.438683871e-06}},
+                                          {Parameterization::kYPR,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kLeft,
+                                           {0.0006160951974, 7.033783726e-05, 0.04312640296,
+                                            2.358444734e-05, 1.397154557e-05, 1.923818446e-05}},
+                                          {Parameterization::kYPR,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kLeft,
+                                           {0.02375512834, 0.02098755358, 0.001495592794,
+                                            1.375497923e-05, 6.24106347e-06, 7.313116856e-06}},
+                                          {Parameterization::kAngleAxisAutodiff,
+                                           Convention::kWorldToCamera,
+                                           UpdateSide::kLeft,
+                                           {6.403306371e-06, 1.505897678e-05, 1.162845524e-05,
+                                            0.0006160951974, 7.033783726e-05, 0.04312640296}},
+                                          {Parameterization::kAngleAxisAutodiff,
+                                           Convention::kCameraPose,
+                                           UpdateSide::kLeft,
+                                           {6.403306371e-06, 1.505897678e-05, 1.162845524e-05,
+                                            0.02375512834, 0.02098755358, 0.001495592794}}};
+// kNullSpace, se3, world-to-camera: camera 3's se3_cov diagonal.
+constexpr double kOldNullSpaceSe3Diag[] = {0.01261152102,   0.007340945375,  0.0001250512013,
+                                           2.359367069e-06, 3.090465412e-06, 6.452922663e-06};
+
+::testing::AssertionResult Near(double actual, double expected, double relative) {
+  if (std::abs(actual - expected) <= relative * std::abs(expected)) {
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << actual << " vs " << expected << " (relative error "
+                                       << std::abs(actual - expected) / std::abs(expected) << ")";
+}
+
+TEST(CovarianceTest, WholeResultMatchesTheEarlierImplementation) {
+  constexpr double kRelative = 1e-6;
+  const BalScene& scene = solved_scene();
+  Mat6 reference[5];
+  for (const OldCamera& old : kOldSe3Cameras) {
+    int k = 0;
+    for (int r = 0; r < 6; ++r) {
+      for (int c = r; c < 6; ++c)
+        reference[old.camera](r, c) = reference[old.camera](c, r) = old.se3_upper[k++];
+    }
+  }
+  for (const OldTangent& old : kOldTangentDiag) {
+    for (CameraBlock layout : {CameraBlock::kJoint, CameraBlock::kSplit}) {
+      BuildOptions options = build(old.parameterization, old.convention, old.update);
+      options.camera_block = layout;
+      SCOPED_TRACE(name(options));
+      const CovarianceResult result = estimate_camera_covariances(scene, options, {});
+      EXPECT_EQ(result.gauge.camera, 0);
+      EXPECT_EQ(result.gauge.point, 47);
+      EXPECT_EQ(result.gauge.coordinate, 0);
+      EXPECT_TRUE(Near(result.a_posteriori_sigma_px, kOldSigmaPx, kRelative));
+      ASSERT_EQ(result.cameras.size(), 5u);
+      for (int k = 0; k < 6; ++k) {
+        EXPECT_TRUE(Near(result.cameras[3].tangent_cov(k, k), old.diag[k], kRelative)) << k;
+      }
+      for (const OldCamera& cam : kOldSe3Cameras) {
+        const CameraCovariance& now = result.cameras[cam.camera];
+        EXPECT_LE((now.se3_cov - reference[cam.camera]).norm(),
+                  kRelative * reference[cam.camera].norm())
+            << "camera " << cam.camera << "\n"
+            << now.se3_cov << "\nvs\n"
+            << reference[cam.camera];
+        for (int k = 0; k < 6; ++k)
+          EXPECT_TRUE(Near(now.ypr.cov(k, k), cam.ypr_diag[k], kRelative)) << k;
+        for (int k = 0; k < 7; ++k)
+          EXPECT_TRUE(Near(now.quat.cov(k, k), cam.quat_diag[k], kRelative)) << k;
+      }
+    }
+  }
+  CovarianceOptions null_space;
+  null_space.gauge = CovarianceGauge::kNullSpace;
+  const CovarianceResult result =
+      estimate_camera_covariances(scene, build(Parameterization::kSE3), null_space);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_TRUE(Near(result.cameras[3].se3_cov(k, k), kOldNullSpaceSe3Diag[k], kRelative)) << k;
+  }
+}
+
 TEST(CovarianceTest, QuatManifoldTangentIsHalfTheLeftRotationVector) {
   // Ceres' QuaternionManifold: Plus(q, δ) = [cos|δ|; sin|δ|·δ/|δ|]·q rotates by 2δ on the left.
-  BaProblem problem(solved_scene(), build(Parameterization::kQuatManifold, Convention::kCameraPose));
-  const Eigen::MatrixXd J_eps_tangent = pose_tangent_to_eps(problem, 2);
-  EXPECT_LT((J_eps_tangent.bottomRightCorner<3, 3>() - 2.0 * Mat3::Identity()).norm(), 1e-15);
-  EXPECT_EQ(J_eps_tangent.bottomLeftCorner<3, 3>().norm(), 0.0);
-  EXPECT_LT((J_eps_tangent.topLeftCorner<3, 3>() - Mat3::Identity()).norm(), 1e-15);
+  BaProblem problem(solved_scene(),
+                    build(Parameterization::kQuatManifold, Convention::kCameraPose));
+  const Mat6 J_eps_tangent = pose_tangent_to_eps(problem, 2);
+  const Mat3 J_w_dq = J_eps_tangent.bottomRightCorner<3, 3>();
+  const Mat3 J_w_dt = J_eps_tangent.bottomLeftCorner<3, 3>();
+  const Mat3 J_t_dt = J_eps_tangent.topLeftCorner<3, 3>();
+  EXPECT_LT((J_w_dq - 2.0 * Mat3::Identity()).norm(), 1e-15);
+  EXPECT_EQ(J_w_dt.norm(), 0.0);
+  EXPECT_LT((J_t_dt - Mat3::Identity()).norm(), 1e-15);
 }
 
 TEST(CovarianceTest, GaugeCameraIsZeroAndOthersAreSymmetricPositiveDefinite) {
@@ -241,8 +452,7 @@ TEST(CovarianceTest, Se3Se3ChartAndYprGiveTheSameSe3Covariance) {
         estimate_camera_covariances(solved_scene(), build(Parameterization::kSE3, c), {});
     for (Parameterization p : {Parameterization::kSE3Chart, Parameterization::kYPR}) {
       SCOPED_TRACE(to_string(p) + " " + to_string(c));
-      const CovarianceResult other =
-          estimate_camera_covariances(solved_scene(), build(p, c), {});
+      const CovarianceResult other = estimate_camera_covariances(solved_scene(), build(p, c), {});
       ASSERT_EQ(other.cameras.size(), se3.cameras.size());
       for (std::size_t i = 1; i < se3.cameras.size(); ++i) {
         const Mat6& a = other.cameras[i].se3_cov;
@@ -273,7 +483,8 @@ TEST(CovarianceTest, RestrictsToMaxCamerasAndLeavesOutUnobservedCameras) {
   EXPECT_TRUE(result.restricted);
   EXPECT_EQ(result.num_cameras_requested, 3);
   EXPECT_EQ(result.num_cameras_unobserved, 0);
-  EXPECT_EQ(result.restriction_note, "restricted to the first 2 of 3 requested cameras (max_cameras = 2)");
+  EXPECT_EQ(result.restriction_note,
+            "restricted to the first 2 of 3 requested cameras (max_cameras = 2)");
   ASSERT_EQ(result.cameras.size(), 2u);
   EXPECT_EQ(result.cameras[0].camera, 1);
   EXPECT_EQ(result.cameras[1].camera, 4);
@@ -412,8 +623,8 @@ TEST(CovarianceTest, GaugeNamesRoundTripAndUnknownOnesThrowInvalidValueError) {
 
 TEST(CovarianceTest, NativeTangentDescriptionNamesTheCoordinates) {
   EXPECT_THAT(native_tangent_description(build(Parameterization::kYPR)), HasSubstr("dyaw"));
-  EXPECT_THAT(native_tangent_description(build(Parameterization::kSE3, Convention::kCameraPose,
-                                               UpdateSide::kRight)),
+  EXPECT_THAT(native_tangent_description(
+                  build(Parameterization::kSE3, Convention::kCameraPose, UpdateSide::kRight)),
               HasSubstr("D * e^eps"));
   EXPECT_THAT(native_tangent_description(build(Parameterization::kQuat)),
               HasSubstr("QuaternionManifold"));

@@ -12,6 +12,8 @@
 
 #include "common/bal_camera.h"
 #include "common/numeric_diff.h"
+#include "common/scenes.h"
+#include "common/solver.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/generator.h"
 
@@ -29,14 +31,7 @@ BalScene start_scene(double k1 = 0.01, double k2 = 0.001) {
   options.k1 = k1;
   options.k2 = k2;
   options.seed = kSeed;
-  BalScene scene = generate_scene(options);
-  PerturbOptions perturb;
-  perturb.rotation_sigma = 1.0;  // degrees
-  perturb.translation_sigma = 0.1;
-  perturb.point_sigma = 0.1;
-  perturb.seed = kSeed + 1;
-  perturb_scene(&scene, perturb);
-  return scene;
+  return testing::perturbed(generate_scene(options), 1.0, 0.1, 0.1, kSeed + 1);
 }
 
 struct Solved {
@@ -48,12 +43,8 @@ struct Solved {
 
 Solved solve(const BalScene& start, const BuildOptions& options) {
   BaProblem problem(start, options);
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
-  solver_options.max_num_iterations = 200;
-  solver_options.function_tolerance = 1e-15;
-  solver_options.gradient_tolerance = 1e-16;
-  solver_options.parameter_tolerance = 1e-15;
+  ceres::Solver::Options solver_options =
+      testing::tight_solver_options(ceres::DENSE_SCHUR, 200, 1e-15, 1e-16, 1e-15);
   problem.set_ordering(&solver_options);
   ceres::Solver::Summary summary;
   Solved solved;

@@ -1,4 +1,4 @@
-# Robustness suite (issue 7), ctest label `robustness`: the bad-input table through read_bal and
+# Robustness suite, ctest label `robustness`: the bad-input table through read_bal and
 # ba_solve, numerical stress, results never lost (SIGINT, --output onto the input), bounded
 # memory on absurd headers, and the replay of the fuzz corpus (tests/fuzz) without libFuzzer.
 # Tests that run ba_solve get its path as SE3BA_BA_SOLVE and skip when the apps are not built.
@@ -11,6 +11,9 @@ foreach(_t ${_robustness_tests})
     target_link_libraries(robustness_${_name} PRIVATE se3ba_apps)
     target_compile_definitions(robustness_${_name} PRIVATE SE3BA_BA_SOLVE="$<TARGET_FILE:ba_solve>")
     add_dependencies(robustness_${_name} ba_solve)
+  else()  # the child-process runner of the apps, without the apps
+    target_sources(robustness_${_name} PRIVATE ${PROJECT_SOURCE_DIR}/apps/process.cc)
+    target_include_directories(robustness_${_name} PRIVATE ${PROJECT_SOURCE_DIR})
   endif()
 endforeach()
 
@@ -20,7 +23,7 @@ endforeach()
 set(_fuzz_dir ${PROJECT_SOURCE_DIR}/tests/fuzz)
 find_package(BZip2 REQUIRED)
 file(GLOB _fdp_candidates /usr/lib/llvm-*/lib/clang/*/include/fuzzer/FuzzedDataProvider.h)
-set(_fuzz_targets read_bal_txt read_bal_bz2)
+set(_fuzz_targets read_bal_txt read_bal_bz2 read_colmap_bin read_colmap_txt)
 if(_fdp_candidates)
   list(GET _fdp_candidates 0 _fdp)
   configure_file(${_fdp} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_include/fuzzer/FuzzedDataProvider.h

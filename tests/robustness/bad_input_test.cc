@@ -1,4 +1,4 @@
-// The bad-input table (issue 7): every broken input goes through read_bal AND the ba_solve
+// The bad-input table: every broken input goes through read_bal AND the ba_solve
 // executable. read_bal must throw exactly the listed error class with a message naming the file
 // and the problem; ba_solve must exit with the matching code (2 bad input, 4 I/O error), name the
 // file, and leave the output directory empty (no solution, report, trace, PLY or temporary).
@@ -14,12 +14,13 @@
 #include <typeinfo>
 #include <vector>
 
+#include "common/scenes.h"
 #include "robustness_util.h"
 #include "se3ba/io/atomic_file.h"
 #include "se3ba/io/bal_io.h"
+#include "se3ba/io/ply.h"
 #include "se3ba/problems/camera_models.h"
 #include "se3ba/problems/generator.h"
-#include "se3ba/io/ply.h"
 
 #ifdef SE3BA_BA_SOLVE
 #include "apps/app_common.h"
@@ -44,14 +45,7 @@ namespace fs = robustness::fs;
 // The valid scene every broken input starts from: a ring of 4 cameras around 12 points, all
 // points seen by all cameras (48 observations).
 const BalScene& base_scene() {
-  static const BalScene scene = [] {
-    GeneratorOptions g;
-    g.layout = "ring";
-    g.num_cameras = 4;
-    g.num_points = 12;
-    g.seed = 3;
-    return generate_scene(g);
-  }();
+  static const BalScene scene = testing::ring_scene(4, 12, 3);
   return scene;
 }
 
@@ -348,7 +342,7 @@ std::vector<BadInput> table() {
        Outcome::kFormatError,
        {"focal length f of camera 2", "got '0'"},
        tokens_file("zero_f.txt", [b] { return BalTokens(b).set(b.cam(2, 6), "0"); })},
-      // Issue 7 lists a negative focal length as broken input (every real BAL camera has f > 0;
+      // A negative focal length is broken input in a file (every real BAL camera has f > 0;
       // f < 0 is the camera turned by π about its axis, a second solution of the same data).
       {"NegativeFocalLength",
        Outcome::kFormatError,
@@ -519,7 +513,7 @@ ReadOutcome read_outcome(const std::string& input) {
 // read_outcome in a child running as "nobody" (root reads every file whatever its mode).
 ReadOutcome read_outcome_as_nobody(const std::string& input) {
   ChildOptions options;
-  options.as_nobody = true;
+  options.uid = robustness::kNobody;
   const ChildResult r = robustness::run_child(
       [&] {
         const ReadOutcome o = read_outcome(input);
@@ -579,7 +573,7 @@ TEST_P(BadInputTest, BaSolveExitsWithTheMatchingCodeNamesTheFileAndLeavesNoParti
   const std::string input = make_input();
   const fs::path out = dir_ / "out";
   ChildOptions options;
-  options.as_nobody = row.as_nobody && drop_privileges();
+  if (row.as_nobody && drop_privileges()) options.uid = robustness::kNobody;
   options.timeout_s = 60;
   const ChildResult r = robustness::run_program(
       {SE3BA_BA_SOLVE, "--input=" + input, "--output=" + (out / "solved.txt").string(),
@@ -719,7 +713,7 @@ TEST_F(DegenerateSceneTest, CameraWithoutObservationsIsLeftWhereItWas) {
 #endif
 }
 
-// DESIGN.md, "Bad input": a point behind a camera gets a clear message. Real BAL files have
+// docs/design.md, "Bad input": a point behind a camera gets a clear message. Real BAL files have
 // some (the Ladybug problem has 31), so it cannot be an error; ba_solve should say how many.
 TEST_F(DegenerateSceneTest, BaSolveSaysHowManyObservationsAreBehindTheirCamera) {
 #ifndef SE3BA_BA_SOLVE

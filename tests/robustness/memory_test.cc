@@ -1,4 +1,4 @@
-// Memory (issue 7): a header claiming 10⁹ observations (32 GB of them) fails fast without
+// Memory: a header claiming 10⁹ observations (32 GB of them) fails fast without
 // allocating for them: read_bal in a forked child under an address-space limit (RLIMIT_AS; not
 // under AddressSanitizer, which reserves terabytes) and with its peak RSS (getrusage) compared
 // to a child that does nothing; the same through a pipe (no file size to check against) and

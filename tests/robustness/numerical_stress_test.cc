@@ -1,4 +1,4 @@
-// Numerical stress (issue 7): exp/log at θ = π exactly and within 1e-12 of it, quaternions of
+// Numerical stress: exp/log at θ = π exactly and within 1e-12 of it, quaternions of
 // norm 1e-300 and 1e300, YPR at pitch exactly ±π/2, and solves whose start puts points behind
 // the cameras or whose cost overflows. Each must give a defined outcome: a finite, accurate
 // result, or a typed error / a reported failure, never NaN.
@@ -13,17 +13,18 @@
 #include <vector>
 
 #include "common/numeric_diff.h"
+#include "common/scenes.h"
 #include "robustness_util.h"
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/errors.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/quaternion.h"
 #include "se3ba/io/bal_io.h"
+#include "se3ba/io/ply.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/camera_models.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/parameterization.h"
-#include "se3ba/io/ply.h"
 
 namespace se3ba {
 namespace {
@@ -251,14 +252,7 @@ TEST(GimbalLock, QuatYprRoundTripWithJacobiansStaysFiniteAtPitchPlusMinusHalfPi)
 // --- solves that start badly
 
 const BalScene& ring_scene() {
-  static const BalScene scene = [] {
-    GeneratorOptions g;
-    g.layout = "ring";
-    g.num_cameras = 6;
-    g.num_points = 60;
-    g.seed = 11;
-    return generate_scene(g);
-  }();
+  static const BalScene scene = testing::ring_scene(6, 60, 11);
   return scene;
 }
 

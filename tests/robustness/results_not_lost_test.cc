@@ -1,4 +1,4 @@
-// Results are never lost (issue 7): a SIGINT mid-solve stops ba_solve with its distinct exit
+// Results are never lost: a SIGINT mid-solve stops ba_solve with its distinct exit
 // code (5) and leaves only complete outputs (the last accepted iterate, no temporaries); --output
 // and every other output flag refuse to overwrite the input, however it is spelled; an output that
 // cannot be written is refused before the (possibly long) solve, not after it; the report never
@@ -6,19 +6,18 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <string>
 #include <vector>
 
+#include "common/scenes.h"
 #include "robustness_util.h"
 #include "se3ba/io/bal_io.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/stats.h"
 
 #ifdef SE3BA_BA_SOLVE
-#include <nlohmann/json.hpp>
-
 #include "apps/app_common.h"
+#include "common/json.h"
 #endif
 
 namespace se3ba {
@@ -30,24 +29,15 @@ using robustness::ChildResult;
 using ::testing::HasSubstr;
 
 #ifdef SE3BA_BA_SOLVE
+using testing::read_json;
 
 class ResultsNotLostTest : public robustness::ScratchDirTest {
  protected:
   // A perturbed ring scene big enough that a solve with zero tolerances runs for many
   // iterations.
   std::string scene(int num_cameras, int num_points, const std::string& name = "in.txt") {
-    GeneratorOptions g;
-    g.layout = "ring";
-    g.num_cameras = num_cameras;
-    g.num_points = num_points;
-    g.seed = 5;
-    BalScene s = generate_scene(g);
-    PerturbOptions p;
-    p.rotation_sigma = 2.0;
-    p.translation_sigma = 0.2;
-    p.point_sigma = 0.2;
-    perturb_scene(&s, p);
-    write_bal(path(name), s);
+    write_bal(path(name),
+              testing::perturbed(testing::ring_scene(num_cameras, num_points, 5), 2.0, 0.2, 0.2));
     return path(name);
   }
 
@@ -55,11 +45,6 @@ class ResultsNotLostTest : public robustness::ScratchDirTest {
     std::vector<std::string> args = {SE3BA_BA_SOLVE, "--input=" + input};
     args.insert(args.end(), extra.begin(), extra.end());
     return args;
-  }
-
-  static nlohmann::json read_json(const std::string& p) {
-    std::ifstream in(p);
-    return nlohmann::json::parse(in);
   }
 };
 
@@ -202,10 +187,7 @@ TEST_F(ResultsNotLostTest, ReportHasNoNegativeSentinelsWhenNothingIsSolved) {
 }
 
 TEST_F(ResultsNotLostTest, ReportHasNoNegativeCostWhenTheFirstEvaluationFails) {
-  GeneratorOptions g;
-  g.num_cameras = 4;
-  g.num_points = 30;
-  BalScene s = generate_scene(g);
+  BalScene s = testing::ring_scene(4, 30);
   s.observations[0].uv = Vec2(1e300, 1e300);  // finite, but its squared residual overflows
   write_bal(path("overflow.txt"), s);
   const ChildResult r = robustness::run_program(

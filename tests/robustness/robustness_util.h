@@ -1,38 +1,21 @@
-// Helpers of the robustness tests: a per-test scratch directory, raw file writers (so broken
-// files can be written at all), a child-process runner (fork + exec on a pseudo-terminal when
-// there is one, so the child's progress lines arrive as it prints them; optional SIGINT when a
-// marker appears; peak RSS; optional address-space limit; optional drop to an unprivileged user),
-// and the checks that a directory holds no partial output.
+// Helpers of the robustness tests: the scratch directory (open to the unprivileged child), the
+// shared child-process runner (apps/process.h) on a pseudo-terminal with a 120 s limit, the
+// switch to an unprivileged user, and the checks that a directory holds no partial output.
 #pragma once
 
-#include <fcntl.h>
-#include <grp.h>
 #include <gtest/gtest.h>
-#include <poll.h>
-#include <pty.h>
-#include <signal.h>
-#include <stdlib.h>
-#include <sys/resource.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cctype>
-#include <cerrno>
-#include <chrono>
-#include <cmath>
-#include <cstdint>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <functional>
-#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "apps/process.h"
+#include "common/files.h"
 #include "se3ba/io/bal_io.h"
 #include "se3ba/io/scene.h"
 
@@ -57,48 +40,17 @@ constexpr bool kAddressSanitizer = false;
 // uid/gid of "nobody" on Debian: the unprivileged user the permission tests run as under root.
 constexpr uid_t kNobody = 65534;
 
-// A fresh directory per test, removed afterwards: <tmp>/se3ba_robustness_<suite>_<test>_<pid>.
-class ScratchDirTest : public ::testing::Test {
+// The shared scratch directory <tmp>/se3ba_robustness_<suite>_<test>_<pid>, open to all.
+class ScratchDirTest : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-    for (char& c : name) {
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    }
-    dir_ =
-        fs::temp_directory_path() / ("se3ba_robustness_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+  ScratchDirTest() : testing::ScratchDirTest("se3ba_robustness_") {
     fs::permissions(dir_, fs::perms::all);  // the unprivileged child must get in
   }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  fs::path dir_;
 };
 
-inline void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  ASSERT_TRUE(out.good()) << "cannot write " << path;
-}
-
-inline std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-// Every entry of `dir` (names only), sorted.
-inline std::vector<std::string> list_dir(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename());
-  std::sort(names.begin(), names.end());
-  return names;
-}
+using testing::list_dir;
+using testing::read_bytes;
+using testing::write_bytes;
 
 inline std::string join(const std::vector<std::string>& items) {
   std::string out;
@@ -149,160 +101,33 @@ inline ::testing::AssertionResult complete_bal_file(const std::string& path) {
   return ::testing::AssertionSuccess();
 }
 
-struct ChildOptions {
-  // Send SIGINT once the output contains this (empty: never); `interrupts` times, each after a
-  // new occurrence of the marker.
-  std::string interrupt_after;
-  int interrupts = 1;
-  double timeout_s = 120;             // then SIGKILL, timed_out = true
-  bool as_nobody = false;             // setgid/setuid(kNobody) before running (needs root)
-  long long address_space_limit = 0;  // RLIMIT_AS in bytes on top of the current size (0: none)
-};
-
-struct ChildResult {
-  int exit_code = -1;   // exit status, or -1 when killed by a signal
-  int signal = 0;       // the signal that killed it, or 0
-  std::string output;   // stdout and stderr, interleaved, "\r\n" → "\n"
-  long max_rss_kb = 0;  // the child's peak resident set (getrusage via wait4)
-  bool timed_out = false;
-  int interrupts_sent = 0;
-};
-
-inline long long current_address_space_bytes() {
-  std::ifstream in("/proc/self/statm");
-  long long pages = 0;
-  in >> pages;
-  return pages * ::sysconf(_SC_PAGESIZE);
-}
-
-// What the child does before running its body.
-inline void prepare_child(const ChildOptions& options) {
-  if (options.as_nobody) {
-    if (::setgroups(0, nullptr) != 0 || ::setgid(kNobody) != 0 || ::setuid(kNobody) != 0)
-      _exit(125);
+// The runner's options as these tests use them: on a pseudo-terminal (so a marker can be seen
+// as soon as the child prints it), killed after 120 s.
+struct ChildOptions : ProcessOptions {
+  ChildOptions() {
+    terminal = true;
+    timeout_s = 120;
   }
-  if (options.address_space_limit > 0) {
-    rlimit limit{};
-    limit.rlim_cur = limit.rlim_max =
-        static_cast<rlim_t>(current_address_space_bytes() + options.address_space_limit);
-    if (::setrlimit(RLIMIT_AS, &limit) != 0) _exit(126);
-  }
-}
+};
+using ChildResult = ProcessResult;
 
-// Whether pseudo-terminals can be opened here (containers without /dev/pts cannot).
-inline bool have_pty() {
-  static const bool ok = [] {
-    const int fd = ::posix_openpt(O_RDWR | O_NOCTTY);
-    if (fd < 0) return false;
-    ::close(fd);
-    return true;
-  }();
-  return ok;
-}
-
-// Forks; the child runs `body` and exits with its return value. The child's stdout and stderr
-// go to a pseudo-terminal (line-buffered, so output arrives as printed) when there is one, else
-// to a pipe.
 inline ChildResult run_child(const std::function<int()>& body, const ChildOptions& options = {}) {
-  ChildResult result;
-  int master = -1;
-  pid_t pid = -1;
-  if (have_pty()) {
-    pid = ::forkpty(&master, nullptr, nullptr, nullptr);
-  } else {
-    int fds[2];
-    if (::pipe(fds) == 0) {
-      pid = ::fork();
-      if (pid == 0) {
-        ::dup2(fds[1], STDOUT_FILENO);
-        ::dup2(fds[1], STDERR_FILENO);
-        const int null = ::open("/dev/null", O_RDONLY);
-        if (null >= 0) ::dup2(null, STDIN_FILENO);
-      }
-      if (pid != 0) master = fds[0];
-      ::close(fds[1]);
-      if (pid == 0) ::close(fds[0]);
-    }
-  }
-  if (pid < 0) {
-    result.output = std::string("cannot start a child: ") + std::strerror(errno);
-    if (master >= 0) ::close(master);
-    return result;
-  }
-  if (pid == 0) {
-    prepare_child(options);
-    int code = 127;
-    try {
-      code = body();
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "child: uncaught %s\n", e.what());
-      code = 124;
-    }
-    std::fflush(stdout);
-    std::fflush(stderr);
-    _exit(code);
-  }
-  const auto start = std::chrono::steady_clock::now();
-  std::size_t marker_from = 0;
-  char buffer[4096];
-  for (;;) {
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (elapsed > options.timeout_s) {
-      ::kill(pid, SIGKILL);
-      result.timed_out = true;
-      break;
-    }
-    pollfd fd{master, POLLIN, 0};
-    const int ready = ::poll(&fd, 1, 100);
-    if (ready < 0 && errno == EINTR) continue;
-    if (ready <= 0) continue;
-    const ssize_t n = ::read(master, buffer, sizeof(buffer));
-    if (n <= 0) break;  // EIO: the child closed the terminal (exited)
-    for (ssize_t i = 0; i < n; ++i) {
-      if (buffer[i] != '\r') result.output += buffer[i];
-    }
-    if (!options.interrupt_after.empty() && result.interrupts_sent < options.interrupts) {
-      const std::size_t at = result.output.find(options.interrupt_after, marker_from);
-      if (at != std::string::npos) {
-        ::kill(pid, SIGINT);
-        ++result.interrupts_sent;
-        marker_from = at + options.interrupt_after.size();
-      }
-    }
-  }
-  int status = 0;
-  rusage usage{};
-  while (::wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {
-  }
-  ::close(master);
-  result.max_rss_kb = usage.ru_maxrss;
-  if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
-  return result;
+  return run_in_child(body, options);
 }
 
-// Runs the executable argv[0] with argv in a child (see run_child).
 inline ChildResult run_program(const std::vector<std::string>& argv,
                                const ChildOptions& options = {}) {
-  return run_child(
-      [&argv]() {
-        std::vector<char*> args;
-        for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-        args.push_back(nullptr);
-        ::execv(args[0], args.data());
-        std::fprintf(stderr, "cannot exec %s: %s\n", args[0], std::strerror(errno));
-        return 127;
-      },
-      options);
+  return run_process(argv, options);
 }
+
+inline bool have_pty() { return terminal_available(); }
 
 // Whether a child can switch to "nobody" (needs root, and a user namespace that maps it).
 inline bool can_become_nobody() {
   static const bool ok = [] {
     if (::geteuid() != 0) return false;
     ChildOptions options;
-    options.as_nobody = true;
+    options.uid = kNobody;
     return run_child([] { return ::geteuid() == kNobody ? 0 : 1; }, options).exit_code == 0;
   }();
   return ok;

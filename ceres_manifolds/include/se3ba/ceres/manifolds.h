@@ -59,7 +59,7 @@ enum class UpdateSide {
 
 // How a 7-parameter pose stores its quaternion.
 enum class QuatLayout {
-  kScalarFirst,  // [x y z qr qx qy qz]  (se3ba's PoseQuat, DESIGN.md)
+  kScalarFirst,  // [x y z qr qx qy qz]  (se3ba's PoseQuat, docs/design.md)
   kEigen,        // [x y z qx qy qz qw]  (Eigen::Vector3d + Eigen::Quaterniond::coeffs())
 };
 

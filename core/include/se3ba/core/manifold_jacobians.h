@@ -1,6 +1,6 @@
 // Manifold Jacobians of §10.3 [Blanco10]: derivatives w.r.t. an SE(3) increment ε at ε = 0.
 //
-// Conventions (DESIGN.md): ε = [t; ω] (translation first, (9.18)); e^ε is se3_exp(ε) (9.21);
+// Conventions (docs/design.md): ε = [t; ω] (translation first, (9.18)); e^ε is se3_exp(ε) (9.21);
 // poses are 3×4 [R|t]; a 12-row Jacobian is w.r.t. vec(·) = [r1; r2; r3; t] column-major (§7.2);
 // p ⊖ X = X⁻¹·p. Left update e^ε·D (10.6) unless the name says D·e^ε (right update, (10.8)).
 // Every function returns the compact closed form (small 3×3 blocks, no Kronecker products);

@@ -1,6 +1,6 @@
 // Pinhole projection and its manifold Jacobians, Appendix A [Blanco10].
 //
-// Camera looks down +z (Fig. A.1, DESIGN.md); intrinsics fx, fy, cx, cy, no distortion.
+// Camera looks down +z (Fig. A.1, docs/design.md); intrinsics fx, fy, cx, cy, no distortion.
 // ε = [t; ω] (9.18), left update e^ε·A (10.6), Jacobians at ε = 0. A is a 3×4 [R_A | t_A].
 //   project_exp_A_p:       uv = h(e^ε ⊕ A ⊕ p)     (A is world-to-camera, p_cam = A ⊕ p)
 //   project_p_minus_exp_A: uv = h(p ⊖ (e^ε ⊕ A))   (A is the camera pose,  p_cam = p ⊖ A)

@@ -1,6 +1,6 @@
 // Fixed-size Eigen types and the three pose storages used across se3ba.
 //
-// Storage layouts (fixed by DESIGN.md; every module follows them):
+// Storage layouts (fixed by docs/design.md; every module follows them):
 //   PoseYPR  = [x y z yaw pitch roll],  R = Rz(yaw)·Ry(pitch)·Rx(roll)   [Blanco10, (2.18)]
 //   PoseQuat = [x y z qr qx qy qz],     q = qr + qx·i + qy·j + qz·k      [Blanco10, §1.2.2]
 //   PoseMat  = [R | t], the top 3×4 block of the 4×4 homogeneous matrix  [Blanco10, §1.2.3]

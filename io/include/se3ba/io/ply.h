@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "se3ba/core/types.h"
 #include "se3ba/io/scene.h"
@@ -16,5 +17,10 @@ Vec3 bal_camera_center(const BalCamera& camera);
 // Written atomically (write_file_atomically); throws FileFormatError for non-finite values,
 // FileIoError on I/O failure.
 void write_ply(const std::string& path, const BalScene& scene);
+
+// The same file from camera centres (green) and points (white) given directly, e.g. the centres
+// C = −Rᵀ·t of COLMAP images. Throws FileFormatError naming the first non-finite vertex.
+void write_ply(const std::string& path, const std::vector<Vec3>& camera_centers,
+               const std::vector<Vec3>& points);
 
 }  // namespace se3ba

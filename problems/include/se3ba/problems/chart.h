@@ -1,5 +1,5 @@
 // The `se3_chart` parameterization: a camera pose stored as chart coordinates ξ = [ρ; ω]
-// (translation first, as the se(3) tangent of DESIGN.md) around a fixed anchor pose A = [R_a |
+// (translation first, as the se(3) tangent of docs/design.md) around a fixed anchor pose A = [R_a |
 // t_a]:
 //
 //   D(ξ) = [Exp(ω)·R_a | Exp(ω)·t_a + ρ]                                        (chart)

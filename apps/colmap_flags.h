@@ -1,0 +1,48 @@
+// The flags ba_solve and ba_compare take for COLMAP input, with COLMAP's bundle_adjuster defaults
+// (src/exe/sfm.cc, BundleAdjustmentOptions in src/optim/bundle_adjustment.h):
+//   --input_format=bin|txt        which model to read when the folder holds both (default: bin)
+//   --refine_focal_length=true    --refine_principal_point=false   --refine_extra_params=true
+//   --fix_images=ID|NAME,...      images whose pose is held constant
+//   --gauge=colmap|none           colmap: the first image's pose fixed and the second image's
+//                                 translation x held (COLMAP's bundle_adjuster gauge)
+// For BAL input they keep today's behaviour: every intrinsic refined unless --fix_intrinsics; an
+// explicitly given --refine_* is applied; --input_format, --fix_images and --gauge=colmap are
+// refused (UsageError).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "se3ba/io/colmap.h"
+#include "se3ba/problems/ba_scene.h"
+#include "se3ba/problems/builder.h"
+
+namespace se3ba {
+
+// The --help text of --gauge.
+extern const char kGaugeHelp[];
+
+// Checks the COLMAP flags' values (--input_format, --gauge, --fix_images) before any reading;
+// UsageError naming the flag.
+void check_colmap_flag_values();
+
+// --input_format as parse_colmap_format_flag gives it.
+std::optional<ColmapFormat> colmap_input_format_from_flags();
+
+// For BAL input: throws UsageError for --input_format, --fix_images or --gauge=colmap, and sets
+// fix_focal_length / fix_principal_point / fix_extra_params from an explicitly given
+// --refine_*.
+void apply_colmap_flags_to_bal(BuildOptions* build);
+
+// For COLMAP input (`model` and the scene built from it): fix_* = !--refine_*; fixed_cameras =
+// --fix_images (colmap_image_indices) and, with --gauge=colmap, set_colmap_gauge. Throws
+// UsageError for --camera_model (a COLMAP model brings its own) and for an unknown image.
+void apply_colmap_flags(const ColmapModel& model, const BaScene& scene, BuildOptions* build);
+
+// The COLMAP options of a report: refine_*, gauge, fixed image ids, held-translation-x image
+// ids, and the camera block layout in use.
+nlohmann::json colmap_options_json(const ColmapModel& model, const BuildOptions& build,
+                                   CameraBlock camera_block_used);
+
+}  // namespace se3ba

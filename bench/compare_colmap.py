@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""se3ba's ba_solve against `colmap bundle_adjuster` on COLMAP sparse models.
+
+For every model and repetition, the two commands run back to back (interleaved, the order
+alternating), each on the same input, and the script reports per model (medians over the
+repetitions):
+  - whole-command wall time (read, solve, write) of each and the ratio se3ba / COLMAP;
+  - time to reach within --rel_tol (1e-6) of the best final cost of the two, from each solver's
+    per-iteration log (Ceres' cumulative time since Solve(): COLMAP's `total_time` column,
+    ba_solve's trace `cumulative_time_s`), and the ratio;
+  - initial and final costs, iterations.
+COLMAP runs with its defaults (all tolerances zero, refine focal length and extra parameters, not
+the principal point; trivial loss; first image fixed and the second's tx) and with all cores
+(COLMAP has no thread option): ba_solve gets --num_threads equal to the core count unless
+--se3ba_threads says otherwise. Perturbed starts: --perturb_depth=0.01 moves every 3D point by
+Gaussian noise of 1 % of its depth in the first image that sees it (as a fresh triangulation
+would leave it), seeded, in a copy of the model.
+
+  python3 bench/compare_colmap.py --ba_solve build/apps/ba_solve --reps 3 MODEL_DIR [...]
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import random
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ITER = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+\S+\s+\S+\s+\S+\s+\S+\s+\d+\s+\S+\s+([-+0-9.eE]+)\s*$")
+
+
+def run(cmd):
+    start = time.perf_counter()
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    wall = time.perf_counter() - start
+    if proc.returncode != 0:
+        sys.exit(f"compare_colmap: {' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout}")
+    return wall, proc.stdout
+
+
+def colmap_iterations(log):
+    rows = []
+    for line in log.splitlines():
+        m = ITER.match(line)
+        if m:
+            rows.append((int(m.group(1)), float(m.group(2)), float(m.group(4))))
+    return rows  # (iteration, cost, total_time)
+
+
+def se3ba_iterations(trace_path):
+    rows = []
+    with open(trace_path) as f:
+        for r in csv.DictReader(f):
+            rows.append((int(r["iteration"]), float(r["cost"]), float(r["cumulative_time_s"])))
+    return rows
+
+
+def time_to(rows, target):
+    for it, cost, t in rows:
+        if cost <= target:
+            return t, it
+    return math.nan, -1
+
+
+def quat_to_rotation(w, x, y, z):
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / n, x / n, y / n, z / n
+    return [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+
+
+def perturbed_copy(model, out_dir, depth_fraction, seed, work):
+    """A copy of `model` with points moved by N(0, (depth_fraction·depth)²) per coordinate."""
+    txt = os.path.join(work, "txt")
+    os.makedirs(txt, exist_ok=True)
+    run(["colmap", "model_converter", "--input_path", model, "--output_path", txt,
+         "--output_type", "TXT"])
+    poses = {}
+    with open(os.path.join(txt, "images.txt")) as f:
+        lines = [l for l in f if not l.startswith("#")]
+    for i in range(0, len(lines), 2):
+        v = lines[i].split()
+        poses[int(v[0])] = (quat_to_rotation(*map(float, v[1:5])), list(map(float, v[5:8])))
+    rng = random.Random(seed)
+    out_lines = []
+    with open(os.path.join(txt, "points3D.txt")) as f:
+        for line in f:
+            if line.startswith("#"):
+                out_lines.append(line)
+                continue
+            v = line.split()
+            X = list(map(float, v[1:4]))
+            R, t = poses[int(v[8])]
+            depth = abs(sum(R[2][k] * X[k] for k in range(3)) + t[2])
+            X = [X[k] + rng.gauss(0.0, depth_fraction * depth) for k in range(3)]
+            v[1:4] = [repr(c) for c in X]
+            out_lines.append(" ".join(v) + "\n")
+    with open(os.path.join(txt, "points3D.txt"), "w") as f:
+        f.writelines(out_lines)
+    os.makedirs(out_dir, exist_ok=True)
+    run(["colmap", "model_converter", "--input_path", txt, "--output_path", out_dir,
+         "--output_type", "BIN"])
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("models", nargs="+")
+    p.add_argument("--ba_solve", default="build/apps/ba_solve")
+    p.add_argument("--reps", type=int, default=3)
+    p.add_argument("--rel_tol", type=float, default=1e-6)
+    p.add_argument("--se3ba_threads", type=int, default=os.cpu_count())
+    p.add_argument("--perturb_depth", type=float, default=0.0)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--json", default="", help="write every run's figures here")
+    p.add_argument("--extra", default="", help="extra ba_solve flags, space-separated")
+    args = p.parse_args()
+
+    results = []
+    for model in args.models:
+        work = tempfile.mkdtemp(prefix="se3ba_compare_colmap_")
+        try:
+            source = model
+            if args.perturb_depth > 0:
+                source = os.path.join(work, "perturbed")
+                perturbed_copy(model, source, args.perturb_depth, args.seed, work)
+            runs = []
+            for rep in range(args.reps):
+                order = ["colmap", "se3ba"] if rep % 2 == 0 else ["se3ba", "colmap"]
+                run_figures = {}
+                for who in order:
+                    out = os.path.join(work, f"out_{who}_{rep}")
+                    shutil.rmtree(out, ignore_errors=True)
+                    if who == "colmap":
+                        os.makedirs(out)
+                        wall, log = run(["colmap", "bundle_adjuster", "--input_path", source,
+                                         "--output_path", out])
+                        rows = colmap_iterations(log)
+                    else:
+                        trace = os.path.join(work, "trace.csv")
+                        report = os.path.join(work, "report.json")
+                        cmd = [args.ba_solve, f"--input={source}", f"--output={out}",
+                               f"--trace={trace}", f"--report={report}", "--progress=false",
+                               f"--num_threads={args.se3ba_threads}"] + args.extra.split()
+                        wall, _ = run(cmd)
+                        rows = se3ba_iterations(trace)
+                    run_figures[who] = {"wall_s": wall, "rows": rows}
+                best = min(min(c for _, c, _ in run_figures[w]["rows"]) for w in run_figures)
+                for w in run_figures:
+                    t, it = time_to(run_figures[w]["rows"], best * (1 + args.rel_tol))
+                    rows = run_figures[w]["rows"]
+                    run_figures[w].update({"time_to_tol_s": t, "iterations_to_tol": it,
+                                           "initial_cost": rows[0][1], "final_cost": rows[-1][1],
+                                           "iterations": rows[-1][0]})
+                    del run_figures[w]["rows"]
+                runs.append(run_figures)
+            med = lambda who, key: statistics.median(r[who][key] for r in runs)
+            summary = {
+                "model": model, "perturb_depth": args.perturb_depth, "reps": args.reps,
+                "colmap_wall_s": med("colmap", "wall_s"), "se3ba_wall_s": med("se3ba", "wall_s"),
+                "colmap_time_to_tol_s": med("colmap", "time_to_tol_s"),
+                "se3ba_time_to_tol_s": med("se3ba", "time_to_tol_s"),
+                "colmap_iterations_to_tol": med("colmap", "iterations_to_tol"),
+                "se3ba_iterations_to_tol": med("se3ba", "iterations_to_tol"),
+                "colmap_final_cost": med("colmap", "final_cost"),
+                "se3ba_final_cost": med("se3ba", "final_cost"),
+                "initial_cost": runs[0]["se3ba"]["initial_cost"],
+                "colmap_initial_cost": runs[0]["colmap"]["initial_cost"],
+                "wall_ratio": statistics.median(r["se3ba"]["wall_s"] / r["colmap"]["wall_s"] for r in runs),
+                "time_to_tol_ratio": statistics.median(
+                    r["se3ba"]["time_to_tol_s"] / r["colmap"]["time_to_tol_s"] for r in runs),
+                "runs": runs,
+            }
+            results.append(summary)
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
+
+    print(f"| model | start | whole command se3ba / COLMAP (s) | ratio | to {args.rel_tol:g} of best "
+          "se3ba / COLMAP (s) | ratio | iterations to tol | final cost se3ba / COLMAP |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
+    for s in results:
+        start = f"points ±{s['perturb_depth']:g}·depth" if s["perturb_depth"] else "as given"
+        print(f"| {os.path.basename(os.path.normpath(s['model']))} | {start} | "
+              f"{s['se3ba_wall_s']:.3f} / {s['colmap_wall_s']:.3f} | {s['wall_ratio']:.2f} | "
+              f"{s['se3ba_time_to_tol_s']:.3f} / {s['colmap_time_to_tol_s']:.3f} | "
+              f"{s['time_to_tol_ratio']:.2f} | {s['se3ba_iterations_to_tol']:g} / "
+              f"{s['colmap_iterations_to_tol']:g} | {s['se3ba_final_cost']:.7g} / "
+              f"{s['colmap_final_cost']:.7g} |")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()

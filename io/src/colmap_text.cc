@@ -1,0 +1,412 @@
+// COLMAP text model files (cameras.txt, images.txt, points3D.txt) as COLMAP 3.8's
+// Reconstruction::{Read,Write}*Text read and write them: space-separated fields, '#' comments,
+// two lines per image, doubles printed with precision 17 ("%.17g"), POINT3D_ID −1 for none.
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <string_view>
+
+#include "colmap_internal.h"
+
+namespace se3ba {
+namespace colmap_detail {
+namespace {
+
+inline bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+// A token as printed in an error message: control bytes escaped, long tokens cut.
+std::string printable(std::string_view t) {
+  std::string out;
+  for (std::size_t i = 0; i < std::min<std::size_t>(t.size(), 40); ++i) {
+    const unsigned char c = static_cast<unsigned char>(t[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "\\x%02x", c);
+      out += hex;
+    }
+  }
+  if (t.size() > 40) out += "...";
+  return out;
+}
+
+// The lines of one text file with their numbers; comments and blank lines are skipped by
+// next_record, not by next_line (an image's POINTS2D line may be empty).
+class LineReader {
+ public:
+  explicit LineReader(const std::string& path) : path_(path) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) throw FileIoError(path + ": cannot open: " + errno_text());
+    if (S_ISDIR(st.st_mode)) throw FileIoError(path + ": is a directory, expected a file");
+    in_.open(path, std::ios::binary);
+    if (!in_) throw FileIoError(path + ": cannot open: " + errno_text());
+    if (in_.peek() == std::char_traits<char>::eof()) {
+      if (in_.bad()) throw FileIoError(path + ": read error: " + errno_text());
+      throw FileFormatError(path + ":1: empty file, expected COLMAP's header comments and records");
+    }
+  }
+
+  // The next line (without its '\n'); false at the end of the file.
+  bool next_line(std::string* line) {
+    if (!std::getline(in_, *line)) {
+      if (in_.bad()) throw FileIoError(path_ + ": read error: " + errno_text());
+      return false;
+    }
+    ++line_number_;
+    return true;
+  }
+
+  // The next line that is neither blank nor a comment; false at the end of the file.
+  bool next_record(std::string* line) {
+    while (next_line(line)) {
+      std::size_t i = 0;
+      while (i < line->size() && is_blank((*line)[i])) ++i;
+      if (i < line->size() && (*line)[i] != '#') return true;
+    }
+    return false;
+  }
+
+  long line_number() const { return line_number_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  long line_number_ = 0;
+};
+
+// Whitespace-separated fields of one line, parsed with std::from_chars; every failure names
+// file, line, record and field.
+class Fields {
+ public:
+  Fields(const LineReader& reader, const std::string& line) : reader_(reader) {
+    std::size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && is_blank(line[i])) ++i;
+      const std::size_t b = i;
+      while (i < line.size() && !is_blank(line[i])) ++i;
+      if (i > b) tokens_.emplace_back(line.data() + b, i - b);
+    }
+  }
+
+  std::size_t size() const { return tokens_.size(); }
+  std::string_view token(std::size_t i) const { return tokens_[i]; }
+  void set_record(std::string record) { record_ = std::move(record); }
+
+  template <typename T>
+  T integer(std::size_t i, const std::string& field) const {
+    const std::string_view t = get(i, field);
+    T v = 0;
+    const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec == std::errc::result_out_of_range) {
+      fail(field, "an integer in [0, " + std::to_string(std::numeric_limits<T>::max()) + "]", t);
+    }
+    if (ec != std::errc() || ptr != t.data() + t.size()) {
+      fail(field, "a non-negative integer", t);
+    }
+    return v;
+  }
+
+  double real(std::size_t i, const std::string& field) const {
+    std::string_view t = get(i, field);
+    std::string_view digits = t;
+    if (digits.size() > 1 && digits[0] == '+' && digits[1] != '-' && digits[1] != '+') {
+      digits.remove_prefix(1);
+    }
+    double v = 0;
+    const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+    if (ec == std::errc::result_out_of_range) fail(field, "a number within double range", t);
+    if (ec != std::errc() || ptr != digits.data() + digits.size()) fail(field, "a number", t);
+    if (!std::isfinite(v)) fail(field, "a finite number (NaN/Inf is not allowed)", t);
+    return v;
+  }
+
+  [[noreturn]] void fail(const std::string& field, const std::string& expected,
+                         std::string_view got) const {
+    throw FileFormatError(prefix() + field + ": expected " + expected + ", got '" + printable(got) +
+                          "'");
+  }
+  [[noreturn]] void fail(const std::string& what) const { throw FileFormatError(prefix() + what); }
+
+ private:
+  std::string prefix() const {
+    return reader_.path() + ":" + std::to_string(reader_.line_number()) + ": " +
+           (record_.empty() ? std::string() : record_ + ": ");
+  }
+  std::string_view get(std::size_t i, const std::string& field) const {
+    if (i >= tokens_.size()) {
+      fail(field + ": expected field " + std::to_string(i + 1) + ", but the line ends after " +
+           std::to_string(tokens_.size()) + " fields");
+    }
+    return tokens_[i];
+  }
+
+  const LineReader& reader_;
+  std::vector<std::string_view> tokens_;
+  std::string record_;
+};
+
+void read_cameras(const std::string& path, ColmapModel* model, std::vector<std::uint64_t>* lines) {
+  LineReader reader(path);
+  std::string line;
+  while (reader.next_record(&line)) {
+    Fields f(reader, line);
+    lines->push_back(static_cast<std::uint64_t>(reader.line_number()));
+    ColmapCamera c;
+    c.camera_id = f.integer<std::uint32_t>(0, "CAMERA_ID");
+    f.set_record("camera " + std::to_string(c.camera_id));
+    const std::string_view name = f.size() > 1 ? f.token(1) : std::string_view();
+    const ColmapCameraModelInfo* info = find_colmap_camera_model(std::string(name));
+    if (f.size() > 1 && info == nullptr) {
+      std::string valid;
+      for (const ColmapCameraModelInfo& m : colmap_camera_models()) {
+        valid += std::string(valid.empty() ? "" : ", ") + m.name;
+      }
+      f.fail("MODEL", "a COLMAP 3.8 camera model (" + valid + ")", name);
+    }
+    if (info == nullptr) f.fail("MODEL: missing, expected a camera model name");
+    c.model_id = info->id;
+    c.width = f.integer<std::uint64_t>(2, "WIDTH");
+    c.height = f.integer<std::uint64_t>(3, "HEIGHT");
+    const std::size_t n = f.size() > 4 ? f.size() - 4 : 0;
+    if (n != static_cast<std::size_t>(info->num_params)) {
+      f.fail("PARAMS: model " + std::string(info->name) + " has " +
+             std::to_string(info->num_params) + " parameters, got " + std::to_string(n));
+    }
+    c.params.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      c.params[k] = f.real(4 + k, "PARAMS[" + std::to_string(k) + "]");
+    }
+    model->cameras.push_back(std::move(c));
+  }
+}
+
+void read_images(const std::string& path, ColmapModel* model, std::vector<std::uint64_t>* lines) {
+  static const char* const kPose[7] = {"QW", "QX", "QY", "QZ", "TX", "TY", "TZ"};
+  LineReader reader(path);
+  std::string line;
+  while (reader.next_record(&line)) {
+    Fields f(reader, line);
+    lines->push_back(static_cast<std::uint64_t>(reader.line_number()));
+    ColmapImage im;
+    im.image_id = f.integer<std::uint32_t>(0, "IMAGE_ID");
+    f.set_record("image " + std::to_string(im.image_id));
+    for (int k = 0; k < 4; ++k) im.qvec[k] = f.real(static_cast<std::size_t>(1 + k), kPose[k]);
+    for (int k = 0; k < 3; ++k) im.tvec[k] = f.real(static_cast<std::size_t>(5 + k), kPose[4 + k]);
+    im.camera_id = f.integer<std::uint32_t>(8, "CAMERA_ID");
+    if (f.size() < 10) f.fail("NAME: missing, expected a non-empty image name as field 10");
+    if (f.size() > 10) {
+      f.fail(
+          "expected 10 fields (IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME; names cannot "
+          "contain spaces), got " +
+          std::to_string(f.size()) + ": unexpected '" + printable(f.token(10)) + "'");
+    }
+    im.name = std::string(f.token(9));
+    const std::string record = "image " + std::to_string(im.image_id);
+    if (!reader.next_line(&line)) {
+      throw FileFormatError(path + ":" + std::to_string(reader.line_number()) + ": " + record +
+                            ": unexpected end of file: expected its POINTS2D line (X Y "
+                            "POINT3D_ID ...) after the image line");
+    }
+    Fields p(reader, line);
+    p.set_record(record + " POINTS2D");
+    if (p.size() % 3 != 0) {
+      p.fail("expected triples (X Y POINT3D_ID), got " + std::to_string(p.size()) +
+             " fields, which is not a multiple of 3");
+    }
+    im.points2D.resize(p.size() / 3);
+    for (std::size_t k = 0; k < im.points2D.size(); ++k) {
+      ColmapPoint2D& kp = im.points2D[k];
+      const std::string idx = "[" + std::to_string(k) + "]";
+      kp.xy.x() = p.real(3 * k, "X" + idx);
+      kp.xy.y() = p.real(3 * k + 1, "Y" + idx);
+      if (p.token(3 * k + 2) == "-1") {
+        kp.point3D_id = kColmapInvalidPoint3DId;
+      } else {
+        kp.point3D_id = p.integer<std::uint64_t>(3 * k + 2, "POINT3D_ID" + idx);
+        if (kp.point3D_id == kColmapInvalidPoint3DId) {
+          p.fail("POINT3D_ID" + idx, "-1 or a point id below 2^64-1", p.token(3 * k + 2));
+        }
+      }
+    }
+    model->images.push_back(std::move(im));
+  }
+}
+
+void read_points3D(const std::string& path, ColmapModel* model, std::vector<std::uint64_t>* lines) {
+  static const char* const kXyz[3] = {"X", "Y", "Z"};
+  static const char* const kRgb[3] = {"R", "G", "B"};
+  LineReader reader(path);
+  std::string line;
+  while (reader.next_record(&line)) {
+    Fields f(reader, line);
+    lines->push_back(static_cast<std::uint64_t>(reader.line_number()));
+    ColmapPoint3D p;
+    p.point3D_id = f.integer<std::uint64_t>(0, "POINT3D_ID");
+    f.set_record("point3D " + std::to_string(p.point3D_id));
+    for (int k = 0; k < 3; ++k) p.xyz[k] = f.real(static_cast<std::size_t>(1 + k), kXyz[k]);
+    for (int k = 0; k < 3; ++k) {
+      const unsigned v = f.integer<unsigned>(static_cast<std::size_t>(4 + k), kRgb[k]);
+      if (v > 255) f.fail(kRgb[k], "a colour value in [0, 255]", f.token(4 + k));
+      p.rgb[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(v);
+    }
+    p.error = f.real(7, "ERROR");
+    const std::size_t n = f.size() - 8;
+    if (n % 2 != 0) {
+      f.fail("TRACK: expected pairs (IMAGE_ID POINT2D_IDX), got " + std::to_string(n) +
+             " fields, an odd number");
+    }
+    p.track.resize(n / 2);
+    for (std::size_t k = 0; k < p.track.size(); ++k) {
+      const std::string idx = "[" + std::to_string(k) + "]";
+      p.track[k].image_id = f.integer<std::uint32_t>(8 + 2 * k, "TRACK" + idx + " IMAGE_ID");
+      p.track[k].point2D_idx = f.integer<std::uint32_t>(9 + 2 * k, "TRACK" + idx + " POINT2D_IDX");
+    }
+    model->points3D.push_back(std::move(p));
+  }
+}
+
+// Text appends: doubles as std::ostream with precision(17) prints them ("%.17g").
+class TextWriter {
+ public:
+  explicit TextWriter(std::string* out) : out_(out) {}
+  TextWriter& operator<<(double v) {
+    char text[40];
+    const auto r = std::to_chars(text, text + sizeof(text), v, std::chars_format::general, 17);
+    out_->append(text, r.ptr);
+    return *this;
+  }
+  TextWriter& operator<<(std::uint64_t v) {
+    char text[24];
+    const auto r = std::to_chars(text, text + sizeof(text), v);
+    out_->append(text, r.ptr);
+    return *this;
+  }
+  TextWriter& operator<<(std::uint32_t v) { return *this << std::uint64_t{v}; }
+  TextWriter& operator<<(const char* s) {
+    out_->append(s);
+    return *this;
+  }
+  TextWriter& operator<<(const std::string& s) {
+    out_->append(s);
+    return *this;
+  }
+  TextWriter& operator<<(char c) {
+    out_->push_back(c);
+    return *this;
+  }
+  // COLMAP builds each list with a space after every item and drops the last character.
+  void drop_last() {
+    if (!out_->empty() && out_->back() == ' ') out_->pop_back();
+  }
+
+ private:
+  std::string* out_;
+};
+
+}  // namespace
+
+ColmapModel read_text(const FileNames& paths, RecordLocations* locations) {
+  ColmapModel model;
+  locations->unit = "line";
+  read_cameras(paths.cameras, &model, &locations->cameras);
+  read_images(paths.images, &model, &locations->images);
+  read_points3D(paths.points3D, &model, &locations->points3D);
+  return model;
+}
+
+std::array<std::string, 3> serialize_text(const ColmapModel& model, const FileNames& names) {
+  std::array<std::string, 3> files;
+  const std::size_t num_observations = model.num_observations();
+  {
+    TextWriter w(&files[0]);
+    w << "# Camera list with one line of data per camera:\n"
+      << "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
+      << "# Number of cameras: " << std::uint64_t{model.cameras.size()} << '\n';
+    for (const ColmapCamera& c : model.cameras) {
+      w << c.camera_id << ' ' << find_colmap_camera_model(c.model_id)->name << ' ' << c.width << ' '
+        << c.height << ' ';
+      for (const double v : c.params) w << v << ' ';
+      w.drop_last();
+      w << '\n';
+    }
+  }
+  {
+    std::string& out = files[1];
+    std::size_t size = 256;
+    for (const ColmapImage& im : model.images)
+      size += 200 + im.name.size() + 50 * im.points2D.size();
+    out.reserve(size);
+    TextWriter w(&out);
+    const double mean =
+        model.images.empty() ? 0.0 : num_observations / static_cast<double>(model.images.size());
+    w << "# Image list with two lines of data per image:\n"
+      << "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
+      << "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
+      << "# Number of images: " << std::uint64_t{model.images.size()}
+      << ", mean observations per image: " << mean << '\n';
+    for (std::size_t i = 0; i < model.images.size(); ++i) {
+      const ColmapImage& im = model.images[i];
+      for (const char c : im.name) {
+        if (is_blank(c) || c == '\n') {
+          throw FileFormatError(
+              names.images + ": " +
+              record_label("image", im.image_id, i, model.images.size(), nullptr, "") +
+              ": NAME: '" + printable(im.name) +
+              "' contains whitespace, which COLMAP's text format cannot hold (use the binary "
+              "format)");
+        }
+      }
+      w << im.image_id << ' ';
+      for (int k = 0; k < 4; ++k) w << im.qvec[k] << ' ';
+      for (int k = 0; k < 3; ++k) w << im.tvec[k] << ' ';
+      w << im.camera_id << ' ' << im.name << '\n';
+      for (const ColmapPoint2D& p : im.points2D) {
+        w << p.xy.x() << ' ' << p.xy.y() << ' ';
+        if (p.has_point3D()) {
+          w << p.point3D_id << ' ';
+        } else {
+          w << "-1 ";
+        }
+      }
+      w.drop_last();
+      w << '\n';
+    }
+  }
+  {
+    std::string& out = files[2];
+    std::size_t size = 256;
+    for (const ColmapPoint3D& p : model.points3D) size += 120 + 16 * p.track.size();
+    out.reserve(size);
+    TextWriter w(&out);
+    const double mean = model.points3D.empty()
+                            ? 0.0
+                            : num_observations / static_cast<double>(model.points3D.size());
+    w << "# 3D point list with one line of data per point:\n"
+      << "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
+      << "# Number of points: " << std::uint64_t{model.points3D.size()}
+      << ", mean track length: " << mean << '\n';
+    for (const ColmapPoint3D& p : model.points3D) {
+      w << p.point3D_id << ' ' << p.xyz.x() << ' ' << p.xyz.y() << ' ' << p.xyz.z() << ' ';
+      for (const std::uint8_t c : p.rgb) w << std::uint32_t{c} << ' ';
+      // COLMAP keeps this space even when the track is empty.
+      w << p.error << ' ';
+      const std::size_t before = out.size();
+      for (const ColmapTrackElement& el : p.track) w << el.image_id << ' ' << el.point2D_idx << ' ';
+      if (out.size() > before) w.drop_last();
+      w << '\n';
+    }
+  }
+  return files;
+}
+
+}  // namespace colmap_detail
+}  // namespace se3ba

@@ -1,0 +1,39 @@
+// COLMAP sparse models (se3ba/io/colmap.h) as bundle-adjustment scenes, and the solution back
+// into the model. COLMAP's image pose is cam_from_world: P = R(q)·X + t with q = (qw, qx, qy, qz)
+// (Hamilton, scalar first, as se3ba's), the camera looking along +z; its camera models are
+// camera_models.h's SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL and OPENCV.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "se3ba/io/colmap.h"
+#include "se3ba/problems/ba_scene.h"
+#include "se3ba/problems/builder.h"
+
+namespace se3ba {
+
+// The model as a BaScene: image i is model.images[i], intrinsics block k model.cameras[k] (shared
+// by every image of that camera), point j model.points3D[j], all in file order; one observation
+// per keypoint with a 3D point, image by image in keypoint order. Quaternions are normalized.
+// Throws InvalidValueError naming the camera id and model when the camera model is not one
+// se3ba supports (the message lists them), or when the model does not hold together (an image
+// of a missing camera, a keypoint of a missing 3D point).
+BaScene ba_scene_from_colmap(const ColmapModel& model);
+
+// Writes `problem`'s current poses, intrinsics and points back into `model` (the model it was
+// built from, through ba_scene_from_colmap), and sets every 3D point's ERROR to its mean
+// reprojection error in pixels over its track (what COLMAP stores and model_analyzer reports).
+// Keypoints, names, ids, colours and track order are kept.
+void update_colmap_model(const BaProblem& problem, ColmapModel* model);
+
+// The gauge of COLMAP's bundle adjuster, as BuildOptions indices: the first image's pose fixed
+// and the second image's translation x (fixed_translation_x_cameras); none for fewer images.
+void set_colmap_gauge(const BaScene& scene, BuildOptions* options);
+
+// The indices (into model.images) of the images named in `list`: each item an image id or an
+// image name. Throws InvalidValueError naming an item that matches no image.
+std::vector<int> colmap_image_indices(const ColmapModel& model,
+                                      const std::vector<std::string>& list);
+
+}  // namespace se3ba

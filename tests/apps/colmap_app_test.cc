@@ -1,0 +1,358 @@
+// The COLMAP pieces of the apps and problems, in process: generate_colmap_model, the input /
+// output helpers of apps/colmap_app.h, perturb_ba_scene, the report figures, the statistics, and
+// the PLY writer for camera centres and points.
+#include "apps/colmap_app.h"
+
+#include <ceres/rotation.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "apps/app_common.h"
+#include "colmap_test_util.h"
+#include "common/files.h"
+#include "se3ba/io/ply.h"
+#include "se3ba/problems/colmap_generator.h"
+#include "se3ba/problems/colmap_scene.h"
+#include "se3ba/problems/parameterization.h"
+
+namespace se3ba {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::colmap_test_models;
+using ::testing::HasSubstr;
+using testing::list_dir;
+using testing::read_bytes;
+
+class ColmapAppTest : public testing::ScratchDirTest {
+ protected:
+  ColmapAppTest() : ScratchDirTest("se3ba_colmap_app_") {}
+};
+
+GeneratorOptions ring(int cameras, int points, std::uint32_t seed) {
+  GeneratorOptions g;
+  g.layout = "ring";
+  g.num_cameras = cameras;
+  g.num_points = points;
+  g.seed = seed;
+  return g;
+}
+
+TEST(GenerateColmapModel, EveryModelSharedAndPerImageHoldsTogether) {
+  for (CameraModel m : colmap_test_models()) {
+    for (bool shared : {true, false}) {
+      SCOPED_TRACE(to_string(m) + (shared ? " shared" : " per image"));
+      const ColmapModel model = generate_colmap_model(ring(5, 40, 3), m, shared);
+      ASSERT_NO_THROW(validate_colmap_model(model, "generated"));
+      ASSERT_EQ(model.images.size(), 5u);
+      ASSERT_EQ(model.points3D.size(), 40u);
+      ASSERT_EQ(model.cameras.size(), shared ? 1u : 5u);
+      const CameraModelInfo& info = camera_model_info(m);
+      std::set<double> focals;
+      for (const ColmapCamera& camera : model.cameras) {
+        EXPECT_EQ(camera.model_id, info.colmap_id);
+        ASSERT_EQ(camera.params.size(), static_cast<std::size_t>(info.num_params));
+        // Principal point at the image centre.
+        EXPECT_EQ(camera.params[info.principal_point[0]], 0.5 * camera.width);
+        EXPECT_EQ(camera.params[info.principal_point[1]], 0.5 * camera.height);
+        focals.insert(camera.params[info.focal[0]]);
+        for (int k : info.extra) EXPECT_NE(camera.params[k], 0.0) << "mild distortion";
+      }
+      EXPECT_EQ(focals.size(), model.cameras.size()) << "per-image cameras differ";
+      EXPECT_EQ(model.images[0].name, "image_000001.jpg");
+      EXPECT_EQ(model.images[4].name, "image_000005.jpg");
+      for (const ColmapImage& image : model.images) {
+        EXPECT_EQ(image.camera_id, shared ? 1u : image.image_id);
+        int unmatched = 0;
+        for (const ColmapPoint2D& p : image.points2D) {
+          unmatched += p.has_point3D() ? 0 : 1;
+          const ColmapCamera& camera = model.cameras[model.camera_index(image.camera_id)];
+          EXPECT_GE(p.xy.x(), 0.0);
+          EXPECT_LE(p.xy.x(), static_cast<double>(camera.width));
+          EXPECT_GE(p.xy.y(), 0.0);
+          EXPECT_LE(p.xy.y(), static_cast<double>(camera.height));
+        }
+        EXPECT_EQ(unmatched, 5);
+        EXPECT_NEAR(image.qvec.norm(), 1.0, 1e-15);
+        EXPECT_GE(image.qvec[0], 0.0);
+      }
+      std::set<int> reds;
+      for (const ColmapPoint3D& p : model.points3D) {
+        reds.insert(p.rgb[0]);
+        EXPECT_GE(p.track.size(), 2u);
+      }
+      EXPECT_GT(reds.size(), 10u) << "colours are drawn";
+      // ERROR is the mean |noise| over the track: what update_colmap_model recomputes.
+      const BaProblem problem(ba_scene_from_colmap(model), BuildOptions{});
+      ColmapModel recomputed = model;
+      update_colmap_model(problem, &recomputed);
+      for (std::size_t j = 0; j < model.points3D.size(); ++j) {
+        ASSERT_NEAR(recomputed.points3D[j].error, model.points3D[j].error, 1e-9) << j;
+        ASSERT_GT(model.points3D[j].error, 0.0);
+      }
+      EXPECT_NEAR(problem.rms_reprojection_error_px(), 0.5 * std::sqrt(2.0), 0.1);
+    }
+  }
+}
+
+TEST(GenerateColmapModel, IsDeterministicAndSeedDependent) {
+  const ColmapModel a = generate_colmap_model(ring(4, 30, 9), CameraModel::kOpenCV, false);
+  const ColmapModel b = generate_colmap_model(ring(4, 30, 9), CameraModel::kOpenCV, false);
+  const ColmapModel c = generate_colmap_model(ring(4, 30, 10), CameraModel::kOpenCV, false);
+  ASSERT_EQ(a.points3D.size(), b.points3D.size());
+  for (std::size_t j = 0; j < a.points3D.size(); ++j) {
+    EXPECT_EQ(a.points3D[j].xyz, b.points3D[j].xyz);
+    EXPECT_EQ(a.points3D[j].rgb, b.points3D[j].rgb);
+    EXPECT_EQ(a.points3D[j].error, b.points3D[j].error);
+  }
+  for (std::size_t i = 0; i < a.images.size(); ++i) {
+    ASSERT_EQ(a.images[i].points2D.size(), b.images[i].points2D.size());
+    for (std::size_t k = 0; k < a.images[i].points2D.size(); ++k) {
+      EXPECT_EQ(a.images[i].points2D[k].xy, b.images[i].points2D[k].xy);
+    }
+  }
+  EXPECT_NE(a.points3D[0].xyz, c.points3D[0].xyz);
+}
+
+TEST(GenerateColmapModel, PosesAreBalPosesTurnedByF) {
+  const GeneratorOptions g = ring(4, 30, 2);
+  const BalScene bal = generate_scene(g);
+  const ColmapModel model = generate_colmap_model(g, CameraModel::kRadial, true);
+  for (std::size_t i = 0; i < bal.cameras.size(); ++i) {
+    const BalCamera& c = bal.cameras[i];
+    EXPECT_NEAR(model.images[i].tvec.x(), c.t.x(), 1e-12);
+    EXPECT_NEAR(model.images[i].tvec.y(), -c.t.y(), 1e-12);
+    EXPECT_NEAR(model.images[i].tvec.z(), -c.t.z(), 1e-12);
+    // Same centre: F changes the camera frame, not where the camera is.
+    const BaScene scene = ba_scene_from_colmap(model);
+    EXPECT_LT((camera_centers(scene)[i] - bal_camera_center(c)).norm(), 1e-12);
+  }
+}
+
+TEST(GenerateColmapModel, RefusesTheBalModelAndBadOptions) {
+  EXPECT_THROW(generate_colmap_model(ring(4, 30, 1), CameraModel::kBal, true), InvalidValueError);
+  GeneratorOptions bad = ring(4, 30, 1);
+  bad.num_cameras = 0;
+  EXPECT_THROW(generate_colmap_model(bad, CameraModel::kRadial, true), InvalidValueError);
+}
+
+TEST_F(ColmapAppTest, InputDetectionAndFormatFlag) {
+  EXPECT_TRUE(is_colmap_input(dir_.string()));
+  EXPECT_FALSE(is_colmap_input(path("missing")));
+  EXPECT_FALSE(is_colmap_input(""));
+  testing::write_bytes(path("scene.txt"), "0 0 0\n");
+  EXPECT_FALSE(is_colmap_input(path("scene.txt")));
+  EXPECT_EQ(parse_colmap_format_flag("", "input_format"), std::nullopt);
+  EXPECT_EQ(parse_colmap_format_flag("bin", "input_format"), ColmapFormat::kBinary);
+  EXPECT_EQ(parse_colmap_format_flag("txt", "input_format"), ColmapFormat::kText);
+  try {
+    parse_colmap_format_flag("text", "output_format");
+    FAIL() << "no UsageError";
+  } catch (const UsageError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--output_format=text"));
+    EXPECT_THAT(e.what(), HasSubstr("bin or txt"));
+  }
+  EXPECT_THAT(describe_colmap_format(ColmapFormat::kText), HasSubstr("points3D.txt"));
+}
+
+TEST_F(ColmapAppTest, OutputDirectoryChecks) {
+  EXPECT_NO_THROW(check_colmap_output_dir(path("new"), "output"));
+  EXPECT_NO_THROW(check_colmap_output_dir(path("new") + "/", "output"));
+  fs::create_directories(path("empty"));
+  EXPECT_NO_THROW(check_colmap_output_dir(path("empty"), "output"));
+  EXPECT_THROW(check_colmap_output_dir(path("missing/new"), "output"), FileIoError);
+  testing::write_bytes(path("file"), "x");
+  EXPECT_THROW(check_colmap_output_dir(path("file"), "output"), UsageError);
+  fs::create_directories(path("full"));
+  testing::write_bytes(path("full/x"), "x");
+  try {
+    check_colmap_output_dir(path("full"), "output");
+    FAIL() << "no UsageError";
+  } catch (const UsageError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--output=" + path("full")));
+    EXPECT_THAT(e.what(), HasSubstr("not empty"));
+  }
+}
+
+TEST_F(ColmapAppTest, WriteOutputIntoNewAndEmptyDirectoriesLeavesNoTemporary) {
+  const ColmapModel model = generate_colmap_model(ring(3, 20, 4), CameraModel::kPinhole, true);
+  write_colmap_output(path("new/"), model, ColmapFormat::kText);
+  EXPECT_THAT(list_dir(path("new")),
+              ::testing::ElementsAre("cameras.txt", "images.txt", "points3D.txt"));
+  fs::create_directories(path("empty"));
+  write_colmap_output(path("empty"), model, ColmapFormat::kBinary);
+  EXPECT_THAT(list_dir(path("empty")),
+              ::testing::ElementsAre("cameras.bin", "images.bin", "points3D.bin"));
+  EXPECT_THAT(list_dir(dir_), ::testing::ElementsAre("empty", "new"));
+  const ColmapModel back = read_colmap_model(path("empty"));
+  EXPECT_EQ(back.points3D.size(), model.points3D.size());
+  // An invalid model: nothing is written, no temporary is left.
+  ColmapModel invalid = model;
+  invalid.images[0].camera_id = 99;
+  EXPECT_THROW(write_colmap_output(path("bad"), invalid, ColmapFormat::kBinary), FileFormatError);
+  EXPECT_THAT(list_dir(dir_), ::testing::ElementsAre("empty", "new"));
+}
+
+TEST_F(ColmapAppTest, InputSceneNamesTheFileAndAnUnsupportedModel) {
+  ColmapModel model = generate_colmap_model(ring(3, 20, 4), CameraModel::kOpenCV, true);
+  model.cameras[0].model_id = find_colmap_camera_model("OPENCV_FISHEYE")->id;  // 8 params too
+  write_colmap_output(path("fisheye"), model, ColmapFormat::kText);
+  const ColmapInput input = read_colmap_input(path("fisheye"), std::nullopt);
+  EXPECT_EQ(input.format, ColmapFormat::kText);
+  try {
+    colmap_input_scene(input);
+    FAIL() << "no InvalidValueError";
+  } catch (const InvalidValueError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cameras.txt: camera 1"));
+    EXPECT_THAT(e.what(), HasSubstr("OPENCV_FISHEYE"));
+    EXPECT_THAT(e.what(), HasSubstr(supported_colmap_camera_models()));
+  }
+  model.cameras[0].model_id = find_colmap_camera_model("OPENCV")->id;
+  model.cameras[0].params[0] = -1;  // fx
+  write_colmap_output(path("negative"), model, ColmapFormat::kBinary);
+  EXPECT_THROW(colmap_input_scene(read_colmap_input(path("negative"), std::nullopt)),
+               InvalidValueError);
+}
+
+TEST(PerturbBaScene, ZeroSigmaIsIdentityAndMatchesPerturbScene) {
+  const ColmapModel model = generate_colmap_model(ring(5, 30, 6), CameraModel::kRadial, true);
+  const BaScene scene = ba_scene_from_colmap(model);
+  BaScene same = scene;
+  perturb_ba_scene(&same, PerturbOptions{});
+  for (int i = 0; i < scene.num_images(); ++i) {
+    EXPECT_EQ(same.images[i].T_cam_world, scene.images[i].T_cam_world);
+  }
+  EXPECT_EQ(same.points, scene.points);
+
+  PerturbOptions p;
+  p.rotation_sigma = 1.0;
+  p.translation_sigma = 0.1;
+  p.point_sigma = 0.1;
+  p.seed = 11;
+  BaScene perturbed = scene;
+  perturb_ba_scene(&perturbed, p);
+  // perturb_scene on the same poses held as BAL cameras: the same centres and points.
+  BalScene bal;
+  for (const BaImage& image : scene.images) {
+    BalCamera c;
+    const Mat3 R = image.T_cam_world.leftCols<3>();
+    ceres::RotationMatrixToAngleAxis(R.data(), c.angle_axis.data());
+    c.t = image.T_cam_world.col(3);
+    bal.cameras.push_back(c);
+  }
+  bal.points = scene.points;
+  perturb_scene(&bal, p);
+  const std::vector<Vec3> centers = camera_centers(perturbed);
+  for (int i = 0; i < scene.num_images(); ++i) {
+    EXPECT_LT((centers[i] - bal_camera_center(bal.cameras[i])).norm(), 1e-12) << i;
+    EXPECT_GT((centers[i] - camera_centers(scene)[i]).norm(), 1e-3) << i;
+  }
+  EXPECT_EQ(perturbed.points, bal.points);
+  EXPECT_EQ(perturbed.observations.size(), scene.observations.size());
+}
+
+TEST(ColmapFigures, CostUnitCentresBehindAndMeanError) {
+  EXPECT_DOUBLE_EQ(colmap_cost_px(50.0, 200), 0.5);
+  EXPECT_TRUE(std::isnan(colmap_cost_px(1.0, 0)));
+  EXPECT_TRUE(std::isnan(colmap_cost_px(-1.0, 10)));
+
+  const ColmapModel model = generate_colmap_model(ring(4, 30, 8), CameraModel::kSimpleRadial, true);
+  BaScene scene = ba_scene_from_colmap(model);
+  EXPECT_EQ(count_behind_camera(scene), 0);
+  scene.points[0] = -scene.points[0] * 50.0;  // far behind every ring camera
+  EXPECT_GT(count_behind_camera(scene), 0);
+
+  const BaProblem problem(ba_scene_from_colmap(model), BuildOptions{});
+  const std::vector<double> errors = problem.reprojection_errors_px();
+  double sum = 0;
+  for (double e : errors) sum += e;
+  EXPECT_DOUBLE_EQ(mean_reprojection_error_px(problem), sum / errors.size());
+  const std::vector<Vec3> centers = camera_centers(ba_scene_from_colmap(model));
+  ASSERT_EQ(centers.size(), 4u);
+  EXPECT_NEAR(centers[0].head<2>().norm(), 10.0, 0.5);  // the ring's radius
+}
+
+TEST(ColmapFigures, CamerasJsonAndInputJson) {
+  const ColmapModel initial = generate_colmap_model(ring(3, 20, 8), CameraModel::kPinhole, false);
+  ColmapModel final_model = initial;
+  final_model.cameras[1].params[0] += 1.0;
+  const nlohmann::json cameras = colmap_cameras_json(initial, final_model);
+  ASSERT_EQ(cameras.size(), 3u);
+  EXPECT_EQ(cameras[1]["camera_id"], 2);
+  EXPECT_EQ(cameras[1]["model"], "PINHOLE");
+  EXPECT_EQ(cameras[1]["param_names"], nlohmann::json({"fx", "fy", "cx", "cy"}));
+  EXPECT_EQ(cameras[1]["final"][0].get<double>(), initial.cameras[1].params[0] + 1.0);
+  EXPECT_EQ(cameras[1]["initial"][0].get<double>(), initial.cameras[1].params[0]);
+  ColmapInput input{"dir", initial, ColmapFormat::kText};
+  const nlohmann::json json = colmap_input_json(input);
+  EXPECT_EQ(json["format"], "colmap");
+  EXPECT_EQ(json["colmap_format"], "txt");
+  EXPECT_EQ(json["num_cameras"], 3);
+  EXPECT_EQ(json["num_images"], 3);
+  EXPECT_EQ(json["num_points"], 20);
+  EXPECT_EQ(json["num_observations"], initial.num_observations());
+  EXPECT_EQ(json["num_points2D"], initial.num_points2D());
+}
+
+TEST(ColmapStats, ModelAnalyzerFiguresAndTheRecomputedError) {
+  ColmapModel model = generate_colmap_model(ring(4, 30, 8), CameraModel::kRadial, true);
+  model.points3D[0].error = -1;  // "no error": left out of the mean, as COLMAP does
+  double sum = 0;
+  for (std::size_t j = 1; j < model.points3D.size(); ++j) sum += model.points3D[j].error;
+  const ColmapStats s = compute_colmap_stats({"dir", model, ColmapFormat::kBinary});
+  EXPECT_EQ(s.num_cameras, 1);
+  EXPECT_EQ(s.num_images, 4);
+  EXPECT_EQ(s.num_registered_images, 4);
+  EXPECT_EQ(s.num_points, 30);
+  EXPECT_EQ(s.num_observations, static_cast<long long>(model.num_observations()));
+  EXPECT_EQ(s.num_points2D, static_cast<long long>(model.num_points2D()));
+  EXPECT_DOUBLE_EQ(s.mean_track_length, static_cast<double>(model.num_observations()) / 30);
+  EXPECT_DOUBLE_EQ(s.mean_observations_per_image,
+                   static_cast<double>(model.num_observations()) / 4);
+  EXPECT_NEAR(s.mean_reprojection_error_px, sum / 29, 1e-12);
+  ASSERT_TRUE(s.recomputed);
+  const BaProblem problem(ba_scene_from_colmap(model), BuildOptions{});
+  EXPECT_DOUBLE_EQ(s.cost, problem.cost());
+  EXPECT_DOUBLE_EQ(s.recomputed_rms_px, problem.rms_reprojection_error_px());
+  EXPECT_DOUBLE_EQ(s.cost_px, std::sqrt(s.cost / (2.0 * model.num_observations())));
+  const std::string text = format_colmap_stats(s);
+  EXPECT_THAT(text, HasSubstr("Registered images: 4\n"));
+  EXPECT_THAT(text, HasSubstr("Mean track length: "));
+  EXPECT_EQ(colmap_stats_json(s)["recomputed"]["cost"].get<double>(), s.cost);
+
+  model.cameras[0].model_id = find_colmap_camera_model("FULL_OPENCV")->id;
+  model.cameras[0].params.resize(12, 0.0);
+  const ColmapStats unsupported = compute_colmap_stats({"dir", model, ColmapFormat::kBinary});
+  EXPECT_FALSE(unsupported.recomputed);
+  EXPECT_THAT(unsupported.not_recomputed_reason, HasSubstr("FULL_OPENCV"));
+  EXPECT_EQ(unsupported.num_points, 30);
+  EXPECT_THAT(format_colmap_stats(unsupported), HasSubstr("n/a"));
+}
+
+TEST_F(ColmapAppTest, PlyOfCentresAndPoints) {
+  write_ply(path("a.ply"), {Vec3(1, 2, 3)}, {Vec3(4, 5, 6), Vec3(7, 8, 9)});
+  const std::string text = read_bytes(path("a.ply"));
+  EXPECT_THAT(text, HasSubstr("element vertex 3\n"));
+  EXPECT_THAT(text, HasSubstr("1 2 3 0 255 0\n"));
+  EXPECT_THAT(text, HasSubstr("7 8 9 255 255 255\n"));
+  // The BAL overload writes the same file as the centres it computes.
+  BalScene scene;
+  scene.cameras.resize(1);
+  scene.cameras[0].t = Vec3(1, 2, 3);
+  scene.points = {Vec3(4, 5, 6)};
+  write_ply(path("b.ply"), scene);
+  write_ply(path("c.ply"), {bal_camera_center(scene.cameras[0])}, scene.points);
+  EXPECT_EQ(read_bytes(path("b.ply")), read_bytes(path("c.ply")));
+  const double nan = std::nan("");
+  EXPECT_THROW(write_ply(path("d.ply"), {Vec3(nan, 0, 0)}, {}), FileFormatError);
+  EXPECT_THROW(write_ply(path("d.ply"), {}, {Vec3(0, nan, 0)}), FileFormatError);
+  EXPECT_FALSE(fs::exists(path("d.ply")));
+}
+
+}  // namespace
+}  // namespace se3ba

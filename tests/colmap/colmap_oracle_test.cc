@@ -1,0 +1,280 @@
+// COLMAP itself as the oracle (label colmap): Debian's `colmap` 3.8, the bundle adjuster COLMAP
+// users run today, on the real model of ../shared/data/colmap/statue40 (when present) and on
+// generated models of every camera model se3ba supports.
+//   - se3ba's initial cost equals the iteration-0 cost COLMAP prints (COLMAP prints 7 significant
+//     digits, so to 1e-6 relative), and equals, to 1e-9 relative, Ceres autodiff of COLMAP's
+//     BundleAdjustmentCostFunction written out below (unit-quaternion rotation, the model's
+//     CamToImg) on the same model;
+//   - after a solve with COLMAP's defaults (refine focal length and extra parameters, not the
+//     principal point; trivial loss; COLMAP's gauge), se3ba's final cost is at most COLMAP's final
+//     cost × (1 + 1e-6);
+//   - a model se3ba writes is read by `colmap model_analyzer` with the same counts and converted
+//     by `colmap model_converter` without complaint.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "apps/process.h"
+#include "se3ba/io/colmap.h"
+#include "se3ba/problems/builder.h"
+#include "se3ba/problems/colmap_generator.h"
+#include "se3ba/problems/colmap_scene.h"
+
+namespace se3ba {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kStatue = SE3BA_SOURCE_DIR "/../shared/data/colmap/statue40";
+
+// uv of a camera-frame point as COLMAP's camera_models.h defines it: (u, v) = (X/Z, Y/Z), the
+// distortion added to (u, v), then focal length and principal point.
+template <typename T>
+void colmap_cam_to_img(int model_id, const T* k, const T* P, T* uv) {
+  const T u = P[0] / P[2], v = P[1] / P[2];
+  const T u2 = u * u, v2 = v * v, uv_ = u * v, r2 = u2 + v2;
+  switch (model_id) {
+    case 0:  // SIMPLE_PINHOLE f, cx, cy
+      uv[0] = k[0] * u + k[1];
+      uv[1] = k[0] * v + k[2];
+      return;
+    case 1:  // PINHOLE fx, fy, cx, cy
+      uv[0] = k[0] * u + k[2];
+      uv[1] = k[1] * v + k[3];
+      return;
+    case 2: {  // SIMPLE_RADIAL f, cx, cy, k
+      const T radial = k[3] * r2;
+      uv[0] = k[0] * (u + u * radial) + k[1];
+      uv[1] = k[0] * (v + v * radial) + k[2];
+      return;
+    }
+    case 3: {  // RADIAL f, cx, cy, k1, k2
+      const T radial = k[3] * r2 + k[4] * r2 * r2;
+      uv[0] = k[0] * (u + u * radial) + k[1];
+      uv[1] = k[0] * (v + v * radial) + k[2];
+      return;
+    }
+    case 4: {  // OPENCV fx, fy, cx, cy, k1, k2, p1, p2
+      const T radial = k[4] * r2 + k[5] * r2 * r2;
+      const T du = u * radial + T(2) * k[6] * uv_ + k[7] * (r2 + T(2) * u2);
+      const T dv = v * radial + T(2) * k[7] * uv_ + k[6] * (r2 + T(2) * v2);
+      uv[0] = k[0] * (u + du) + k[2];
+      uv[1] = k[1] * (v + dv) + k[3];
+      return;
+    }
+  }
+}
+
+// COLMAP's BundleAdjustmentCostFunction: P = R(q)·X + t with q = (qw, qx, qy, qz).
+struct ColmapReprojectionError {
+  int model_id;
+  double x, y;
+  template <typename T>
+  bool operator()(const T* q, const T* t, const T* X, const T* k, T* r) const {
+    T P[3];
+    ceres::UnitQuaternionRotatePoint(q, X, P);
+    for (int i = 0; i < 3; ++i) P[i] += t[i];
+    T uv[2];
+    colmap_cam_to_img(model_id, k, P, uv);
+    r[0] = uv[0] - T(x);
+    r[1] = uv[1] - T(y);
+    return true;
+  }
+};
+
+// ½·Σ|r|² of the model by Ceres autodiff of the functor above (the cost COLMAP minimizes).
+double autodiff_colmap_cost(ColmapModel model) {
+  ceres::Problem problem;
+  for (ColmapImage& image : model.images) {
+    image.qvec.normalize();
+    const ColmapCamera& camera =
+        model.cameras[static_cast<std::size_t>(model.camera_index(image.camera_id))];
+    for (const ColmapPoint2D& p : image.points2D) {
+      if (!p.has_point3D()) continue;
+      ColmapPoint3D& X =
+          model.points3D[static_cast<std::size_t>(model.point3D_index(p.point3D_id))];
+      const ColmapReprojectionError error{camera.model_id, p.xy.x(), p.xy.y()};
+      ceres::CostFunction* f = nullptr;
+      switch (camera.params.size()) {
+        case 3:
+          f = new ceres::AutoDiffCostFunction<ColmapReprojectionError, 2, 4, 3, 3, 3>(
+              new ColmapReprojectionError(error));
+          break;
+        case 4:
+          f = new ceres::AutoDiffCostFunction<ColmapReprojectionError, 2, 4, 3, 3, 4>(
+              new ColmapReprojectionError(error));
+          break;
+        case 5:
+          f = new ceres::AutoDiffCostFunction<ColmapReprojectionError, 2, 4, 3, 3, 5>(
+              new ColmapReprojectionError(error));
+          break;
+        case 8:
+          f = new ceres::AutoDiffCostFunction<ColmapReprojectionError, 2, 4, 3, 3, 8>(
+              new ColmapReprojectionError(error));
+          break;
+        default:
+          ADD_FAILURE() << "unexpected parameter count " << camera.params.size();
+          return NAN;
+      }
+      problem.AddResidualBlock(f, nullptr, image.qvec.data(), image.tvec.data(), X.xyz.data(),
+                               const_cast<double*>(camera.params.data()));
+    }
+  }
+  double cost = 0;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  return cost;
+}
+
+// The costs COLMAP's bundle adjuster prints: the iteration lines after "Global bundle adjustment".
+struct ColmapRun {
+  bool ok = false;
+  double initial_cost = NAN, final_cost = NAN;
+  std::string log;
+};
+
+ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string& output) {
+  fs::create_directories(output);
+  const ProcessResult r = run_process({"colmap", "bundle_adjuster", "--input_path", input,
+                                       "--output_path", output},
+                                      ProcessOptions{600});
+  ColmapRun run;
+  run.log = r.output;
+  if (r.exit_code != 0) return run;
+  const std::regex line(R"(^\s*(\d+)\s+([-+0-9.eE]+)\s+[-+0-9.eE]+\s+)");
+  std::istringstream in(r.output);
+  std::string text;
+  while (std::getline(in, text)) {
+    std::smatch m;
+    if (!std::regex_search(text, m, line)) continue;
+    const double cost = std::stod(m[2]);
+    if (std::stoi(m[1]) == 0) run.initial_cost = cost;
+    run.final_cost = cost;  // a rejected step's line repeats the current cost
+  }
+  run.ok = std::isfinite(run.initial_cost);
+  return run;
+}
+
+std::map<std::string, long> analyzer_counts(const std::string& dir) {
+  const ProcessResult r = run_process({"colmap", "model_analyzer", "--path", dir}, ProcessOptions{120});
+  std::map<std::string, long> counts;
+  const std::regex line(R"((Cameras|Images|Registered images|Points|Observations): (\d+))");
+  for (std::sregex_iterator it(r.output.begin(), r.output.end(), line), end; it != end; ++it) {
+    counts[(*it)[1]] = std::stol((*it)[2]);
+  }
+  return counts;
+}
+
+nlohmann::json read_json_file(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+class ColmapOracleTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap is not installed";
+    dir_ = ::testing::TempDir() + "se3ba_colmap_oracle_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_);
+  }
+
+  // Checks the three oracle properties on the model in `input` (a COLMAP folder).
+  void check_against_colmap(const std::string& input) {
+    const ColmapModel model = read_colmap_model(input);
+    // se3ba's initial cost, built as ba_solve builds it for COLMAP input.
+    const BaScene scene = ba_scene_from_colmap(model);
+    BuildOptions build;
+    build.parameterization = Parameterization::kSE3Chart;
+    BaProblem problem(scene, build);
+    const double initial = problem.cost();
+    const double oracle = autodiff_colmap_cost(model);
+    EXPECT_NEAR(initial, oracle, 1e-9 * oracle) << input;
+
+    const ColmapRun colmap = run_colmap_bundle_adjuster(input, dir_ + "/colmap_out");
+    ASSERT_TRUE(colmap.ok) << colmap.log;
+    EXPECT_NEAR(initial, colmap.initial_cost, 1e-6 * colmap.initial_cost)
+        << "COLMAP's iteration-0 cost (7 significant digits) vs se3ba's " << initial;
+
+    const std::string out = dir_ + "/se3ba_out";
+    const ProcessResult solve =
+        run_process({SE3BA_BA_SOLVE, "--input=" + input, "--output=" + out,
+                     "--report=" + dir_ + "/report.json", "--progress=false"},
+                    ProcessOptions{600});
+    ASSERT_EQ(solve.exit_code, 0) << solve.output;
+    const nlohmann::json report = read_json_file(dir_ + "/report.json");
+    const double final_cost = report.at("final_cost").get<double>();
+    EXPECT_NEAR(report.at("initial_cost").get<double>(), initial, 1e-12 * initial);
+    EXPECT_LE(final_cost, colmap.final_cost * (1 + 1e-6))
+        << "se3ba " << final_cost << " vs COLMAP " << colmap.final_cost;
+
+    const std::map<std::string, long> counts = analyzer_counts(out);
+    EXPECT_EQ(counts.at("Cameras"), static_cast<long>(model.cameras.size()));
+    EXPECT_EQ(counts.at("Images"), static_cast<long>(model.images.size()));
+    EXPECT_EQ(counts.at("Points"), static_cast<long>(model.points3D.size()));
+    EXPECT_EQ(counts.at("Observations"), static_cast<long>(model.num_observations()));
+    for (const char* type : {"TXT", "BIN"}) {
+      const std::string converted = dir_ + "/converted_" + type;
+      fs::create_directories(converted);
+      const ProcessResult c =
+          run_process({"colmap", "model_converter", "--input_path", out, "--output_path",
+                       converted, "--output_type", type},
+                      ProcessOptions{120});
+      ASSERT_EQ(c.exit_code, 0) << c.output;
+      const ColmapModel back = read_colmap_model(converted);
+      EXPECT_EQ(back.images.size(), model.images.size());
+      EXPECT_EQ(back.num_observations(), model.num_observations());
+    }
+  }
+
+  std::string dir_;
+};
+
+TEST_F(ColmapOracleTest, Statue40) {
+  if (!fs::exists(kStatue + "/images.bin")) GTEST_SKIP() << kStatue << " is absent";
+  check_against_colmap(kStatue);
+}
+
+class ColmapOracleModelTest : public ColmapOracleTest,
+                              public ::testing::WithParamInterface<std::tuple<CameraModel, bool>> {};
+
+TEST_P(ColmapOracleModelTest, GeneratedModel) {
+  const auto [camera_model, shared] = GetParam();
+  GeneratorOptions options;
+  options.layout = "ring";
+  options.num_cameras = 8;
+  options.num_points = 300;
+  options.seed = 7;
+  const ColmapModel model = generate_colmap_model(options, camera_model, shared);
+  const std::string input = dir_ + "/input";
+  write_colmap_model(input, model, ColmapFormat::kBinary);
+  check_against_colmap(input);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryCameraModel, ColmapOracleModelTest,
+    ::testing::Combine(::testing::Values(CameraModel::kSimplePinhole, CameraModel::kPinhole,
+                                         CameraModel::kSimpleRadial, CameraModel::kRadial,
+                                         CameraModel::kOpenCV),
+                       ::testing::Bool()),
+    [](const auto& info) {
+      return std::string(camera_model_info(std::get<0>(info.param)).name) +
+             (std::get<1>(info.param) ? "_shared" : "_per_image");
+    });
+
+}  // namespace
+}  // namespace se3ba

@@ -1,0 +1,80 @@
+// Files of the tests: a fresh scratch directory per test (an object, or a fixture holding one),
+// whole-file reads and raw writes (so broken files can be written at all), directory listings.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <system_error>
+#include <vector>
+
+namespace se3ba::testing {
+
+namespace fs = std::filesystem;
+
+// <tmp>/<prefix><suite>_<test>_<pid> of the running test (any character but [A-Za-z0-9] → '_'),
+// emptied, created (unless `create` is false) and removed with the object.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const std::string& prefix, bool create = true) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+    for (char& c : name) {
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    }
+    dir_ = fs::temp_directory_path() / (prefix + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    if (create) fs::create_directories(dir_);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+
+  const fs::path& dir() const { return dir_; }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+ private:
+  fs::path dir_;
+};
+
+// A fixture with a ScratchDir per test: dir_ and path(name) inside it.
+class ScratchDirTest : public ::testing::Test {
+ protected:
+  explicit ScratchDirTest(const std::string& prefix, bool create = true)
+      : scratch_(prefix, create), dir_(scratch_.dir()) {}
+  std::string path(const std::string& name) const { return scratch_.path(name); }
+
+  ScratchDir scratch_;
+  const fs::path dir_;
+};
+
+// The whole file ("" when it cannot be read).
+inline std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+inline void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  ASSERT_TRUE(out.good()) << "cannot write " << path;
+}
+
+// Every entry of `dir` (names only), sorted.
+inline std::vector<std::string> list_dir(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+}  // namespace se3ba::testing

@@ -1,0 +1,219 @@
+// Shared by the COLMAP fuzz targets: the fuzz input holds a three-file model, split as
+//   [u16 LE n_cameras][u16 LE n_images][n_cameras bytes][n_images bytes][the rest: points3D]
+// (lengths clamped to what is there; a short input gives empty files). The files are written to a
+// per-process scratch directory and read with read_colmap_model; only se3ba::InputError is
+// caught, and only FileFormatError (naming the file) is an expected answer. An accepted model
+// must survive the writers and readers of both formats bit for bit.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <typeinfo>
+
+#include "fuzz_common.h"
+#include "se3ba/io/colmap.h"
+
+namespace se3ba {
+namespace fuzz {
+
+inline std::array<std::string, 3> split_model_input(const std::uint8_t* data, std::size_t size) {
+  auto u16 = [&](std::size_t at) -> std::size_t {
+    return at + 1 < size ? static_cast<std::size_t>(data[at] | (data[at + 1] << 8)) : 0;
+  };
+  const std::size_t n_cameras = u16(0);
+  const std::size_t n_images = u16(2);
+  std::size_t pos = std::min<std::size_t>(size, 4);
+  std::array<std::string, 3> files;
+  const char* bytes = reinterpret_cast<const char*>(data);
+  const std::size_t a = std::min(n_cameras, size - pos);
+  files[0].assign(bytes + pos, a);
+  pos += a;
+  const std::size_t b = std::min(n_images, size - pos);
+  files[1].assign(bytes + pos, b);
+  pos += b;
+  files[2].assign(bytes + pos, size - pos);
+  return files;
+}
+
+inline std::string scratch_dir(const char* name) {
+  const std::string dir = scratch_path(name);
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  std::filesystem::create_directories(dir, ec);
+  if (ec) finding("cannot create scratch directory " + dir + ": " + ec.message());
+  return dir;
+}
+
+inline void put_model_files(const std::string& dir, ColmapFormat f,
+                            const std::array<std::string, 3>& files) {
+  const std::array<std::string, 3> names = colmap_file_names(f);
+  for (int i = 0; i < 3; ++i) {
+    write_bytes(dir + "/" + names[i], files[i].data(), files[i].size());
+  }
+}
+
+inline std::array<std::string, 3> get_model_files(const std::string& dir, ColmapFormat f) {
+  const std::array<std::string, 3> names = colmap_file_names(f);
+  std::array<std::string, 3> files;
+  for (int i = 0; i < 3; ++i) {
+    std::ifstream in(dir + "/" + names[i], std::ios::binary);
+    if (!in) finding("cannot read back " + dir + "/" + names[i]);
+    files[i].assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  return files;
+}
+
+// Bit-for-bit equality of two models.
+inline bool same_model(const ColmapModel& a, const ColmapModel& b) {
+  if (a.cameras.size() != b.cameras.size() || a.images.size() != b.images.size() ||
+      a.points3D.size() != b.points3D.size()) {
+    return false;
+  }
+  for (std::size_t i = 0; i < a.cameras.size(); ++i) {
+    const ColmapCamera &x = a.cameras[i], &y = b.cameras[i];
+    if (x.camera_id != y.camera_id || x.model_id != y.model_id || x.width != y.width ||
+        x.height != y.height || x.params.size() != y.params.size()) {
+      return false;
+    }
+    for (std::size_t k = 0; k < x.params.size(); ++k) {
+      if (!same_bits(x.params[k], y.params[k])) return false;
+    }
+  }
+  for (std::size_t i = 0; i < a.images.size(); ++i) {
+    const ColmapImage &x = a.images[i], &y = b.images[i];
+    if (x.image_id != y.image_id || x.camera_id != y.camera_id || x.name != y.name ||
+        x.points2D.size() != y.points2D.size()) {
+      return false;
+    }
+    for (int k = 0; k < 4; ++k) {
+      if (!same_bits(x.qvec[k], y.qvec[k])) return false;
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (!same_bits(x.tvec[k], y.tvec[k])) return false;
+    }
+    for (std::size_t k = 0; k < x.points2D.size(); ++k) {
+      const ColmapPoint2D &p = x.points2D[k], &q = y.points2D[k];
+      if (!same_bits(p.xy.x(), q.xy.x()) || !same_bits(p.xy.y(), q.xy.y()) ||
+          p.point3D_id != q.point3D_id) {
+        return false;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < a.points3D.size(); ++i) {
+    const ColmapPoint3D &x = a.points3D[i], &y = b.points3D[i];
+    if (x.point3D_id != y.point3D_id || x.rgb != y.rgb || !same_bits(x.error, y.error) ||
+        x.track.size() != y.track.size()) {
+      return false;
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (!same_bits(x.xyz[k], y.xyz[k])) return false;
+    }
+    for (std::size_t k = 0; k < x.track.size(); ++k) {
+      if (x.track[k].image_id != y.track[k].image_id ||
+          x.track[k].point2D_idx != y.track[k].point2D_idx) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+// read_colmap_model(dir, format): true with *model set when accepted; false for a FileFormatError
+// whose message starts with one of the model's file paths; any other InputError is a finding
+// (the files are regular and readable), and other exceptions escape to libFuzzer.
+inline bool read_model(const std::string& dir, ColmapFormat format, ColmapModel* model) {
+  try {
+    *model = read_colmap_model(dir, format);
+    return true;
+  } catch (const FileFormatError& e) {
+    bool named = false;
+    for (const std::string& name : colmap_file_names(format)) {
+      const std::string path = dir + "/" + name + ":";
+      named = named || std::strncmp(e.what(), path.c_str(), path.size()) == 0;
+    }
+    if (!named) finding(std::string("error message does not start with a file path: ") + e.what());
+    return false;
+  } catch (const InputError& e) {
+    finding(std::string("read_colmap_model threw ") + typeid(e).name() +
+            " on regular files: " + e.what());
+  }
+}
+
+// Whether some image name holds a character COLMAP's text format cannot (whitespace).
+inline bool has_untextable_name(const ColmapModel& m) {
+  for (const ColmapImage& im : m.images) {
+    if (im.name.find_first_of(" \t\r\v\f\n") != std::string::npos) return true;
+  }
+  return false;
+}
+
+// An accepted model: validates, and writing then reading it in either format gives it back bit
+// for bit; its binary files are `binary` when given (the binary round trip is byte-identical).
+inline void check_accepted_model(const ColmapModel& model, const std::string& work,
+                                 const std::array<std::string, 3>* binary) {
+  try {
+    validate_colmap_model(model, "accepted");
+  } catch (const InputError& e) {
+    finding(std::string("read_colmap_model accepted a model validate rejects: ") + e.what());
+  }
+  const std::string bin = work + "/bin";
+  const std::string txt = work + "/txt";
+  try {
+    write_colmap_model(bin, model, ColmapFormat::kBinary);
+  } catch (const InputError& e) {
+    finding(std::string("writing an accepted model as binary threw: ") + e.what());
+  }
+  if (binary != nullptr && get_model_files(bin, ColmapFormat::kBinary) != *binary) {
+    finding("binary read -> write is not byte-identical");
+  }
+  ColmapModel back;
+  if (!read_model(bin, ColmapFormat::kBinary, &back)) finding("written binary model is rejected");
+  if (!same_model(model, back)) finding("binary write -> read is not bit-exact");
+  try {
+    write_colmap_model(txt, model, ColmapFormat::kText);
+  } catch (const FileFormatError& e) {
+    if (!has_untextable_name(model)) {
+      finding(std::string("writing an accepted model as text threw: ") + e.what());
+    }
+    return;
+  } catch (const InputError& e) {
+    finding(std::string("writing an accepted model as text threw: ") + e.what());
+  }
+  if (has_untextable_name(model)) finding("a name with whitespace was written as text");
+  if (!read_model(txt, ColmapFormat::kText, &back)) finding("written text model is rejected");
+  if (!same_model(model, back)) finding("text write -> read is not bit-exact");
+  const std::array<std::string, 3> text = get_model_files(txt, ColmapFormat::kText);
+  try {
+    write_colmap_model(txt, back, ColmapFormat::kText);
+  } catch (const InputError& e) {
+    finding(std::string("rewriting a text model threw: ") + e.what());
+  }
+  if (get_model_files(txt, ColmapFormat::kText) != text) {
+    finding("text read -> write is not identical");
+  }
+}
+
+// The whole target: split, write, read as `format`, check, clean up.
+inline void read_and_check_model(const std::uint8_t* data, std::size_t size, ColmapFormat format,
+                                 const char* name) {
+  const std::string work = scratch_dir(name);
+  const std::string in = work + "/in";
+  std::filesystem::create_directory(in);
+  const std::array<std::string, 3> files = split_model_input(data, size);
+  put_model_files(in, format, files);
+  ColmapModel model;
+  if (read_model(in, format, &model)) {
+    check_accepted_model(model, work, format == ColmapFormat::kBinary ? &files : nullptr);
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(work, ec);
+}
+
+}  // namespace fuzz
+}  // namespace se3ba

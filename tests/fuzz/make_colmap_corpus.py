@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""Writes the seed corpus of the COLMAP fuzz targets (tests/fuzz/corpus/read_colmap_bin/ and
+read_colmap_txt/). Run by hand when the seeds change; the files are committed. Each seed is a
+three-file model in the container of colmap_fuzz_common.h:
+  [u16 LE len(cameras)][u16 LE len(images)][cameras][images][points3D]
+Seeds: a small valid model (COLMAP 3.8 layout), an empty one, and broken variants of it."""
+import os
+import struct
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+# (camera_id, model_id, model_name, width, height, params)
+CAMERAS = [(1, 2, "SIMPLE_RADIAL", 640, 480, [500.25, 320.0, 240.0, -0.015625]),
+           (7, 1, "PINHOLE", 1024, 768, [800.5, 801.25, 512.125, 383.875])]
+NONE = 2**64 - 1
+# (image_id, qvec, tvec, camera_id, name, [(x, y, point3D_id)])
+IMAGES = [(5, [0.9, 0.1, -0.3, 0.2], [1 / 3, -2.0, 0.5], 1, "a.jpg",
+           [(10.5, 20.25, 10), (11.0, 12.0, NONE), (1e-300, -0.0, 3)]),
+          (2, [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0], 7, "dir/b.png",
+           [(100.125, 200.5, 10), (300.0, 400.0, 3)]),
+          (9, [0.5, 0.5, 0.5, 0.5], [1e10, -1e-10, 3.0], 1, "c.jpg", [])]
+# (point3D_id, xyz, rgb, error, [(image_id, point2D_idx)])
+POINTS = [(10, [1.0, 2.0, 3.0], [255, 0, 17], 0.75, [(2, 0), (5, 0)]),
+          (3, [-1 / 3, 0.1, 1e20], [1, 2, 3], -1.0, [(5, 2), (2, 1)]),
+          (7, [0.0, 0.0, 0.0], [0, 0, 0], 0.0, [])]
+
+
+def binary(cameras, images, points):
+    c = struct.pack("<Q", len(cameras))
+    for cid, mid, _, w, h, params in cameras:
+        c += struct.pack("<IiQQ", cid, mid, w, h) + struct.pack("<%dd" % len(params), *params)
+    i = struct.pack("<Q", len(images))
+    for iid, q, t, cid, name, pts in images:
+        i += struct.pack("<I4d3dI", iid, *q, *t, cid) + name.encode() + b"\0"
+        i += struct.pack("<Q", len(pts))
+        for x, y, pid in pts:
+            i += struct.pack("<ddQ", x, y, pid)
+    p = struct.pack("<Q", len(points))
+    for pid, xyz, rgb, err, track in points:
+        p += struct.pack("<Q3d3BdQ", pid, *xyz, *rgb, err, len(track))
+        for iid, idx in track:
+            p += struct.pack("<II", iid, idx)
+    return [c, i, p]
+
+
+def g17(v):
+    return "%.17g" % v
+
+
+def text(cameras, images, points):
+    c = "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, " \
+        "PARAMS[]\n# Number of cameras: %d\n" % len(cameras)
+    for cid, _, name, w, h, params in cameras:
+        c += " ".join([str(cid), name, str(w), str(h)] + [g17(v) for v in params]) + "\n"
+    obs = sum(1 for im in images for k in im[5] if k[2] != NONE)
+    i = ("# Image list with two lines of data per image:\n#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, "
+         "TZ, CAMERA_ID, NAME\n#   POINTS2D[] as (X, Y, POINT3D_ID)\n# Number of images: %d, "
+         "mean observations per image: %s\n") % (len(images),
+                                                 g17(obs / len(images) if images else 0))
+    for iid, q, t, cid, name, pts in images:
+        i += " ".join([str(iid)] + [g17(v) for v in q + t] + [str(cid), name]) + "\n"
+        i += " ".join("%s %s %s" % (g17(x), g17(y), "-1" if pid == NONE else pid)
+                      for x, y, pid in pts) + "\n"
+    p = ("# 3D point list with one line of data per point:\n#   POINT3D_ID, X, Y, Z, R, G, B, "
+         "ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n# Number of points: %d, mean track length: "
+         "%s\n") % (len(points), g17(obs / len(points) if points else 0))
+    for pid, xyz, rgb, err, track in points:
+        p += " ".join([str(pid)] + [g17(v) for v in xyz] + [str(v) for v in rgb] + [g17(err)])
+        p += " " + " ".join("%d %d" % e for e in track) + "\n"
+    return [s.encode("latin-1") for s in (c, i, p)]
+
+
+def container(files):
+    c, i, p = files
+    return struct.pack("<HH", len(c), len(i)) + c + i + p
+
+
+def write(target, name, files):
+    path = os.path.join(HERE, "corpus", target, name)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "wb") as f:
+        f.write(container(files) if isinstance(files, list) else files)
+
+
+def changed(table, index, field, value):
+    cams, ims, pts = [list(r) for r in CAMERAS], [list(r) for r in IMAGES], \
+        [list(r) for r in POINTS]
+    rows = {"c": cams, "i": ims, "p": pts}[table]
+    rows[index][field] = value
+    return cams, ims, pts
+
+
+def main():
+    valid_bin = binary(CAMERAS, IMAGES, POINTS)
+    valid_txt = text(CAMERAS, IMAGES, POINTS)
+    semantic = {
+        "track_missing_image": changed("p", 0, 4, [(2, 0), (4, 0)]),
+        "track_index_out_of_range": changed("p", 1, 4, [(5, 3), (2, 1)]),
+        "keypoint_missing_point": changed("i", 1, 5, [(100.125, 200.5, 99), (300.0, 400.0, 3)]),
+        "duplicate_camera_id": changed("c", 1, 0, 1),
+        "duplicate_image_id": changed("i", 2, 0, 5),
+        "duplicate_point_id": changed("p", 2, 0, 10),
+        "missing_camera": changed("i", 1, 3, 4),
+        "zero_quaternion": changed("i", 1, 1, [0.0, 0.0, 0.0, 0.0]),
+        "nan_xyz": changed("p", 1, 1, [float("nan"), 0.1, 1.0]),
+        "inf_param": changed("c", 0, 5, [500.25, float("inf"), 240.0, -0.015625]),
+        "empty_name": changed("i", 2, 4, ""),
+        "space_in_name": changed("i", 2, 4, "c d.jpg"),
+    }
+    # Binary seeds.
+    write("read_colmap_bin", "valid", valid_bin)
+    write("read_colmap_bin", "empty_model", binary([], [], []))
+    write("read_colmap_bin", "empty_files", [b"", b"", b""])
+    write("read_colmap_bin", "short_input", b"\x01")
+    for name, tables in semantic.items():
+        write("read_colmap_bin", name, binary(*tables))
+    c, i, p = valid_bin
+    write("read_colmap_bin", "truncated_camera", [c[:-3], i, p])
+    write("read_colmap_bin", "truncated_name", [c, i[:i.index(b"c.jpg") + 2], p])
+    write("read_colmap_bin", "truncated_track", [c, i, p[:-5]])
+    write("read_colmap_bin", "huge_counts", [struct.pack("<Q", 2**62) + c[8:], i, p])
+    at = i.index(b"a.jpg\0") + 6  # image 5's num_points2D
+    write("read_colmap_bin", "huge_points2D", [c, i[:at] + struct.pack("<Q", 2**63) + i[at + 8:], p])
+    write("read_colmap_bin", "unknown_model", [c[:12] + struct.pack("<i", 11) + c[16:], i, p])
+    write("read_colmap_bin", "trailing_data", [c, i, p + b"\0"])
+    # Text seeds.
+    write("read_colmap_txt", "valid", valid_txt)
+    write("read_colmap_txt", "empty_model", text([], [], []))
+    write("read_colmap_txt", "empty_files", [b"", b"", b""])
+    write("read_colmap_txt", "short_input", b"\x01")
+    write("read_colmap_txt", "crlf", [s.replace(b"\n", b"\r\n") for s in valid_txt])
+    for name, tables in semantic.items():
+        write("read_colmap_txt", name, text(*tables))
+    c, i, p = valid_txt
+    write("read_colmap_txt", "unknown_model_name", [c.replace(b"PINHOLE", b"PINHOLEX"), i, p])
+    write("read_colmap_txt", "extra_param", [c.replace(b"383.875", b"383.875 1"), i, p])
+    write("read_colmap_txt", "missing_points2D_line", [c, i[:-1], p])
+    write("read_colmap_txt", "odd_track", [c, i, p.replace(b"2 0 5 0", b"2 0 5")])
+    write("read_colmap_txt", "bad_number", [c, i.replace(b"10.5", b"1O.5"), p])
+    write("read_colmap_txt", "trailing_garbage", [c + b"garbage\n", i, p])
+    write("read_colmap_txt", "rgb_out_of_range", [c, i, p.replace(b"255 0 17", b"256 0 17")])
+
+
+if __name__ == "__main__":
+    main()
