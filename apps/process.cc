@@ -65,7 +65,8 @@ pid_t fork_with_output(bool terminal, int* output) {
 }
 
 // Forks; the child runs `child` (which must not return). The parent collects the output until
-// the child closes it, sending SIGINT / SIGKILL as `options` says, then waits for it.
+// the child closes it or has exited (a process it started may keep it open), sending SIGINT /
+// SIGKILL as `options` says, and reaps it.
 template <typename Child>
 ProcessResult run(const ProcessOptions& options, Child&& child) {
   ProcessResult result;

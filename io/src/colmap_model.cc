@@ -163,7 +163,7 @@ ColmapModel read_colmap_model(const std::string& dir, std::optional<ColmapFormat
     const std::vector<ColmapFormat> found = colmap_formats_in(dir);
     if (found.empty()) {
       throw FileIoError(dir +
-                        ": no COLMAP model: expected cameras.bin, images.bin, points3D.bin or "
+                        ": is a directory but no COLMAP model: expected cameras.bin, images.bin, points3D.bin or "
                         "cameras.txt, images.txt, points3D.txt");
     }
     format = found.front();

@@ -206,6 +206,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   loss_ = make_loss(options_.loss, options_.loss_scale);
   check_indices(options_.fixed_cameras, num_images, "camera");
   check_indices(options_.fixed_translation_x_cameras, num_images, "camera");
+  check_indices(options_.fixed_poses, num_images, "camera");
   check_indices(options_.fixed_points, num_points_, "point");
   for (int k = 0; k < num_intrinsics; ++k) {
     const BaIntrinsics& in = scene.intrinsics[k];
@@ -305,8 +306,10 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
 
   // Manifolds, one per kind of block: (model, held pose coordinate) for joint camera blocks, the
   // pose (held or not) and each model's partly constant intrinsics for split ones.
+  // held_x: 0 free, 1 translation x held, 2 the whole pose held (fixed_poses).
   std::vector<char> held_x(num_images, 0), fixed(num_images, 0);
   for (int i : options_.fixed_translation_x_cameras) held_x[i] = 1;
+  for (int i : options_.fixed_poses) held_x[i] = 2;
   for (int i : options_.fixed_cameras) fixed[i] = 1;
   const std::vector<int> held = {info.translation_x_index};
   std::map<std::pair<int, int>, ceres::Manifold*> joint_manifolds;  // (model, held)
@@ -321,9 +324,27 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     const auto key = std::make_pair(static_cast<int>(model), static_cast<int>(held_x[i]));
     auto it = joint_manifolds.find(key);
     if (it != joint_manifolds.end()) return it->second;
+    const int k_size = se3ba::intrinsics_size(model);
+    if (held_x[i] == 2) {
+      // The pose part constant (a SubsetManifold of tangent size 0), the intrinsics as usual.
+      std::vector<int> all_pose(pose_size);
+      std::iota(all_pose.begin(), all_pose.end(), 0);
+      const std::vector<int> constant = constant_intrinsics(options_, model);
+      std::unique_ptr<ceres::Manifold> intrinsics =
+          !constant.empty()
+              ? std::unique_ptr<ceres::Manifold>(
+                    std::make_unique<ceres::SubsetManifold>(k_size, constant))
+              : std::unique_ptr<ceres::Manifold>(
+                    std::make_unique<ceres::EuclideanManifold<ceres::DYNAMIC>>(k_size));
+      return joint_manifolds[key] = keep(
+                 std::make_unique<ceres::ProductManifold<std::unique_ptr<ceres::Manifold>,
+                                                         std::unique_ptr<ceres::Manifold>>>(
+                     std::make_unique<ceres::SubsetManifold>(pose_size, all_pose),
+                     std::move(intrinsics)));
+    }
     return joint_manifolds[key] = keep(make_camera_manifold(
-               param, options_.update, se3ba::intrinsics_size(model),
-               constant_intrinsics(options_, model), held_x[i] ? held : std::vector<int>{}));
+               param, options_.update, k_size, constant_intrinsics(options_, model),
+               held_x[i] ? held : std::vector<int>{}));
   };
   auto pose_manifold = [&](int i) -> ceres::Manifold* {
     auto it = pose_manifolds.find(held_x[i]);
@@ -372,7 +393,11 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
       if (ceres::Manifold* m = joint_manifold(i)) problem_->SetManifold(pose_block(i), m);
     } else {
       problem_->AddParameterBlock(pose_block(i), pose_size);
-      if (ceres::Manifold* m = pose_manifold(i)) problem_->SetManifold(pose_block(i), m);
+      if (held_x[i] == 2) {
+        problem_->SetParameterBlockConstant(pose_block(i));
+      } else if (ceres::Manifold* m = pose_manifold(i)) {
+        problem_->SetManifold(pose_block(i), m);
+      }
       if (own) add_intrinsics(images_[i].intrinsics);
     }
   }

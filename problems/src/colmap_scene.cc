@@ -77,7 +77,7 @@ void update_colmap_model(const BaProblem& problem, ColmapModel* model) {
 }
 
 void set_colmap_gauge(const BaScene& scene, BuildOptions* options) {
-  if (scene.num_images() >= 1) options->fixed_cameras.push_back(0);
+  if (scene.num_images() >= 1) options->fixed_poses.push_back(0);
   if (scene.num_images() >= 2) options->fixed_translation_x_cameras.push_back(1);
 }
 

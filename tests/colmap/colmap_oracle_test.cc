@@ -11,8 +11,11 @@
 //   - a model se3ba writes is read by `colmap model_analyzer` with the same counts and converted
 //     by `colmap model_converter` without complaint.
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 
+// GCC 12 reports false array-bounds and maybe-uninitialized warnings inside Ceres' Jet arithmetic
+// for the autodiff oracle below.
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -85,7 +88,7 @@ struct ColmapReprojectionError {
     T P[3];
     ceres::UnitQuaternionRotatePoint(q, X, P);
     for (int i = 0; i < 3; ++i) P[i] += t[i];
-    T uv[2];
+    T uv[2] = {T(0), T(0)};
     colmap_cam_to_img(model_id, k, P, uv);
     r[0] = uv[0] - T(x);
     r[1] = uv[1] - T(y);
@@ -136,6 +139,12 @@ double autodiff_colmap_cost(ColmapModel model) {
   return cost;
 }
 
+ProcessOptions with_timeout(double seconds) {
+  ProcessOptions options;
+  options.timeout_s = seconds;
+  return options;
+}
+
 // The costs COLMAP's bundle adjuster prints: the iteration lines after "Global bundle adjustment".
 struct ColmapRun {
   bool ok = false;
@@ -147,7 +156,7 @@ ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string
   fs::create_directories(output);
   const ProcessResult r = run_process({"colmap", "bundle_adjuster", "--input_path", input,
                                        "--output_path", output},
-                                      ProcessOptions{600});
+                                      with_timeout(600));
   ColmapRun run;
   run.log = r.output;
   if (r.exit_code != 0) return run;
@@ -166,7 +175,7 @@ ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string
 }
 
 std::map<std::string, long> analyzer_counts(const std::string& dir) {
-  const ProcessResult r = run_process({"colmap", "model_analyzer", "--path", dir}, ProcessOptions{120});
+  const ProcessResult r = run_process({"colmap", "model_analyzer", "--path", dir}, with_timeout(120));
   std::map<std::string, long> counts;
   const std::regex line(R"((Cameras|Images|Registered images|Points|Observations): (\d+))");
   for (std::sregex_iterator it(r.output.begin(), r.output.end(), line), end; it != end; ++it) {
@@ -214,7 +223,7 @@ class ColmapOracleTest : public ::testing::Test {
     const ProcessResult solve =
         run_process({SE3BA_BA_SOLVE, "--input=" + input, "--output=" + out,
                      "--report=" + dir_ + "/report.json", "--progress=false"},
-                    ProcessOptions{600});
+                    with_timeout(600));
     ASSERT_EQ(solve.exit_code, 0) << solve.output;
     const nlohmann::json report = read_json_file(dir_ + "/report.json");
     const double final_cost = report.at("final_cost").get<double>();
@@ -233,7 +242,7 @@ class ColmapOracleTest : public ::testing::Test {
       const ProcessResult c =
           run_process({"colmap", "model_converter", "--input_path", out, "--output_path",
                        converted, "--output_type", type},
-                      ProcessOptions{120});
+                      with_timeout(120));
       ASSERT_EQ(c.exit_code, 0) << c.output;
       const ColmapModel back = read_colmap_model(converted);
       EXPECT_EQ(back.images.size(), model.images.size());

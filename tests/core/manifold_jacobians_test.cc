@@ -35,6 +35,18 @@ template <typename D, typename F>
   return matches_both_oracles(J_analytic, f, Vec6(Vec6::Zero()), kTolDiff, kTolJet);
 }
 
+// A·e^ε·D with ε of any scalar type.
+template <typename V>
+PoseMatT<ScalarOf<V>> a_exp_d(const PoseMat& A, const V& eps, const PoseMat& D) {
+  using T = ScalarOf<V>;
+  return compose(compose(PoseMatT<T>(A.cast<T>()), se3_exp(eps)), PoseMatT<T>(D.cast<T>()));
+}
+
+// A, D and p of a failing case.
+std::string poses_and_point(const PoseMat& A, const PoseMat& D, const Vec3& p) {
+  return "A =\n" + matrix_str(A) + "\nD =\n" + matrix_str(D) + "\np = " + matrix_str(p.transpose());
+}
+
 class ManifoldJacobiansTest : public ::testing::Test {
  protected:
   std::mt19937 rng_{kSeed};
@@ -91,11 +103,7 @@ TEST_F(ManifoldJacobiansTest, PoseTimesExpTimesPoseMatchesDifferences) {  // (10
   for (size_t i = 0; i < poses_.size(); ++i) {
     const PoseMat& A = poses_[i];
     const PoseMat& D = other(i);
-    const auto f = [&](const auto& eps) {
-      using T = ScalarOf<decltype(eps)>;
-      return vec(
-          compose(compose(PoseMatT<T>(A.cast<T>()), se3_exp(eps)), PoseMatT<T>(D.cast<T>())));
-    };
+    const auto f = [&](const auto& eps) { return vec(a_exp_d(A, eps, D)); };
     ASSERT_TRUE(matches_oracles(d_A_exp_D_d_eps(A, D), f)) << "A =\n"
                                                            << matrix_str(A) << "\nD =\n"
                                                            << matrix_str(D);
@@ -109,14 +117,9 @@ TEST_F(ManifoldJacobiansTest, PoseTimesExpTimesPoseTimesPointMatchesDifferences)
     const Vec3 p = random_vec3(rng_, 10.0);
     const auto f = [&](const auto& eps) {
       using T = ScalarOf<decltype(eps)>;
-      const PoseMatT<T> AeD =
-          compose(compose(PoseMatT<T>(A.cast<T>()), se3_exp(eps)), PoseMatT<T>(D.cast<T>()));
-      return compose_point(AeD, Vec3T<T>(p.cast<T>()));
+      return compose_point(a_exp_d(A, eps, D), Vec3T<T>(p.cast<T>()));
     };
-    ASSERT_TRUE(matches_oracles(d_A_exp_D_p_d_eps(A, D, p), f))
-        << "A =\n"
-        << matrix_str(A) << "\nD =\n"
-        << matrix_str(D) << "\np = " << matrix_str(p.transpose());
+    ASSERT_TRUE(matches_oracles(d_A_exp_D_p_d_eps(A, D, p), f)) << poses_and_point(A, D, p);
   }
 }
 
@@ -127,14 +130,9 @@ TEST_F(ManifoldJacobiansTest, PointMinusPoseTimesExpTimesPoseMatchesDifferences)
     const Vec3 p = random_vec3(rng_, 10.0);
     const auto f = [&](const auto& eps) {
       using T = ScalarOf<decltype(eps)>;
-      const PoseMatT<T> AeD =
-          compose(compose(PoseMatT<T>(A.cast<T>()), se3_exp(eps)), PoseMatT<T>(D.cast<T>()));
-      return inverse_compose_point(Vec3T<T>(p.cast<T>()), AeD);
+      return inverse_compose_point(Vec3T<T>(p.cast<T>()), a_exp_d(A, eps, D));
     };
-    ASSERT_TRUE(matches_oracles(d_p_minus_A_exp_D_d_eps(p, A, D), f))
-        << "A =\n"
-        << matrix_str(A) << "\nD =\n"
-        << matrix_str(D) << "\np = " << matrix_str(p.transpose());
+    ASSERT_TRUE(matches_oracles(d_p_minus_A_exp_D_d_eps(p, A, D), f)) << poses_and_point(A, D, p);
   }
 }
 

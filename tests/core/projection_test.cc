@@ -59,6 +59,13 @@ Vec3 camera_point(std::mt19937& rng, int i) {
   return Vec3((u - kCam.cx) * z / kCam.fx, (v - kCam.cy) * z / kCam.fy, z);
 }
 
+const Vec6 kZero6 = Vec6::Zero();
+
+// A and p of a failing case.
+std::string pose(const PoseMat& A, const Vec3& p) {
+  return "A =\n" + matrix_str(A) + "\np = " + matrix_str(p.transpose());
+}
+
 class ProjectionTest : public ::testing::Test {
  protected:
   std::mt19937 rng_{kSeed};
@@ -113,12 +120,8 @@ TEST_F(ProjectionTest, ExpAPJacobiansMatchDifferences) {  // (A.6), (A.8)
       using T = ScalarOf<decltype(x)>;
       return project_pinhole(compose_point(PoseMatT<T>(A.cast<T>()), Vec3T<T>(x)), kCam);
     };
-    ASSERT_TRUE(matches_both_oracles(J_uv_eps, f_eps, Vec6(Vec6::Zero()), kTolDiff, kTolJet))
-        << "A =\n"
-        << matrix_str(A) << "\np = " << matrix_str(p.transpose());
-    ASSERT_TRUE(matches_both_oracles(J_uv_p, f_p, p, kTolDiff, kTolJet))
-        << "A =\n"
-        << matrix_str(A) << "\np = " << matrix_str(p.transpose());
+    ASSERT_TRUE(matches_both_oracles(J_uv_eps, f_eps, kZero6, kTolDiff, kTolJet)) << pose(A, p);
+    ASSERT_TRUE(matches_both_oracles(J_uv_p, f_p, p, kTolDiff, kTolJet)) << pose(A, p);
   }
 }
 
@@ -140,12 +143,8 @@ TEST_F(ProjectionTest, PMinusExpAJacobiansMatchDifferences) {  // (A.11), (A.13)
       using T = ScalarOf<decltype(x)>;
       return project_pinhole(inverse_compose_point(Vec3T<T>(x), PoseMatT<T>(A.cast<T>())), kCam);
     };
-    ASSERT_TRUE(matches_both_oracles(J_uv_eps, f_eps, Vec6(Vec6::Zero()), kTolDiff, kTolJet))
-        << "A =\n"
-        << matrix_str(A) << "\np = " << matrix_str(p.transpose());
-    ASSERT_TRUE(matches_both_oracles(J_uv_p, f_p, p, kTolDiff, kTolJet))
-        << "A =\n"
-        << matrix_str(A) << "\np = " << matrix_str(p.transpose());
+    ASSERT_TRUE(matches_both_oracles(J_uv_eps, f_eps, kZero6, kTolDiff, kTolJet)) << pose(A, p);
+    ASSERT_TRUE(matches_both_oracles(J_uv_p, f_p, p, kTolDiff, kTolJet)) << pose(A, p);
   }
 }
 

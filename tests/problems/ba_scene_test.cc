@@ -114,6 +114,28 @@ TEST(BaProblem, HeldTranslationXOnAManifoldParameterization) {
   }
 }
 
+// fixed_poses holds the pose alone (COLMAP's SetConstantPose): the camera's own intrinsics are
+// still refined, in the joint and the split layout.
+TEST(BaProblem, FixedPoseKeepsItsIntrinsicsFree) {
+  BalScene bal = small_scene();
+  bal.cameras[0].f *= 1.05;  // off the truth: something to refine
+  for (CameraBlock block : {CameraBlock::kJoint, CameraBlock::kSplit}) {
+    for (Parameterization p : {Parameterization::kSE3Chart, Parameterization::kSE3}) {
+      BuildOptions options;
+      options.parameterization = p;
+      options.camera_block = block;
+      options.fixed_poses = {0};
+      BaProblem problem(bal, options);
+      const PoseMat T0 = problem.camera_world_to_camera(0);
+      const double f0 = problem.intrinsics_block(0)[0];
+      const ceres::Solver::Summary summary = solve(&problem);
+      ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
+      EXPECT_EQ(problem.camera_world_to_camera(0), T0) << to_string(block) << " " << to_string(p);
+      EXPECT_NE(problem.intrinsics_block(0)[0], f0) << to_string(block) << " " << to_string(p);
+    }
+  }
+}
+
 TEST(BaProblem, ToBaSceneKeepsStructureAndReadsThePoses) {
   const BalScene bal = small_scene();
   BuildOptions options;

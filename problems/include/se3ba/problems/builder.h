@@ -44,8 +44,11 @@ struct BuildOptions {
   // intrinsics blocks.
   CameraBlock camera_block = CameraBlock::kJoint;
   std::vector<int> fixed_cameras;  // pose AND own intrinsics of these images are held constant
+  // The pose alone of these images is held constant (COLMAP's SetConstantPose): their intrinsics
+  // stay as the intrinsics options say, in either layout.
+  std::vector<int> fixed_poses;
   // The translation-x tangent coordinate (ParameterizationInfo::translation_x_index) of these
-  // images' poses is held constant: with fixed_cameras = {first}, {second} here is the gauge of
+  // images' poses is held constant: with fixed_poses = {first}, {second} here is the gauge of
   // COLMAP's bundle adjuster (first pose fixed, the second's tx: the scale).
   std::vector<int> fixed_translation_x_cameras;
   std::vector<int> fixed_points;

@@ -28,7 +28,8 @@ BaScene ba_scene_from_colmap(const ColmapModel& model);
 void update_colmap_model(const BaProblem& problem, ColmapModel* model);
 
 // The gauge of COLMAP's bundle adjuster, as BuildOptions indices: the first image's pose fixed
-// and the second image's translation x (fixed_translation_x_cameras); none for fewer images.
+// (fixed_poses: its intrinsics stay free) and the second image's translation x
+// (fixed_translation_x_cameras); none for fewer images.
 void set_colmap_gauge(const BaScene& scene, BuildOptions* options);
 
 // The indices (into model.images) of the images named in `list`: each item an image id or an
