@@ -71,7 +71,7 @@ function(se3ba_tests)
     target_compile_definitions(${_exe} PRIVATE ${T_DEFINITIONS}
       SE3BA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       SE3BA_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-      SE3BA_SHARED_BAL_DIR="${PROJECT_SOURCE_DIR}/../shared/data/bal"
+      SE3BA_SHARED_BAL_DIR="${SE3BA_TEST_DATA_DIR}/bal"
       SE3BA_BINARY_DIR="${PROJECT_BINARY_DIR}")
     if(T_DEPENDS)
       add_dependencies(${_exe} ${T_DEPENDS})

@@ -1,4 +1,8 @@
 find_package(GTest REQUIRED)
+# Real data some tests and benchmarks read when present (BAL problems in bal/, COLMAP models in
+# colmap/); they skip cleanly without it.
+set(SE3BA_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Real data for the tests that read it (bal/, colmap/)")
 include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(io)

@@ -513,10 +513,16 @@ TEST(BaProblemOptions, BadOptionsThrowInvalidValueError) {
                InvalidValueError);
   EXPECT_THROW(build([&](BuildOptions& o) { o.fixed_points = {scene.num_points()}; }),
                InvalidValueError);
-  EXPECT_THROW(build([](BuildOptions& o) {
-                 o.camera_model = CameraModel::kPinhole;
-                 o.parameterization = Parameterization::kYPR;
-               }),
+  // A BAL scene is solved with the BAL or the pinhole model (any parameterization); a COLMAP
+  // model has no BAL-scene form.
+  EXPECT_NO_THROW(build([](BuildOptions& o) {
+    o.camera_model = CameraModel::kPinhole;
+    o.parameterization = Parameterization::kYPR;
+  }));
+  EXPECT_THROW(build([](BuildOptions& o) { o.camera_model = CameraModel::kSimpleRadial; }),
+               InvalidValueError);
+  EXPECT_THROW(build([](BuildOptions& o) { o.fixed_poses = {-1}; }), InvalidValueError);
+  EXPECT_THROW(build([&](BuildOptions& o) { o.fixed_translation_x_cameras = {scene.num_cameras()}; }),
                InvalidValueError);
   BalScene broken = scene;
   broken.observations[3].point = scene.num_points();

@@ -2,6 +2,7 @@
 // norm 1e-300 and 1e300, YPR at pitch exactly ±π/2, and solves whose start puts points behind
 // the cameras or whose cost overflows. Each must give a defined outcome: a finite, accurate
 // result, or a typed error / a reported failure, never NaN.
+#include <ceres/rotation.h>
 #include <ceres/solver.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -319,8 +320,13 @@ TEST(BadStarts, PointsBehindCamerasGiveADefinedOutcomeInEveryParameterization) {
 // evaluation; a residual of 1e300 px overflows the cost the same way. Neither is usable.
 TEST(BadStarts, UnevaluableOrOverflowingCostIsAReportedFailure) {
   BalScene on_plane = ring_scene();
-  on_plane.points[on_plane.observations[0].point] =
-      bal_camera_center(on_plane.cameras[on_plane.observations[0].camera]);
+  // The point at the camera centre C = −R(−aa)·t, computed with the rotation the builder uses
+  // (ceres/rotation.h), so that P_z = 0 exactly.
+  const BalCamera& camera = on_plane.cameras[on_plane.observations[0].camera];
+  const Vec3 minus_aa = -camera.angle_axis;
+  Vec3 rt_t;
+  ceres::AngleAxisRotatePoint(minus_aa.data(), camera.t.data(), rt_t.data());
+  on_plane.points[on_plane.observations[0].point] = -rt_t;
   BalScene overflow = ring_scene();
   overflow.observations[3].uv = Vec2(1e300, -1e300);
   for (const BalScene* scene : {&on_plane, &overflow}) {

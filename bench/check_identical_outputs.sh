@@ -3,7 +3,7 @@
 # one) on the same scenes with every parameterization, both conventions and both camera block
 # layouts (and the pinhole model where supported), and requires the solved BAL files to be
 # byte-identical and the reports' cost figures equal.
-#   bash scripts/check_identical_outputs.sh OLD_BA_SOLVE NEW_BA_SOLVE [SCENE ...]
+#   bash bench/check_identical_outputs.sh OLD_BA_SOLVE NEW_BA_SOLVE [SCENE ...]
 # Default scenes: data/*.txt, and the Ladybug problem of ../shared/data/bal when present.
 set -euo pipefail
 cd "$(dirname "$0")/.."
