@@ -107,7 +107,13 @@ nlohmann::json colmap_options_json(const ColmapModel& model, const BuildOptions&
           {"refine_principal_point", !build.fix_intrinsics && !build.fix_principal_point},
           {"refine_extra_params", !build.fix_intrinsics && !build.fix_extra_params},
           {"gauge", FLAGS_gauge},
-          {"fixed_images", image_ids(build.fixed_cameras)},
+          // Images whose pose is held: --fix_images (pose and own intrinsics) and the gauge's first
+          // image (pose only).
+          {"fixed_images", image_ids([&] {
+             std::vector<int> held = build.fixed_cameras;
+             held.insert(held.end(), build.fixed_poses.begin(), build.fixed_poses.end());
+             return held;
+           }())},
           {"held_translation_x_images", image_ids(build.fixed_translation_x_cameras)},
           {"camera_block_used", to_string(camera_block_used)}};
 }
