@@ -110,6 +110,7 @@ int run() {
   const int num_observations = colmap ? colmap_scene.num_observations() : scene.num_observations();
   // --linear_solver=auto needs the shape.
   solver = solver_options_from_flags(num_images);
+  if (colmap) apply_colmap_solver_defaults(&solver);
   solver.minimizer_progress_to_stdout = FLAGS_progress;
   std::error_code ec;
   std::filesystem::create_directories(FLAGS_out_dir, ec);

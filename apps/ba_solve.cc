@@ -244,6 +244,7 @@ int run_colmap() {
             << describe_colmap_format(input.format) << " model\n";
   BaScene scene = colmap_input_scene(input);
   solver = solver_options_from_flags(scene.num_images());  // --linear_solver=auto needs the shape
+  apply_colmap_solver_defaults(&solver);
   if (const int behind = count_behind_camera(scene); behind > 0) {
     std::cerr << "ba_solve: warning: " << FLAGS_input << ": " << behind << " of "
               << scene.num_observations()

@@ -94,6 +94,15 @@ void apply_colmap_flags(const ColmapModel& model, const BaScene& scene, BuildOpt
   if (colmap_gauge()) set_colmap_gauge(scene, build);
 }
 
+void apply_colmap_solver_defaults(ceres::Solver::Options* options) {
+  if (gflags::GetCommandLineFlagInfoOrDie("num_iterations").is_default) {
+    options->max_num_iterations = 100;
+  }
+  if (gflags::GetCommandLineFlagInfoOrDie("function_tolerance").is_default) {
+    options->function_tolerance = 1e-8;
+  }
+}
+
 nlohmann::json colmap_options_json(const ColmapModel& model, const BuildOptions& build,
                                    CameraBlock camera_block_used) {
   const auto image_ids = [&model](std::vector<int> indices) {

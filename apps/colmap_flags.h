@@ -10,6 +10,8 @@
 // refused (UsageError).
 #pragma once
 
+#include <ceres/solver.h>
+
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -26,6 +28,12 @@ extern const char kGaugeHelp[];
 // Checks the COLMAP flags' values (--input_format, --gauge, --fix_images) before any reading;
 // UsageError naming the flag.
 void check_colmap_flag_values();
+
+// COLMAP input's solver defaults where the flag is not given: --num_iterations=100 (COLMAP's
+// max_num_iterations) and --function_tolerance=1e-8. COLMAP runs every solve to 100 iterations
+// with zero tolerances; 1e-8 stops once a step gains less than 1e-8 of the cost, so that the
+// final cost is within ~1e-6 of COLMAP's even on slowly converging (e.g. planar) scenes.
+void apply_colmap_solver_defaults(ceres::Solver::Options* options);
 
 // --input_format as parse_colmap_format_flag gives it.
 std::optional<ColmapFormat> colmap_input_format_from_flags();

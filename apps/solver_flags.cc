@@ -26,10 +26,12 @@ DEFINE_string(dense_linear_algebra_library, "eigen",
 DEFINE_bool(jacobi_scaling, true,
             "Solver::Options::jacobi_scaling: scale the Jacobian's columns to unit norm before "
             "each linear solve (the LM step is the same in exact arithmetic)");
-DEFINE_int32(num_iterations, 50, "Maximum number of solver iterations.");
+DEFINE_int32(num_iterations, 50,
+             "Maximum number of solver iterations (COLMAP input: 100 unless given).");
 DEFINE_int32(num_threads, 1, "Number of threads.");
 DEFINE_double(max_solver_time, 1e32, "Maximum solve time in seconds.");
-DEFINE_double(function_tolerance, 1e-6, "Solver::Options::function_tolerance.");
+DEFINE_double(function_tolerance, 1e-6,
+              "Solver::Options::function_tolerance (COLMAP input: 1e-8 unless given).");
 DEFINE_double(gradient_tolerance, 1e-10, "Solver::Options::gradient_tolerance.");
 DEFINE_double(parameter_tolerance, 1e-8, "Solver::Options::parameter_tolerance.");
 DEFINE_bool(nonmonotonic_steps, false, "Trust-region algorithm can use nonmonotonic steps.");

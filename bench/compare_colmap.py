@@ -120,8 +120,14 @@ def main():
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--json", default="", help="write every run's figures here")
     p.add_argument("--extra", default="", help="extra ba_solve flags, space-separated")
+    p.add_argument("--one_core", action="store_true",
+                   help="pin both commands to one core (taskset -c 0) and run ba_solve with one "
+                        "thread: the same compute for both (COLMAP has no thread option)")
     args = p.parse_args()
 
+    pin = ["taskset", "-c", "0"] if args.one_core else []
+    if args.one_core:
+        args.se3ba_threads = 1
     results = []
     for model in args.models:
         work = tempfile.mkdtemp(prefix="se3ba_compare_colmap_")
@@ -139,13 +145,13 @@ def main():
                     shutil.rmtree(out, ignore_errors=True)
                     if who == "colmap":
                         os.makedirs(out)
-                        wall, log = run(["colmap", "bundle_adjuster", "--input_path", source,
-                                         "--output_path", out])
+                        wall, log = run(pin + ["colmap", "bundle_adjuster", "--input_path",
+                                               source, "--output_path", out])
                         rows = colmap_iterations(log)
                     else:
                         trace = os.path.join(work, "trace.csv")
                         report = os.path.join(work, "report.json")
-                        cmd = [args.ba_solve, f"--input={source}", f"--output={out}",
+                        cmd = pin + [args.ba_solve, f"--input={source}", f"--output={out}",
                                f"--trace={trace}", f"--report={report}", "--progress=false",
                                f"--num_threads={args.se3ba_threads}"] + args.extra.split()
                         wall, _ = run(cmd)
