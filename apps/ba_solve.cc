@@ -56,7 +56,7 @@ namespace {
 
 constexpr char kUsage[] =
     "solves a BAL bundle-adjustment problem or a COLMAP sparse model.\n"
-    "  ba_solve --input=scene.txt[.bz2] [--parameterization=se3] [--output=solved.txt]\n"
+    "  ba_solve --input=scene.txt[.bz2] [--parameterization=se3_chart] [--output=solved.txt]\n"
     "           [--report=report.json] [--trace=trace.csv] [--covariance=cameras.json] ...\n"
     "  ba_solve --input=sparse/0 [--input_format=bin|txt] [--output=DIR --output_format=bin|txt]\n"
     "           [--refine_focal_length=true --refine_principal_point=false\n"
