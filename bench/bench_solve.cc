@@ -140,7 +140,8 @@ class ExampleProblem {
     }
     for (const BalObservation& o : scene.observations) {
       problem_.AddResidualBlock(
-          BalAngleAxisError<Convention::kWorldToCamera, CameraBlock::kJoint>::create(o.uv).release(),
+          BalAngleAxisError<Convention::kWorldToCamera, CameraBlock::kJoint>::create(o.uv)
+              .release(),
           nullptr, camera_block(o.camera), point_block(o.point));
     }
   }

@@ -162,9 +162,10 @@ ColmapModel read_colmap_model(const std::string& dir, std::optional<ColmapFormat
   if (!format) {
     const std::vector<ColmapFormat> found = colmap_formats_in(dir);
     if (found.empty()) {
-      throw FileIoError(dir +
-                        ": is a directory but no COLMAP model: expected cameras.bin, images.bin, points3D.bin or "
-                        "cameras.txt, images.txt, points3D.txt");
+      throw FileIoError(
+          dir +
+          ": is a directory but no COLMAP model: expected cameras.bin, images.bin, points3D.bin or "
+          "cameras.txt, images.txt, points3D.txt");
     }
     format = found.front();
   }

@@ -13,10 +13,10 @@
 #include <utility>
 #include <vector>
 
+#include "se3ba/ceres/held_coordinates.h"
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/errors.h"
 #include "se3ba/core/matrix_ops.h"
-#include "se3ba/ceres/held_coordinates.h"
 
 namespace se3ba {
 namespace {
@@ -61,7 +61,9 @@ std::vector<int> constant_intrinsics(const BuildOptions& options, CameraModel mo
   const CameraModelInfo& info = camera_model_info(model);
   std::vector<int> constant;
   for (int k = 0; k < info.num_params; ++k) {
-    auto in = [k](const std::vector<int>& v) { return std::find(v.begin(), v.end(), k) != v.end(); };
+    auto in = [k](const std::vector<int>& v) {
+      return std::find(v.begin(), v.end(), k) != v.end();
+    };
     if (options.fix_intrinsics || (options.fix_focal_length && in(info.focal)) ||
         (options.fix_principal_point && in(info.principal_point)) ||
         (options.fix_extra_params && in(info.extra))) {
@@ -212,7 +214,8 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     const BaIntrinsics& in = scene.intrinsics[k];
     if (static_cast<int>(in.params.size()) != se3ba::intrinsics_size(in.model)) {
       throw InvalidValueError("intrinsics " + std::to_string(k) + ": the " + to_string(in.model) +
-                              " camera model has " + std::to_string(se3ba::intrinsics_size(in.model)) +
+                              " camera model has " +
+                              std::to_string(se3ba::intrinsics_size(in.model)) +
                               " parameters, got " + std::to_string(in.params.size()));
     }
   }
@@ -290,8 +293,8 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   }
   if (info.chart) {
     // The ChartCache reads every camera's ξ at a fixed stride: the poses' spacing.
-    const int stride = num_images > 1 ? static_cast<int>(images_[1].offset - images_[0].offset)
-                                      : pose_size;
+    const int stride =
+        num_images > 1 ? static_cast<int>(images_[1].offset - images_[0].offset) : pose_size;
     chart_cache_ = std::make_unique<ChartCache>(std::move(anchors), cameras_.data(), stride);
   }
   points_.resize(static_cast<size_t>(num_points_) * 3);
@@ -336,22 +339,22 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
                     std::make_unique<ceres::SubsetManifold>(k_size, constant))
               : std::unique_ptr<ceres::Manifold>(
                     std::make_unique<ceres::EuclideanManifold<ceres::DYNAMIC>>(k_size));
-      return joint_manifolds[key] = keep(
-                 std::make_unique<ceres::ProductManifold<std::unique_ptr<ceres::Manifold>,
-                                                         std::unique_ptr<ceres::Manifold>>>(
+      return joint_manifolds[key] =
+                 keep(std::make_unique<ceres::ProductManifold<std::unique_ptr<ceres::Manifold>,
+                                                              std::unique_ptr<ceres::Manifold>>>(
                      std::make_unique<ceres::SubsetManifold>(pose_size, all_pose),
                      std::move(intrinsics)));
     }
-    return joint_manifolds[key] = keep(make_camera_manifold(
-               param, options_.update, k_size, constant_intrinsics(options_, model),
-               held_x[i] ? held : std::vector<int>{}));
+    return joint_manifolds[key] = keep(make_camera_manifold(param, options_.update, k_size,
+                                                            constant_intrinsics(options_, model),
+                                                            held_x[i] ? held : std::vector<int>{}));
   };
   auto pose_manifold = [&](int i) -> ceres::Manifold* {
     auto it = pose_manifolds.find(held_x[i]);
     if (it != pose_manifolds.end()) return it->second;
-    return pose_manifolds[held_x[i]] = keep(make_held_coordinates_manifold(
-               make_pose_manifold(param, options_.update), pose_size,
-               held_x[i] ? held : std::vector<int>{}));
+    return pose_manifolds[held_x[i]] = keep(
+               make_held_coordinates_manifold(make_pose_manifold(param, options_.update), pose_size,
+                                              held_x[i] ? held : std::vector<int>{}));
   };
 
   // Memory layout (RESULTS.md §2.5): Ceres visits its ParameterBlocks and ResidualBlocks in the
@@ -378,11 +381,10 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     } else if (!constant.empty()) {
       const int model = static_cast<int>(intrinsics_[k].model);
       auto it = intrinsics_manifolds.find(model);
-      ceres::Manifold* m =
-          it != intrinsics_manifolds.end()
-              ? it->second
-              : (intrinsics_manifolds[model] =
-                     keep(std::make_unique<ceres::SubsetManifold>(k_size, constant)));
+      ceres::Manifold* m = it != intrinsics_manifolds.end()
+                               ? it->second
+                               : (intrinsics_manifolds[model] = keep(
+                                      std::make_unique<ceres::SubsetManifold>(k_size, constant)));
       problem_->SetManifold(intrinsics_parameters(k), m);
     }
   };
@@ -470,9 +472,9 @@ void BaProblem::set_ordering(ceres::Solver::Options* options) const {
 
 PoseMat BaProblem::camera_world_to_camera(int camera) const {
   const PoseMat* anchor = chart_anchor(camera);
-  const PoseMat T = load_world_to_camera(pose_block(camera), options_.parameterization,
-                                         options_.convention,
-                                         anchor != nullptr ? *anchor : PoseMat::Identity());
+  const PoseMat T =
+      load_world_to_camera(pose_block(camera), options_.parameterization, options_.convention,
+                           anchor != nullptr ? *anchor : PoseMat::Identity());
   return from_bal_ && intrinsics_model(intrinsics_index(camera)) == CameraModel::kPinhole
              ? flip_bal_pinhole_frame(T)
              : T;

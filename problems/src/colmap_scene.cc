@@ -17,10 +17,10 @@ BaScene ba_scene_from_colmap(const ColmapModel& model) {
     const std::optional<CameraModel> m = camera_model_from_colmap_id(camera.model_id);
     if (!m) {
       const ColmapCameraModelInfo* info = find_colmap_camera_model(camera.model_id);
-      throw InvalidValueError("camera " + std::to_string(camera.camera_id) + ": camera model " +
-                              (info != nullptr ? std::string(info->name)
-                                               : "id " + std::to_string(camera.model_id)) +
-                              " is not supported; supported: " + supported_colmap_camera_models());
+      throw InvalidValueError(
+          "camera " + std::to_string(camera.camera_id) + ": camera model " +
+          (info != nullptr ? std::string(info->name) : "id " + std::to_string(camera.model_id)) +
+          " is not supported; supported: " + supported_colmap_camera_models());
     }
     scene.intrinsics[k].model = *m;
     scene.intrinsics[k].params = camera.params;
@@ -40,8 +40,9 @@ BaScene ba_scene_from_colmap(const ColmapModel& model) {
       if (!p.has_point3D()) continue;
       const std::int64_t j = model.point3D_index(p.point3D_id);
       if (j < 0) {
-        throw InvalidValueError("image " + std::to_string(image.image_id) + ": a keypoint claims 3D point " +
-                                std::to_string(p.point3D_id) + ", which does not exist");
+        throw InvalidValueError("image " + std::to_string(image.image_id) +
+                                ": a keypoint claims 3D point " + std::to_string(p.point3D_id) +
+                                ", which does not exist");
       }
       scene.observations.push_back({static_cast<int>(i), static_cast<int>(j), p.xy});
     }

@@ -28,17 +28,17 @@ bool ReprojectionCostOf<P, C, M, B>::Evaluate(double const* const* parameters, d
 
 #define SE3BA_INSTANTIATE_COST_PCB(P, C, M, B) \
   template class ReprojectionCostOf<Parameterization::P, Convention::C, M, CameraBlock::B>;
-#define SE3BA_INSTANTIATE_COST_P(P, M)                        \
-  SE3BA_INSTANTIATE_COST_PCB(P, kWorldToCamera, M, kSplit)    \
-  SE3BA_INSTANTIATE_COST_PCB(P, kWorldToCamera, M, kJoint)    \
-  SE3BA_INSTANTIATE_COST_PCB(P, kCameraPose, M, kSplit)       \
+#define SE3BA_INSTANTIATE_COST_P(P, M)                     \
+  SE3BA_INSTANTIATE_COST_PCB(P, kWorldToCamera, M, kSplit) \
+  SE3BA_INSTANTIATE_COST_PCB(P, kWorldToCamera, M, kJoint) \
+  SE3BA_INSTANTIATE_COST_PCB(P, kCameraPose, M, kSplit)    \
   SE3BA_INSTANTIATE_COST_PCB(P, kCameraPose, M, kJoint)
 // Every analytic parameterization with camera model M.
-#define SE3BA_INSTANTIATE_COSTS(M)          \
-  SE3BA_INSTANTIATE_COST_P(kSE3, M)         \
-  SE3BA_INSTANTIATE_COST_P(kSE3Quat, M)     \
+#define SE3BA_INSTANTIATE_COSTS(M)           \
+  SE3BA_INSTANTIATE_COST_P(kSE3, M)          \
+  SE3BA_INSTANTIATE_COST_P(kSE3Quat, M)      \
   SE3BA_INSTANTIATE_COST_P(kSE3Decoupled, M) \
-  SE3BA_INSTANTIATE_COST_P(kSE3Chart, M)    \
-  SE3BA_INSTANTIATE_COST_P(kQuat, M)        \
+  SE3BA_INSTANTIATE_COST_P(kSE3Chart, M)     \
+  SE3BA_INSTANTIATE_COST_P(kQuat, M)         \
   SE3BA_INSTANTIATE_COST_P(kQuatManifold, M) \
   SE3BA_INSTANTIATE_COST_P(kYPR, M)

@@ -9,8 +9,8 @@
 
 #include "se3ba/core/errors.h"
 #include "se3ba/core/types.h"
-#include "se3ba/problems/camera_models.h"
 #include "se3ba/io/ply.h"
+#include "se3ba/problems/camera_models.h"
 
 namespace se3ba {
 namespace {

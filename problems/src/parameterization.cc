@@ -111,9 +111,9 @@ PoseMat load_pose_for(const double* block, const PoseMat& anchor) {
   }
 }
 
-#define SE3BA_INSTANTIATE_DESCRIPTOR(P)                                                       \
+#define SE3BA_INSTANTIATE_DESCRIPTOR(P)                                                         \
   template std::unique_ptr<ceres::Manifold> make_manifold_for<Parameterization::P>(UpdateSide); \
-  template void store_pose_for<Parameterization::P>(const PoseMat&, const PoseMat&, double*);  \
+  template void store_pose_for<Parameterization::P>(const PoseMat&, const PoseMat&, double*);   \
   template PoseMat load_pose_for<Parameterization::P>(const double*, const PoseMat&);
 SE3BA_INSTANTIATE_DESCRIPTOR(kSE3)
 SE3BA_INSTANTIATE_DESCRIPTOR(kSE3Quat)

@@ -34,7 +34,6 @@ using RowMat2 = Eigen::Matrix<double, 2, N, Eigen::RowMajor>;
 template <int N, int kStride>
 using RowMap2 = Eigen::Map<RowMat2<N>, 0, Eigen::OuterStride<kStride>>;
 
-
 // ---- pose models: p_cam and the chain J_uv_pcam·J_pcam_{pose,point} ----------------------
 // transform() computes p_cam (and what the Jacobians need when with_jacobians);
 // jacobians<kStride>() writes J_uv_pose (2×ambient, row stride kStride) and J_uv_point (2×3),
@@ -246,7 +245,6 @@ bool evaluate_reprojection(const Vec2& observed, double const* const* parameters
   Pose pose;
   return evaluate_reprojection<Pose, Camera, B>(observed, parameters, residuals, jacobians, pose);
 }
-
 
 // The pose model of each parameterization's pose block (the descriptor's cost factory picks it):
 // ypr → (3.2)/(4.3); quat, quat_manifold → normalized quaternion (3.8)/(4.4) with (1.7);

@@ -16,9 +16,9 @@
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
+#include "se3ba/io/ply.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/parameterization.h"
-#include "se3ba/io/ply.h"
 
 namespace se3ba {
 namespace {

@@ -35,8 +35,8 @@ TEST(HeldCoordinatesManifold, InvariantsHoldOnTheSE3Manifold) {
   using ceres::XMinusXIsZeroAt;
   using ceres::XPlusZeroIsXAt;
   std::mt19937 rng(kSeed);
-  for (const std::vector<int>& held : {std::vector<int>{0}, std::vector<int>{3, 5},
-                                       std::vector<int>{0, 1, 2}}) {
+  for (const std::vector<int>& held :
+       {std::vector<int>{0}, std::vector<int>{3, 5}, std::vector<int>{0, 1, 2}}) {
     HeldCoordinatesManifold manifold(make_se3_manifold("matrix", UpdateSide::kLeft), held);
     EXPECT_EQ(manifold.AmbientSize(), 12);
     EXPECT_EQ(manifold.TangentSize(), 6 - static_cast<int>(held.size()));
@@ -77,7 +77,8 @@ TEST(MakeHeldCoordinatesManifold, EuclideanBaseIsASubsetManifoldAndNothingHeldIs
   auto base = make_se3_manifold("quat", UpdateSide::kLeft);
   ceres::Manifold* raw = base.get();
   EXPECT_EQ(make_held_coordinates_manifold(std::move(base), 7, {}).get(), raw);
-  const auto held = make_held_coordinates_manifold(make_se3_manifold("quat", UpdateSide::kLeft), 7, {0});
+  const auto held =
+      make_held_coordinates_manifold(make_se3_manifold("quat", UpdateSide::kLeft), 7, {0});
   EXPECT_NE(dynamic_cast<HeldCoordinatesManifold*>(held.get()), nullptr);
   EXPECT_EQ(held->TangentSize(), 5);
 }

@@ -154,9 +154,9 @@ struct ColmapRun {
 
 ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string& output) {
   fs::create_directories(output);
-  const ProcessResult r = run_process({"colmap", "bundle_adjuster", "--input_path", input,
-                                       "--output_path", output},
-                                      with_timeout(600));
+  const ProcessResult r =
+      run_process({"colmap", "bundle_adjuster", "--input_path", input, "--output_path", output},
+                  with_timeout(600));
   ColmapRun run;
   run.log = r.output;
   if (r.exit_code != 0) return run;
@@ -175,7 +175,8 @@ ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string
 }
 
 std::map<std::string, long> analyzer_counts(const std::string& dir) {
-  const ProcessResult r = run_process({"colmap", "model_analyzer", "--path", dir}, with_timeout(120));
+  const ProcessResult r =
+      run_process({"colmap", "model_analyzer", "--path", dir}, with_timeout(120));
   std::map<std::string, long> counts;
   const std::regex line(R"((Cameras|Images|Registered images|Points|Observations): (\d+))");
   for (std::sregex_iterator it(r.output.begin(), r.output.end(), line), end; it != end; ++it) {
@@ -239,10 +240,9 @@ class ColmapOracleTest : public ::testing::Test {
     for (const char* type : {"TXT", "BIN"}) {
       const std::string converted = dir_ + "/converted_" + type;
       fs::create_directories(converted);
-      const ProcessResult c =
-          run_process({"colmap", "model_converter", "--input_path", out, "--output_path",
-                       converted, "--output_type", type},
-                      with_timeout(120));
+      const ProcessResult c = run_process({"colmap", "model_converter", "--input_path", out,
+                                           "--output_path", converted, "--output_type", type},
+                                          with_timeout(120));
       ASSERT_EQ(c.exit_code, 0) << c.output;
       const ColmapModel back = read_colmap_model(converted);
       EXPECT_EQ(back.images.size(), model.images.size());
@@ -259,7 +259,8 @@ TEST_F(ColmapOracleTest, Statue40) {
 }
 
 class ColmapOracleModelTest : public ColmapOracleTest,
-                              public ::testing::WithParamInterface<std::tuple<CameraModel, bool>> {};
+                              public ::testing::WithParamInterface<std::tuple<CameraModel, bool>> {
+};
 
 TEST_P(ColmapOracleModelTest, GeneratedModel) {
   const auto [camera_model, shared] = GetParam();

@@ -4,8 +4,8 @@
 #include <ceres/rotation.h>
 
 #include "se3ba/core/types.h"
-#include "se3ba/problems/camera_models.h"
 #include "se3ba/io/scene.h"
+#include "se3ba/problems/camera_models.h"
 
 namespace se3ba::testing {
 

@@ -1,11 +1,12 @@
 // BaScene and BaProblem on scenes whose images share intrinsics (COLMAP's usual case), held
 // intrinsics by kind, and the held translation-x gauge coordinate.
+#include "se3ba/problems/ba_scene.h"
+
 #include <ceres/solver.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "se3ba/problems/ba_scene.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/generator.h"
 

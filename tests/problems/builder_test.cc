@@ -522,8 +522,9 @@ TEST(BaProblemOptions, BadOptionsThrowInvalidValueError) {
   EXPECT_THROW(build([](BuildOptions& o) { o.camera_model = CameraModel::kSimpleRadial; }),
                InvalidValueError);
   EXPECT_THROW(build([](BuildOptions& o) { o.fixed_poses = {-1}; }), InvalidValueError);
-  EXPECT_THROW(build([&](BuildOptions& o) { o.fixed_translation_x_cameras = {scene.num_cameras()}; }),
-               InvalidValueError);
+  EXPECT_THROW(
+      build([&](BuildOptions& o) { o.fixed_translation_x_cameras = {scene.num_cameras()}; }),
+      InvalidValueError);
   BalScene broken = scene;
   broken.observations[3].point = scene.num_points();
   EXPECT_THROW(BaProblem(broken, BuildOptions()), InvalidValueError);

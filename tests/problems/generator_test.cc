@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "se3ba/problems/camera_models.h"
 #include "se3ba/io/ply.h"
+#include "se3ba/problems/camera_models.h"
 
 namespace se3ba {
 namespace {

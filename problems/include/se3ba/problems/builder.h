@@ -14,11 +14,11 @@
 
 #include "se3ba/ceres/manifolds.h"
 #include "se3ba/core/types.h"
+#include "se3ba/io/scene.h"
 #include "se3ba/problems/ba_scene.h"
 #include "se3ba/problems/camera_models.h"
 #include "se3ba/problems/costs.h"
 #include "se3ba/problems/parameterization.h"
-#include "se3ba/io/scene.h"
 
 namespace se3ba {
 
@@ -124,14 +124,14 @@ class BaProblem {
   const double* pose_block(int camera) const { return &cameras_[images_[camera].offset]; }
   int pose_ambient_size() const { return se3ba::pose_ambient_size(options_.parameterization); }
   int pose_tangent_size() const { return se3ba::pose_tangent_size(options_.parameterization); }
-  double* intrinsics_block(int camera) {
-    return intrinsics_parameters(images_[camera].intrinsics);
-  }
+  double* intrinsics_block(int camera) { return intrinsics_parameters(images_[camera].intrinsics); }
   const double* intrinsics_block(int camera) const {
     return intrinsics_parameters(images_[camera].intrinsics);
   }
   // Intrinsics block k (shared by the images that use it), its model and size.
-  double* intrinsics_parameters(int k) { return storage(intrinsics_[k].storage) + intrinsics_[k].offset; }
+  double* intrinsics_parameters(int k) {
+    return storage(intrinsics_[k].storage) + intrinsics_[k].offset;
+  }
   const double* intrinsics_parameters(int k) const {
     return storage(intrinsics_[k].storage) + intrinsics_[k].offset;
   }
@@ -187,16 +187,15 @@ class BaProblem {
     int storage = 0;  // 0: in cameras_ (beside its image's pose), 1: in intrinsics_storage_
     std::size_t offset = 0;
   };
-  double* storage(int which) {
-    return which == 0 ? cameras_.data() : intrinsics_storage_.data();
-  }
+  double* storage(int which) { return which == 0 ? cameras_.data() : intrinsics_storage_.data(); }
   const double* storage(int which) const {
     return which == 0 ? cameras_.data() : intrinsics_storage_.data();
   }
   double evaluate_cost(bool apply_loss) const;
 
   BuildOptions options_;
-  bool from_bal_ = false;  // built from a BalScene (to_scene, camera_world_to_camera undo its frame)
+  bool from_bal_ =
+      false;  // built from a BalScene (to_scene, camera_world_to_camera undo its frame)
   CameraBlock camera_block_ = CameraBlock::kJoint;
   int num_points_ = 0;
   std::vector<Image> images_;

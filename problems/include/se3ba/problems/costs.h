@@ -133,11 +133,9 @@ template <Convention C, CameraBlock B = CameraBlock::kSplit>
 using PinholeSE3Cost = ReprojectionCostOf<Parameterization::kSE3, C, PinholeCameraModel, B>;
 // se3_chart with the BAL (kBal) or pinhole (kPinhole) model.
 template <Convention C, CameraModel K = CameraModel::kBal, CameraBlock B = CameraBlock::kSplit>
-using SE3ChartCost =
-    ReprojectionCostOf<Parameterization::kSE3Chart, C,
-                       std::conditional_t<K == CameraModel::kPinhole, PinholeCameraModel,
-                                          BalCameraModel>,
-                       B>;
+using SE3ChartCost = ReprojectionCostOf<
+    Parameterization::kSE3Chart, C,
+    std::conditional_t<K == CameraModel::kPinhole, PinholeCameraModel, BalCameraModel>, B>;
 
 // The autodiff baseline: the angle-axis pose of Ceres' bundle_adjuster example (world-to-camera
 // P = R(aa)·X + t; camera-pose P = R(aa)ᵀ·(X − t)) with camera model M's templated projection.

@@ -93,8 +93,8 @@ void store_pose_for(const PoseMat& D, const PoseMat& anchor, double* block);
 template <Parameterization P>
 PoseMat load_pose_for(const double* block, const PoseMat& anchor);
 
-#define SE3BA_PARAMETERIZATION_BEHAVIOUR(P)                                              \
-  &make_manifold_for<Parameterization::P>, &make_cost_for<Parameterization::P>,          \
+#define SE3BA_PARAMETERIZATION_BEHAVIOUR(P)                                     \
+  &make_manifold_for<Parameterization::P>, &make_cost_for<Parameterization::P>, \
       &store_pose_for<Parameterization::P>, &load_pose_for<Parameterization::P>
 
 // Every parameterization, in the order of the enum.
