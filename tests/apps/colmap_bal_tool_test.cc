@@ -7,7 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <regex>
+#include <optional>
+#include <string>
 
 #include "apps/app_common.h"
 #include "apps/process.h"
@@ -23,6 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::colmap_test_models;
 using ::testing::HasSubstr;
+using testing::line_after;
 using testing::list_dir;
 using testing::read_bytes;
 using testing::read_json;
@@ -203,15 +205,14 @@ TEST_F(ColmapBalToolTest, StatsPrintsModelAnalyzersFigures) {
   if (colmap.empty()) GTEST_SKIP() << "colmap is not installed";
   const ProcessResult c = run_process({colmap, "model_analyzer", "--path", path("m")});
   ASSERT_EQ(c.exit_code, 0) << c.output;
-  const std::string their_output = "\n" + c.output, our_output = "\n" + r.output;
   for (const char* key :
        {"Cameras", "Images", "Registered images", "Points", "Observations", "Mean track length",
         "Mean observations per image", "Mean reprojection error"}) {
-    std::smatch theirs, ours;
-    const std::regex line(std::string("\n") + key + ": ([^\n]*)\n");
-    ASSERT_TRUE(std::regex_search(their_output, theirs, line)) << key << c.output;
-    ASSERT_TRUE(std::regex_search(our_output, ours, line)) << key << r.output;
-    EXPECT_EQ(ours[1].str(), theirs[1].str()) << key;
+    const std::optional<std::string> theirs = line_after(c.output, std::string(key) + ": ");
+    const std::optional<std::string> ours = line_after(r.output, std::string(key) + ": ");
+    ASSERT_TRUE(theirs) << key << c.output;
+    ASSERT_TRUE(ours) << key << r.output;
+    EXPECT_EQ(*ours, *theirs) << key;
   }
 }
 

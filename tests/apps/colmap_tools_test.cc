@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 
 #include "apps/app_common.h"
@@ -409,11 +408,10 @@ TEST_F(ColmapToolsTest, FinalCostMatchesColmapBundleAdjuster) {
     const ProcessResult c = run_process(
         {colmap, "bundle_adjuster", "--input_path", in, "--output_path", path("colmap_" + name)});
     ASSERT_EQ(c.exit_code, 0) << c.output;
-    std::smatch match;
-    ASSERT_TRUE(
-        std::regex_search(c.output, match, std::regex("Final cost : ([0-9.eE+-]+) \\[px\\]")))
-        << c.output;
-    const double colmap_final_px = std::stod(match[1]);
+    const std::size_t at = c.output.find("Final cost : ");
+    ASSERT_NE(at, std::string::npos) << c.output;
+    const double colmap_final_px = std::stod(c.output.substr(at + 13));
+    ASSERT_NE(c.output.find(" [px]", at), std::string::npos) << c.output;
     const ProcessResult r =
         solve({"--input=" + in, "--report=" + path(name + ".json"), "--function_tolerance=1e-12",
                "--gradient_tolerance=1e-14", "--parameter_tolerance=1e-12"});

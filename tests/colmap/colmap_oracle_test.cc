@@ -19,11 +19,12 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -160,15 +161,19 @@ ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string
   ColmapRun run;
   run.log = r.output;
   if (r.exit_code != 0) return run;
-  const std::regex line(R"(^\s*(\d+)\s+([-+0-9.eE]+)\s+[-+0-9.eE]+\s+)");
+  // Ceres' iteration lines: "<iteration> <cost> <cost_change> ...".
   std::istringstream in(r.output);
   std::string text;
   while (std::getline(in, text)) {
-    std::smatch m;
-    if (!std::regex_search(text, m, line)) continue;
-    const double cost = std::stod(m[2]);
-    if (std::stoi(m[1]) == 0) run.initial_cost = cost;
-    run.final_cost = cost;  // a rejected step's line repeats the current cost
+    std::istringstream fields(text);
+    std::string iteration, cost, cost_change;
+    if (!(fields >> iteration >> cost >> cost_change)) continue;
+    if (iteration.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (cost.find_first_not_of("-+0123456789.eE") != std::string::npos) continue;
+    if (cost_change.find_first_not_of("-+0123456789.eE") != std::string::npos) continue;
+    const double value = std::stod(cost);
+    if (std::stoi(iteration) == 0) run.initial_cost = value;
+    run.final_cost = value;  // a rejected step's line repeats the current cost
   }
   run.ok = std::isfinite(run.initial_cost);
   return run;
@@ -178,9 +183,15 @@ std::map<std::string, long> analyzer_counts(const std::string& dir) {
   const ProcessResult r =
       run_process({"colmap", "model_analyzer", "--path", dir}, with_timeout(120));
   std::map<std::string, long> counts;
-  const std::regex line(R"((Cameras|Images|Registered images|Points|Observations): (\d+))");
-  for (std::sregex_iterator it(r.output.begin(), r.output.end(), line), end; it != end; ++it) {
-    counts[(*it)[1]] = std::stol((*it)[2]);
+  std::istringstream in(r.output);
+  std::string text;
+  while (std::getline(in, text)) {
+    for (const char* key : {"Cameras", "Images", "Registered images", "Points", "Observations"}) {
+      const std::string label = std::string(key) + ": ";
+      const std::size_t at = text.find(label);
+      if (at == std::string::npos || (at > 0 && std::isalpha(text[at - 1]))) continue;
+      counts[key] = std::stol(text.substr(at + label.size()));
+    }
   }
   return counts;
 }

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -67,6 +68,19 @@ inline void write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   ASSERT_TRUE(out.good()) << "cannot write " << path;
+}
+
+// The rest of the first line of `text` that starts with `prefix`; nullopt when no line does.
+// (Plain string search: GCC 12's <regex> trips -Wmaybe-uninitialized under the sanitizers.)
+inline std::optional<std::string> line_after(const std::string& text, const std::string& prefix) {
+  for (std::size_t begin = 0; begin < text.size();) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    if (text.compare(begin, prefix.size(), prefix) == 0 && end - begin >= prefix.size())
+      return text.substr(begin + prefix.size(), end - begin - prefix.size());
+    begin = end + 1;
+  }
+  return std::nullopt;
 }
 
 // Every entry of `dir` (names only), sorted.
