@@ -1,8 +1,9 @@
 // What every se3ba command-line tool shares: exit codes, flag parsing with gflags (bad flags exit
-// with kBadInput), the top-level exception → exit-code mapping, SIGINT handling, the machine
+// with kBadInput), the top-level exception → exit-code mapping, stop-signal handling, the machine
 // description written into reports, and the read-progress indicator.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -20,7 +21,9 @@ enum ExitCode : int {
   kExitBadInput = 2,       // bad flag, flag value, malformed or invalid scene file
   kExitSolverFailure = 3,  // the solver (or the covariance estimation) failed
   kExitIoError = 4,        // a file cannot be opened, read or written
-  kExitInterrupted = 5,    // stopped by SIGINT (outputs hold the last accepted iterate)
+  kExitInterrupted = 5,    // stopped by SIGINT, SIGTERM or SIGHUP (outputs: the last accepted
+                           // iterate)
+  kExitOutOfMemory = 6,    // an allocation failed (std::bad_alloc): nothing partial written
 };
 
 // A bad command line: a missing or contradictory flag, an unknown flag value.
@@ -29,21 +32,40 @@ class UsageError : public InputError {
   using InputError::InputError;
 };
 
-// Initialises glog and parses the gflags of argv (removing them). An unknown flag or an
+// Initialises glog, ignores SIGPIPE (a closed pipe is then EPIPE, an I/O error), installs the
+// memory reserve (below) and parses the gflags of argv (removing them). An unknown flag or an
 // unparsable value prints gflags' message naming it and exits with kExitBadInput; --help (and
 // gflags' other help flags) print the usage and exit with kExitOk.
 void init_tool(const char* usage, int* argc, char*** argv);
 
 // Runs body() and maps what it throws to an exit code, printing "<tool>: error: <what>" to
-// stderr: FileIoError → kExitIoError, other InputError → kExitBadInput, anything else →
-// kExitInternalError. Returns body()'s own code when it does not throw.
+// stderr: FileIoError → kExitIoError, other InputError → kExitBadInput, std::bad_alloc (and a
+// thread that cannot be started) → kExitOutOfMemory, anything else → kExitInternalError. Returns
+// body()'s own code when it does not throw.
 int run_tool(const std::string& tool, const std::function<int()>& body);
 
-// SIGINT handling: the first Ctrl-C sets a flag that the solvers poll at each iteration (so they
-// stop cleanly and write their outputs); a second Ctrl-C kills the process as usual.
-void install_sigint_handler();
-bool sigint_received();
-void raise_sigint_for_testing();  // what a Ctrl-C does (test hook)
+// Out of memory: Ceres allocates in destructors (its timers), where a failed allocation would
+// call std::terminate. So a reserve of address space is held, and the first failed operator new
+// frees it (the allocation is retried) and records the failure; the solvers stop at the next
+// iteration and the tools then exit with kExitOutOfMemory (throw_if_allocation_failed), writing
+// nothing. A second failure throws std::bad_alloc as usual.
+// Failures inside SuiteSparse (C allocations Ceres then CHECKs, an OpenMP thread that cannot
+// start) are recognized by memory_nearly_exhausted() and end with kExitOutOfMemory too.
+void install_memory_reserve(std::size_t bytes = std::size_t{32} << 20);
+bool allocation_failed();
+void throw_if_allocation_failed();  // std::bad_alloc once an allocation failed
+// The peak address space is within 96 MB (or a quarter) of RLIMIT_AS, or the machine has less
+// than 96 MB available: what a failure that does not name its cause is taken to mean.
+bool memory_nearly_exhausted();
+void set_in_solver(bool in_solver);  // around ceres::Solve
+
+// Stop signals (SIGINT, SIGTERM, SIGHUP): the first sets a flag that the solvers poll at each
+// iteration (so they stop cleanly and write their outputs); a second of the same kind kills the
+// process as usual.
+void install_stop_signal_handlers();
+bool stop_signal_received();
+std::string stop_signal_name();  // "SIGINT", "SIGTERM", "SIGHUP"; "" before any
+void raise_stop_signal_for_testing(int signal_number);  // what a Ctrl-C or kill does (test hook)
 
 // The machine a report was made on: CPU model (from /proc/cpuinfo), number of cores, and the
 // se3ba version and git commit.
@@ -54,15 +76,30 @@ nlohmann::json input_json(const std::string& path, const BalScene& scene);
 std::string cpu_model();
 int num_cores();
 
-// Throws UsageError when `output` names the same file as `input` (so a solve never overwrites
-// its own input), comparing canonical paths; `flag` names the offending flag.
-// Throws FileIoError (naming --flag and the path) unless `path` is empty or can be created:
-// its directory exists and is writable, and the path is not a directory. Checked before a solve
-// so a long run cannot end with its result lost.
+// Throws FileIoError (naming --flag and the path) unless `path` is empty or can be written the
+// way write_file_atomically will: a file's (resolved) directory exists and is writable and the
+// path is not a directory; a device, FIFO or socket is writable; a descriptor ("-",
+// /dev/stdout, …) is open for writing. Checked before a solve so a long run cannot end with its
+// result lost.
 void check_output_writable(const std::string& path, const std::string& flag);
 
+// Throws UsageError when `output` names the same file as `input` (so a solve never overwrites
+// its own input), comparing canonical paths; `flag` names the offending flag. Standard input and
+// output are never the same file.
 void check_not_same_file(const std::string& input, const std::string& output,
                          const std::string& flag);
+
+// An output flag of a tool and its value ("" when not given).
+struct OutputFlag {
+  std::string flag;  // without the dashes
+  std::string path;
+};
+
+// Every check of a tool's outputs, before any work: none names an input, each is writable
+// (check_output_writable), at most one goes to standard output and no two name the same file
+// (UsageError; two outputs to a character device such as /dev/null are allowed). When one
+// output is standard output, the tool's log (std::cout) is sent to standard error.
+void check_outputs(const std::vector<std::string>& inputs, const std::vector<OutputFlag>& outputs);
 
 // A progress callback for read_bal: prints "reading <path>: 10% 20% … 100%" to stderr, but only
 // when the file is at least min_bytes long (small files load instantly).

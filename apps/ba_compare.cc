@@ -50,7 +50,9 @@ constexpr char kUsage[] =
     "             [COLMAP input: --input_format --refine_* --fix_images --gauge as ba_solve]\n"
     "Writes DIR/trace.csv, DIR/summary.md, DIR/report.json, DIR/cost_vs_iteration.svg and\n"
     "DIR/cost_vs_time.svg (the plots need gnuplot; without it the tool says so and writes the\n"
-    "rest). Exit status: 0 done; 2 bad input; 3 every run failed; 4 I/O error; 5 interrupted.";
+    "rest). Exit status: 0 done; 2 bad input; 3 every run failed; 4 I/O error; 5 interrupted "
+    "(SIGINT, SIGTERM,\n"
+    "SIGHUP); 6 out of memory. --input=- reads a BAL file from standard input.";
 
 std::string number(double value) {
   std::ostringstream out;
@@ -65,6 +67,11 @@ int run() {
   const bool colmap = is_colmap_input(FLAGS_input);
   check_colmap_flag_values();
   if (FLAGS_out_dir.empty()) throw UsageError("--out_dir is required");
+  if (FLAGS_out_dir == "-") {
+    throw UsageError(
+        "--out_dir=-: ba_compare writes a folder of files; standard output cannot "
+        "hold them (give a folder)");
+  }
   std::vector<Parameterization> parameterizations;
   // The default list leaves se3_chart out under --update=right (it has no update side).
   const bool skip_chart = gflags::GetCommandLineFlagInfoOrDie("parameterizations").is_default &&
@@ -86,7 +93,7 @@ int run() {
   ceres::Solver::Options solver = solver_options_from_flags();
   solver.minimizer_progress_to_stdout = FLAGS_progress;
   const PerturbOptions perturb = perturb_options_from_flags();
-  install_sigint_handler();
+  install_stop_signal_handlers();
 
   // The start: a BAL scene, or a COLMAP model as a BaScene (each build with COLMAP's options).
   BalScene scene;
@@ -163,7 +170,8 @@ int run() {
                     FLAGS_gauge + (builds.front().fix_intrinsics ? ", intrinsics fixed" : "")
               : std::string(builds.front().fix_intrinsics ? "; intrinsics fixed"
                                                           : "; intrinsics free")) +
-      (interrupted ? "\n\n**Interrupted by SIGINT: later runs are missing.**" : "");
+      (interrupted ? "\n\n**Interrupted by " + stop_signal_name() + ": later runs are missing.**"
+                   : std::string());
   const std::string summary = summary_markdown(runs, heading);
   write_file_atomically(dir + "summary.md", [&](std::ostream& out) { out << summary; });
 

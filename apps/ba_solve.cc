@@ -66,8 +66,11 @@ constexpr char kUsage[] =
     "empty or new folder; it is written only after a usable solve.\n"
     "Exit status: 0 converged or stopped at a limit with a usable solution; 2 bad input (flag,\n"
     "flag value, malformed scene); 3 solver or covariance failure; 4 I/O error; 5 interrupted\n"
-    "(SIGINT: the solve stops after the current iteration, outputs hold the last accepted\n"
-    "iterate; a second Ctrl-C kills at once).";
+    "(SIGINT, SIGTERM or SIGHUP: the solve stops after the current iteration, outputs hold the\n"
+    "last accepted iterate; a second signal kills at once); 6 out of memory.\n"
+    "Outputs: a regular file (or a symlink to one) is replaced atomically; a device, FIFO or\n"
+    "socket is written through; '-' is standard output (the log then goes to standard error).\n"
+    "--input=- reads a BAL file from standard input.";
 
 CovarianceOptions covariance_options_from_flags(int num_threads) {
   CovarianceFlags flags;
@@ -101,16 +104,13 @@ int run() {
   const PerturbOptions perturb = perturb_options_from_flags();
   CovarianceOptions cov_options;
   if (!FLAGS_covariance.empty()) cov_options = covariance_options_from_flags(solver.num_threads);
-  for (const auto& [flag, path] : {std::pair<std::string, std::string>{"output", FLAGS_output},
-                                   {"initial_ply", FLAGS_initial_ply},
-                                   {"final_ply", FLAGS_final_ply},
-                                   {"report", FLAGS_report},
-                                   {"trace", FLAGS_trace},
-                                   {"covariance", FLAGS_covariance}}) {
-    check_not_same_file(FLAGS_input, path, flag);
-    check_output_writable(path, flag);
-  }
-  install_sigint_handler();
+  check_outputs({FLAGS_input}, {{"output", FLAGS_output},
+                                {"initial_ply", FLAGS_initial_ply},
+                                {"final_ply", FLAGS_final_ply},
+                                {"report", FLAGS_report},
+                                {"trace", FLAGS_trace},
+                                {"covariance", FLAGS_covariance}});
+  install_stop_signal_handlers();
 
   BalScene scene = read_bal(FLAGS_input, FLAGS_progress ? make_read_progress(FLAGS_input)
                                                         : std::function<void(double)>{});
@@ -122,11 +122,12 @@ int run() {
               << " observations are behind their camera (P_z >= 0) at the start\n";
   }
   if (perturbs(perturb)) perturb_scene(&scene, perturb);
-  if (sigint_received()) {
-    std::cerr << "ba_solve: interrupted by SIGINT before solving\n";
+  if (stop_signal_received()) {
+    std::cerr << "ba_solve: interrupted by " << stop_signal_name() << " before solving\n";
     return kExitInterrupted;
   }
   BaProblem problem(scene, build);
+  throw_if_allocation_failed();  // the reserve was spent reading or building: stop here
   if (!FLAGS_covariance.empty()) check_covariance_flags_feasible(&problem, cov_options);
   if (!FLAGS_initial_ply.empty()) write_ply(FLAGS_initial_ply, scene);
 
@@ -229,15 +230,11 @@ int run_colmap() {
   }
   if (FLAGS_output.empty() && output_format) throw UsageError("--output_format needs --output");
   if (!FLAGS_output.empty()) check_colmap_output_dir(FLAGS_output, "output");
-  for (const auto& [flag, path] :
-       {std::pair<std::string, std::string>{"initial_ply", FLAGS_initial_ply},
-        {"final_ply", FLAGS_final_ply},
-        {"report", FLAGS_report},
-        {"trace", FLAGS_trace}}) {
-    check_not_same_file(FLAGS_input, path, flag);
-    check_output_writable(path, flag);
-  }
-  install_sigint_handler();
+  check_outputs({FLAGS_input}, {{"initial_ply", FLAGS_initial_ply},
+                                {"final_ply", FLAGS_final_ply},
+                                {"report", FLAGS_report},
+                                {"trace", FLAGS_trace}});
+  install_stop_signal_handlers();
 
   const ColmapInput input = read_colmap_input(FLAGS_input, input_format);
   std::cout << "ba_solve: " << FLAGS_input << ": read the COLMAP "
@@ -251,12 +248,13 @@ int run_colmap() {
               << " observations are behind their camera (P_z <= 0) at the start\n";
   }
   if (perturbs(perturb)) perturb_ba_scene(&scene, perturb);
-  if (sigint_received()) {
-    std::cerr << "ba_solve: interrupted by SIGINT before solving\n";
+  if (stop_signal_received()) {
+    std::cerr << "ba_solve: interrupted by " << stop_signal_name() << " before solving\n";
     return kExitInterrupted;
   }
   apply_colmap_flags(input.model, scene, &build);
   BaProblem problem(scene, build);
+  throw_if_allocation_failed();  // the reserve was spent reading or building: stop here
   const double initial_mean_px = mean_reprojection_error_px(problem);
   if (!FLAGS_initial_ply.empty()) write_ply(FLAGS_initial_ply, camera_centers(scene), scene.points);
 

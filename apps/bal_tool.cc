@@ -76,7 +76,8 @@ constexpr char kUsage[] =
     "  bal_tool convert  --input=DIR [--input_format] --output=a.txt | a.ply | DIR2\n"
     "  bal_tool stats    --input=a.txt|DIR [--json=stats.json]\n"
     "A --input folder is a COLMAP sparse model; an --output folder must be empty or new.\n"
-    "Exit status: 0 done; 2 bad input; 4 I/O error.";
+    "Exit status: 0 done; 2 bad input; 4 I/O error; 6 out of memory. '-' is standard input for\n"
+    "--input (a BAL file) and standard output for --output and --json.";
 
 // The flags each command uses; setting another one of bal_tool's flags is a usage error.
 const std::map<std::string, std::set<std::string>>& command_flags() {
@@ -219,6 +220,7 @@ int generate() {
               << describe_colmap_format(written) << ")\n";
     return kExitOk;
   }
+  check_outputs({}, {{"output", FLAGS_output}});
   const BalScene scene = generate_scene(options);
   write_bal(FLAGS_output, scene);
   std::cout << "bal_tool generate: " << options.layout << " scene, " << scene.num_cameras()
@@ -251,7 +253,7 @@ int perturb() {
   if (flag_given("output_format")) {
     throw UsageError("--output_format applies to COLMAP output; perturb writes a BAL input as BAL");
   }
-  check_not_same_file(FLAGS_input, FLAGS_output, "output");
+  check_outputs({FLAGS_input}, {{"output", FLAGS_output}});
   const PerturbOptions options = perturb_options_from_flags();
   BalScene scene = read_input();
   perturb_scene(&scene, options);
@@ -284,8 +286,7 @@ int convert_colmap(bool to_colmap) {
   if (to_colmap) {
     check_colmap_output_dir(FLAGS_output, "output");
   } else {
-    check_not_same_file(FLAGS_input, FLAGS_output, "output");
-    check_output_writable(FLAGS_output, "output");
+    check_outputs({FLAGS_input}, {{"output", FLAGS_output}});
   }
   const ColmapInput input = read_colmap_flags_input();
   std::string what;
@@ -335,7 +336,7 @@ int convert() {
               << " points, ERROR = each point's mean reprojection error)\n";
     return kExitOk;
   }
-  check_not_same_file(FLAGS_input, FLAGS_output, "output");
+  check_outputs({FLAGS_input}, {{"output", FLAGS_output}});
   const BalScene scene = read_input();
   if (ends_with(FLAGS_output, ".ply")) {
     write_ply(FLAGS_output, scene);
@@ -350,7 +351,6 @@ int stats_colmap() {
   const ColmapStats s = compute_colmap_stats(read_colmap_flags_input());
   std::cout << format_colmap_stats(s);
   if (!FLAGS_json.empty()) {
-    check_not_same_file(FLAGS_input, FLAGS_json, "json");
     nlohmann::json json = colmap_stats_json(s);
     json["input"] = FLAGS_input;
     write_json_file(FLAGS_json, json);
@@ -359,12 +359,12 @@ int stats_colmap() {
 }
 
 int stats() {
+  check_outputs({FLAGS_input}, {{"json", FLAGS_json}});  // before the statistics are printed
   if (is_colmap_input(FLAGS_input)) return stats_colmap();
   refuse_input_format_for_bal();
   const SceneStats s = compute_stats(read_input());
   std::cout << format_stats(s);
   if (!FLAGS_json.empty()) {
-    check_not_same_file(FLAGS_input, FLAGS_json, "json");
     write_json_file(FLAGS_json, {{"input", FLAGS_input},
                                  {"num_cameras", s.num_cameras},
                                  {"num_points", s.num_points},

@@ -94,6 +94,11 @@ BaScene colmap_input_scene(const ColmapInput& input) {
 void check_colmap_output_dir(const std::string& dir, const std::string& flag) {
   std::error_code ec;
   const std::string name = "--" + flag + "=" + dir;
+  if (dir == "-") {
+    throw UsageError(name +
+                     ": a COLMAP model is a folder of three files; standard output cannot "
+                     "hold it (give a folder)");
+  }
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) {
       throw UsageError(name +

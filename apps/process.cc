@@ -36,6 +36,16 @@ void prepare_child(const ProcessOptions& options, long long address_space_limit)
       _exit(kChildUidFailed);
     }
   }
+  if (!options.stdin_path.empty()) {
+    const int in = ::open(options.stdin_path.c_str(), O_RDONLY);
+    if (in < 0 || ::dup2(in, STDIN_FILENO) < 0) _exit(kChildLimitFailed);
+    ::close(in);
+  }
+  if (!options.stdout_path.empty()) {
+    const int out = ::open(options.stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (out < 0 || ::dup2(out, STDOUT_FILENO) < 0) _exit(kChildLimitFailed);
+    ::close(out);
+  }
   if (address_space_limit > 0) {
     rlimit limit{};
     limit.rlim_cur = limit.rlim_max = static_cast<rlim_t>(address_space_limit);
@@ -65,8 +75,8 @@ pid_t fork_with_output(bool terminal, int* output) {
 }
 
 // Forks; the child runs `child` (which must not return). The parent collects the output until
-// the child closes it or has exited (a process it started may keep it open), sending SIGINT /
-// SIGKILL as `options` says, and reaps it.
+// the child closes it or has exited (a process it started may keep it open), sending the interrupt
+// signal / SIGKILL as `options` says, and reaps it.
 template <typename Child>
 ProcessResult run(const ProcessOptions& options, Child&& child) {
   ProcessResult result;
@@ -124,7 +134,7 @@ ProcessResult run(const ProcessOptions& options, Child&& child) {
     if (!options.interrupt_after.empty() && result.interrupts_sent < options.interrupts) {
       const std::size_t at = result.output.find(options.interrupt_after, marker_from);
       if (at != std::string::npos) {
-        ::kill(pid, SIGINT);
+        ::kill(pid, options.interrupt_signal);
         ++result.interrupts_sent;
         marker_from = at + options.interrupt_after.size();
       }

@@ -1,8 +1,9 @@
 // Running a child process: gnuplot for ba_compare's plots; the tools themselves in the tests, with
-// the time limit, SIGINT on a marker, peak RSS, address-space limit and unprivileged user the
-// robustness tests need.
+// the time limit, a signal on a marker, redirected stdin and stdout, peak RSS, address-space limit
+// and unprivileged user the robustness tests need.
 #pragma once
 
+#include <csignal>
 #include <functional>
 #include <string>
 #include <vector>
@@ -11,10 +12,16 @@ namespace se3ba {
 
 struct ProcessOptions {
   double timeout_s = 0;  // > 0: SIGKILL after this many seconds (ProcessResult::timed_out)
-  // SIGINT once the output contains this (empty: never), up to `interrupts` times, each after a
-  // new occurrence of it.
+  // `interrupt_signal` once the output contains this (empty: never), up to `interrupts` times,
+  // each after a new occurrence of it.
   std::string interrupt_after;
   int interrupts = 1;
+  int interrupt_signal = SIGINT;
+  // Non-empty: the child's stdin is read from this file (else /dev/null, or the terminal).
+  std::string stdin_path;
+  // Non-empty: the child's stdout is written to this file (created or truncated, mode 0644);
+  // ProcessResult::output then holds stderr only.
+  std::string stdout_path;
   // stdin, stdout and stderr on a pseudo-terminal when one can be opened (the child's stdout is
   // then line-buffered: its output arrives as printed); else stdin from /dev/null, output on a
   // pipe.
@@ -32,8 +39,8 @@ struct ProcessResult {
   int interrupts_sent = 0;
 };
 
-// Child exit codes of a failed set-up: the uid switch (125), the address-space limit (126), exec
-// (127); an exception escaping run_in_child's body (124).
+// Child exit codes of a failed set-up: the uid switch (125), the address-space limit or the
+// stdin/stdout redirection (126), exec (127); an exception escaping run_in_child's body (124).
 constexpr int kChildUncaught = 124, kChildUidFailed = 125, kChildLimitFailed = 126,
               kChildExecFailed = 127;
 

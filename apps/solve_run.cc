@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <new>
 #include <sstream>
 
 #include "apps/app_common.h"
@@ -22,8 +24,10 @@ ceres::CallbackReturnType TraceCallback::operator()(const ceres::IterationSummar
   row.cumulative_time_s = summary.cumulative_time_in_seconds;
   row.step_is_successful = summary.step_is_successful;
   rows_.push_back(row);
-  if (raise_sigint_at_ >= 0 && summary.iteration == raise_sigint_at_) raise_sigint_for_testing();
-  if (sigint_received()) {
+  if (raise_sigint_at_ >= 0 && summary.iteration == raise_sigint_at_)
+    raise_stop_signal_for_testing(SIGINT);
+  if (allocation_failed()) return ceres::SOLVER_ABORT;  // the memory reserve is spent
+  if (stop_signal_received()) {
     interrupted_ = true;
     return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
   }
@@ -42,9 +46,16 @@ SolveResult solve_problem(BaProblem* problem, ceres::Solver::Options options, in
   TraceCallback trace(raise_sigint_at);
   problem->set_ordering(&options);
   options.callbacks.push_back(&trace);
+  set_in_solver(true);
   ceres::Solve(options, &problem->problem(), &result.summary);
+  set_in_solver(false);
+  throw_if_allocation_failed();
+  // SuiteSparse out of memory comes back as a linear-solver FAILURE that does not say why.
+  if (result.summary.termination_type == ceres::FAILURE && memory_nearly_exhausted()) {
+    throw std::bad_alloc();
+  }
   result.trace = trace.rows();
-  result.interrupted = trace.interrupted() || sigint_received();
+  result.interrupted = trace.interrupted() || stop_signal_received();
   result.final_rms_px = problem->rms_reprojection_error_px();
   return result;
 }
@@ -120,7 +131,10 @@ nlohmann::json solve_result_json(const SolveResult& result) {
        {{"type", ceres::TerminationTypeToString(s.termination_type)},
         {"message", s.message},
         {"usable", solution_usable(result)},
-        {"interrupted", result.interrupted}}},
+        {"interrupted", result.interrupted},
+        {"stop_signal", result.interrupted && stop_signal_received()
+                            ? nlohmann::json(stop_signal_name())
+                            : nlohmann::json(nullptr)}}},
       {"linear_solver_used", ceres::LinearSolverTypeToString(s.linear_solver_type_used)},
       {"num_threads_used", s.num_threads_used},
       {"time_seconds",
@@ -162,7 +176,8 @@ std::string human_summary(const SolveResult& result) {
                 seconds(s.linear_solver_time_in_seconds));
   out << buffer;
   out << "  termination: " << ceres::TerminationTypeToString(s.termination_type)
-      << (result.interrupted ? " (interrupted by SIGINT)" : "") << ": " << s.message << "\n";
+      << (result.interrupted ? " (interrupted by " + stop_signal_name() + ")" : "") << ": "
+      << s.message << "\n";
   return out.str();
 }
 

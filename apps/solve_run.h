@@ -1,6 +1,6 @@
 // One Ceres solve of a BaProblem as the tools run it: a per-iteration trace (an
-// IterationCallback that also stops the solve on SIGINT), the exit-code decision, the trace CSV,
-// and the report / human-summary forms of the result.
+// IterationCallback that also stops the solve on a stop signal), the exit-code decision, the trace
+// CSV, and the report / human-summary forms of the result.
 #pragma once
 
 #include <ceres/iteration_callback.h>
@@ -28,9 +28,9 @@ struct TraceRow {
   bool step_is_successful = false;
 };
 
-// Records every iteration; returns SOLVER_TERMINATE_SUCCESSFULLY once SIGINT was received (Ceres
-// then keeps the last accepted iterate). raise_sigint_at >= 0 raises SIGINT at that iteration
-// (test hook for the Ctrl-C path).
+// Records every iteration; returns SOLVER_TERMINATE_SUCCESSFULLY once a stop signal (SIGINT,
+// SIGTERM, SIGHUP) was received (Ceres then keeps the last accepted iterate). raise_sigint_at >= 0
+// raises SIGINT at that iteration (test hook for the Ctrl-C path).
 class TraceCallback : public ceres::IterationCallback {
  public:
   explicit TraceCallback(int raise_sigint_at = -1) : raise_sigint_at_(raise_sigint_at) {}

@@ -4,6 +4,7 @@
 #include "se3ba/io/bal_io.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
@@ -239,26 +240,19 @@ bool all_finite(const double* v, int n, int* bad) {
 
 }  // namespace
 
-BalScene read_bal(const std::string& path, const std::function<void(double fraction)>& progress) {
-  struct stat file_stat {};
-  if (::stat(path.c_str(), &file_stat) != 0) {
-    throw FileIoError(path + ": cannot open: " + errno_text());
-  }
-  if (S_ISDIR(file_stat.st_mode)) {
-    throw FileIoError(path + ": is a directory, expected a BAL file");
-  }
-  FilePtr file(std::fopen(path.c_str(), "rb"));
-  if (!file) throw FileIoError(path + ": cannot open: " + errno_text());
-  const std::uint64_t file_size =
-      S_ISREG(file_stat.st_mode) ? static_cast<std::uint64_t>(file_stat.st_size) : 0;
+namespace {
 
+// read_bal's parser on an open file; `name` is what messages call it, `file_size` is 0 when
+// unknown (a pipe, standard input).
+BalScene read_bal_from(std::FILE* file, const std::string& name, std::uint64_t file_size,
+                       const std::function<void(double fraction)>& progress) {
   char magic[3] = {0, 0, 0};
-  const std::size_t magic_size = std::fread(magic, 1, sizeof(magic), file.get());
-  if (magic_size < sizeof(magic) && std::ferror(file.get())) {
-    throw FileIoError(path + ": read error: " + errno_text());
+  const std::size_t magic_size = std::fread(magic, 1, sizeof(magic), file);
+  if (magic_size < sizeof(magic) && std::ferror(file)) {
+    throw FileIoError(name + ": read error: " + errno_text());
   }
   if (magic_size == 0) {
-    throw FileFormatError(path +
+    throw FileFormatError(name +
                           ":1: empty file, expected a BAL header 'num_cameras num_points "
                           "num_observations'");
   }
@@ -266,15 +260,15 @@ BalScene read_bal(const std::string& path, const std::function<void(double fract
   const bool bz2 = prefix == "BZh";
   std::unique_ptr<ByteSource> source;
   if (bz2) {
-    source = std::make_unique<Bz2Source>(file.get(), path, prefix);
+    source = std::make_unique<Bz2Source>(file, name, prefix);
   } else {
-    source = std::make_unique<PlainSource>(file.get(), path, prefix);
+    source = std::make_unique<PlainSource>(file, name, prefix);
   }
 
-  Tokenizer tokens(source.get(), path, file_size, progress);
+  Tokenizer tokens(source.get(), name, file_size, progress);
   BalParser parser(&tokens, "");
   if (tokens.at_end()) {  // only whitespace, or an empty bz2 stream
-    throw FileFormatError(path + ":" + std::to_string(tokens.line()) +
+    throw FileFormatError(name + ":" + std::to_string(tokens.line()) +
                           ": empty file, expected a BAL header 'num_cameras num_points "
                           "num_observations'");
   }
@@ -289,7 +283,7 @@ BalScene read_bal(const std::string& path, const std::function<void(double fract
   const std::int64_t min_bytes = kMinBytesPerObservation * num_observations +
                                  kMinBytesPerCamera * num_cameras + kMinBytesPerPoint * num_points;
   if (!bz2 && file_size > 0 && static_cast<std::uint64_t>(min_bytes) > file_size + 1) {
-    throw FileFormatError(path + ":1: the header promises " + summary + ", which need at least " +
+    throw FileFormatError(name + ":1: the header promises " + summary + ", which need at least " +
                           std::to_string(min_bytes) + " bytes, but the file has only " +
                           std::to_string(file_size) + " bytes (truncated file or bad header)");
   }
@@ -351,6 +345,33 @@ BalScene read_bal(const std::string& path, const std::function<void(double fract
   if (negative_focal) throw *negative_focal;
   tokens.report_done();
   return scene;
+}
+
+}  // namespace
+
+BalScene read_bal(const std::string& path, const std::function<void(double fraction)>& progress) {
+  if (path == "-") {
+    // Standard input: a duplicate of fd 0, so closing it leaves stdin open.
+    const int fd = ::dup(STDIN_FILENO);
+    FilePtr file(fd >= 0 ? ::fdopen(fd, "rb") : nullptr);
+    if (!file) {
+      if (fd >= 0) ::close(fd);
+      throw FileIoError("standard input: cannot open: " + errno_text());
+    }
+    return read_bal_from(file.get(), "standard input", 0, progress);
+  }
+  struct stat file_stat {};
+  if (::stat(path.c_str(), &file_stat) != 0) {
+    throw FileIoError(path + ": cannot open: " + errno_text());
+  }
+  if (S_ISDIR(file_stat.st_mode)) {
+    throw FileIoError(path + ": is a directory, expected a BAL file");
+  }
+  FilePtr file(std::fopen(path.c_str(), "rb"));
+  if (!file) throw FileIoError(path + ": cannot open: " + errno_text());
+  const std::uint64_t file_size =
+      S_ISREG(file_stat.st_mode) ? static_cast<std::uint64_t>(file_stat.st_size) : 0;
+  return read_bal_from(file.get(), path, file_size, progress);
 }
 
 void validate_scene(const BalScene& scene, const std::string& name) {

@@ -2,7 +2,8 @@
 // allocating for them: read_bal in a forked child under an address-space limit (RLIMIT_AS; not
 // under AddressSanitizer, which reserves terabytes) and with its peak RSS (getrusage) compared
 // to a child that does nothing; the same through a pipe (no file size to check against) and
-// through the ba_solve executable.
+// through the ba_solve executable. A solve under address-space limits too small for it ends
+// with exit 6 and a message, never an abort, and writes nothing.
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,9 +12,11 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <thread>
 
+#include "common/scenes.h"
 #include "robustness_util.h"
 #include "se3ba/io/atomic_file.h"
 #include "se3ba/io/bal_io.h"
@@ -142,6 +145,58 @@ TEST_F(AbsurdHeaderTest, BaSolveRejectsTheHeaderWithBoundedPeakRss) {
       << " kB";
   std::printf("ba_solve on the absurd header: peak RSS %ld kB (--help: %ld kB)\n", r.max_rss_kb,
               idle.max_rss_kb);
+}
+
+// The address space of this process, bytes (what ProcessOptions::address_space_limit adds to).
+long long own_address_space() {
+  std::ifstream in("/proc/self/statm");
+  long long pages = 0;
+  in >> pages;
+  return pages * ::sysconf(_SC_PAGESIZE);
+}
+
+// Under limits from below what ba_solve needs to start to above what its solve needs, every run
+// either succeeds with complete outputs or exits 6 (out of memory) with a message saying so and
+// no output file; never an abort, a core dump or another status. The default linear solver and
+// sparse_schur (SuiteSparse: its C allocations fail inside Ceres, which then stops on a CHECK;
+// OpenMP exits when it cannot start a thread). The low limits fail while the file is read, the
+// higher ones while the problem is built or solved.
+TEST_F(AbsurdHeaderTest, SolveWithoutEnoughMemoryExitsSixAndWritesNothing) {
+  if (robustness::kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer reserves terabytes";
+  write_bal(path("scene.txt"), testing::perturbed(testing::ring_scene(20, 3000, 4), 1.0, 0.1, 0.1));
+  for (const std::string linear_solver : {"auto", "sparse_schur"}) {
+    int out_of_memory = 0, solved = 0;
+    for (long long mb = 32; mb <= 224; mb += 8) {
+      SCOPED_TRACE(linear_solver + " under " + std::to_string(mb) + " MB");
+      ChildOptions options;
+      options.terminal = false;
+      options.address_space_limit = (mb << 20) - own_address_space();
+      if (options.address_space_limit <= 0) continue;
+      fs::remove_all(dir_ / "out");
+      fs::create_directories(dir_ / "out");
+      const ChildResult r = robustness::run_program(
+          {SE3BA_BA_SOLVE, "--input=" + path("scene.txt"), "--progress=false",
+           "--linear_solver=" + linear_solver, "--output=" + path("out/solved.txt"),
+           "--report=" + path("out/report.json")},
+          options);
+      if (r.exit_code == 127 &&
+          r.output.find("error while loading shared libraries") != std::string::npos) {
+        continue;  // the dynamic loader itself did not fit: ba_solve never ran
+      }
+      ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 6) << robustness::describe(r);
+      if (r.exit_code == 6) {
+        ++out_of_memory;
+        EXPECT_THAT(r.output, ::testing::HasSubstr("ba_solve: out of memory"));
+        EXPECT_TRUE(robustness::list_dir(dir_ / "out").empty())
+            << robustness::join(robustness::list_dir(dir_ / "out"));
+      } else {
+        ++solved;
+        EXPECT_TRUE(robustness::complete_bal_file(path("out/solved.txt")));
+      }
+    }
+    EXPECT_GT(out_of_memory, 0) << linear_solver << ": no limit was too small";
+    EXPECT_GT(solved, 0) << linear_solver << ": no limit was large enough";
+  }
 }
 #endif
 

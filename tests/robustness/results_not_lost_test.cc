@@ -1,11 +1,12 @@
-// Results are never lost: a SIGINT mid-solve stops ba_solve with its distinct exit
-// code (5) and leaves only complete outputs (the last accepted iterate, no temporaries); --output
-// and every other output flag refuse to overwrite the input, however it is spelled; an output that
-// cannot be written is refused before the (possibly long) solve, not after it; the report never
-// shows Ceres' "not computed" sentinels (−1) as figures.
+// Results are never lost: a SIGINT, SIGTERM or SIGHUP mid-solve stops ba_solve with its distinct
+// exit code (5) and leaves only complete outputs (the last accepted iterate, no temporaries);
+// --output and every other output flag refuse to overwrite the input, however it is spelled; an
+// output that cannot be written is refused before the (possibly long) solve, not after it; the
+// report never shows Ceres' "not computed" sentinels (−1) as figures.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,8 @@ class ResultsNotLostTest : public robustness::ScratchDirTest {
     args.insert(args.end(), extra.begin(), extra.end());
     return args;
   }
+
+  void stop_mid_solve(int signal_number, const std::string& signal_name);
 };
 
 std::vector<std::string> endless_solve_flags() {
@@ -53,7 +56,9 @@ std::vector<std::string> endless_solve_flags() {
           "--gradient_tolerance=0", "--parameter_tolerance=0", "--max_solver_time=60"};
 }
 
-TEST_F(ResultsNotLostTest, SigintMidSolveExitsFiveAndLeavesOnlyCompleteOutputs) {
+// SIGINT, SIGTERM and SIGHUP mid-solve: exit 5, only complete outputs holding the last accepted
+// iterate, the signal named in the log and the report.
+void ResultsNotLostTest::stop_mid_solve(int signal_number, const std::string& signal_name) {
   if (!robustness::have_pty())
     GTEST_SKIP() << "no pseudo-terminal: progress lines would be buffered";
   const std::string input = scene(12, 1500);
@@ -64,14 +69,15 @@ TEST_F(ResultsNotLostTest, SigintMidSolveExitsFiveAndLeavesOnlyCompleteOutputs) 
     flags.push_back("--" + f.substr(0, f.find('=') + 1) + path(f.substr(f.find('=') + 1)));
   }
   ChildOptions options;
-  options.interrupt_after = "tr_ratio";  // Ceres' progress header: the solve is running
+  options.interrupt_after = "tr_ratio";
+  options.interrupt_signal = signal_number;  // Ceres' progress header: the solve is running
   options.timeout_s = 120;
   const ChildResult r = robustness::run_program(solve_args(input, flags), options);
   ASSERT_EQ(r.interrupts_sent, 1) << "the solve ended before it could be interrupted: "
                                   << robustness::describe(r);
   ASSERT_FALSE(r.timed_out) << robustness::describe(r);
   EXPECT_EQ(r.exit_code, kExitInterrupted) << robustness::describe(r);
-  EXPECT_THAT(r.output, HasSubstr("interrupted"));
+  EXPECT_THAT(r.output, HasSubstr("interrupted by " + signal_name));
   EXPECT_TRUE(robustness::no_temporaries(dir_ / "out"));
   // The outputs hold the last accepted iterate, complete, and it is no worse than the start.
   ASSERT_TRUE(robustness::complete_bal_file(path("out/solved.txt")));
@@ -82,11 +88,24 @@ TEST_F(ResultsNotLostTest, SigintMidSolveExitsFiveAndLeavesOnlyCompleteOutputs) 
             start_cost * (1.0 + 1e-9));
   const nlohmann::json report = read_json(path("out/report.json"));
   EXPECT_TRUE(report["termination"]["interrupted"].get<bool>());
+  EXPECT_EQ(report["termination"]["stop_signal"], signal_name);
   EXPECT_EQ(report["exit_code"], kExitInterrupted);
   const std::string trace = robustness::read_bytes(path("out/trace.csv"));
   ASSERT_FALSE(trace.empty());
   EXPECT_EQ(trace.back(), '\n') << "trace.csv ends mid-line";
   EXPECT_FALSE(robustness::has_non_finite_token(trace));
+}
+
+TEST_F(ResultsNotLostTest, SigintMidSolveExitsFiveAndLeavesOnlyCompleteOutputs) {
+  stop_mid_solve(SIGINT, "SIGINT");
+}
+
+TEST_F(ResultsNotLostTest, SigtermMidSolveExitsFiveAndLeavesOnlyCompleteOutputs) {
+  stop_mid_solve(SIGTERM, "SIGTERM");
+}
+
+TEST_F(ResultsNotLostTest, SighupMidSolveExitsFiveAndLeavesOnlyCompleteOutputs) {
+  stop_mid_solve(SIGHUP, "SIGHUP");
 }
 
 // A Ctrl-C while a big input is being read: nothing is solved or written (or, if the read won

@@ -23,6 +23,7 @@ namespace se3ba {
 // line and what was expected; a missing, unreadable or directory path throws FileIoError.
 // `progress`, when set, is called with the fraction of the (compressed) file consumed so far,
 // non-decreasing, ending with 1.0.
+// "-" reads standard input (messages then name "standard input").
 BalScene read_bal(const std::string& path,
                   const std::function<void(double fraction)>& progress = {});
 
