@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 
@@ -165,11 +167,13 @@ void render_plot(const std::string& gnuplot, const std::vector<CompareRun>& runs
     fs::remove(tmp_svg, ec);
     throw FileIoError("gnuplot (" + gnuplot + ") failed to render " + svg_path + ": " + run.output);
   }
-  fs::rename(tmp_svg, target, ec);
-  if (ec) {
-    fs::remove(tmp_svg, ec);
-    throw FileIoError("cannot rename the plot to " + svg_path + ": " + ec.message());
-  }
+  // Through write_file_atomically, so a symlinked, device or FIFO path is treated as every other
+  // output (the plot is small: a copy costs nothing).
+  std::ifstream rendered(tmp_svg, std::ios::binary);
+  const std::string svg((std::istreambuf_iterator<char>(rendered)), std::istreambuf_iterator<char>());
+  rendered.close();
+  fs::remove(tmp_svg, ec);
+  write_file_atomically(svg_path, [&svg](std::ostream& out) { out << svg; });
 }
 
 }  // namespace se3ba

@@ -76,6 +76,12 @@ class OutputsTest : public testing::ScratchDirTest {
     return ::testing::AssertionSuccess();
   }
   std::vector<std::string> names() { return testing::list_dir(dir_); }
+  // Opens and closes the FIFO for writing, so a reader still waiting in open(2) (the tool failed
+  // before it opened it) sees end-of-file instead of waiting forever.
+  void release_fifo_reader(const std::string& name) {
+    const int fd = ::open(path(name).c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) ::close(fd);
+  }
 };
 
 // Each output flag of ba_solve, with a check that what it received is that output, whole.
@@ -102,27 +108,40 @@ const std::vector<FlagCase>& ba_solve_outputs() {
   return cases;
 }
 
+// The uids the node tests run as: this one, and "nobody" when this is root.
+std::vector<int> test_uids() {
+  std::vector<int> uids = {-1};
+  if (::geteuid() == 0) uids.push_back(static_cast<int>(kNobody));
+  return uids;
+}
+
 TEST_F(OutputsTest, EveryBaSolveOutputIsWrittenThroughAFifoThatStaysAFifo) {
-  for (const FlagCase& c : ba_solve_outputs()) {
-    SCOPED_TRACE(c.flag);
-    const std::string fifo = std::string(c.flag) + ".fifo";
-    ASSERT_EQ(::mkfifo(path(fifo).c_str(), 0666), 0);
-    auto reader = std::async(std::launch::async, [&] { return read_bytes(path(fifo)); });
-    const ProcessResult r = solve({"--" + std::string(c.flag) + "=" + path(fifo)});
-    const std::string got = reader.get();
-    EXPECT_EQ(r.exit_code, kExitOk) << r.output;
-    EXPECT_TRUE(c.looks_complete(got)) << got.substr(0, 200);
-    EXPECT_TRUE(still_fifo(fifo));
+  for (int uid : test_uids()) {
+    for (const FlagCase& c : ba_solve_outputs()) {
+      SCOPED_TRACE(std::string(c.flag) + (uid >= 0 ? " as nobody" : ""));
+      const std::string fifo = std::string(c.flag) + (uid >= 0 ? ".nobody" : "") + ".fifo";
+      ASSERT_EQ(::mkfifo(path(fifo).c_str(), 0666), 0);
+      ASSERT_EQ(::chmod(path(fifo).c_str(), 0666), 0);  // (mkfifo's mode is under the umask)
+      auto reader = std::async(std::launch::async, [&] { return read_bytes(path(fifo)); });
+      ProcessOptions options;
+      options.uid = uid;
+      const ProcessResult r = solve({"--" + std::string(c.flag) + "=" + path(fifo)}, options);
+      release_fifo_reader(fifo);
+      const std::string got = reader.get();
+      if (r.exit_code == kChildUidFailed) GTEST_SKIP() << "cannot switch to nobody here";
+      EXPECT_EQ(r.exit_code, kExitOk) << r.output;
+      EXPECT_TRUE(c.looks_complete(got)) << got.substr(0, 200);
+      EXPECT_TRUE(still_fifo(fifo));
+    }
   }
-  EXPECT_EQ(names().size(), ba_solve_outputs().size() + 1);  // the FIFOs and in.txt, nothing else
+  // The FIFOs and in.txt, nothing else.
+  EXPECT_EQ(names().size(), test_uids().size() * ba_solve_outputs().size() + 1);
 }
 
 TEST_F(OutputsTest, AFullDeviceIsAnIoErrorAndStaysADeviceAsRootAndAsNobody) {
   if (!make_device("full", 1, 7)) GTEST_SKIP() << "cannot mknod here: " << std::strerror(errno);
   const std::vector<std::string> before = names();
-  std::vector<int> uids = {-1};
-  if (::geteuid() == 0) uids.push_back(static_cast<int>(kNobody));
-  for (int uid : uids) {
+  for (int uid : test_uids()) {
     for (const FlagCase& c : ba_solve_outputs()) {
       SCOPED_TRACE(std::string(c.flag) + (uid >= 0 ? " as nobody" : ""));
       ProcessOptions options;
@@ -150,17 +169,24 @@ TEST_F(OutputsTest, ANullDeviceTakesEveryOutputAtOnceAndStaysADevice) {
 
 TEST_F(OutputsTest, ASymlinkToAFileStaysALinkAndItsTargetIsReplaced) {
   fs::create_directories(dir_ / "real");
-  for (const FlagCase& c : ba_solve_outputs()) {
-    SCOPED_TRACE(c.flag);
-    const std::string target = "real/" + std::string(c.flag) + ".out";
-    testing::write_bytes(path(target), "old");
-    const std::string link = std::string(c.flag) + ".link";
-    fs::create_symlink(target, path(link));
-    const ProcessResult r = solve({"--" + std::string(c.flag) + "=" + path(link)});
-    EXPECT_EQ(r.exit_code, kExitOk) << r.output;
-    EXPECT_TRUE(fs::is_symlink(path(link)));
-    EXPECT_EQ(fs::read_symlink(path(link)), target);
-    EXPECT_TRUE(c.looks_complete(read_bytes(path(target))));
+  fs::permissions(dir_ / "real", fs::perms::all);
+  for (int uid : test_uids()) {
+    for (const FlagCase& c : ba_solve_outputs()) {
+      const std::string name = std::string(c.flag) + (uid >= 0 ? ".nobody" : "");
+      SCOPED_TRACE(name);
+      const std::string target = "real/" + name + ".out";
+      testing::write_bytes(path(target), "old");
+      const std::string link = name + ".link";
+      fs::create_symlink(target, path(link));
+      ProcessOptions options;
+      options.uid = uid;
+      const ProcessResult r = solve({"--" + std::string(c.flag) + "=" + path(link)}, options);
+      if (r.exit_code == kChildUidFailed) GTEST_SKIP() << "cannot switch to nobody here";
+      EXPECT_EQ(r.exit_code, kExitOk) << r.output;
+      EXPECT_TRUE(fs::is_symlink(path(link)));
+      EXPECT_EQ(fs::read_symlink(path(link)), target);
+      EXPECT_TRUE(c.looks_complete(read_bytes(path(target))));
+    }
   }
   for (const std::string& name : testing::list_dir(dir_ / "real")) {
     EXPECT_EQ(name.find(".tmp"), std::string::npos) << name;
@@ -244,6 +270,7 @@ TEST_F(OutputsTest, BalToolOutputsGoToStandardOutputAndThroughFifos) {
       run(SE3BA_BAL_TOOL,
           {"generate", "--num_cameras=3", "--num_points=20", "--output=" + path("fifo")});
   EXPECT_EQ(generate.exit_code, kExitOk) << generate.output;
+  release_fifo_reader("fifo");
   EXPECT_TRUE(reader.get().rfind("3 20 ", 0) == 0);
   EXPECT_TRUE(still_fifo("fifo"));
   ProcessOptions from_stdin;
@@ -269,12 +296,18 @@ TEST_F(OutputsTest, FolderOutputsRefuseDashAndBaCompareFilesKeepTheirSymlinks) {
   fs::create_directories(dir_ / "cmp");
   testing::write_bytes(path("kept.json"), "old");
   fs::create_symlink("../kept.json", dir_ / "cmp" / "report.json");
+  testing::write_bytes(path("kept.svg"), "old");
+  fs::create_symlink("../kept.svg", dir_ / "cmp" / "cost_vs_iteration.svg");
   const ProcessResult r = run(
       SE3BA_BA_COMPARE,
       {"--input=" + path("in.txt"), "--out_dir=" + path("cmp"), "--parameterizations=se3,quat"});
   EXPECT_EQ(r.exit_code, kExitOk) << r.output;
   EXPECT_TRUE(fs::is_symlink(dir_ / "cmp" / "report.json"));
   EXPECT_TRUE(is_json(read_bytes(path("kept.json"))));
+  EXPECT_TRUE(fs::is_symlink(dir_ / "cmp" / "cost_vs_iteration.svg"));
+  if (!find_executable("gnuplot").empty()) {  // the plots need gnuplot
+    EXPECT_THAT(read_bytes(path("kept.svg")), HasSubstr("<svg"));
+  }
 }
 
 // Two ba_solve processes writing one --output at once, many times: the file is always one of the

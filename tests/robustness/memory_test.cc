@@ -165,7 +165,7 @@ TEST_F(AbsurdHeaderTest, SolveWithoutEnoughMemoryExitsSixAndWritesNothing) {
   if (robustness::kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer reserves terabytes";
   write_bal(path("scene.txt"), testing::perturbed(testing::ring_scene(20, 3000, 4), 1.0, 0.1, 0.1));
   for (const std::string linear_solver : {"auto", "sparse_schur"}) {
-    int out_of_memory = 0, solved = 0;
+    int out_of_memory = 0, solved = 0, while_reading = 0;
     for (long long mb = 32; mb <= 224; mb += 8) {
       SCOPED_TRACE(linear_solver + " under " + std::to_string(mb) + " MB");
       ChildOptions options;
@@ -186,6 +186,8 @@ TEST_F(AbsurdHeaderTest, SolveWithoutEnoughMemoryExitsSixAndWritesNothing) {
       ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 6) << robustness::describe(r);
       if (r.exit_code == 6) {
         ++out_of_memory;
+        // ba_solve logs the scene's counts once it has read it.
+        if (r.output.find(" cameras, ") == std::string::npos) ++while_reading;
         EXPECT_THAT(r.output, ::testing::HasSubstr("ba_solve: out of memory"));
         EXPECT_TRUE(robustness::list_dir(dir_ / "out").empty())
             << robustness::join(robustness::list_dir(dir_ / "out"));
@@ -195,6 +197,8 @@ TEST_F(AbsurdHeaderTest, SolveWithoutEnoughMemoryExitsSixAndWritesNothing) {
       }
     }
     EXPECT_GT(out_of_memory, 0) << linear_solver << ": no limit was too small";
+    EXPECT_GT(while_reading, 0) << linear_solver << ": no limit stopped the read";
+    EXPECT_GT(out_of_memory, while_reading) << linear_solver << ": no limit stopped the solve";
     EXPECT_GT(solved, 0) << linear_solver << ": no limit was large enough";
   }
 }
