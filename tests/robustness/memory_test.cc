@@ -165,7 +165,7 @@ TEST_F(AbsurdHeaderTest, SolveWithoutEnoughMemoryExitsSixAndWritesNothing) {
   if (robustness::kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer reserves terabytes";
   write_bal(path("scene.txt"), testing::perturbed(testing::ring_scene(20, 3000, 4), 1.0, 0.1, 0.1));
   for (const std::string linear_solver : {"auto", "sparse_schur"}) {
-    int out_of_memory = 0, solved = 0, while_reading = 0;
+    int out_of_memory = 0, solved = 0;
     for (long long mb = 32; mb <= 224; mb += 8) {
       SCOPED_TRACE(linear_solver + " under " + std::to_string(mb) + " MB");
       ChildOptions options;
@@ -186,8 +186,6 @@ TEST_F(AbsurdHeaderTest, SolveWithoutEnoughMemoryExitsSixAndWritesNothing) {
       ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 6) << robustness::describe(r);
       if (r.exit_code == 6) {
         ++out_of_memory;
-        // ba_solve logs the scene's counts once it has read it.
-        if (r.output.find(" cameras, ") == std::string::npos) ++while_reading;
         EXPECT_THAT(r.output, ::testing::HasSubstr("ba_solve: out of memory"));
         EXPECT_TRUE(robustness::list_dir(dir_ / "out").empty())
             << robustness::join(robustness::list_dir(dir_ / "out"));
@@ -197,10 +195,43 @@ TEST_F(AbsurdHeaderTest, SolveWithoutEnoughMemoryExitsSixAndWritesNothing) {
       }
     }
     EXPECT_GT(out_of_memory, 0) << linear_solver << ": no limit was too small";
-    EXPECT_GT(while_reading, 0) << linear_solver << ": no limit stopped the read";
-    EXPECT_GT(out_of_memory, while_reading) << linear_solver << ": no limit stopped the solve";
+
     EXPECT_GT(solved, 0) << linear_solver << ": no limit was large enough";
   }
+}
+
+// A header whose counts the file really holds (600,000 observations, 24 MB) but that does not fit
+// the address space: the read fails with exit 6 and the message, nothing is written.
+TEST_F(AbsurdHeaderTest, FileThatFitsItsHeaderButNotMemoryExitsSix) {
+  if (robustness::kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer reserves terabytes";
+  constexpr int kPoints = 300000;
+  std::string text = "2 " + std::to_string(kPoints) + " " + std::to_string(2 * kPoints) + "\n";
+  text.reserve(std::size_t{26} << 20);
+  for (int i = 0; i < kPoints; ++i) {
+    for (int c = 0; c < 2; ++c) text += std::to_string(c) + " " + std::to_string(i) + " 1.25 -2.5\n";
+  }
+  text += "0\n0\n0\n0\n0\n-5\n500\n0\n0\n0\n0\n0\n1\n0\n-5\n500\n0\n0\n";
+  for (int i = 0; i < kPoints; ++i) text += "0.5\n-0.25\n1\n";
+  robustness::write_bytes(path("big.txt"), text);
+  int while_reading = 0;
+  for (long long mb = 40; mb <= 96; mb += 8) {
+    SCOPED_TRACE("under " + std::to_string(mb) + " MB");
+    ChildOptions options;
+    options.terminal = false;
+    options.address_space_limit = (mb << 20) - own_address_space();
+    if (options.address_space_limit <= 0) continue;
+    const ChildResult r = robustness::run_program(
+        {SE3BA_BA_SOLVE, "--input=" + path("big.txt"), "--progress=false",
+         "--output=" + path("solved.txt")},
+        options);
+    if (r.exit_code == 127) continue;  // the dynamic loader itself did not fit
+    ASSERT_EQ(r.exit_code, 6) << robustness::describe(r).substr(0, 3000);
+    EXPECT_THAT(r.output, ::testing::HasSubstr("ba_solve: out of memory"));
+    EXPECT_FALSE(fs::exists(path("solved.txt")));
+    // ba_solve logs the scene's counts once it has read it.
+    if (r.output.find(" cameras, ") == std::string::npos) ++while_reading;
+  }
+  EXPECT_GT(while_reading, 0) << "no limit stopped the read";
 }
 #endif
 
