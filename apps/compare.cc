@@ -170,7 +170,8 @@ void render_plot(const std::string& gnuplot, const std::vector<CompareRun>& runs
   // Through write_file_atomically, so a symlinked, device or FIFO path is treated as every other
   // output (the plot is small: a copy costs nothing).
   std::ifstream rendered(tmp_svg, std::ios::binary);
-  const std::string svg((std::istreambuf_iterator<char>(rendered)), std::istreambuf_iterator<char>());
+  const std::string svg((std::istreambuf_iterator<char>(rendered)),
+                        std::istreambuf_iterator<char>());
   rendered.close();
   fs::remove(tmp_svg, ec);
   write_file_atomically(svg_path, [&svg](std::ostream& out) { out << svg; });

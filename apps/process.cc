@@ -81,7 +81,10 @@ template <typename Child>
 ProcessResult run(const ProcessOptions& options, Child&& child) {
   ProcessResult result;
   const long long limit =
-      options.address_space_limit > 0 ? address_space_bytes() + options.address_space_limit : 0;
+      options.address_space_total > 0
+          ? options.address_space_total
+          : (options.address_space_limit > 0 ? address_space_bytes() + options.address_space_limit
+                                             : 0);
   int output = -1;
   const pid_t pid = fork_with_output(options.terminal, &output);
   if (pid < 0) {

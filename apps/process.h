@@ -28,6 +28,7 @@ struct ProcessOptions {
   bool terminal = false;
   int uid = -1;  // >= 0: setgroups(0, {}), setgid(uid), setuid(uid) in the child (needs root)
   long long address_space_limit = 0;  // > 0: RLIMIT_AS = the current size + this many bytes
+  long long address_space_total = 0;  // > 0: RLIMIT_AS = this many bytes (wins over the above)
 };
 
 struct ProcessResult {

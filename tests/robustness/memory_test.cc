@@ -147,14 +147,6 @@ TEST_F(AbsurdHeaderTest, BaSolveRejectsTheHeaderWithBoundedPeakRss) {
               idle.max_rss_kb);
 }
 
-// The address space of this process, bytes (what ProcessOptions::address_space_limit adds to).
-long long own_address_space() {
-  std::ifstream in("/proc/self/statm");
-  long long pages = 0;
-  in >> pages;
-  return pages * ::sysconf(_SC_PAGESIZE);
-}
-
 // Under limits from below what ba_solve needs to start to above what its solve needs, every run
 // either succeeds with complete outputs or exits 6 (out of memory) with a message saying so and
 // no output file; never an abort, a core dump or another status. The default linear solver and
@@ -170,8 +162,7 @@ TEST_F(AbsurdHeaderTest, SolveWithoutEnoughMemoryExitsSixAndWritesNothing) {
       SCOPED_TRACE(linear_solver + " under " + std::to_string(mb) + " MB");
       ChildOptions options;
       options.terminal = false;
-      options.address_space_limit = (mb << 20) - own_address_space();
-      if (options.address_space_limit <= 0) continue;
+      options.address_space_total = mb << 20;
       fs::remove_all(dir_ / "out");
       fs::create_directories(dir_ / "out");
       const ChildResult r = robustness::run_program(
@@ -208,7 +199,8 @@ TEST_F(AbsurdHeaderTest, FileThatFitsItsHeaderButNotMemoryExitsSix) {
   std::string text = "2 " + std::to_string(kPoints) + " " + std::to_string(2 * kPoints) + "\n";
   text.reserve(std::size_t{26} << 20);
   for (int i = 0; i < kPoints; ++i) {
-    for (int c = 0; c < 2; ++c) text += std::to_string(c) + " " + std::to_string(i) + " 1.25 -2.5\n";
+    for (int c = 0; c < 2; ++c)
+      text += std::to_string(c) + " " + std::to_string(i) + " 1.25 -2.5\n";
   }
   text += "0\n0\n0\n0\n0\n-5\n500\n0\n0\n0\n0\n0\n1\n0\n-5\n500\n0\n0\n";
   for (int i = 0; i < kPoints; ++i) text += "0.5\n-0.25\n1\n";
@@ -218,12 +210,11 @@ TEST_F(AbsurdHeaderTest, FileThatFitsItsHeaderButNotMemoryExitsSix) {
     SCOPED_TRACE("under " + std::to_string(mb) + " MB");
     ChildOptions options;
     options.terminal = false;
-    options.address_space_limit = (mb << 20) - own_address_space();
-    if (options.address_space_limit <= 0) continue;
-    const ChildResult r = robustness::run_program(
-        {SE3BA_BA_SOLVE, "--input=" + path("big.txt"), "--progress=false",
-         "--output=" + path("solved.txt")},
-        options);
+    options.address_space_total = mb << 20;
+    const ChildResult r =
+        robustness::run_program({SE3BA_BA_SOLVE, "--input=" + path("big.txt"), "--progress=false",
+                                 "--output=" + path("solved.txt")},
+                                options);
     if (r.exit_code == 127) continue;  // the dynamic loader itself did not fit
     ASSERT_EQ(r.exit_code, 6) << robustness::describe(r).substr(0, 3000);
     EXPECT_THAT(r.output, ::testing::HasSubstr("ba_solve: out of memory"));
