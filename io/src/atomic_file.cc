@@ -93,8 +93,11 @@ class FdOutBuf : public std::streambuf {
   std::vector<char> buffer_;
 };
 
-// fd N for "/dev/fd/N", "/proc/self/fd/N" and "/proc/<own pid>/fd/N"; -1 otherwise.
+// The descriptor a path names: 1 for "-" and /dev/stdout, 2 for /dev/stderr, N for
+// "/dev/fd/N", "/proc/self/fd/N" and "/proc/<own pid>/fd/N"; -1 otherwise.
 int descriptor_number(const std::string& path) {
+  if (path == "-" || path == "/dev/stdout") return 1;
+  if (path == "/dev/stderr") return 2;
   std::string rest;
   const std::string own = "/proc/" + std::to_string(::getpid()) + "/fd/";
   for (const std::string& prefix : {std::string("/dev/fd/"), std::string("/proc/self/fd/"), own}) {
@@ -132,8 +135,6 @@ void stream_to_fd(int fd, const std::string& name, const std::function<void(std:
 }  // namespace
 
 std::string describe_output(const std::string& path) {
-  if (path == "-" || path == "/dev/stdout") return "standard output";
-  if (path == "/dev/stderr") return "standard error";
   const int fd = descriptor_number(path);
   if (fd == 1) return "standard output";
   if (fd == 2) return "standard error";
@@ -146,9 +147,7 @@ OutputTarget resolve_output_target(const std::string& path) {
   fs::path current(path);
   for (int hops = 0; hops <= 40; ++hops) {
     const std::string text = current.string();
-    const int fd = text == "-" || text == "/dev/stdout" ? 1
-                   : text == "/dev/stderr"              ? 2
-                                                        : descriptor_number(text);
+    const int fd = descriptor_number(text);
     if (fd >= 0) return {OutputTarget::Kind::kDescriptor, hops == 0 ? path : text, fd};
     struct stat st {};
     if (::lstat(text.c_str(), &st) != 0) {
