@@ -1,9 +1,10 @@
 // ba_solve: solves a BAL scene or a COLMAP sparse model with one camera-pose parameterization and
-// writes the solution, a JSON report, a per-iteration trace, PLY views and (BAL) camera
-// covariances on request.
+// writes the solution, a JSON report, a per-iteration trace, PLY views and camera covariances on
+// request.
 #include <gflags/gflags.h>
 
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <optional>
 
@@ -42,7 +43,9 @@ DEFINE_string(covariance_gauge, "fix_first_camera",
 DEFINE_double(covariance_pixel_sigma, 1.0,
               "Observation noise std in pixels (scales the "
               "covariances by its square).");
-DEFINE_string(covariance_cameras, "", "Comma-separated camera indices to report (default all).");
+DEFINE_string(covariance_cameras, "",
+              "Comma-separated camera indices to report (COLMAP input: image ids or names; "
+              "default all).");
 DEFINE_int32(covariance_max_cameras, 100, "Report at most this many cameras (the first ones).");
 DEFINE_int32(covariance_max_dense_parameters, 2000,
              "null_space refuses problems with more free tangent parameters.");
@@ -80,6 +83,46 @@ CovarianceOptions covariance_options_from_flags(int num_threads) {
   flags.max_cameras = FLAGS_covariance_max_cameras;
   flags.max_dense_parameters = FLAGS_covariance_max_dense_parameters;
   return se3ba::covariance_options_from_flags(flags, num_threads);
+}
+
+// --covariance after a usable solve of `solved`: the estimate as the JSON to write (`annotate`
+// adds to each camera's entry; null when the estimate failed) and the report's "covariance"
+// entry. A numerical failure sets *exit_code to kExitSolverFailure. Called before any output is
+// written, so a failed estimate leaves nothing but the trace and the report.
+struct CovarianceOutput {
+  nlohmann::json document;
+  nlohmann::json status;
+};
+
+template <typename Scene>
+CovarianceOutput estimate_covariance_output(
+    const Scene& solved, const BuildOptions& build, const CovarianceOptions& options,
+    const std::string& camera_frame, const std::function<void(int, nlohmann::json*)>& annotate,
+    int* exit_code) {
+  try {
+    const CovarianceResult cov = estimate_camera_covariances_for_flags(solved, build, options);
+    CovarianceOutput out;
+    out.document = covariance_json(cov, build, camera_frame);
+    out.document["input"] = FLAGS_input;
+    if (annotate) {
+      for (nlohmann::json& camera : out.document["cameras"]) {
+        annotate(camera["camera"].get<int>(), &camera);
+      }
+    }
+    std::cout << "  covariance: " << cov.cameras.size() << " camera(s), gauge "
+              << to_string(cov.options.gauge) << " -> " << FLAGS_covariance << "\n";
+    if (cov.restricted) std::cerr << "ba_solve: covariance " << cov.restriction_note << "\n";
+    out.status = {{"ok", true},
+                  {"gauge", to_string(cov.options.gauge)},
+                  {"num_cameras_reported", static_cast<int>(cov.cameras.size())},
+                  {"restricted", cov.restricted},
+                  {"restriction_note", cov.restriction_note}};
+    return out;
+  } catch (const CovarianceError& e) {
+    std::cerr << "ba_solve: " << e.what() << "; nothing written\n";
+    *exit_code = kExitSolverFailure;
+    return {nullptr, {{"ok", false}, {"error", e.what()}}};
+  }
 }
 
 // ba_solve on a COLMAP model folder.
@@ -156,7 +199,12 @@ int run() {
   }
 
   nlohmann::json outputs = nlohmann::json::object();
-  nlohmann::json covariance_status = nullptr;
+  CovarianceOutput covariance;
+  const bool solution_usable = exit_code != kExitSolverFailure;
+  if (exit_code == kExitOk && !FLAGS_covariance.empty()) {
+    covariance =
+        estimate_covariance_output(solved, build, cov_options, kBalCameraFrame, {}, &exit_code);
+  }
   if (exit_code != kExitSolverFailure) {
     if (!FLAGS_output.empty()) {
       write_bal(FLAGS_output, solved);
@@ -166,29 +214,11 @@ int run() {
       write_ply(FLAGS_final_ply, solved);
       outputs["final_ply"] = FLAGS_final_ply;
     }
-    if (!FLAGS_covariance.empty() && exit_code == kExitOk) {
-      try {
-        const CovarianceResult cov =
-            estimate_camera_covariances_for_flags(solved, build, cov_options);
-        nlohmann::json json = covariance_json(cov, build);
-        json["input"] = FLAGS_input;
-        write_json_file(FLAGS_covariance, json);
-        outputs["covariance"] = FLAGS_covariance;
-        covariance_status = {{"ok", true},
-                             {"gauge", to_string(cov.options.gauge)},
-                             {"num_cameras_reported", static_cast<int>(cov.cameras.size())},
-                             {"restricted", cov.restricted},
-                             {"restriction_note", cov.restriction_note}};
-        std::cout << "  covariance: " << cov.cameras.size() << " camera(s), gauge "
-                  << to_string(cov.options.gauge) << " -> " << FLAGS_covariance << "\n";
-        if (cov.restricted) std::cerr << "ba_solve: covariance " << cov.restriction_note << "\n";
-      } catch (const CovarianceError& e) {
-        std::cerr << "ba_solve: " << e.what() << "\n";
-        covariance_status = {{"ok", false}, {"error", e.what()}};
-        exit_code = kExitSolverFailure;
-      }
+    if (!covariance.document.is_null()) {
+      write_json_file(FLAGS_covariance, covariance.document);
+      outputs["covariance"] = FLAGS_covariance;
     }
-  } else {
+  } else if (!solution_usable) {
     std::cerr << "ba_solve: the solver failed (" << result.summary.message
               << "); no solution written\n";
   }
@@ -205,7 +235,7 @@ int run() {
                              {"parameterization", to_string(build.parameterization)},
                              {"perturbation", perturb_options_json(perturb)},
                              {"solver_options", solver_options_json(solver)},
-                             {"covariance", covariance_status},
+                             {"covariance", covariance.status},
                              {"outputs", outputs},
                              {"exit_code", exit_code}};
     report.update(solve_result_json(result));
@@ -223,17 +253,22 @@ int run_colmap() {
   const std::optional<ColmapFormat> input_format = colmap_input_format_from_flags();
   const std::optional<ColmapFormat> output_format =
       parse_colmap_format_flag(FLAGS_output_format, "output_format");
+  CovarianceOptions cov_options;
   if (!FLAGS_covariance.empty()) {
-    throw UsageError(
-        "--covariance is not available for COLMAP input yet (the estimate reads BAL "
-        "cameras); run without it");
+    CovarianceFlags flags;
+    flags.gauge = FLAGS_covariance_gauge;
+    flags.pixel_sigma = FLAGS_covariance_pixel_sigma;
+    flags.max_cameras = FLAGS_covariance_max_cameras;
+    flags.max_dense_parameters = FLAGS_covariance_max_dense_parameters;
+    cov_options = se3ba::covariance_options_from_flags(flags, solver.num_threads);
   }
   if (FLAGS_output.empty() && output_format) throw UsageError("--output_format needs --output");
   if (!FLAGS_output.empty()) check_colmap_output_dir(FLAGS_output, "output");
   check_outputs({FLAGS_input}, {{"initial_ply", FLAGS_initial_ply},
                                 {"final_ply", FLAGS_final_ply},
                                 {"report", FLAGS_report},
-                                {"trace", FLAGS_trace}});
+                                {"trace", FLAGS_trace},
+                                {"covariance", FLAGS_covariance}});
   install_stop_signal_handlers();
 
   const ColmapInput input = read_colmap_input(FLAGS_input, input_format);
@@ -253,8 +288,16 @@ int run_colmap() {
     return kExitInterrupted;
   }
   apply_colmap_flags(input.model, scene, &build);
+  if (!FLAGS_covariance.empty() && !FLAGS_covariance_cameras.empty()) {
+    try {
+      cov_options.cameras = colmap_image_indices(input.model, split_list(FLAGS_covariance_cameras));
+    } catch (const InputError& e) {
+      throw UsageError("--covariance_cameras=" + FLAGS_covariance_cameras + ": " + e.what());
+    }
+  }
   BaProblem problem(scene, build);
   throw_if_allocation_failed();  // the reserve was spent reading or building: stop here
+  if (!FLAGS_covariance.empty()) check_covariance_flags_feasible(&problem, cov_options);
   const double initial_mean_px = mean_reprojection_error_px(problem);
   if (!FLAGS_initial_ply.empty()) write_ply(FLAGS_initial_ply, camera_centers(scene), scene.points);
 
@@ -297,7 +340,19 @@ int run_colmap() {
   }
 
   nlohmann::json outputs = nlohmann::json::object();
+  CovarianceOutput covariance;
   const ColmapFormat written_format = output_format.value_or(input.format);
+  const bool solution_usable = exit_code != kExitSolverFailure;
+  if (exit_code == kExitOk && !FLAGS_covariance.empty()) {
+    const auto name_image = [&input](int index, nlohmann::json* camera) {
+      const ColmapImage& image = input.model.images[static_cast<std::size_t>(index)];
+      (*camera)["image_id"] = image.image_id;
+      (*camera)["image_name"] = image.name;
+      (*camera)["camera_id"] = image.camera_id;
+    };
+    covariance = estimate_covariance_output(problem.to_ba_scene(), build, cov_options,
+                                            kColmapCameraFrame, name_image, &exit_code);
+  }
   if (exit_code != kExitSolverFailure) {
     if (!FLAGS_output.empty()) {
       write_colmap_output(FLAGS_output, solved, written_format);
@@ -310,7 +365,11 @@ int run_colmap() {
       write_ply(FLAGS_final_ply, camera_centers(final_scene), final_scene.points);
       outputs["final_ply"] = FLAGS_final_ply;
     }
-  } else {
+    if (!covariance.document.is_null()) {
+      write_json_file(FLAGS_covariance, covariance.document);
+      outputs["covariance"] = FLAGS_covariance;
+    }
+  } else if (!solution_usable) {
     std::cerr << "ba_solve: the solver failed (" << result.summary.message
               << "); no solution written\n";
   }
@@ -358,7 +417,7 @@ int run_colmap() {
                              {"parameterization", to_string(build.parameterization)},
                              {"perturbation", perturb_options_json(perturb)},
                              {"solver_options", solver_options_json(solver)},
-                             {"covariance", nullptr},
+                             {"covariance", covariance.status},
                              {"outputs", outputs},
                              {"exit_code", exit_code},
                              {"colmap", colmap}};

@@ -89,9 +89,11 @@ void check_covariance_flags_feasible(BaProblem* problem, const CovarianceOptions
   }
 }
 
-CovarianceResult estimate_camera_covariances_for_flags(const BalScene& scene,
-                                                       const BuildOptions& build,
-                                                       const CovarianceOptions& options) {
+namespace {
+
+template <typename Scene>
+CovarianceResult estimate_for_flags(const Scene& scene, const BuildOptions& build,
+                                    const CovarianceOptions& options) {
   CovarianceResult result;
   try {
     result = estimate_camera_covariances(scene, build, options);
@@ -126,7 +128,22 @@ CovarianceResult estimate_camera_covariances_for_flags(const BalScene& scene,
   return result;
 }
 
-nlohmann::json covariance_json(const CovarianceResult& result, const BuildOptions& build) {
+}  // namespace
+
+CovarianceResult estimate_camera_covariances_for_flags(const BalScene& scene,
+                                                       const BuildOptions& build,
+                                                       const CovarianceOptions& options) {
+  return estimate_for_flags(scene, build, options);
+}
+
+CovarianceResult estimate_camera_covariances_for_flags(const BaScene& scene,
+                                                       const BuildOptions& build,
+                                                       const CovarianceOptions& options) {
+  return estimate_for_flags(scene, build, options);
+}
+
+nlohmann::json covariance_json(const CovarianceResult& result, const BuildOptions& build,
+                               const std::string& camera_frame) {
   nlohmann::json gauge = {{"type", to_string(result.options.gauge)}};
   if (result.options.gauge == CovarianceGauge::kFixFirstCamera) {
     gauge["fixed_camera"] = result.gauge.camera;
@@ -176,8 +193,8 @@ nlohmann::json covariance_json(const CovarianceResult& result, const BuildOption
                             result.native_tangent + "; scaled by pixel_sigma^2"},
             {"se3",
              "covariance of eps = [t; w] (translation first) in T = exp(eps) * T_world_cam (left "
-             "perturbation, world frame); T_world_cam maps camera-frame points to the world, the "
-             "camera looks down -z (BAL)"},
+                 "perturbation, world frame); T_world_cam maps camera-frame points to the world; " +
+                 camera_frame},
             {"ypr",
              "[x y z yaw pitch roll] of T_world_cam, radians, R = Rz(yaw) Ry(pitch) Rx(roll) "
              "[Blanco10 (2.18)]; first-order propagation of the se3 covariance"},

@@ -17,7 +17,8 @@ namespace se3ba {
 struct CovarianceFlags {
   std::string gauge = "fix_first_camera";  // --covariance_gauge
   double pixel_sigma = 1.0;                // --covariance_pixel_sigma
-  std::string cameras;                     // --covariance_cameras: comma-separated indices
+  std::string cameras;  // --covariance_cameras: comma-separated indices (COLMAP input: empty, see
+                        // colmap_covariance_cameras)
   int max_cameras = 100;                   // --covariance_max_cameras
   int max_dense_parameters = 2000;         // --covariance_max_dense_parameters
 };
@@ -43,9 +44,18 @@ void check_covariance_flags_feasible(BaProblem* problem, const CovarianceOptions
 CovarianceResult estimate_camera_covariances_for_flags(const BalScene& scene,
                                                        const BuildOptions& build,
                                                        const CovarianceOptions& options);
+CovarianceResult estimate_camera_covariances_for_flags(const BaScene& scene,
+                                                       const BuildOptions& build,
+                                                       const CovarianceOptions& options);
+
+// The camera frame T_world_cam is given in, as covariance_json states it.
+inline constexpr const char* kBalCameraFrame = "the camera looks down -z (BAL)";
+inline constexpr const char* kColmapCameraFrame =
+    "COLMAP's camera frame (x right, y down, the camera looks down +z)";
 
 // The --covariance JSON: gauge, frame and component order stated next to the matrices
 // (row-major nested arrays).
-nlohmann::json covariance_json(const CovarianceResult& result, const BuildOptions& build);
+nlohmann::json covariance_json(const CovarianceResult& result, const BuildOptions& build,
+                               const std::string& camera_frame = kBalCameraFrame);
 
 }  // namespace se3ba

@@ -216,7 +216,8 @@ bool SE3QuatManifoldBase<S, L>::Plus(const double* x, const double* delta,
 
 template <UpdateSide S, QuatLayout L>
 bool SE3QuatManifoldBase<S, L>::PlusJacobian(const double* x, double* jacobian) const {
-  const Quat q = load_quat<L>(x);
+  // Plus normalizes, so off the unit sphere its derivative is taken at q̂ = q/|q|.
+  const Quat q = quat_normalize(load_quat<L>(x));
   Eigen::Map<RowMat7x6> J_x_eps(jacobian);
   J_x_eps.setZero();
   if constexpr (kLeft(S)) {  // [I −[t]×; 0 G]
@@ -235,7 +236,7 @@ bool SE3QuatManifoldBase<S, L>::RightMultiplyByPlusJacobian(const double* x, con
                                                             const double* ambient_matrix,
                                                             double* tangent_matrix) const {
   const Vec3 t(x[0], x[1], x[2]);
-  const Quat q = load_quat<L>(x);
+  const Quat q = quat_normalize(load_quat<L>(x));  // as in PlusJacobian
   const Mat<4, 3> J_q_w = quat_plus_jacobian<S>(q);
   Mat3 Rt;
   if constexpr (!kLeft(S)) Rt = quat_to_rotation(q).transpose();
@@ -276,8 +277,10 @@ bool SE3QuatManifoldBase<S, L>::Minus(const double* y, const double* x, double* 
 
 template <UpdateSide S, QuatLayout L>
 bool SE3QuatManifoldBase<S, L>::MinusJacobian(const double* x, double* jacobian) const {
-  const Quat q = load_quat<L>(x);
-  const Mat<3, 4> J_w_q = 4.0 * quat_plus_jacobian<S>(q).transpose();  // 4Gᵀ or 4Hᵀ
+  // Minus normalizes y: dq̂/dq = (I − q̂q̂ᵀ)/|q|, and Gᵀ(q̂)q̂ = 0, so D_1 = 4Gᵀ(q̂)/|q| (4Hᵀ right).
+  const Quat q_raw = load_quat<L>(x);
+  const Quat q = quat_normalize(q_raw);
+  const Mat<3, 4> J_w_q = (4.0 / q_raw.norm()) * quat_plus_jacobian<S>(q).transpose();
   Eigen::Map<RowMat6x7> J_eps_y(jacobian);
   J_eps_y.setZero();
   Mat<3, 4> J_t_q = Mat<3, 4>::Zero();

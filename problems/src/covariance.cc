@@ -134,6 +134,39 @@ std::vector<int> requested_cameras(const CovarianceOptions& options, int num_cam
   return cameras;
 }
 
+// The gauge of choose_gauge_fixing from camera centres, points and observations.
+GaugeFixing choose_gauge_fixing(const std::vector<Vec3>& centres, const std::vector<Vec3>& points,
+                                const std::vector<BalObservation>& observations) {
+  const int num_cameras = static_cast<int>(centres.size());
+  const int num_points = static_cast<int>(points.size());
+  if (num_cameras == 0 || num_points == 0) {
+    throw CovarianceRequestError(CovarianceRequestError::Reason::kEmptyScene,
+                                 "covariance: the scene needs at least one camera and one point");
+  }
+  GaugeFixing gauge;
+  std::vector<int> track(num_points, 0);
+  std::vector<int> seen(num_cameras, 0);
+  for (const BalObservation& o : observations) ++track[o.point], ++seen[o.camera];
+  gauge.camera = static_cast<int>(
+      std::find_if(seen.begin(), seen.end(), [](int n) { return n > 0; }) - seen.begin());
+  if (gauge.camera == num_cameras) {
+    throw CovarianceRequestError(CovarianceRequestError::Reason::kEmptyScene,
+                                 "covariance: the scene has no observations");
+  }
+  const Vec3 centre = centres[gauge.camera];
+  double best_distance = -1;
+  for (int j = 0; j < num_points; ++j) {
+    const double distance = (points[j] - centre).norm();
+    if (gauge.point < 0 || track[j] > track[gauge.point] ||
+        (track[j] == track[gauge.point] && distance > best_distance)) {
+      gauge.point = j;
+      best_distance = distance;
+    }
+  }
+  (points[gauge.point] - centre).cwiseAbs().maxCoeff(&gauge.coordinate);
+  return gauge;
+}
+
 }  // namespace
 
 CovarianceGauge parse_covariance_gauge(const std::string& value) {
@@ -148,32 +181,19 @@ std::string to_string(CovarianceGauge gauge) {
 }
 
 GaugeFixing choose_gauge_fixing(const BalScene& scene) {
-  if (scene.num_cameras() == 0 || scene.num_points() == 0) {
-    throw CovarianceRequestError(CovarianceRequestError::Reason::kEmptyScene,
-                                 "covariance: the scene needs at least one camera and one point");
+  std::vector<Vec3> centres;
+  centres.reserve(scene.cameras.size());
+  for (const BalCamera& camera : scene.cameras) centres.push_back(bal_camera_center(camera));
+  return choose_gauge_fixing(centres, scene.points, scene.observations);
+}
+
+GaugeFixing choose_gauge_fixing(const BaScene& scene) {
+  std::vector<Vec3> centres;
+  centres.reserve(scene.images.size());
+  for (const BaImage& image : scene.images) {
+    centres.push_back(-image.T_cam_world.leftCols<3>().transpose() * image.T_cam_world.col(3));
   }
-  GaugeFixing gauge;
-  std::vector<int> track(scene.num_points(), 0);
-  std::vector<int> seen(scene.num_cameras(), 0);
-  for (const BalObservation& o : scene.observations) ++track[o.point], ++seen[o.camera];
-  gauge.camera = static_cast<int>(
-      std::find_if(seen.begin(), seen.end(), [](int n) { return n > 0; }) - seen.begin());
-  if (gauge.camera == scene.num_cameras()) {
-    throw CovarianceRequestError(CovarianceRequestError::Reason::kEmptyScene,
-                                 "covariance: the scene has no observations");
-  }
-  const Vec3 centre = bal_camera_center(scene.cameras[gauge.camera]);
-  double best_distance = -1;
-  for (int j = 0; j < scene.num_points(); ++j) {
-    const double distance = (scene.points[j] - centre).norm();
-    if (gauge.point < 0 || track[j] > track[gauge.point] ||
-        (track[j] == track[gauge.point] && distance > best_distance)) {
-      gauge.point = j;
-      best_distance = distance;
-    }
-  }
-  (scene.points[gauge.point] - centre).cwiseAbs().maxCoeff(&gauge.coordinate);
-  return gauge;
+  return choose_gauge_fixing(centres, scene.points, scene.observations);
 }
 
 std::unique_ptr<ceres::Manifold> apply_gauge_fixing(BaProblem* problem, const GaugeFixing& gauge) {
@@ -254,17 +274,28 @@ std::string native_tangent_description(const BuildOptions& build) {
   return "unknown";
 }
 
-CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildOptions& build,
-                                             const CovarianceOptions& options) {
+namespace {
+
+int num_scene_cameras(const BalScene& scene) { return scene.num_cameras(); }
+int num_scene_cameras(const BaScene& scene) { return scene.num_images(); }
+
+// estimate_camera_covariances for a BalScene or a BaScene (BaProblem and choose_gauge_fixing
+// have both).
+template <typename Scene>
+CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& build,
+                                      const CovarianceOptions& options) {
   // BaProblem does not own manifolds: the ones set here outlive `problem` (declared first).
   std::vector<std::unique_ptr<ceres::Manifold>> manifolds;
   CovarianceResult result;
   result.options = options;
   result.native_tangent = native_tangent_description(build);
-  result.num_cameras_total = scene.num_cameras();
+  result.num_cameras_total = num_scene_cameras(scene);
   // Split camera blocks: the covariance is of the pose block alone, and the gauge fixes poses.
+  // The solve's own gauge holds give way to the covariance gauge.
   BuildOptions split_build = build;
   split_build.camera_block = CameraBlock::kSplit;
+  split_build.fixed_poses.clear();
+  split_build.fixed_translation_x_cameras.clear();
   BaProblem problem(scene, split_build);
   ceres::Problem& p = problem.problem();
   // The update whose tangent the covariance is in.
@@ -308,7 +339,7 @@ CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildO
   }
 
   const int free_dof = free_tangent_parameters(&problem);
-  const int num_residuals = 2 * scene.num_observations();
+  const int num_residuals = 2 * static_cast<int>(scene.observations.size());
   const int redundancy = num_residuals - free_dof +
                          (options.gauge == CovarianceGauge::kNullSpace ? kCovarianceGaugeDof : 0);
   result.a_posteriori_sigma_px =
@@ -372,6 +403,18 @@ CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildO
     result.cameras.push_back(std::move(cam));
   }
   return result;
+}
+
+}  // namespace
+
+CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildOptions& build,
+                                             const CovarianceOptions& options) {
+  return estimate_covariances(scene, build, options);
+}
+
+CovarianceResult estimate_camera_covariances(const BaScene& scene, const BuildOptions& build,
+                                             const CovarianceOptions& options) {
+  return estimate_covariances(scene, build, options);
 }
 
 }  // namespace se3ba

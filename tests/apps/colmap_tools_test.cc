@@ -17,6 +17,8 @@
 #include "common/files.h"
 #include "common/json.h"
 #include "se3ba/io/bal_io.h"
+#include "se3ba/problems/colmap_scene.h"
+#include "se3ba/problems/covariance.h"
 #include "se3ba/problems/parameterization.h"
 
 namespace se3ba {
@@ -216,6 +218,50 @@ TEST_F(ColmapToolsTest, FixImagesHoldsThoseImagesByIdOrName) {
             nlohmann::json({1, 3, 5}));
 }
 
+// --covariance on a COLMAP model: the images named by id or name, each entry with its image id,
+// name and camera id, and the figures the library gives for the written solution.
+TEST_F(ColmapToolsTest, CovarianceReportsImagesByIdOrNameAsTheLibraryEstimatesThem) {
+  const ColmapModel input = small_colmap_model(CameraModel::kSimpleRadial, true);
+  const std::string in = write_model("in", input);
+  const ProcessResult r =
+      solve({"--input=" + in, "--output=" + path("out"), "--covariance=" + path("c.json"),
+             "--covariance_cameras=image_000004.jpg,2", "--report=" + path("r.json")});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+  const nlohmann::json cov = read_json(path("c.json"));
+  ASSERT_EQ(cov["cameras"].size(), 2u);
+  EXPECT_EQ(cov["cameras"][0]["camera"], 1);
+  EXPECT_EQ(cov["cameras"][0]["image_id"], 2);
+  EXPECT_EQ(cov["cameras"][0]["image_name"], "image_000002.jpg");
+  EXPECT_EQ(cov["cameras"][0]["camera_id"], 1);
+  EXPECT_EQ(cov["cameras"][1]["image_id"], 4);
+  EXPECT_THAT(cov["conventions"]["se3"].get<std::string>(), HasSubstr("+z"));
+  EXPECT_EQ(cov["gauge"]["type"], "fix_first_camera");
+  const nlohmann::json report = read_json(path("r.json"));
+  EXPECT_TRUE(report["covariance"]["ok"].get<bool>());
+  EXPECT_EQ(report["outputs"]["covariance"], path("c.json"));
+
+  // The library on the written model, with ba_solve's defaults (se3_chart, COLMAP's refine
+  // options; the gauge holds give way to the covariance gauge).
+  BuildOptions build;
+  build.parameterization = Parameterization::kSE3Chart;
+  build.fix_principal_point = true;
+  CovarianceOptions options;
+  options.cameras = {1, 3};
+  const CovarianceResult expected = estimate_camera_covariances(
+      ba_scene_from_colmap(read_colmap_model(path("out"))), build, options);
+  ASSERT_EQ(expected.cameras.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    const Mat6& se3 = expected.cameras[static_cast<std::size_t>(k)].se3_cov;
+    for (int a = 0; a < 6; ++a) {
+      for (int b = 0; b < 6; ++b) {
+        EXPECT_NEAR(cov["cameras"][k]["se3"]["covariance"][a][b].get<double>(), se3(a, b),
+                    1e-9 * se3.norm())
+            << k << " (" << a << ", " << b << ")";
+      }
+    }
+  }
+}
+
 // --gauge=colmap holds the first pose and the second image's translation x: with a
 // parameterization that stores t itself (quat: [t, q]) t_x stays exactly; --gauge=none frees
 // both.
@@ -313,7 +359,8 @@ TEST_F(ColmapToolsTest, BadInputExitsTwoAndWritesNothing) {
        {"cameras.txt", "OPENCV_FISHEYE", supported_colmap_camera_models()}},
       {{"--input=" + truncated, "--output=" + path("o")}, {"points3D.bin"}},
       {{"--input=" + truncated_txt, "--output=" + path("o")}, {"images.txt"}},
-      {{"--input=" + in, "--covariance=" + path("c.json")}, {"--covariance", "COLMAP"}},
+      {{"--input=" + in, "--covariance=" + path("c.json"), "--covariance_cameras=nope.jpg"},
+       {"--covariance_cameras=nope.jpg", "nope.jpg"}},
       {{"--input=" + in, "--fix_images=image_000099.jpg"}, {"--fix_images", "image_000099.jpg"}},
       {{"--input=" + in, "--gauge=first"}, {"--gauge=first"}},
       // Only text here: a missing file is an I/O error, as for BAL.

@@ -1,7 +1,8 @@
 // Camera covariances (apps/covariance.h) against a Monte-Carlo estimate: re-solve a tiny
-// synthetic scene with resampled observation noise in the same gauge and compare the sample
-// covariance of the camera poses with the prediction; plus the invariances the estimate must
-// have (parameterization, convention) and its limits.
+// synthetic scene (BAL, and a COLMAP model with shared refined intrinsics) with resampled
+// observation noise in the same gauge and compare the sample covariance of the camera poses with
+// the prediction; plus the invariances the estimate must have (parameterization, convention,
+// BalScene or BaScene) and its limits.
 #include "apps/covariance.h"
 
 #include <ceres/solver.h>
@@ -17,6 +18,8 @@
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/io/ply.h"
+#include "se3ba/problems/colmap_generator.h"
+#include "se3ba/problems/colmap_scene.h"
 #include "se3ba/problems/generator.h"
 #include "se3ba/problems/parameterization.h"
 
@@ -138,6 +141,114 @@ TEST(CovarianceTest, MatchesMonteCarloResolvesInTheSameGauge) {
       EXPECT_LT(ratio, 2.2) << "camera " << i << " component " << k << "\nsample\n"
                             << sample << "\npredicted\n"
                             << cam.se3_cov;
+    }
+  }
+}
+
+// A COLMAP model of the tiny ring: one SIMPLE_RADIAL camera shared by the 5 images, keypoints
+// exact (the truth) or with noise.
+BaScene tiny_colmap_scene() {
+  GeneratorOptions g;
+  g.layout = "ring";
+  g.num_cameras = 5;
+  g.num_points = 60;
+  g.pixel_noise = 0.0;
+  g.seed = 11;
+  return ba_scene_from_colmap(generate_colmap_model(g, CameraModel::kSimpleRadial));
+}
+
+// COLMAP's refine defaults: focal length and k refined, principal point held.
+BuildOptions colmap_build(Parameterization p) {
+  BuildOptions options;
+  options.parameterization = p;
+  options.fix_principal_point = true;
+  return options;
+}
+
+TEST(CovarianceTest, ColmapModelWithSharedRefinedIntrinsicsMatchesMonteCarlo) {
+  const BaScene truth = tiny_colmap_scene();
+  CovarianceOptions cov_options;
+  cov_options.pixel_sigma = kPixelSigma;
+  BuildOptions options = colmap_build(Parameterization::kSE3Chart);
+  set_colmap_gauge(truth, &options);  // the solve's gauge: replaced by the covariance gauge
+  const CovarianceResult predicted = estimate_camera_covariances(truth, options, cov_options);
+  ASSERT_EQ(predicted.cameras.size(), 5u);
+  EXPECT_EQ(predicted.gauge.camera, 0);
+
+  BuildOptions resolve = colmap_build(Parameterization::kSE3Chart);
+  resolve.camera_block = CameraBlock::kSplit;
+  std::mt19937 rng(kSeed);
+  std::normal_distribution<double> noise(0.0, kPixelSigma);
+  std::vector<std::vector<Vec6>> eps(truth.num_images());
+  for (int trial = 0; trial < kTrials; ++trial) {
+    BaScene noisy = truth;
+    for (BalObservation& o : noisy.observations) o.uv += Vec2(noise(rng), noise(rng));
+    BaProblem problem(noisy, resolve);
+    const auto keep = apply_gauge_fixing(&problem, predicted.gauge);
+    ceres::Solver::Options solver = quiet_solver();
+    problem.set_ordering(&solver);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem.problem(), &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable()) << "trial " << trial << ": " << summary.BriefReport();
+    for (int i = 0; i < truth.num_images(); ++i) {
+      const PoseMat T = T_world_cam(problem, i);
+      eps[i].push_back(se3_log(compose(T, inverse(predicted.cameras[i].T_world_cam))));
+    }
+  }
+  double sum = 0;
+  int count = 0;
+  for (int i = 0; i < truth.num_images(); ++i) {
+    const CameraCovariance& cam = predicted.cameras[i];
+    if (cam.held_by_gauge) {
+      for (const Vec6& e : eps[i]) EXPECT_LT(e.norm(), 1e-9);
+      continue;
+    }
+    const Eigen::LDLT<Mat6> ldlt(cam.se3_cov);
+    for (const Vec6& e : eps[i]) sum += e.dot(ldlt.solve(e)), ++count;
+    Mat6 sample = Mat6::Zero();
+    for (const Vec6& e : eps[i]) sample += e * e.transpose() / kTrials;
+    for (int k = 0; k < 6; ++k) {
+      const double ratio = sample(k, k) / cam.se3_cov(k, k);
+      EXPECT_GT(ratio, 0.4) << "image " << i << " component " << k;
+      EXPECT_LT(ratio, 2.2) << "image " << i << " component " << k;
+    }
+  }
+  RecordProperty("mean_mahalanobis_se3", std::to_string(sum / count));
+  EXPECT_NEAR(sum / count, 6.0, 1.5);
+
+  // The solve's gauge holds make no difference: the same estimate without them.
+  const CovarianceResult without_holds = estimate_camera_covariances(
+      truth, colmap_build(Parameterization::kSE3Chart), cov_options);
+  for (std::size_t i = 0; i < predicted.cameras.size(); ++i) {
+    const Mat6& expected = predicted.cameras[i].se3_cov;
+    EXPECT_LE((without_holds.cameras[i].se3_cov - expected).norm(), 1e-10 * expected.norm()) << i;
+  }
+}
+
+TEST(CovarianceTest, BaSceneOverloadGivesTheBalSceneCovariances) {
+  const BalScene bal = tiny_scene(false);
+  for (CameraModel model : {CameraModel::kBal, CameraModel::kPinhole}) {
+    SCOPED_TRACE(to_string(model));
+    BuildOptions options = build(Parameterization::kSE3, model == CameraModel::kPinhole);
+    options.camera_model = model;
+    const CovarianceResult from_bal = estimate_camera_covariances(bal, options, {});
+    const BaScene scene = ba_scene_from_bal(bal, model);
+    const CovarianceResult from_ba = estimate_camera_covariances(scene, options, {});
+    const GaugeFixing gauge = choose_gauge_fixing(scene);
+    EXPECT_EQ(gauge.camera, from_bal.gauge.camera);
+    EXPECT_EQ(gauge.point, from_bal.gauge.point);
+    EXPECT_EQ(gauge.coordinate, from_bal.gauge.coordinate);
+    ASSERT_EQ(from_ba.cameras.size(), from_bal.cameras.size());
+    // T_world_cam is in the scene's frame: the BAL one, or turned by F for the pinhole model.
+    PoseMat F = PoseMat::Identity();
+    if (model == CameraModel::kPinhole) F.leftCols<3>() = Vec3(1, -1, -1).asDiagonal();
+    for (std::size_t i = 0; i < from_ba.cameras.size(); ++i) {
+      const CameraCovariance& a = from_ba.cameras[i];
+      const CameraCovariance& b = from_bal.cameras[i];
+      EXPECT_EQ(a.held_by_gauge, b.held_by_gauge);
+      EXPECT_LE((a.se3_cov - b.se3_cov).norm(), 1e-12 * (1 + b.se3_cov.norm())) << i;
+      EXPECT_LE((a.tangent_cov - b.tangent_cov).norm(), 1e-12 * (1 + b.tangent_cov.norm())) << i;
+      EXPECT_LE((compose(a.T_world_cam, F) - b.T_world_cam).norm(), 1e-12) << i;
     }
   }
 }

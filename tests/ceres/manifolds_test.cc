@@ -430,6 +430,56 @@ TYPED_TEST(Se3ManifoldTest, NonFiniteIncrementIsReportedAsFailure) {
 
 // log(y·x⁻¹) = log(x·(x⁻¹·y)·x⁻¹) = Ad_x·log(x⁻¹·y): the left and right tangent vectors of the
 // same step differ by the adjoint, not by a sign (cf. the remark after [Blanco10, (10.8)]).
+// Off the unit sphere (|q| = s, as a user's unnormalized start can be): Plus and Minus normalize
+// q, so PlusJacobian and MinusJacobian are the derivatives of those normalized maps. Two oracles:
+// central differences at the scaled point, and the Jacobians at the unit point, which scaling q
+// by s leaves unchanged (PlusJacobian) or divides by s in the quaternion columns (MinusJacobian).
+template <class C>
+class Se3QuatManifoldOffSphereTest : public Se3ManifoldTest<C> {};
+
+using QuatCases =
+    ::testing::Types<Case<SE3QuatManifold, Storage::kQuat, UpdateSide::kLeft>,
+                     Case<SE3QuatRightManifold, Storage::kQuat, UpdateSide::kRight>,
+                     Case<SE3EigenQuatManifold, Storage::kEigenQuat, UpdateSide::kLeft>,
+                     Case<SE3EigenQuatRightManifold, Storage::kEigenQuat, UpdateSide::kRight>>;
+TYPED_TEST_SUITE(Se3QuatManifoldOffSphereTest, QuatCases, CaseNames);
+
+TYPED_TEST(Se3QuatManifoldOffSphereTest, JacobiansAreThoseOfTheNormalizingPlusAndMinus) {
+  constexpr int N = TypeParam::kAmbient;
+  using Ambient = typename TypeParam::Ambient;
+  std::mt19937 rng(kSeed);
+  for (int i = 0; i < 30; ++i) {
+    const Sample s = random_sample(rng, i);
+    const Ambient x_unit = this->ambient(s);
+    for (const double scale : {0.5, 2.0, 7.0}) {
+      Ambient x = x_unit;
+      x.template tail<4>() *= scale;  // the quaternion is the last four in both layouts
+      const Eigen::Matrix<double, N, 6> J_x_eps = this->plus_jacobian(x);
+      const auto J_plus_numeric =
+          central_diff<N, 6>([&](const Vec6& e) { return this->plus(x, e); }, Vec6(Vec6::Zero()));
+      ASSERT_LT(relative_error(J_x_eps, J_plus_numeric), 1e-8)
+          << "x = " << str(x) << "\nJ\n" << J_x_eps << "\nnumeric\n" << J_plus_numeric;
+      ASSERT_LT(relative_error(J_x_eps, this->plus_jacobian(x_unit)), 1e-15) << str(x);
+
+      const Eigen::Matrix<double, 6, N> J_eps_y = this->minus_jacobian(x);
+      const auto J_minus_numeric =
+          central_diff<6, N>([&](const Ambient& y) { return this->minus(y, x); }, x);
+      ASSERT_LT(relative_error(J_eps_y, J_minus_numeric), 1e-8)
+          << "x = " << str(x) << "\nJ\n" << J_eps_y << "\nnumeric\n" << J_minus_numeric;
+      Eigen::Matrix<double, 6, N> J_eps_y_from_unit = this->minus_jacobian(x_unit);
+      J_eps_y_from_unit.template rightCols<4>() /= scale;
+      ASSERT_LT(relative_error(J_eps_y, J_eps_y_from_unit), 1e-15) << str(x);
+
+      Eigen::Matrix<double, 2, N, Eigen::RowMajor> ambient_matrix;
+      ambient_matrix.setRandom();
+      Eigen::Matrix<double, 2, 6, Eigen::RowMajor> tangent_matrix;
+      ASSERT_TRUE(this->manifold_.RightMultiplyByPlusJacobian(x.data(), 2, ambient_matrix.data(),
+                                                              tangent_matrix.data()));
+      ASSERT_LT(relative_error(tangent_matrix, ambient_matrix * J_x_eps), 1e-14) << str(x);
+    }
+  }
+}
+
 TEST(Se3Manifold, LeftAndRightMinusAreRelatedByTheAdjoint) {
   std::mt19937 rng(kSeed);
   const SE3Manifold left;

@@ -115,6 +115,10 @@ struct GaugeFixing {
 // point. Throws CovarianceRequestError (kEmptyScene) for a scene without cameras, points or
 // observations.
 GaugeFixing choose_gauge_fixing(const BalScene& scene);
+// The same for any BaScene (a COLMAP model, ba_scene_from_bal): cameras are its images, the
+// centre of image i is −Rᵀt of its T_cam_world. Gives what the BalScene overload gives for
+// ba_scene_from_bal(scene, model) (the frame flip does not move a centre).
+GaugeFixing choose_gauge_fixing(const BaScene& scene);
 
 // Holds the gauge's parameters of `problem` constant (the pose block of gauge.camera, a
 // SubsetManifold on the point). BaProblem does not own manifolds: the returned SubsetManifold
@@ -170,10 +174,19 @@ struct CovarianceResult {
 
 // Estimates the covariances at `scene` (a solution) for the problem `build` describes (built
 // with kSplit camera blocks: the covariance is of the pose block alone; quat gets R³ ×
-// QuaternionManifold on its 7 parameters, whose norm is unobservable). Throws
-// CovarianceRequestError (as check_covariance_feasible, or choose_gauge_fixing) or
-// CovarianceError (numerical failure).
+// QuaternionManifold on its 7 parameters, whose norm is unobservable). What `build` holds
+// constant stays held (fixed_cameras, fixed_points, the intrinsics it does not refine), except
+// its gauge (fixed_poses, fixed_translation_x_cameras: what set_colmap_gauge sets), which the
+// covariance gauge replaces. Throws CovarianceRequestError (as check_covariance_feasible, or
+// choose_gauge_fixing) or CovarianceError (numerical failure).
 CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildOptions& build,
+                                             const CovarianceOptions& options);
+// The same for any BaScene (a COLMAP model through ba_scene_from_colmap: shared intrinsics
+// blocks, every COLMAP camera model): "camera" c is image c, T_world_cam is in the scene's own
+// camera frame (+z forward for the pinhole and COLMAP models). For ba_scene_from_bal(scene, m)
+// with build.camera_model = m it gives the BalScene overload's covariances (ε does not see the
+// frame flip; T_world_cam differs by it).
+CovarianceResult estimate_camera_covariances(const BaScene& scene, const BuildOptions& build,
                                              const CovarianceOptions& options);
 
 // What the parameterization's tangent coordinates are (the tangent_cov of
