@@ -29,7 +29,9 @@
 //  - MinusJacobian = D_1 Minus(x, x). Because the projection's derivative at x is the orthogonal
 //    projector onto the tangent space, it equals the Moore-Penrose pseudo-inverse of PlusJacobian:
 //        MinusJacobian(x) = (JᵀJ)⁻¹·Jᵀ,  J = PlusJacobian(x),  so MinusJacobian·J = I₆.
-//    The closed forms are written at each class.
+//    The closed forms are written at each class. Off the unit sphere (|q| ≠ 1) both Jacobians
+//    are still the derivatives of the normalizing Plus and Minus: PlusJacobian is the one at
+//    q/|q|, and MinusJacobian's quaternion columns are 1/|q| times those at q/|q|.
 //  - RightMultiplyByPlusJacobian is implemented directly (a few cross products per row), not by
 //    forming the dense ambient × tangent product.
 //  - Plus and Minus return false when the result is not finite.
