@@ -106,7 +106,7 @@ TEST_F(ColmapToolsTest, SolvesEveryCameraModelSharedAndPerImageInBothFormats) {
                                 "iterations", "termination", "time_seconds", "colmap"}) {
           EXPECT_TRUE(report.contains(key)) << key;
         }
-        EXPECT_EQ(report["parameterization"], "se3_chart");
+        EXPECT_EQ(report["parameterization"], "se3_decoupled");  // COLMAP input's default
         EXPECT_EQ(report["input"]["path"], in);
         EXPECT_EQ(report["input"]["format"], "colmap");
         EXPECT_EQ(report["input"]["colmap_format"], to_string(format));

@@ -150,8 +150,30 @@ ProcessOptions with_timeout(double seconds) {
 struct ColmapRun {
   bool ok = false;
   double initial_cost = NAN, final_cost = NAN;
+  std::vector<double> costs;  // per iteration line (a rejected step repeats the current cost)
   std::string log;
 };
+
+// The first iteration whose cost is within `tolerance` (relative) of `best`; -1 if none.
+int iterations_to(const std::vector<double>& costs, double best, double tolerance) {
+  for (std::size_t i = 0; i < costs.size(); ++i) {
+    if (costs[i] <= best * (1 + tolerance)) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+// The cost column of a ba_solve --trace file.
+std::vector<double> trace_costs(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header: iteration,cost,...
+  std::vector<double> costs;
+  while (std::getline(in, line)) {
+    const std::size_t comma = line.find(',');
+    costs.push_back(std::stod(line.substr(comma + 1, line.find(',', comma + 1) - comma - 1)));
+  }
+  return costs;
+}
 
 ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string& output) {
   fs::create_directories(output);
@@ -174,6 +196,7 @@ ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string
     const double value = std::stod(cost);
     if (std::stoi(iteration) == 0) run.initial_cost = value;
     run.final_cost = value;  // a rejected step's line repeats the current cost
+    run.costs.push_back(value);
   }
   run.ok = std::isfinite(run.initial_cost);
   return run;
@@ -234,7 +257,8 @@ class ColmapOracleTest : public ::testing::Test {
     const std::string out = dir_ + "/se3ba_out";
     const ProcessResult solve =
         run_process({SE3BA_BA_SOLVE, "--input=" + input, "--output=" + out,
-                     "--report=" + dir_ + "/report.json", "--progress=false"},
+                     "--report=" + dir_ + "/report.json", "--trace=" + dir_ + "/trace.csv",
+                     "--progress=false"},
                     with_timeout(600));
     ASSERT_EQ(solve.exit_code, 0) << solve.output;
     const nlohmann::json report = read_json_file(dir_ + "/report.json");
@@ -242,6 +266,14 @@ class ColmapOracleTest : public ::testing::Test {
     EXPECT_NEAR(report.at("initial_cost").get<double>(), initial, 1e-12 * initial);
     EXPECT_LE(final_cost, colmap.final_cost * (1 + 1e-6))
         << "se3ba " << final_cost << " vs COLMAP " << colmap.final_cost;
+    // The default (se3_decoupled, COLMAP's own update) takes no more iterations than COLMAP to
+    // come within 1e-5 of the better final cost (COLMAP prints 7 significant digits).
+    const std::vector<double> se3ba_costs = trace_costs(dir_ + "/trace.csv");
+    const double best = std::min(final_cost, colmap.final_cost);
+    const int se3ba_iterations = iterations_to(se3ba_costs, best, 1e-5);
+    const int colmap_iterations = iterations_to(colmap.costs, best, 1e-5);
+    EXPECT_GE(se3ba_iterations, 0);
+    EXPECT_LE(se3ba_iterations, colmap_iterations) << "iterations to 1e-5 of " << best;
 
     const std::map<std::string, long> counts = analyzer_counts(out);
     EXPECT_EQ(counts.at("Cameras"), static_cast<long>(model.cameras.size()));
