@@ -291,6 +291,35 @@ TEST_F(BaSolveTest, CovarianceJsonStatesGaugeFrameAndOrder) {
   }
 }
 
+// A failed estimate (free intrinsics of a camera that sees one point: rank deficient) is exit 3
+// and, as it is made before any output is written, leaves nothing but the trace and the report.
+TEST_F(BaSolveTest, FailedCovarianceExitsThreeAndWritesNothingElse) {
+  BalScene scene = testing::ring_scene(5, 80, 7);
+  std::vector<BalObservation> kept;
+  int seen_by_4 = 0;
+  for (const BalObservation& o : scene.observations) {
+    if (o.camera == 4 && ++seen_by_4 > 1) continue;
+    kept.push_back(o);
+  }
+  scene.observations = kept;
+  write_bal(path("one_point.txt"), scene);
+  const ProcessResult r =
+      solve({"--input=" + path("one_point.txt"), "--covariance=" + path("cov.json"),
+             "--output=" + path("out.txt"), "--final_ply=" + path("final.ply"),
+             "--trace=" + path("trace.csv"), "--report=" + path("report.json")});
+  ASSERT_EQ(r.exit_code, kExitSolverFailure) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("rank deficient"));
+  EXPECT_THAT(r.output, ::testing::Not(HasSubstr("the solver failed")));
+  for (const char* name : {"cov.json", "out.txt", "final.ply"}) {
+    EXPECT_FALSE(std::filesystem::exists(path(name))) << name;
+  }
+  EXPECT_TRUE(std::filesystem::exists(path("trace.csv")));
+  const nlohmann::json report = read_json(path("report.json"));
+  EXPECT_FALSE(report["covariance"]["ok"].get<bool>());
+  EXPECT_EQ(report["exit_code"], kExitSolverFailure);
+  EXPECT_FALSE(report["outputs"].contains("output"));
+}
+
 TEST_F(BaSolveTest, CovarianceRestrictsToASubsetAndSaysSo) {
   const ProcessResult r = solve({"--input=" + small_scene(), "--covariance=" + path("cov.json"),
                                  "--covariance_cameras=1,2,4", "--covariance_max_cameras=2"});
