@@ -294,14 +294,7 @@ TEST_F(BaSolveTest, CovarianceJsonStatesGaugeFrameAndOrder) {
 // A failed estimate (free intrinsics of a camera that sees one point: rank deficient) is exit 3
 // and, as it is made before any output is written, leaves nothing but the trace and the report.
 TEST_F(BaSolveTest, FailedCovarianceExitsThreeAndWritesNothingElse) {
-  BalScene scene = testing::ring_scene(5, 80, 7);
-  std::vector<BalObservation> kept;
-  int seen_by_4 = 0;
-  for (const BalObservation& o : scene.observations) {
-    if (o.camera == 4 && ++seen_by_4 > 1) continue;
-    kept.push_back(o);
-  }
-  scene.observations = kept;
+  const BalScene scene = testing::with_one_observation_of(testing::ring_scene(5, 80, 7), 4);
   write_bal(path("one_point.txt"), scene);
   const ProcessResult r =
       solve({"--input=" + path("one_point.txt"), "--covariance=" + path("cov.json"),

@@ -14,6 +14,7 @@
 #include <random>
 
 #include "apps/app_common.h"
+#include "common/scenes.h"
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
@@ -359,14 +360,7 @@ TEST(CovarianceTest, RefusesTooLargeProblemsAndUnknownCameras) {
 
 TEST(CovarianceTest, RankDeficientGaugeFixedProblemIsACovarianceError) {
   // Free intrinsics of a camera that sees only two points: f, k1, k2 are not all observable.
-  BalScene scene = tiny_scene(false);
-  std::vector<BalObservation> kept;
-  int seen_by_4 = 0;
-  for (const BalObservation& o : scene.observations) {
-    if (o.camera == 4 && ++seen_by_4 > 1) continue;
-    kept.push_back(o);
-  }
-  scene.observations = kept;
+  const BalScene scene = testing::with_one_observation_of(tiny_scene(false), 4);
   EXPECT_THROW(estimate_camera_covariances(scene, build(Parameterization::kSE3, false), {}),
                CovarianceError);
 }
@@ -477,14 +471,7 @@ TEST(CovarianceTest, FlagsGiveOptionsAndLibraryErrorsNameTheFlags) {
 }
 
 TEST(CovarianceTest, RankDeficientErrorSuggestsTheFlags) {
-  BalScene scene = tiny_scene(false);
-  std::vector<BalObservation> kept;
-  int seen_by_4 = 0;
-  for (const BalObservation& o : scene.observations) {
-    if (o.camera == 4 && ++seen_by_4 > 1) continue;
-    kept.push_back(o);
-  }
-  scene.observations = kept;
+  const BalScene scene = testing::with_one_observation_of(tiny_scene(false), 4);
   try {
     estimate_camera_covariances_for_flags(scene, build(Parameterization::kSE3, false), {});
     ADD_FAILURE() << "no CovarianceError";

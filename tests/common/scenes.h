@@ -32,4 +32,17 @@ inline BalScene perturbed(BalScene scene, double rotation_sigma, double translat
   return scene;
 }
 
+// `scene` with only the first observation of `camera` kept: that camera sees one point, so its
+// free intrinsics are not observable (a rank-deficient covariance problem).
+inline BalScene with_one_observation_of(BalScene scene, int camera) {
+  std::vector<BalObservation> kept;
+  int seen = 0;
+  for (const BalObservation& o : scene.observations) {
+    if (o.camera == camera && ++seen > 1) continue;
+    kept.push_back(o);
+  }
+  scene.observations = kept;
+  return scene;
+}
+
 }  // namespace se3ba::testing

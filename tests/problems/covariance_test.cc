@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "common/numeric_diff.h"
+#include "common/scenes.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/io/ply.h"
@@ -557,14 +558,7 @@ TEST(CovarianceTest, InfeasibleRequestsThrowCovarianceRequestErrorNamingNoFlag) 
 
 TEST(CovarianceTest, RankDeficientGaugeFixedProblemIsACovarianceError) {
   // Free intrinsics of a camera that sees only one point: f, k1, k2 are not all observable.
-  BalScene scene = solved_scene();
-  std::vector<BalObservation> kept;
-  int seen_by_4 = 0;
-  for (const BalObservation& o : scene.observations) {
-    if (o.camera == 4 && ++seen_by_4 > 1) continue;
-    kept.push_back(o);
-  }
-  scene.observations = kept;
+  const BalScene scene = testing::with_one_observation_of(solved_scene(), 4);
   try {
     estimate_camera_covariances(scene, build(Parameterization::kSE3), {});
     ADD_FAILURE() << "no CovarianceError";
