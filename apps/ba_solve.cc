@@ -75,11 +75,13 @@ constexpr char kUsage[] =
     "socket is written through; '-' is standard output (the log then goes to standard error).\n"
     "--input=- reads a BAL file from standard input.";
 
-CovarianceOptions covariance_options_from_flags(int num_threads) {
+// The --covariance_* flags as options; `cameras` is --covariance_cameras as indices (COLMAP input
+// passes "" and resolves its image ids and names once the model is read).
+CovarianceOptions covariance_options_from_flags(int num_threads, const std::string& cameras) {
   CovarianceFlags flags;
   flags.gauge = FLAGS_covariance_gauge;
   flags.pixel_sigma = FLAGS_covariance_pixel_sigma;
-  flags.cameras = FLAGS_covariance_cameras;
+  flags.cameras = cameras;
   flags.max_cameras = FLAGS_covariance_max_cameras;
   flags.max_dense_parameters = FLAGS_covariance_max_dense_parameters;
   return se3ba::covariance_options_from_flags(flags, num_threads);
@@ -146,7 +148,9 @@ int run() {
   ceres::Solver::Options solver = solver_options_from_flags();
   const PerturbOptions perturb = perturb_options_from_flags();
   CovarianceOptions cov_options;
-  if (!FLAGS_covariance.empty()) cov_options = covariance_options_from_flags(solver.num_threads);
+  if (!FLAGS_covariance.empty()) {
+    cov_options = covariance_options_from_flags(solver.num_threads, FLAGS_covariance_cameras);
+  }
   check_outputs({FLAGS_input}, {{"output", FLAGS_output},
                                 {"initial_ply", FLAGS_initial_ply},
                                 {"final_ply", FLAGS_final_ply},
@@ -265,14 +269,7 @@ int run_colmap() {
   const std::optional<ColmapFormat> output_format =
       parse_colmap_format_flag(FLAGS_output_format, "output_format");
   CovarianceOptions cov_options;
-  if (!FLAGS_covariance.empty()) {
-    CovarianceFlags flags;
-    flags.gauge = FLAGS_covariance_gauge;
-    flags.pixel_sigma = FLAGS_covariance_pixel_sigma;
-    flags.max_cameras = FLAGS_covariance_max_cameras;
-    flags.max_dense_parameters = FLAGS_covariance_max_dense_parameters;
-    cov_options = se3ba::covariance_options_from_flags(flags, solver.num_threads);
-  }
+  if (!FLAGS_covariance.empty()) cov_options = covariance_options_from_flags(solver.num_threads, "");
   if (FLAGS_output.empty() && output_format) throw UsageError("--output_format needs --output");
   if (!FLAGS_output.empty()) check_colmap_output_dir(FLAGS_output, "output");
   check_outputs({FLAGS_input}, {{"initial_ply", FLAGS_initial_ply},

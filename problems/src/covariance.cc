@@ -190,9 +190,7 @@ GaugeFixing choose_gauge_fixing(const BalScene& scene) {
 GaugeFixing choose_gauge_fixing(const BaScene& scene) {
   std::vector<Vec3> centres;
   centres.reserve(scene.images.size());
-  for (const BaImage& image : scene.images) {
-    centres.push_back(-image.T_cam_world.leftCols<3>().transpose() * image.T_cam_world.col(3));
-  }
+  for (const BaImage& image : scene.images) centres.push_back(inverse(image.T_cam_world).col(3));
   return choose_gauge_fixing(centres, scene.points, scene.observations);
 }
 

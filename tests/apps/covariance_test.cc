@@ -77,6 +77,25 @@ PoseMat T_world_cam(const BaProblem& problem, int camera) {
   return ::testing::AssertionSuccess();
 }
 
+// One Monte-Carlo trial: `truth` with fresh noise from `noise` on every observation, solved
+// under `options` in `gauge`; the solved camera poses T_world_cam, camera by camera.
+template <typename Scene>
+void resolve_with_noise(const Scene& truth, const BuildOptions& options, const GaugeFixing& gauge,
+                        std::mt19937* rng, std::normal_distribution<double>* noise,
+                        std::vector<PoseMat>* T_world_cams) {
+  Scene noisy = truth;
+  for (BalObservation& o : noisy.observations) o.uv += Vec2((*noise)(*rng), (*noise)(*rng));
+  BaProblem problem(noisy, options);
+  const auto keep = apply_gauge_fixing(&problem, gauge);
+  ceres::Solver::Options solver = quiet_solver();
+  problem.set_ordering(&solver);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem.problem(), &summary);
+  ASSERT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
+  T_world_cams->clear();
+  for (int i = 0; i < problem.num_cameras(); ++i) T_world_cams->push_back(T_world_cam(problem, i));
+}
+
 TEST(CovarianceTest, MatchesMonteCarloResolvesInTheSameGauge) {
   const BalScene truth = tiny_scene();
   const BuildOptions options = build(Parameterization::kSE3);
@@ -90,17 +109,12 @@ TEST(CovarianceTest, MatchesMonteCarloResolvesInTheSameGauge) {
   std::normal_distribution<double> noise(0.0, kPixelSigma);
   std::vector<std::vector<Vec6>> eps(n), ypr(n);
   for (int trial = 0; trial < kTrials; ++trial) {
-    BalScene noisy = truth;
-    for (BalObservation& o : noisy.observations) o.uv += Vec2(noise(rng), noise(rng));
-    BaProblem problem(noisy, options);
-    const auto keep = apply_gauge_fixing(&problem, predicted.gauge);
-    ceres::Solver::Options solver = quiet_solver();
-    problem.set_ordering(&solver);
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver, &problem.problem(), &summary);
-    ASSERT_TRUE(summary.IsSolutionUsable()) << "trial " << trial << ": " << summary.BriefReport();
+    std::vector<PoseMat> solved;
+    ASSERT_NO_FATAL_FAILURE(
+        resolve_with_noise(truth, options, predicted.gauge, &rng, &noise, &solved))
+        << "trial " << trial;
     for (int i = 0; i < n; ++i) {
-      const PoseMat T = T_world_cam(problem, i);
+      const PoseMat& T = solved[i];
       eps[i].push_back(se3_log(compose(T, inverse(predicted.cameras[i].T_world_cam))));
       ypr[i].push_back(to_ypr(T) - predicted.cameras[i].ypr.mean);
     }
@@ -182,17 +196,12 @@ TEST(CovarianceTest, ColmapModelWithSharedRefinedIntrinsicsMatchesMonteCarlo) {
   std::normal_distribution<double> noise(0.0, kPixelSigma);
   std::vector<std::vector<Vec6>> eps(truth.num_images());
   for (int trial = 0; trial < kTrials; ++trial) {
-    BaScene noisy = truth;
-    for (BalObservation& o : noisy.observations) o.uv += Vec2(noise(rng), noise(rng));
-    BaProblem problem(noisy, resolve);
-    const auto keep = apply_gauge_fixing(&problem, predicted.gauge);
-    ceres::Solver::Options solver = quiet_solver();
-    problem.set_ordering(&solver);
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver, &problem.problem(), &summary);
-    ASSERT_TRUE(summary.IsSolutionUsable()) << "trial " << trial << ": " << summary.BriefReport();
+    std::vector<PoseMat> solved;
+    ASSERT_NO_FATAL_FAILURE(
+        resolve_with_noise(truth, resolve, predicted.gauge, &rng, &noise, &solved))
+        << "trial " << trial;
     for (int i = 0; i < truth.num_images(); ++i) {
-      const PoseMat T = T_world_cam(problem, i);
+      const PoseMat& T = solved[i];
       eps[i].push_back(se3_log(compose(T, inverse(predicted.cameras[i].T_world_cam))));
     }
   }
