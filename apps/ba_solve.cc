@@ -257,10 +257,10 @@ int run() {
 constexpr const char* kColmapDefaultParameterization = "se3_decoupled";
 
 int run_colmap() {
-  const Parameterization parameterization = parse_parameterization_flag(
-      gflags::GetCommandLineFlagInfoOrDie("parameterization").is_default
-          ? kColmapDefaultParameterization
-          : FLAGS_parameterization);
+  const Parameterization parameterization =
+      parse_parameterization_flag(gflags::GetCommandLineFlagInfoOrDie("parameterization").is_default
+                                      ? kColmapDefaultParameterization
+                                      : FLAGS_parameterization);
   BuildOptions build = build_options_from_flags(parameterization);
   ceres::Solver::Options solver = solver_options_from_flags();
   const PerturbOptions perturb = perturb_options_from_flags();
@@ -269,7 +269,9 @@ int run_colmap() {
   const std::optional<ColmapFormat> output_format =
       parse_colmap_format_flag(FLAGS_output_format, "output_format");
   CovarianceOptions cov_options;
-  if (!FLAGS_covariance.empty()) cov_options = covariance_options_from_flags(solver.num_threads, "");
+  if (!FLAGS_covariance.empty()) {
+    cov_options = covariance_options_from_flags(solver.num_threads, "");
+  }
   if (FLAGS_output.empty() && output_format) throw UsageError("--output_format needs --output");
   if (!FLAGS_output.empty()) check_colmap_output_dir(FLAGS_output, "output");
   check_outputs({FLAGS_input}, {{"initial_ply", FLAGS_initial_ply},

@@ -193,7 +193,7 @@ nlohmann::json covariance_json(const CovarianceResult& result, const BuildOption
                             result.native_tangent + "; scaled by pixel_sigma^2"},
             {"se3",
              "covariance of eps = [t; w] (translation first) in T = exp(eps) * T_world_cam (left "
-                 "perturbation, world frame); T_world_cam maps camera-frame points to the world; " +
+             "perturbation, world frame); T_world_cam maps camera-frame points to the world; " +
                  camera_frame},
             {"ypr",
              "[x y z yaw pitch roll] of T_world_cam, radians, R = Rz(yaw) Ry(pitch) Rx(roll) "

@@ -17,10 +17,10 @@ namespace se3ba {
 struct CovarianceFlags {
   std::string gauge = "fix_first_camera";  // --covariance_gauge
   double pixel_sigma = 1.0;                // --covariance_pixel_sigma
-  std::string cameras;  // --covariance_cameras: comma-separated indices (empty for COLMAP input,
-                        // whose image ids and names colmap_image_indices resolves)
-  int max_cameras = 100;                   // --covariance_max_cameras
-  int max_dense_parameters = 2000;         // --covariance_max_dense_parameters
+  std::string cameras;    // --covariance_cameras: comma-separated indices (empty for COLMAP input,
+                          // whose image ids and names colmap_image_indices resolves)
+  int max_cameras = 100;  // --covariance_max_cameras
+  int max_dense_parameters = 2000;  // --covariance_max_dense_parameters
 };
 
 // The options the flags ask for. Throws UsageError naming the flag (an unknown gauge, a camera

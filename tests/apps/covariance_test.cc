@@ -227,8 +227,8 @@ TEST(CovarianceTest, ColmapModelWithSharedRefinedIntrinsicsMatchesMonteCarlo) {
   EXPECT_NEAR(sum / count, 6.0, 1.5);
 
   // The solve's gauge holds make no difference: the same estimate without them.
-  const CovarianceResult without_holds = estimate_camera_covariances(
-      truth, colmap_build(Parameterization::kSE3Chart), cov_options);
+  const CovarianceResult without_holds =
+      estimate_camera_covariances(truth, colmap_build(Parameterization::kSE3Chart), cov_options);
   for (std::size_t i = 0; i < predicted.cameras.size(); ++i) {
     const Mat6& expected = predicted.cameras[i].se3_cov;
     EXPECT_LE((without_holds.cameras[i].se3_cov - expected).norm(), 1e-10 * expected.norm()) << i;

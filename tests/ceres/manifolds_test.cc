@@ -457,15 +457,17 @@ TYPED_TEST(Se3QuatManifoldOffSphereTest, JacobiansAreThoseOfTheNormalizingPlusAn
       const Eigen::Matrix<double, N, 6> J_x_eps = this->plus_jacobian(x);
       const auto J_plus_numeric =
           central_diff<N, 6>([&](const Vec6& e) { return this->plus(x, e); }, Vec6(Vec6::Zero()));
-      ASSERT_LT(relative_error(J_x_eps, J_plus_numeric), 1e-8)
-          << "x = " << str(x) << "\nJ\n" << J_x_eps << "\nnumeric\n" << J_plus_numeric;
+      ASSERT_LT(relative_error(J_x_eps, J_plus_numeric), 1e-8) << "x = " << str(x) << "\nJ\n"
+                                                               << J_x_eps << "\nnumeric\n"
+                                                               << J_plus_numeric;
       ASSERT_LT(relative_error(J_x_eps, this->plus_jacobian(x_unit)), 1e-15) << str(x);
 
       const Eigen::Matrix<double, 6, N> J_eps_y = this->minus_jacobian(x);
       const auto J_minus_numeric =
           central_diff<6, N>([&](const Ambient& y) { return this->minus(y, x); }, x);
-      ASSERT_LT(relative_error(J_eps_y, J_minus_numeric), 1e-8)
-          << "x = " << str(x) << "\nJ\n" << J_eps_y << "\nnumeric\n" << J_minus_numeric;
+      ASSERT_LT(relative_error(J_eps_y, J_minus_numeric), 1e-8) << "x = " << str(x) << "\nJ\n"
+                                                                << J_eps_y << "\nnumeric\n"
+                                                                << J_minus_numeric;
       Eigen::Matrix<double, 6, N> J_eps_y_from_unit = this->minus_jacobian(x_unit);
       J_eps_y_from_unit.template rightCols<4>() /= scale;
       ASSERT_LT(relative_error(J_eps_y, J_eps_y_from_unit), 1e-15) << str(x);

@@ -255,11 +255,10 @@ class ColmapOracleTest : public ::testing::Test {
         << "COLMAP's iteration-0 cost (7 significant digits) vs se3ba's " << initial;
 
     const std::string out = dir_ + "/se3ba_out";
-    const ProcessResult solve =
-        run_process({SE3BA_BA_SOLVE, "--input=" + input, "--output=" + out,
-                     "--report=" + dir_ + "/report.json", "--trace=" + dir_ + "/trace.csv",
-                     "--progress=false"},
-                    with_timeout(600));
+    const ProcessResult solve = run_process(
+        {SE3BA_BA_SOLVE, "--input=" + input, "--output=" + out, "--report=" + dir_ + "/report.json",
+         "--trace=" + dir_ + "/trace.csv", "--progress=false"},
+        with_timeout(600));
     ASSERT_EQ(solve.exit_code, 0) << solve.output;
     const nlohmann::json report = read_json_file(dir_ + "/report.json");
     const double final_cost = report.at("final_cost").get<double>();
