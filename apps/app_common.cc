@@ -119,9 +119,54 @@ std::string trim(const std::string& s) {
   return s.substr(begin, end - begin + 1);
 }
 
+// The kernel's transparent-huge-page mode, the bracketed word of
+// /sys/kernel/mm/transparent_hugepage/enabled ("always", "madvise", "never"; "" if unknown).
+std::string transparent_huge_page_mode() {
+  std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string line;
+  std::getline(in, line);
+  const auto open = line.find('[');
+  const auto close = line.find(']', open);
+  if (open == std::string::npos || close == std::string::npos) return "";
+  return line.substr(open + 1, close - open - 1);
+}
+
+constexpr const char* kHugetlbTunable = "glibc.malloc.hugetlb=1";
+
 }  // namespace
 
+bool malloc_uses_huge_pages() {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  return tunables != nullptr && std::strstr(tunables, kHugetlbTunable) != nullptr;
+}
+
+void use_huge_pages_for_the_heap(char** argv) {
+  const char* opt_out = std::getenv("SE3BA_HUGE_PAGES");
+  if (opt_out != nullptr && std::strcmp(opt_out, "0") == 0) return;
+  if (malloc_uses_huge_pages()) return;  // set already (by the user, or by this exec)
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.hugetlb") != nullptr) return;
+  // "always": the kernel backs the heap with huge pages anyway; "never": nothing to gain.
+  if (transparent_huge_page_mode() != "madvise") return;
+  // A preloaded allocator or tool (valgrind's vgpreload) would not follow the exec knowingly.
+  if (const char* preload = std::getenv("LD_PRELOAD"); preload != nullptr && *preload != '\0') {
+    return;
+  }
+  const std::string value = tunables != nullptr && *tunables != '\0'
+                                ? std::string(tunables) + ":" + kHugetlbTunable
+                                : std::string(kHugetlbTunable);
+  if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  ::execv("/proc/self/exe", argv);
+  // The exec failed (no /proc): run on as we are, without the tunable in the environment.
+  if (tunables != nullptr) {
+    ::setenv("GLIBC_TUNABLES", tunables, 1);
+  } else {
+    ::unsetenv("GLIBC_TUNABLES");
+  }
+}
+
 void init_tool(const char* usage, int* argc, char*** argv) {
+  use_huge_pages_for_the_heap(*argv);
   gflags::SetUsageMessage(usage);
   gflags::SetVersionString(std::string(version()) + " (" + git_commit() + ")");
   FLAGS_logtostderr = true;
@@ -241,6 +286,8 @@ int num_cores() {
 nlohmann::json machine_json() {
   return {{"cpu_model", cpu_model()},
           {"num_cores", num_cores()},
+          {"transparent_huge_pages", transparent_huge_page_mode()},
+          {"malloc_huge_pages", malloc_uses_huge_pages()},
           {"se3ba_version", version()},
           {"se3ba_commit", git_commit()}};
 }

@@ -32,7 +32,21 @@ class UsageError : public InputError {
   using InputError::InputError;
 };
 
-// Initialises glog, ignores SIGPIPE (a closed pipe is then EPIPE, an I/O error), installs the
+// Huge pages for the heap. A solve touches tens of MB of fresh heap (Ceres' Jacobian, its
+// residual blocks, the costs), and on 4 KiB pages each first touch is a page fault: ≈ 8000 of
+// them on Ladybug-49, a quarter of a 5-iteration command (bench/RESULTS.md). With the kernel's
+// transparent huge pages in "madvise" mode glibc's malloc asks for 2 MiB pages only under the
+// tunable glibc.malloc.hugetlb=1, which it reads at start-up; so if the mode is "madvise" and
+// GLIBC_TUNABLES does not mention glibc.malloc.hugetlb, this adds it and re-executes the program
+// (/proc/self/exe, same argv and pid) before anything else has run. Nothing is done under
+// SE3BA_HUGE_PAGES=0, with LD_PRELOAD set (valgrind, a preloaded allocator), or in modes
+// "always" and "never"; if the exec fails the program runs on unchanged.
+void use_huge_pages_for_the_heap(char** argv);
+// True if GLIBC_TUNABLES holds glibc.malloc.hugetlb=1 (reports: machine_json).
+bool malloc_uses_huge_pages();
+
+// Calls use_huge_pages_for_the_heap, initialises glog, ignores SIGPIPE (a closed pipe is then
+// EPIPE, an I/O error), installs the
 // memory reserve (below) and parses the gflags of argv (removing them). An unknown flag or an
 // unparsable value prints gflags' message naming it and exits with kExitBadInput; --help (and
 // gflags' other help flags) print the usage and exit with kExitOk.
@@ -67,8 +81,9 @@ bool stop_signal_received();
 std::string stop_signal_name();  // "SIGINT", "SIGTERM", "SIGHUP"; "" before any
 void raise_stop_signal_for_testing(int signal_number);  // what a Ctrl-C or kill does (test hook)
 
-// The machine a report was made on: CPU model (from /proc/cpuinfo), number of cores, and the
-// se3ba version and git commit.
+// The machine a report was made on: CPU model (from /proc/cpuinfo), number of cores, the
+// transparent-huge-page mode and whether malloc uses huge pages (use_huge_pages_for_the_heap),
+// and the se3ba version and git commit.
 nlohmann::json machine_json();
 
 // The "input" object of a report: the scene file's path and its sizes.

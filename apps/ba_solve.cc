@@ -26,7 +26,7 @@ DEFINE_string(input, "",
               "(cameras, images, points3D as .bin or .txt; see --input_format).");
 DEFINE_string(parameterization, "se3_chart",
               "se3, se3_quat, se3_decoupled, se3_chart, quat, quat_manifold, ypr or "
-              "angle_axis_autodiff (COLMAP input: se3_decoupled unless given)");
+              "angle_axis_autodiff");
 DEFINE_string(output, "",
               "Write the solved scene here: BAL input a BAL file (.bz2 compresses); COLMAP input "
               "a COLMAP model into this folder (empty or new; see --output_format).");
@@ -248,20 +248,11 @@ int run() {
   return exit_code;
 }
 
-// COLMAP input's default parameterization: se3_decoupled, COLMAP's own update (R ← Exp(ω)·R,
-// t ← t + δt on cam_from_world), so the iterates follow colmap bundle_adjuster's. The coupled
-// left update of se3_chart rotates about the camera centre; its second-order error grows with the
-// points' depth rather than with their distance from the world origin, and on object-centred
-// models with refined intrinsics it takes 3–5 iterations where COLMAP takes 2
-// (bench/RESULTS.md).
-constexpr const char* kColmapDefaultParameterization = "se3_decoupled";
-
 int run_colmap() {
-  const Parameterization parameterization =
-      parse_parameterization_flag(gflags::GetCommandLineFlagInfoOrDie("parameterization").is_default
-                                      ? kColmapDefaultParameterization
-                                      : FLAGS_parameterization);
-  BuildOptions build = build_options_from_flags(parameterization);
+  // se3_chart turns the cameras about the world origin here, COLMAP's own update
+  // (apply_colmap_flags), so the iterates follow colmap bundle_adjuster's.
+  BuildOptions build =
+      build_options_from_flags(parse_parameterization_flag(FLAGS_parameterization));
   ceres::Solver::Options solver = solver_options_from_flags();
   const PerturbOptions perturb = perturb_options_from_flags();
   check_colmap_flag_values();

@@ -34,6 +34,7 @@ DEFINE_string(fix_images, "",
               "COLMAP input: comma-separated image ids or names whose pose is held constant.");
 DEFINE_string(gauge, "colmap", se3ba::kGaugeHelp);
 DECLARE_string(camera_model);  // solver_flags.cc
+DECLARE_string(chart_pivot);   // solver_flags.cc
 
 namespace se3ba {
 namespace {
@@ -92,6 +93,9 @@ void apply_colmap_flags(const ColmapModel& model, const BaScene& scene, BuildOpt
     throw UsageError("--fix_images=" + FLAGS_fix_images + ": " + e.what());
   }
   if (colmap_gauge()) set_colmap_gauge(scene, build);
+  // se3_chart on COLMAP input turns a camera about the world origin by default: COLMAP's own
+  // update (R ← Exp(ω)·R, t ← t + δt), so the iterates follow colmap bundle_adjuster's.
+  if (FLAGS_chart_pivot == "auto") build->chart_pivot = ChartPivot::kWorldOrigin;
 }
 
 void apply_colmap_solver_defaults(ceres::Solver::Options* options) {

@@ -45,6 +45,12 @@ DEFINE_string(convention, "world-to-camera",
 DEFINE_string(update, "left",
               "left (e^eps * x) or right (x * e^eps), for the manifold "
               "parameterizations");
+DEFINE_string(chart_pivot, "auto",
+              "se3_chart: the point each camera's rotation coordinates turn it about: "
+              "point_centroid (of the points the camera observes), world_origin (the update of "
+              "se3_decoupled, of Ceres' angle-axis camera and of COLMAP) or camera_centre; auto: "
+              "point_centroid for BAL input, world_origin for COLMAP input. Changes the LM path, "
+              "not the solution.");
 DEFINE_string(loss, "none", "none, huber, cauchy or soft_l1");
 DEFINE_double(loss_scale, 1.0, "Scale of the robust loss, in pixels.");
 DEFINE_bool(fix_intrinsics, false, "Hold every camera's f, k1, k2 constant.");
@@ -165,6 +171,11 @@ BuildOptions build_options_from_flags(Parameterization parameterization) {
     throw UsageError("--camera_model=" + FLAGS_camera_model + ": " + e.what());
   }
   try {
+    if (FLAGS_chart_pivot != "auto") options.chart_pivot = parse_chart_pivot(FLAGS_chart_pivot);
+  } catch (const InputError& e) {
+    throw UsageError("--chart_pivot=" + FLAGS_chart_pivot + ": " + e.what());
+  }
+  try {
     options.camera_block = parse_camera_block(FLAGS_camera_block);
   } catch (const InputError& e) {
     throw UsageError("--camera_block=" + FLAGS_camera_block + ": " + e.what());
@@ -210,6 +221,7 @@ nlohmann::json build_options_json(const BuildOptions& options) {
   return {{"parameterization", to_string(options.parameterization)},
           {"convention", to_string(options.convention)},
           {"update", update_side_name(options.update)},
+          {"chart_pivot", to_string(options.chart_pivot)},
           {"camera_model", to_string(options.camera_model)},
           {"loss", options.loss},
           {"loss_scale", options.loss_scale},

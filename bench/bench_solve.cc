@@ -36,7 +36,8 @@ DEFINE_int32(bench_reps, 5, "Runs per candidate (interleaved)");
 DEFINE_string(bench_threads, "1,2", "Thread counts to measure");
 DEFINE_string(bench_parameterizations,
               "se3_chart,se3,se3_quat,se3_decoupled,quat,quat_manifold,ypr",
-              "Candidates (ba_solve defaults); the baseline angle_axis_autodiff is always run");
+              "Candidates (ba_solve defaults); the baseline angle_axis_autodiff is always run. "
+              "se3_chart@PIVOT runs se3_chart with --chart_pivot=PIVOT");
 DEFINE_double(bench_best_cost, 0,
               "Best known cost; 0: found by 500-iteration solves; < 0: not needed (scaling runs: "
               "no time-to-tolerance figures)");
@@ -204,6 +205,14 @@ ceres::Solver::Options quiet(ceres::Solver::Options options) {
 }
 
 // A candidate: a BaProblem built as ba_solve builds it, solved as ba_solve solves it.
+// A candidate: a parameterization with ba_solve's defaults, or se3_chart@PIVOT.
+BuildOptions candidate_build_options(const std::string& candidate) {
+  const size_t at = candidate.find('@');
+  BuildOptions build = build_options_from_flags(parse_parameterization(candidate.substr(0, at)));
+  if (at != std::string::npos) build.chart_pivot = parse_chart_pivot(candidate.substr(at + 1));
+  return build;
+}
+
 RunFigures run_once(const BalScene& scene, const BuildOptions& build,
                     const ceres::Solver::Options& options, double best_cost) {
   BaProblem problem(scene, build);
@@ -290,8 +299,7 @@ int run() {
         if (FLAGS_bench_function_tolerance >= 0) {
           o.function_tolerance = FLAGS_bench_function_tolerance;
         }
-        runs[c].push_back(
-            run_once(scene, build_options_from_flags(parse_parameterization(c)), o, best_cost));
+        runs[c].push_back(run_once(scene, candidate_build_options(c), o, best_cost));
       }
     }
     auto med = [&](const std::string& name, auto field) {

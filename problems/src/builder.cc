@@ -73,7 +73,54 @@ std::vector<int> constant_intrinsics(const BuildOptions& options, CameraModel mo
   return constant;
 }
 
+// Every image's chart pivot, in the world frame.
+std::vector<Vec3> chart_pivots_world(const BaScene& scene, ChartPivot pivot) {
+  const int num_images = static_cast<int>(scene.images.size());
+  std::vector<Vec3> centres(num_images);
+  for (int i = 0; i < num_images; ++i) centres[i] = inverse(scene.images[i].T_cam_world).col(3);
+  switch (pivot) {
+    case ChartPivot::kCameraCentre:
+      return centres;
+    case ChartPivot::kWorldOrigin:
+      return std::vector<Vec3>(num_images, Vec3::Zero());
+    case ChartPivot::kPointCentroid: {
+      std::vector<Vec3> sums(num_images, Vec3::Zero());
+      std::vector<int> counts(num_images, 0);
+      for (const BalObservation& o : scene.observations) {
+        sums[o.camera] += scene.points[o.point];
+        ++counts[o.camera];
+      }
+      for (int i = 0; i < num_images; ++i) {
+        if (counts[i] > 0) centres[i] = sums[i] / counts[i];
+      }
+      return centres;
+    }
+  }
+  throw InvalidValueError("unknown chart pivot");
+}
+
 }  // namespace
+
+std::string to_string(ChartPivot pivot) {
+  switch (pivot) {
+    case ChartPivot::kCameraCentre:
+      return "camera_centre";
+    case ChartPivot::kWorldOrigin:
+      return "world_origin";
+    case ChartPivot::kPointCentroid:
+      return "point_centroid";
+  }
+  return "unknown";
+}
+
+ChartPivot parse_chart_pivot(const std::string& name) {
+  for (ChartPivot pivot :
+       {ChartPivot::kCameraCentre, ChartPivot::kWorldOrigin, ChartPivot::kPointCentroid}) {
+    if (name == to_string(pivot)) return pivot;
+  }
+  throw InvalidValueError("unknown chart pivot '" + name +
+                          "'; expected one of: camera_centre, world_origin, point_centroid");
+}
 
 std::unique_ptr<ceres::Manifold> make_pose_manifold(Parameterization parameterization,
                                                     UpdateSide update) {
@@ -115,13 +162,13 @@ std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameter
 }
 
 void store_world_to_camera(const PoseMat& T_cam_world, Parameterization parameterization,
-                           Convention convention, double* block, const PoseMat& anchor) {
+                           Convention convention, double* block, const ChartAnchor& anchor) {
   parameterization_info(parameterization)
       .store(convention_pose(T_cam_world, convention), anchor, block);
 }
 
 PoseMat load_world_to_camera(const double* block, Parameterization parameterization,
-                             Convention convention, const PoseMat& anchor) {
+                             Convention convention, const ChartAnchor& anchor) {
   return convention_pose(parameterization_info(parameterization).load(block, anchor), convention);
 }
 
@@ -280,12 +327,19 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     std::copy(scene.intrinsics[k].params.begin(), scene.intrinsics[k].params.end(),
               intrinsics_parameters(k));
   }
-  // Poses; se3_chart: ξ = 0 around the starting pose as anchor.
-  std::vector<PoseMat> anchors;
+  // Poses; se3_chart: ξ = 0 around the starting pose as anchor, and the pivot.
+  std::vector<ChartAnchor> anchors;
+  const std::vector<Vec3> pivots_world =
+      info.chart ? chart_pivots_world(scene, options_.chart_pivot) : std::vector<Vec3>();
   for (int i = 0; i < num_images; ++i) {
     const PoseMat& T_cam_world = scene.images[i].T_cam_world;
     if (info.chart) {
-      anchors.push_back(convention_pose(T_cam_world, options_.convention));
+      // c in D's output frame: the camera frame for world-to-camera, the world for camera pose.
+      const Vec3 pivot =
+          options_.convention == Convention::kWorldToCamera
+              ? Vec3(T_cam_world.leftCols<3>() * pivots_world[i] + T_cam_world.col(3))
+              : pivots_world[i];
+      anchors.emplace_back(convention_pose(T_cam_world, options_.convention), pivot);
       Eigen::Map<Vec6>{pose_block(i)}.setZero();
     } else {
       store_world_to_camera(T_cam_world, param, options_.convention, pose_block(i));
@@ -471,10 +525,10 @@ void BaProblem::set_ordering(ceres::Solver::Options* options) const {
 }
 
 PoseMat BaProblem::camera_world_to_camera(int camera) const {
-  const PoseMat* anchor = chart_anchor(camera);
+  const ChartAnchor* anchor = chart_anchor(camera);
   const PoseMat T =
       load_world_to_camera(pose_block(camera), options_.parameterization, options_.convention,
-                           anchor != nullptr ? *anchor : PoseMat::Identity());
+                           anchor != nullptr ? *anchor : ChartAnchor());
   return from_bal_ && intrinsics_model(intrinsics_index(camera)) == CameraModel::kPinhole
              ? flip_bal_pinhole_frame(T)
              : T;
@@ -482,7 +536,7 @@ PoseMat BaProblem::camera_world_to_camera(int camera) const {
 
 PoseMat BaProblem::T_world_cam(int camera) const { return inverse(camera_world_to_camera(camera)); }
 
-const PoseMat* BaProblem::chart_anchor(int camera) const {
+const ChartAnchor* BaProblem::chart_anchor(int camera) const {
   return chart_cache_ ? &chart_cache_->anchor(camera) : nullptr;
 }
 
@@ -496,10 +550,10 @@ BaScene BaProblem::to_ba_scene() const {
   }
   scene.images.resize(images_.size());
   for (int i = 0; i < num_cameras(); ++i) {
-    const PoseMat* anchor = chart_anchor(i);
+    const ChartAnchor* anchor = chart_anchor(i);
     scene.images[i].T_cam_world =
         load_world_to_camera(pose_block(i), options_.parameterization, options_.convention,
-                             anchor != nullptr ? *anchor : PoseMat::Identity());
+                             anchor != nullptr ? *anchor : ChartAnchor());
     scene.images[i].intrinsics = images_[i].intrinsics;
   }
   scene.points.resize(num_points_);

@@ -7,35 +7,36 @@
 
 namespace se3ba {
 
-ChartPoint chart_point(const PoseMat& anchor, const double* xi) {
+ChartPoint chart_point(const ChartAnchor& anchor, const double* xi) {
   ChartPoint c;
   c.xi = Eigen::Map<const Vec6>(xi);
   const Vec3 rho = c.xi.head<3>();
   const Vec3 omega = c.xi.tail<3>();
   const Mat3 E = so3_exp(omega);  // (9.15)
-  c.R = E * anchor.leftCols<3>();
-  c.t = E * anchor.col(3) + rho;
+  c.R = E * anchor.pose.leftCols<3>();
+  c.rho_plus_pivot = rho + anchor.pivot;
+  c.t = E * (anchor.pose.col(3) - anchor.pivot) + c.rho_plus_pivot;
   c.J_l = so3_left_jacobian(omega);
   return c;
 }
 
-PoseMat chart_to_pose(const PoseMat& anchor, const Vec6& xi) {
+PoseMat chart_to_pose(const ChartAnchor& anchor, const Vec6& xi) {
   const ChartPoint c = chart_point(anchor, xi.data());
   PoseMat D;
   D << c.R, c.t;
   return D;
 }
 
-Vec6 pose_to_chart(const PoseMat& anchor, const PoseMat& D) {
+Vec6 pose_to_chart(const ChartAnchor& anchor, const PoseMat& D) {
   const Mat3 R = D.leftCols<3>();
-  const Mat3 R_a = anchor.leftCols<3>();
+  const Mat3 R_a = anchor.pose.leftCols<3>();
   const Vec3 omega = so3_log(Mat3(R * R_a.transpose()));  // (9.16)-(9.17)
   Vec6 xi;
-  xi << D.col(3) - so3_exp(omega) * anchor.col(3), omega;
+  xi << D.col(3) - anchor.pivot - so3_exp(omega) * (anchor.pose.col(3) - anchor.pivot), omega;
   return xi;
 }
 
-ChartCache::ChartCache(std::vector<PoseMat> anchors, const double* blocks, int stride)
+ChartCache::ChartCache(std::vector<ChartAnchor> anchors, const double* blocks, int stride)
     : anchors_(std::move(anchors)), points_(anchors_.size()), blocks_(blocks), stride_(stride) {
   for (int i = 0; i < num_cameras(); ++i)
     points_[i] = chart_point(anchors_[i], blocks_ + i * stride_);

@@ -75,7 +75,7 @@ std::unique_ptr<ceres::CostFunction> make_reprojection_cost(Parameterization par
 
 std::unique_ptr<ceres::CostFunction> make_chart_reprojection_cost(
     Convention convention, CameraModel camera_model, const Vec2& observed, CameraBlock camera_block,
-    const PoseMat* anchor, const ChartPoint* cached) {
+    const ChartAnchor* anchor, const ChartPoint* cached) {
   CostArgs args;
   args.convention = convention;
   args.camera_model = camera_model;

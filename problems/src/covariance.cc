@@ -34,7 +34,7 @@ Mat6X left_perturbation(const Vec3& t, const Mat3X& J_t_delta, const Mat3X& J_w_
 // d ε_D / d δ at δ = 0 for the stored pose D = [R | t] of `block` under the update of
 // `parameterization` (the formulas of pose_tangent_to_eps in covariance.h).
 Mat6X stored_pose_tangent_to_eps(Parameterization parameterization, UpdateSide update,
-                                 const double* block, const PoseMat& D) {
+                                 const double* block, const PoseMat& D, const Vec3& chart_pivot) {
   const Mat3 R = D.leftCols<3>();
   const Vec3 t = D.col(3);
   const Mat3 I = Mat3::Identity();
@@ -48,11 +48,11 @@ Mat6X stored_pose_tangent_to_eps(Parameterization parameterization, UpdateSide u
       J_t_delta.leftCols<3>() = I;
       J_w_delta.rightCols<3>() = update == UpdateSide::kLeft ? I : R;
       break;
-    case Parameterization::kSE3Chart: {  // (chart′) of chart.h: ε = [δρ + [ρ]×·J_l·δω; J_l·δω]
+    case Parameterization::kSE3Chart: {  // (chart′) of chart.h: ε = [δρ + [ρ + c]×·J_l·δω; J_l·δω]
       const Vec6 xi = Eigen::Map<const Vec6>(block);
       const Mat3 J_l = so3_left_jacobian(Vec3(xi.tail<3>()));
       Mat6X J_eps_xi = Mat6X::Identity(6, 6);
-      J_eps_xi.topRightCorner<3, 3>() = hat(Vec3(xi.head<3>())) * J_l;
+      J_eps_xi.topRightCorner<3, 3>() = hat(Vec3(xi.head<3>() + chart_pivot)) * J_l;
       J_eps_xi.bottomRightCorner<3, 3>() = J_l;
       return J_eps_xi;
     }
@@ -95,11 +95,12 @@ Mat6X tangent_to_eps(const BaProblem& problem, int camera, Parameterization tang
   const double* block = problem.pose_block(camera);
   // The stored pose D in the model's camera frame. T_world_cam differs from D⁻¹ (or D) only by a
   // fixed rotation of the camera frame (the pinhole flip), on the right: ε does not see it.
-  const PoseMat D =
-      build.parameterization == Parameterization::kSE3Chart
-          ? chart_to_pose(*problem.chart_anchor(camera), Vec6(Eigen::Map<const Vec6>(block)))
-          : load_world_to_camera(block, build.parameterization, Convention::kWorldToCamera);
-  const Mat6X J_epsD_delta = stored_pose_tangent_to_eps(tangent, build.update, block, D);
+  const ChartAnchor* anchor = problem.chart_anchor(camera);
+  const PoseMat D = anchor != nullptr ? chart_to_pose(*anchor, Vec6(Eigen::Map<const Vec6>(block)))
+                                      : load_world_to_camera(block, build.parameterization,
+                                                             Convention::kWorldToCamera);
+  const Mat6X J_epsD_delta = stored_pose_tangent_to_eps(
+      tangent, build.update, block, D, anchor != nullptr ? anchor->pivot : Vec3::Zero());
   if (build.convention == Convention::kCameraPose) return J_epsD_delta;
   return -se3_adjoint(PoseMat(inverse(D))) * J_epsD_delta;
 }
@@ -253,8 +254,10 @@ std::string native_tangent_description(const BuildOptions& build) {
              (side == "left" ? "Exp(w) * R" : "R * Exp(w)");
     case Parameterization::kSE3Chart:
       return "chart coordinates xi = [t; w] of " + pose +
-             " anchored at the solution (xi = 0), where they are the se(3) tangent of the left "
-             "update e^eps * D";
+             " anchored at the solution (xi = 0), w turning the camera about the " +
+             to_string(build.chart_pivot) +
+             " c; at xi = 0 the left update e^eps * D has eps = [dt + [c]x * dw; dw] (c in D's "
+             "output frame; eps = xi where c = 0)";
     case Parameterization::kQuat:
       return "[dx dy dz; dq(3)] of " + pose +
              ": R^3 x Ceres QuaternionManifold set on the 7 additive parameters for the estimate "

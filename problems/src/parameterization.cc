@@ -72,7 +72,7 @@ std::unique_ptr<ceres::Manifold> make_manifold_for(UpdateSide update) {
 }
 
 template <Parameterization P>
-void store_pose_for(const PoseMat& D, const PoseMat& anchor, double* block) {
+void store_pose_for(const PoseMat& D, const ChartAnchor& anchor, double* block) {
   if constexpr (P == Parameterization::kSE3 || P == Parameterization::kSE3Decoupled) {
     Eigen::Map<Vec12>{block} = vec(D);
   } else if constexpr (P == Parameterization::kSE3Quat || P == Parameterization::kQuat ||
@@ -91,7 +91,7 @@ void store_pose_for(const PoseMat& D, const PoseMat& anchor, double* block) {
 }
 
 template <Parameterization P>
-PoseMat load_pose_for(const double* block, const PoseMat& anchor) {
+PoseMat load_pose_for(const double* block, const ChartAnchor& anchor) {
   if constexpr (P == Parameterization::kSE3 || P == Parameterization::kSE3Decoupled) {
     return unvec(Vec12(Eigen::Map<const Vec12>(block)));
   } else if constexpr (P == Parameterization::kSE3Quat || P == Parameterization::kQuat ||
@@ -111,10 +111,10 @@ PoseMat load_pose_for(const double* block, const PoseMat& anchor) {
   }
 }
 
-#define SE3BA_INSTANTIATE_DESCRIPTOR(P)                                                         \
-  template std::unique_ptr<ceres::Manifold> make_manifold_for<Parameterization::P>(UpdateSide); \
-  template void store_pose_for<Parameterization::P>(const PoseMat&, const PoseMat&, double*);   \
-  template PoseMat load_pose_for<Parameterization::P>(const double*, const PoseMat&);
+#define SE3BA_INSTANTIATE_DESCRIPTOR(P)                                                           \
+  template std::unique_ptr<ceres::Manifold> make_manifold_for<Parameterization::P>(UpdateSide);   \
+  template void store_pose_for<Parameterization::P>(const PoseMat&, const ChartAnchor&, double*); \
+  template PoseMat load_pose_for<Parameterization::P>(const double*, const ChartAnchor&);
 SE3BA_INSTANTIATE_DESCRIPTOR(kSE3)
 SE3BA_INSTANTIATE_DESCRIPTOR(kSE3Quat)
 SE3BA_INSTANTIATE_DESCRIPTOR(kSE3Decoupled)

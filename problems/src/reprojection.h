@@ -153,12 +153,12 @@ struct UnitQuatPose {
 template <Convention C>
 struct ChartPose {
   static constexpr int kSize = 6;
-  const PoseMat* anchor = nullptr;
+  const ChartAnchor* anchor = nullptr;
   const ChartPoint* cached = nullptr;
   std::optional<ChartPoint> local;  // computed here when `cached` is not current
   const ChartPoint* c = nullptr;
   Vec3 p_cam;
-  Vec3 b;  // world-to-camera: p_cam − ρ = Exp(ω)·(A ⊕ p);  camera-pose: p − ρ
+  Vec3 b;  // world-to-camera: p_cam − ρ − c = Exp(ω)·(A ⊕ p − c);  camera-pose: p − ρ − c
 
   SE3BA_HOT_INLINE void transform(const double* xi, const Vec3& p_world, bool /*with_jacobians*/) {
     c = cached;
@@ -166,12 +166,11 @@ struct ChartPose {
       local = chart_point(*anchor, xi);
       c = &*local;
     }
-    const Eigen::Map<const Vec3> rho(xi);
     if constexpr (C == Convention::kWorldToCamera) {
       p_cam = c->R * p_world + c->t;
-      b = p_cam - rho;
+      b = p_cam - c->rho_plus_pivot;
     } else {
-      b = p_world - rho;
+      b = p_world - c->rho_plus_pivot;
       p_cam = c->R.transpose() * (p_world - c->t);
     }
   }
@@ -180,7 +179,7 @@ struct ChartPose {
   SE3BA_HOT_INLINE void jacobians(const Mat<2, 3>& J_uv_pcam, double* J_uv_pose,
                                   double* J_uv_point) const {
     if constexpr (C == Convention::kWorldToCamera) {
-      // (10.18) chained with (chart′): J_pcam_ξ = [I | −[p_cam − ρ]×·J_l(ω)];  d/dp = R
+      // (10.18) chained with (chart′): J_pcam_ξ = [I | −[p_cam − ρ − c]×·J_l(ω)];  d/dp = R
       if (J_uv_pose != nullptr) {
         RowMap2<6, kStride> J(J_uv_pose);
         J.template leftCols<3>() = J_uv_pcam;
@@ -188,7 +187,7 @@ struct ChartPose {
       }
       if (J_uv_point != nullptr) Eigen::Map<RowMat2<3>>{J_uv_point} = J_uv_pcam * c->R;
     } else {
-      // (10.20) chained with (chart′): J_pcam_ξ = [−Rᵀ | Rᵀ·[p − ρ]×·J_l(ω)];  d/dp = Rᵀ
+      // (10.20) chained with (chart′): J_pcam_ξ = [−Rᵀ | Rᵀ·[p − ρ − c]×·J_l(ω)];  d/dp = Rᵀ
       const Mat<2, 3> J_uv_p = J_uv_pcam * c->R.transpose();
       if (J_uv_pose != nullptr) {
         RowMap2<6, kStride> J(J_uv_pose);

@@ -2,7 +2,9 @@
 // outputs, and each bad-input case with its exit code and message.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <stdlib.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -71,6 +73,41 @@ bool has_non_finite_token(const std::string& text) {
     token.clear();
   }
   return false;
+}
+
+// The kernel's transparent-huge-page mode, read here as use_huge_pages_for_the_heap reads it.
+std::string thp_mode() {
+  std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string line;
+  std::getline(in, line);
+  const auto open = line.find('['), close = line.find(']');
+  return open == std::string::npos || close == std::string::npos
+             ? ""
+             : line.substr(open + 1, close - open - 1);
+}
+
+// Under THP "madvise" the tool re-executes itself with glibc.malloc.hugetlb=1 (and says so in
+// the report); SE3BA_HUGE_PAGES=0 keeps it from doing so; either way the solve is the same.
+TEST_F(BaSolveTest, UsesHugePagesForTheHeapUnlessToldNotTo) {
+  const std::string scene = small_scene();
+  const char* saved_tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string saved = saved_tunables != nullptr ? saved_tunables : "";
+  ::unsetenv("GLIBC_TUNABLES");
+  std::vector<nlohmann::json> reports;
+  for (const char* setting : {"1", "0"}) {
+    ::setenv("SE3BA_HUGE_PAGES", setting, 1);
+    const ProcessResult r = solve({"--input=" + scene, "--report=" + path("report.json")});
+    ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+    reports.push_back(read_json(path("report.json")));
+  }
+  ::unsetenv("SE3BA_HUGE_PAGES");
+  if (saved_tunables != nullptr) ::setenv("GLIBC_TUNABLES", saved.c_str(), 1);
+  const std::string mode = thp_mode();
+  EXPECT_EQ(reports[0]["machine"]["transparent_huge_pages"], mode);
+  EXPECT_EQ(reports[0]["machine"]["malloc_huge_pages"], mode == "madvise") << mode;
+  EXPECT_EQ(reports[1]["machine"]["malloc_huge_pages"], false);
+  EXPECT_EQ(reports[0]["final_cost"], reports[1]["final_cost"]);
+  EXPECT_EQ(reports[0]["iterations"], reports[1]["iterations"]);
 }
 
 TEST_F(BaSolveTest, ShipsAtLeastANadirAndARingScene) {

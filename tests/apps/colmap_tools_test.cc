@@ -106,7 +106,9 @@ TEST_F(ColmapToolsTest, SolvesEveryCameraModelSharedAndPerImageInBothFormats) {
                                 "iterations", "termination", "time_seconds", "colmap"}) {
           EXPECT_TRUE(report.contains(key)) << key;
         }
-        EXPECT_EQ(report["parameterization"], "se3_decoupled");  // COLMAP input's default
+        // COLMAP input's default: se3_chart turning the cameras about the world origin.
+        EXPECT_EQ(report["parameterization"], "se3_chart");
+        EXPECT_EQ(report["model"]["chart_pivot"], "world_origin");
         EXPECT_EQ(report["input"]["path"], in);
         EXPECT_EQ(report["input"]["format"], "colmap");
         EXPECT_EQ(report["input"]["colmap_format"], to_string(format));

@@ -153,6 +153,8 @@ TEST(AppCommonTest, MachineDescription) {
   EXPECT_EQ(json["num_cores"], num_cores());
   EXPECT_TRUE(json.contains("se3ba_version"));
   EXPECT_TRUE(json.contains("se3ba_commit"));
+  EXPECT_TRUE(json["transparent_huge_pages"].is_string());
+  EXPECT_EQ(json["malloc_huge_pages"], malloc_uses_huge_pages());
 }
 
 TEST(AppCommonTest, InputDescriptionNamesThePathAndTheSizes) {

@@ -265,8 +265,9 @@ class ColmapOracleTest : public ::testing::Test {
     EXPECT_NEAR(report.at("initial_cost").get<double>(), initial, 1e-12 * initial);
     EXPECT_LE(final_cost, colmap.final_cost * (1 + 1e-6))
         << "se3ba " << final_cost << " vs COLMAP " << colmap.final_cost;
-    // The default (se3_decoupled, COLMAP's own update) takes no more iterations than COLMAP to
-    // come within 1e-5 of the better final cost (COLMAP prints 7 significant digits).
+    // The default (se3_chart about the world origin, COLMAP's own update) takes no more
+    // iterations than COLMAP to come within 1e-5 of the better final cost (COLMAP prints 7
+    // significant digits).
     const std::vector<double> se3ba_costs = trace_costs(dir_ + "/trace.csv");
     const double best = std::min(final_cost, colmap.final_cost);
     const int se3ba_iterations = iterations_to(se3ba_costs, best, 1e-5);

@@ -21,6 +21,7 @@
 #include "common/scenes.h"
 #include "common/solver.h"
 #include "se3ba/ceres/manifolds.h"
+#include "se3ba/core/errors.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/core/projection.h"
@@ -34,14 +35,26 @@ namespace {
 
 using testing::kSeed;
 
-// D(ξ) written once more with Ceres' rotation functions for Exp, templated for Jets.
+// D(ξ) written once more with Ceres' rotation functions for Exp, templated for Jets: the camera
+// turned by Exp(ω) about the pivot c, then moved by ρ.
 template <typename T>
-PoseMatT<T> twin_chart(const PoseMat& anchor, const T* xi) {
+PoseMatT<T> twin_chart(const ChartAnchor& anchor, const T* xi) {
   const Mat3T<T> E = testing::exp_by_quaternion(xi + 3);
+  const Vec3T<T> c = anchor.pivot.cast<T>();
   PoseMatT<T> D;
-  D.template leftCols<3>() = E * anchor.leftCols<3>().cast<T>();
-  D.col(3) = E * anchor.col(3).cast<T>() + Vec3T<T>(xi[0], xi[1], xi[2]);
+  D.template leftCols<3>() = E * anchor.pose.leftCols<3>().cast<T>();
+  D.col(3) = E * (anchor.pose.col(3).cast<T>() - c) + c + Vec3T<T>(xi[0], xi[1], xi[2]);
   return D;
+}
+
+// Anchors with pivot 0 (the chart of world-to-camera camera_centre) and with pivots at random.
+std::vector<ChartAnchor> test_anchors(std::mt19937& rng) {
+  std::vector<ChartAnchor> anchors;
+  for (const PoseMat& pose : testing::test_poses(rng)) {
+    anchors.emplace_back(pose);
+    anchors.emplace_back(pose, testing::random_vec3(rng, 20.0));
+  }
+  return anchors;
 }
 
 Vec6 random_xi(std::mt19937& rng, double max_angle) {
@@ -62,28 +75,55 @@ Vec6T<T> left_perturbation(const PoseMatT<T>& D_new, const PoseMat& D) {
 
 TEST(Chart, AtZeroIsTheAnchorAndPoseToChartInvertsIt) {
   std::mt19937 rng(kSeed);
-  for (const PoseMat& anchor : testing::test_poses(rng)) {
-    EXPECT_EQ(chart_to_pose(anchor, Vec6::Zero()), anchor);
+  for (const ChartAnchor& anchor : test_anchors(rng)) {
+    EXPECT_LT(testing::relative_error(chart_to_pose(anchor, Vec6::Zero()), anchor.pose), 1e-15);
     const Vec6 xi = random_xi(rng, 2.5);
     const PoseMat D = chart_to_pose(anchor, xi);
     EXPECT_LT(testing::relative_error(D, twin_chart<double>(anchor, xi.data())), 1e-13);
     EXPECT_LT(testing::relative_error(pose_to_chart(anchor, D), xi), 1e-10);
-    EXPECT_LT(testing::relative_error(pose_to_chart(anchor, anchor), Vec6::Zero()), 1e-15);
+    EXPECT_LT(pose_to_chart(anchor, anchor.pose).norm(), 1e-13);
   }
 }
 
-// (chart′): dε/dδ = [I, [ρ]×·J_l(ω); 0, J_l(ω)], by central differences of chart_to_pose and by
-// Jet autodiff of the twin chart.
+// The pivot is the point ω turns the camera about: D(ξ) maps the pivot where the anchor does,
+// moved by ρ, and for c = t_a (world-to-camera: the world origin) the translation is t_a + ρ.
+TEST(Chart, TheRotationTurnsTheCameraAboutThePivot) {
+  std::mt19937 rng(kSeed);
+  for (int trial = 0; trial < 20; ++trial) {
+    const PoseMat pose = testing::random_pose(rng);
+    const Vec6 xi = random_xi(rng, 2.0);
+    const Vec3 rho = xi.head<3>();
+    // A world point p whose camera-frame image is the pivot: D(ξ) ⊕ p = c + ρ.
+    const ChartAnchor anchor(pose, testing::random_vec3(rng, 10.0));
+    const Mat3 R_a = pose.leftCols<3>();
+    const Vec3 p = R_a.transpose() * (anchor.pivot - pose.col(3));
+    const PoseMat D = chart_to_pose(anchor, xi);
+    EXPECT_LT(
+        testing::relative_error(Vec3(D.leftCols<3>() * p + D.col(3)), Vec3(anchor.pivot + rho)),
+        1e-12);
+    const ChartAnchor origin(pose, pose.col(3));
+    EXPECT_LT(
+        testing::relative_error(Vec3(chart_to_pose(origin, xi).col(3)), Vec3(pose.col(3) + rho)),
+        1e-14);
+    EXPECT_LT(testing::relative_error(chart_point(anchor, xi.data()).rho_plus_pivot,
+                                      Vec3(rho + anchor.pivot)),
+              1e-15);
+  }
+}
+
+// (chart′): dε/dδ = [I, [ρ + c]×·J_l(ω); 0, J_l(ω)], by central differences of chart_to_pose and
+// by Jet autodiff of the twin chart.
 TEST(Chart, StepIsTheLeftPerturbationOfChartPrime) {
   std::mt19937 rng(kSeed);
   for (int trial = 0; trial < 40; ++trial) {
-    const PoseMat anchor = testing::random_pose(rng);
-    const Vec6 xi = random_xi(rng, trial % 4 == 0 ? 1e-7 : 2.5);
+    const ChartAnchor anchor(testing::random_pose(rng),
+                             trial % 2 == 0 ? Vec3::Zero() : testing::random_vec3(rng, 10.0));
+    const Vec6 xi = random_xi(rng, trial % 4 < 2 ? 1e-7 : 2.5);
     const PoseMat D = chart_to_pose(anchor, xi);
     const ChartPoint c = chart_point(anchor, xi.data());
     MatT<double, 6, 6> expected = MatT<double, 6, 6>::Zero();
     expected.topLeftCorner<3, 3>().setIdentity();
-    expected.topRightCorner<3, 3>() = hat(Vec3(xi.head<3>())) * c.J_l;
+    expected.topRightCorner<3, 3>() = hat(Vec3(xi.head<3>() + anchor.pivot)) * c.J_l;
     expected.bottomRightCorner<3, 3>() = c.J_l;
     const auto chart = [&](const Vec6& d) {
       return left_perturbation<double>(chart_to_pose(anchor, Vec6(xi + d)), D);
@@ -127,7 +167,7 @@ std::vector<ChartCase> chart_cases() {
 // The cost with Jets: D(ξ) by twin_chart, then the camera model (camera_models.h / Appendix A).
 struct TwinChartError {
   Vec2 observed;
-  PoseMat anchor;
+  ChartAnchor anchor;
   Convention convention;
   CameraModel camera_model;
 
@@ -149,7 +189,7 @@ struct TwinChartError {
 };
 
 struct ChartConfig {
-  PoseMat anchor;
+  ChartAnchor anchor;
   Vec6 xi;
   std::vector<double> intrinsics;
   Vec3 p_world;
@@ -159,7 +199,9 @@ struct ChartConfig {
 ChartConfig random_chart_config(std::mt19937& rng, const ChartCase& c, int trial) {
   std::uniform_real_distribution<double> u(-1.0, 1.0), depth(2.0, 20.0), focal(300.0, 1500.0);
   ChartConfig config;
-  config.anchor = testing::random_pose(rng);
+  // Pivot 0 on even trials, anywhere near the scene on odd ones.
+  config.anchor = ChartAnchor(testing::random_pose(rng),
+                              trial % 2 == 0 ? Vec3::Zero() : testing::random_vec3(rng, 10.0));
   config.xi = trial % 5 == 0 ? Vec6::Zero() : random_xi(rng, trial % 5 == 1 ? 1e-6 : 1.5);
   const PoseMat D = chart_to_pose(config.anchor, config.xi);
   const PoseMat T_cam_world = c.convention == Convention::kWorldToCamera ? D : PoseMat(inverse(D));
@@ -296,7 +338,8 @@ TEST_P(ChartCostTest, CachedAndStaleChartPointsGiveTheUncachedNumbers) {
 }
 
 // At ξ = 0 the chart's Jacobian is se3's: the ambient Jacobian of BalSE3Cost / PinholeSE3Cost
-// at vec(A) times the left SE3Manifold's PlusJacobian (10.14), i.e. (10.18) / (10.20).
+// at vec(A) times the left SE3Manifold's PlusJacobian (10.14), i.e. (10.18) / (10.20), times
+// dε/dξ = [I, [c]×; 0, I] ((chart′) at ξ = 0; the identity for pivot 0).
 TEST_P(ChartCostTest, AtZeroTheJacobianIsTheSe3TangentJacobian) {
   const ChartCase& c = GetParam();
   const int K = intrinsics_size(c.camera_model);
@@ -309,7 +352,7 @@ TEST_P(ChartCostTest, AtZeroTheJacobianIsTheSe3TangentJacobian) {
     ASSERT_TRUE(chart.ok);
     const auto se3 = make_reprojection_cost(Parameterization::kSE3, c.convention, c.camera_model,
                                             config.observed, CameraBlock::kSplit);
-    const Vec12 pose = vec(config.anchor);
+    const Vec12 pose = vec(config.anchor.pose);
     const double* parameters[3] = {pose.data(), config.intrinsics.data(), config.p_world.data()};
     Eigen::Matrix<double, 2, 12, Eigen::RowMajor> J_ambient;
     std::vector<double> J_k(2 * K), J_point(6);
@@ -318,7 +361,10 @@ TEST_P(ChartCostTest, AtZeroTheJacobianIsTheSe3TangentJacobian) {
     ASSERT_TRUE(se3->Evaluate(parameters, r.data(), J));
     Eigen::Matrix<double, 12, 6, Eigen::RowMajor> plus_jacobian;
     ASSERT_TRUE(manifold.PlusJacobian(pose.data(), plus_jacobian.data()));
-    const Eigen::Matrix<double, 2, 6, Eigen::RowMajor> J_tangent = J_ambient * plus_jacobian;
+    Eigen::Matrix<double, 6, 6> J_eps_xi = Eigen::Matrix<double, 6, 6>::Identity();
+    J_eps_xi.topRightCorner<3, 3>() = hat(config.anchor.pivot);
+    const Eigen::Matrix<double, 2, 6, Eigen::RowMajor> J_tangent =
+        J_ambient * plus_jacobian * J_eps_xi;
     const Eigen::Map<const Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> J_xi(chart.J_xi.data());
     EXPECT_LT(testing::relative_error(J_xi, J_tangent), 1e-12) << "trial " << trial;
     EXPECT_LT(testing::relative_error(chart.residuals, r), 1e-12);
@@ -328,12 +374,13 @@ TEST_P(ChartCostTest, AtZeroTheJacobianIsTheSe3TangentJacobian) {
 // The anchor is borrowed, not copied; no anchor means the identity.
 TEST(SE3ChartCost, BorrowsItsAnchorAndDefaultsToTheIdentity) {
   std::mt19937 rng(kSeed);
-  const PoseMat anchor = testing::random_pose(rng);
+  const ChartAnchor anchor(testing::random_pose(rng), testing::random_vec3(rng, 1.0));
   const SE3ChartCost<Convention::kWorldToCamera> anchored(Vec2::Zero(), &anchor);
   EXPECT_EQ(&anchored.anchor(), &anchor);
   const SE3ChartCost<Convention::kCameraPose, CameraModel::kPinhole, CameraBlock::kJoint> identity(
       Vec2::Zero());
-  EXPECT_EQ(identity.anchor(), PoseMat::Identity());
+  EXPECT_EQ(identity.anchor().pose, PoseMat::Identity());
+  EXPECT_EQ(identity.anchor().pivot, Vec3::Zero());
   EXPECT_EQ(identity.parameter_block_sizes(), (std::vector<int32_t>{6 + 4, 3}));
 }
 
@@ -344,13 +391,15 @@ INSTANTIATE_TEST_SUITE_P(AllChartCosts, ChartCostTest, ::testing::ValuesIn(chart
 
 TEST(ChartCache, PrepareForEvaluationRecomputesStalePointsOnly) {
   std::mt19937 rng(kSeed);
-  std::vector<PoseMat> anchors = {testing::random_pose(rng), testing::random_pose(rng)};
+  std::vector<ChartAnchor> anchors = {testing::random_pose(rng),
+                                      {testing::random_pose(rng), testing::random_vec3(rng, 3.0)}};
   constexpr int kStride = 9;  // [ξ | f k1 k2]
   std::vector<double> blocks(2 * kStride, 0.0);
   ChartCache cache(anchors, blocks.data(), kStride);
   ASSERT_EQ(cache.num_cameras(), 2);
   for (int i = 0; i < 2; ++i) {
-    EXPECT_EQ(cache.anchor(i), anchors[i]);
+    EXPECT_EQ(cache.anchor(i).pose, anchors[i].pose);
+    EXPECT_EQ(cache.anchor(i).pivot, anchors[i].pivot);
     EXPECT_TRUE(cache.point(i).at(blocks.data() + i * kStride));
     EXPECT_EQ(cache.chart_coordinates(i), blocks.data() + i * kStride);
   }
@@ -363,7 +412,7 @@ TEST(ChartCache, PrepareForEvaluationRecomputesStalePointsOnly) {
   EXPECT_TRUE(cache.point(1).at(blocks.data() + kStride));
   EXPECT_EQ(cache.point(1).R, chart_point(anchors[1], xi.data()).R);
   EXPECT_EQ(cache.point(1).t, chart_point(anchors[1], xi.data()).t);
-  EXPECT_EQ(cache.point(0).R, anchors[0].leftCols<3>());
+  EXPECT_EQ(cache.point(0).R, anchors[0].pose.leftCols<3>());
 }
 
 BalScene perturbed_scene() {
@@ -375,48 +424,82 @@ BalScene perturbed_scene() {
   return testing::perturbed(generate_scene(options), 2.0, 0.1, 0.1, kSeed);
 }
 
-// The chart anchored at the starting poses reaches the se3 solution: same cost, same cameras.
-TEST(ChartProblem, SolvesToTheSe3Solution) {
+// The world point each camera's chart pivots about, computed here from the scene.
+Vec3 expected_pivot_world(const BalScene& scene, int camera, ChartPivot pivot) {
+  const PoseMat T = testing::bal_world_to_camera_matrix(scene.cameras[camera]);
+  if (pivot == ChartPivot::kWorldOrigin) return Vec3::Zero();
+  Vec3 sum = Vec3::Zero();
+  int count = 0;
+  for (const BalObservation& o : scene.observations) {
+    if (o.camera != camera) continue;
+    sum += scene.points[o.point];
+    ++count;
+  }
+  if (pivot == ChartPivot::kPointCentroid && count > 0) return sum / count;
+  return PoseMat(inverse(T)).col(3);  // the camera centre
+}
+
+// The chart anchored at the starting poses reaches the se3 solution whatever its pivot: same
+// cost, same cameras; its anchors are the starting poses and its pivots the chosen points.
+TEST(ChartProblem, SolvesToTheSe3SolutionWithEveryPivot) {
   const BalScene scene = perturbed_scene();
   for (Convention c : kAllConventions) {
-    std::vector<BalScene> solved;  // se3, se3_chart
     std::vector<double> costs;
-    for (Parameterization p : {Parameterization::kSE3, Parameterization::kSE3Chart}) {
-      BuildOptions build;
-      build.parameterization = p;
-      build.convention = c;
-      BaProblem problem(scene, build);
-      EXPECT_EQ(problem.chart_cache() != nullptr, p == Parameterization::kSE3Chart);
-      ceres::Solver::Options options =
-          testing::tight_solver_options(ceres::DENSE_SCHUR, 100, 1e-14, 1e-14, 1e-14);
-      problem.set_ordering(&options);
-      ceres::Solver::Summary summary;
-      ceres::Solve(options, &problem.problem(), &summary);
-      ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
-      costs.push_back(problem.cost());
-      EXPECT_NEAR(summary.final_cost, costs.back(), 1e-9 * costs.back());
-      solved.push_back(problem.to_scene());
-      if (p == Parameterization::kSE3Chart) {
+    for (const ChartPivot pivot :
+         {ChartPivot::kCameraCentre, ChartPivot::kWorldOrigin, ChartPivot::kPointCentroid}) {
+      for (Parameterization p : {Parameterization::kSE3, Parameterization::kSE3Chart}) {
+        if (p == Parameterization::kSE3 && pivot != ChartPivot::kCameraCentre) continue;
+        BuildOptions build;
+        build.parameterization = p;
+        build.convention = c;
+        build.chart_pivot = pivot;
+        BaProblem problem(scene, build);
+        EXPECT_EQ(problem.chart_cache() != nullptr, p == Parameterization::kSE3Chart);
+        ceres::Solver::Options options =
+            testing::tight_solver_options(ceres::DENSE_SCHUR, 100, 1e-14, 1e-14, 1e-14);
+        problem.set_ordering(&options);
+        ceres::Solver::Summary summary;
+        ceres::Solve(options, &problem.problem(), &summary);
+        ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
+        costs.push_back(problem.cost());
+        EXPECT_NEAR(summary.final_cost, costs.back(), 1e-9 * costs.back());
+        if (p != Parameterization::kSE3Chart) {
+          EXPECT_EQ(problem.chart_anchor(0), nullptr);
+          continue;
+        }
         // The chart moved away from its anchor and the cache follows the solution.
         const ChartCache& cache = *problem.chart_cache();
         for (int i = 0; i < problem.num_cameras(); ++i) {
           EXPECT_GT(Eigen::Map<const Vec6>(problem.pose_block(i)).norm(), 0.0);
           EXPECT_TRUE(cache.point(i).at(problem.pose_block(i)));
-          EXPECT_EQ(*problem.chart_anchor(i),
-                    c == Convention::kWorldToCamera
-                        ? testing::bal_world_to_camera_matrix(scene.cameras[i])
-                        : PoseMat(inverse(testing::bal_world_to_camera_matrix(scene.cameras[i]))));
+          const PoseMat T = testing::bal_world_to_camera_matrix(scene.cameras[i]);
+          const ChartAnchor& anchor = *problem.chart_anchor(i);
+          EXPECT_EQ(anchor.pose, c == Convention::kWorldToCamera ? T : PoseMat(inverse(T)));
+          const Vec3 p_world = expected_pivot_world(scene, i, pivot);
+          const Vec3 expected = c == Convention::kWorldToCamera
+                                    ? Vec3(T.leftCols<3>() * p_world + T.col(3))
+                                    : p_world;
+          EXPECT_LT((anchor.pivot - expected).norm(), 1e-12 * (1.0 + expected.norm()))
+              << to_string(pivot) << " camera " << i;
         }
-      } else {
-        EXPECT_EQ(problem.chart_anchor(0), nullptr);
+        // The reported scene is the chart's poses: rebuilt from it, se3 sees the same cost.
+        EXPECT_NEAR(BaProblem(problem.to_scene(), BuildOptions()).cost(), costs.back(),
+                    1e-9 * costs.back());
       }
     }
     // Same minimum (the cameras themselves differ by a gauge motion: BA fixes no frame).
-    EXPECT_NEAR(costs[1], costs[0], 1e-9 * costs[0]) << to_string(c);
+    for (double cost : costs) EXPECT_NEAR(cost, costs[0], 1e-9 * costs[0]) << to_string(c);
     EXPECT_LT(costs[0], 1e-3 * BaProblem(scene, BuildOptions()).cost());
-    // The reported scene is the chart's poses: rebuilt from it, se3 sees the same cost.
-    EXPECT_NEAR(BaProblem(solved[1], BuildOptions()).cost(), costs[1], 1e-9 * costs[1]);
   }
+}
+
+TEST(ChartPivot, NamesRoundTripAndUnknownNamesAreRefused) {
+  for (const ChartPivot pivot :
+       {ChartPivot::kCameraCentre, ChartPivot::kWorldOrigin, ChartPivot::kPointCentroid}) {
+    EXPECT_EQ(parse_chart_pivot(to_string(pivot)), pivot);
+  }
+  EXPECT_EQ(to_string(ChartPivot::kWorldOrigin), "world_origin");
+  EXPECT_THROW(parse_chart_pivot("centroid"), InvalidValueError);
 }
 
 }  // namespace

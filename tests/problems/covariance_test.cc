@@ -71,12 +71,13 @@ BuildOptions build(Parameterization p, Convention c = Convention::kWorldToCamera
 std::string name(const BuildOptions& b) {
   return to_string(b.parameterization) + " " + to_string(b.convention) + " " +
          (b.update == UpdateSide::kLeft ? "left" : "right") + " " + to_string(b.camera_block) +
-         " " + to_string(b.camera_model) + (b.fix_intrinsics ? " fixed-intrinsics" : "");
+         " " + to_string(b.camera_model) + (b.fix_intrinsics ? " fixed-intrinsics" : "") +
+         (b.parameterization == Parameterization::kSE3Chart ? " " + to_string(b.chart_pivot) : "");
 }
 
 // Every BuildOptions the maps are checked for: parameterization × convention × update side
 // (where it matters) × camera block layout (joint with free and with constant intrinsics, split)
-// × camera model (pinhole where the builder takes it).
+// × camera model (pinhole where the builder takes it) × chart pivot (se3_chart).
 std::vector<BuildOptions> every_layout() {
   std::vector<BuildOptions> all;
   for (Parameterization p : kAllParameterizations) {
@@ -93,6 +94,11 @@ std::vector<BuildOptions> every_layout() {
             b.camera_block = layout == 2 ? CameraBlock::kSplit : CameraBlock::kJoint;
             b.fix_intrinsics = layout == 1;
             all.push_back(b);
+            if (p != Parameterization::kSE3Chart) continue;
+            for (ChartPivot pivot : {ChartPivot::kWorldOrigin, ChartPivot::kPointCentroid}) {
+              b.chart_pivot = pivot;
+              all.push_back(b);
+            }
           }
         }
       }
@@ -361,6 +367,11 @@ TEST(CovarianceTest, WholeResultMatchesTheEarlierImplementation) {
     for (CameraBlock layout : {CameraBlock::kJoint, CameraBlock::kSplit}) {
       BuildOptions options = build(old.parameterization, old.convention, old.update);
       options.camera_block = layout;
+      // The chart of these figures had pivot 0 in D's output frame (chart.h): the camera centre
+      // for world-to-camera, the world origin for camera pose. Its chart coordinates, not ε,
+      // depend on the pivot.
+      options.chart_pivot = old.convention == Convention::kWorldToCamera ? ChartPivot::kCameraCentre
+                                                                         : ChartPivot::kWorldOrigin;
       SCOPED_TRACE(name(options));
       const CovarianceResult result = estimate_camera_covariances(scene, options, {});
       EXPECT_EQ(result.gauge.camera, 0);

@@ -22,10 +22,21 @@
 
 namespace se3ba {
 
+// se3_chart: the point each camera's rotation coordinates turn it about (the pivot c of chart.h).
+// Only the LM path depends on it.
+enum class ChartPivot {
+  kCameraCentre,   // the camera's own centre: the left update e^ε·D of world-to-camera se3
+  kWorldOrigin,    // the world origin: the update of se3_decoupled and of Ceres' angle-axis camera
+  kPointCentroid,  // the centroid of the starting points the camera observes (its centre if none)
+};
+std::string to_string(ChartPivot pivot);
+ChartPivot parse_chart_pivot(const std::string& name);  // throws InvalidValueError
+
 struct BuildOptions {
   Parameterization parameterization = Parameterization::kSE3;
   Convention convention = Convention::kWorldToCamera;
   UpdateSide update = UpdateSide::kLeft;  // se3, se3_quat, se3_decoupled only; ignored otherwise
+  ChartPivot chart_pivot = ChartPivot::kPointCentroid;  // se3_chart only; ignored otherwise
   // The model a BalScene is built with (kBal or kPinhole, ba_scene_from_bal); a BaScene brings its
   // own models and this is ignored.
   CameraModel camera_model = CameraModel::kBal;
@@ -77,12 +88,12 @@ std::unique_ptr<ceres::Manifold> make_camera_manifold(Parameterization parameter
 // pose, see chart_anchor); without one, the identity, and ξ = [t; Log R] of the stored D.
 void store_world_to_camera(const PoseMat& T_cam_world, Parameterization parameterization,
                            Convention convention, double* block,
-                           const PoseMat& anchor = PoseMat::Identity());
+                           const ChartAnchor& anchor = ChartAnchor());
 
 // The world-to-camera transform held by a pose block (inverse of store_world_to_camera;
 // quaternions are normalized first).
 PoseMat load_world_to_camera(const double* block, Parameterization parameterization,
-                             Convention convention, const PoseMat& anchor = PoseMat::Identity());
+                             Convention convention, const ChartAnchor& anchor = ChartAnchor());
 
 // Owns the parameter storage and the ceres::Problem: one residual block per observation, grouped
 // by point (the order Ceres' Schur solvers visit them, RESULTS.md §2.5); within a point, and for
@@ -160,9 +171,10 @@ class BaProblem {
   // to the world), whatever the parameterization, convention and chart anchor.
   PoseMat T_world_cam(int camera) const;
 
-  // se3_chart: the anchor A of a camera's chart (the pose block holds ξ, D = D(ξ) around A, in
-  // the convention's D and the model's frame); nullptr for the other parameterizations.
-  const PoseMat* chart_anchor(int camera) const;
+  // se3_chart: the anchor A and pivot c of a camera's chart (the pose block holds ξ, D = D(ξ)
+  // around A, in the convention's D and the model's frame; c from options().chart_pivot in D's
+  // output frame); nullptr for the other parameterizations.
+  const ChartAnchor* chart_anchor(int camera) const;
   // se3_chart: the anchors and cached chart points (the problem's EvaluationCallback); nullptr
   // for the other parameterizations.
   const ChartCache* chart_cache() const { return chart_cache_.get(); }

@@ -65,10 +65,11 @@ class ReprojectionCost : public ReprojectionCostBase<kPoseSize, kIntrinsicsSize,
 //                  d(p⊖D)/d vec(D) = [I ⊗ (p − t)ᵀ | −Rᵀ] (7.18).
 //   se3_quat       [x y z qr qx qy qz] kept unit by the SE(3) manifold: q is not normalized, R(q)
 //                  is the quadratic form (2.19), so the Jacobian is (3.9) / (4.5) without (1.7).
-//   se3_chart      ξ = [ρ; ω] around an anchor A (chart.h), Euclidean for Ceres:
-//                  world-to-camera J_pcam_ξ = [I | −[p_cam − ρ]×·J_l(ω)], J_pcam_p = R;
-//                  camera-pose     J_pcam_ξ = [−Rᵀ | Rᵀ·[p − ρ]×·J_l(ω)], J_pcam_p = Rᵀ;
-//                  i.e. (10.18) / (10.20) chained with (chart′), exactly them at ξ = 0. D(ξ) and
+//   se3_chart      ξ = [ρ; ω] around an anchor A with pivot c (chart.h), Euclidean for Ceres:
+//                  world-to-camera J_pcam_ξ = [I | −[p_cam − ρ − c]×·J_l(ω)], J_pcam_p = R;
+//                  camera-pose     J_pcam_ξ = [−Rᵀ | Rᵀ·[p − ρ − c]×·J_l(ω)], J_pcam_p = Rᵀ;
+//                  i.e. (10.18) / (10.20) chained with (chart′), exactly them at ξ = 0 for
+//                  c = 0. D(ξ) and
 //                  J_l(ω) come from `cached` (the camera's ChartPoint in BaProblem's ChartCache)
 //                  when it is at ξ, else they are computed from `*anchor` (nullptr: identity).
 //                  Both pointers are borrowed and must outlive the cost.   [Blanco10]
@@ -78,24 +79,24 @@ namespace internal {
 template <bool kChart>
 class ChartRefs {
  public:
-  ChartRefs(const PoseMat* /*anchor*/, const ChartPoint* /*cached*/) {}
-  const PoseMat& anchor() const { return kIdentity; }
+  ChartRefs(const ChartAnchor* /*anchor*/, const ChartPoint* /*cached*/) {}
+  const ChartAnchor& anchor() const { return kIdentity; }
   const ChartPoint* cached() const { return nullptr; }
 
  private:
-  static inline const PoseMat kIdentity = PoseMat::Identity();
+  static inline const ChartAnchor kIdentity{};
 };
 template <>
 class ChartRefs<true> {
  public:
-  ChartRefs(const PoseMat* anchor, const ChartPoint* cached)
+  ChartRefs(const ChartAnchor* anchor, const ChartPoint* cached)
       : anchor_(anchor != nullptr ? anchor : &kIdentity), cached_(cached) {}
-  const PoseMat& anchor() const { return *anchor_; }
+  const ChartAnchor& anchor() const { return *anchor_; }
   const ChartPoint* cached() const { return cached_; }
 
  private:
-  static inline const PoseMat kIdentity = PoseMat::Identity();
-  const PoseMat* anchor_;
+  static inline const ChartAnchor kIdentity{};
+  const ChartAnchor* anchor_;
   const ChartPoint* cached_;
 };
 }  // namespace internal
@@ -107,7 +108,7 @@ class ReprojectionCostOf final
  public:
   using Base = ReprojectionCost<ParameterizationTraits<P>::kAmbientSize, M::kNumParams, B>;
   using Refs = internal::ChartRefs<P == Parameterization::kSE3Chart>;
-  explicit ReprojectionCostOf(const Vec2& observed, const PoseMat* anchor = nullptr,
+  explicit ReprojectionCostOf(const Vec2& observed, const ChartAnchor* anchor = nullptr,
                               const ChartPoint* cached = nullptr)
       : Base(observed), Refs(anchor, cached) {
     static_assert(P != Parameterization::kAngleAxisAutodiff, "use AngleAxisError");
@@ -197,7 +198,7 @@ struct CostArgs {
   CameraModel camera_model = CameraModel::kBal;
   CameraBlock camera_block = CameraBlock::kSplit;
   Vec2 observed = Vec2::Zero();
-  const PoseMat* anchor = nullptr;
+  const ChartAnchor* anchor = nullptr;
   const ChartPoint* cached = nullptr;
 };
 
@@ -214,7 +215,7 @@ std::unique_ptr<ceres::CostFunction> make_reprojection_cost(
 // se3_chart around `*anchor` (nullptr: identity), reading `*cached` (may be null) when current.
 std::unique_ptr<ceres::CostFunction> make_chart_reprojection_cost(
     Convention convention, CameraModel camera_model, const Vec2& observed, CameraBlock camera_block,
-    const PoseMat* anchor, const ChartPoint* cached);
+    const ChartAnchor* anchor, const ChartPoint* cached);
 
 // The cost factories of the descriptor table (parameterization.cc), one per parameterization;
 // each is a template over the pose model, instantiated for every camera model × convention ×

@@ -28,6 +28,7 @@
 #include "se3ba/ceres/manifolds.h"
 #include "se3ba/core/types.h"
 #include "se3ba/problems/camera_models.h"
+#include "se3ba/problems/chart.h"
 
 namespace ceres {
 class CostFunction;
@@ -78,8 +79,8 @@ struct ParameterizationInfo {
   // The reprojection cost of one observation (costs.h).
   std::unique_ptr<ceres::CostFunction> (*make_cost)(const CostArgs& args);
   // Writes D into the block (quaternions come out unit with qr ≥ 0), and reads it back.
-  void (*store)(const PoseMat& D, const PoseMat& anchor, double* block);
-  PoseMat (*load)(const double* block, const PoseMat& anchor);
+  void (*store)(const PoseMat& D, const ChartAnchor& anchor, double* block);
+  PoseMat (*load)(const double* block, const ChartAnchor& anchor);
 };
 
 // The descriptor functions, one instantiation per parameterization (parameterization.cc,
@@ -89,9 +90,9 @@ std::unique_ptr<ceres::Manifold> make_manifold_for(UpdateSide update);
 template <Parameterization P>
 std::unique_ptr<ceres::CostFunction> make_cost_for(const CostArgs& args);
 template <Parameterization P>
-void store_pose_for(const PoseMat& D, const PoseMat& anchor, double* block);
+void store_pose_for(const PoseMat& D, const ChartAnchor& anchor, double* block);
 template <Parameterization P>
-PoseMat load_pose_for(const double* block, const PoseMat& anchor);
+PoseMat load_pose_for(const double* block, const ChartAnchor& anchor);
 
 #define SE3BA_PARAMETERIZATION_BEHAVIOUR(P)                                     \
   &make_manifold_for<Parameterization::P>, &make_cost_for<Parameterization::P>, \
