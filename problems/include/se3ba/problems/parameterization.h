@@ -8,7 +8,8 @@
 //   se3_quat             7        6        [x y z qr qx qy qz]        e^ε·x (or x·e^ε)
 //   se3_decoupled        12       6        vec([R|t]) column-major    R ← Exp(ω)·R, t ← t + δt
 //   se3_chart            6        6        ξ = [ρ; ω] around an anchor ξ + δ (chart.h: the left update
-//                                          pose D(ξ) = [Exp(ω)R_a | Exp(ω)t_a + ρ]  to first order)
+//                                          pose and pivot c,          to first order)
+//                                          D(ξ) = [Exp(ω)R_a | Exp(ω)(t_a − c) + c + ρ]
 //   quat                 7        7        [x y z qr qx qy qz]        x + δ (normalized in the cost)
 //   quat_manifold        7        6        [x y z qr qx qy qz]        Euclidean(3) × QuaternionManifold
 //   ypr                  6        6        [x y z yaw pitch roll]     x + δ
