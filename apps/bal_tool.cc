@@ -54,6 +54,9 @@ DEFINE_double(k2, 0, "generate: radial distortion k2.");
 DEFINE_double(min_track, 2, "generate: every point is seen by at least this many cameras.");
 DEFINE_double(image_half_size, 0, "generate: image half size in pixels (0: 0.8 * focal).");
 DEFINE_double(scale, 10, "generate: scene size (ring radius, nadir height).");
+DEFINE_double(max_depth, 0,
+              "generate: farthest depth at which a camera sees a point, world units (0: 3 x "
+              "--scale); shorter makes shorter tracks.");
 DEFINE_string(up_axis, "z",
               "generate: world up axis, z or x (x puts nadir cameras at pitch "
               "-90 degrees: the YPR gimbal lock).");
@@ -84,8 +87,8 @@ const std::map<std::string, std::set<std::string>>& command_flags() {
   static const std::map<std::string, std::set<std::string>> flags = {
       {"generate",
        {"output", "layout", "num_cameras", "num_points", "pixel_noise", "focal", "k1", "k2",
-        "min_track", "image_half_size", "scale", "up_axis", "seed", "format", "camera_model",
-        "shared_camera", "output_format"}},
+        "min_track", "image_half_size", "scale", "max_depth", "up_axis", "seed", "format",
+        "camera_model", "shared_camera", "output_format"}},
       {"perturb",
        {"input", "output", "rotation_sigma", "translation_sigma", "point_sigma", "random_seed",
         "input_format", "output_format"}},
@@ -190,6 +193,7 @@ int generate() {
   options.min_track = FLAGS_min_track;
   options.image_half_size = FLAGS_image_half_size;
   options.scale = FLAGS_scale;
+  options.max_depth = FLAGS_max_depth;
   options.up_axis = FLAGS_up_axis;
   options.seed = static_cast<uint32_t>(FLAGS_seed);
   if (colmap) {

@@ -11,16 +11,19 @@
 // its 9-parameter camera block, autodiff, its problem built as its BuildProblem builds it
 // (ExampleProblem below), and its options (sparse_schur, jacobi, LM).
 #include <ceres/rotation.h>
+#include <ceres/types.h>
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -37,7 +40,11 @@ DEFINE_string(bench_threads, "1,2", "Thread counts to measure");
 DEFINE_string(bench_parameterizations,
               "se3_chart,se3,se3_quat,se3_decoupled,quat,quat_manifold,ypr",
               "Candidates (ba_solve defaults); the baseline angle_axis_autodiff is always run. "
-              "se3_chart@PIVOT runs se3_chart with --chart_pivot=PIVOT");
+              "NAME@PIVOT runs se3_chart with that --chart_pivot; a suffix "
+              "/linear_solver=NAME or /preconditioner=NAME (Ceres' names) replaces ba_solve's");
+DEFINE_bool(bench_baseline, true,
+            "Run the baseline (false: candidates only, ratios nan; one candidate per process "
+            "gives its own peak RSS)");
 DEFINE_double(bench_best_cost, 0,
               "Best known cost; 0: found by 500-iteration solves; < 0: not needed (scaling runs: "
               "no time-to-tolerance figures)");
@@ -204,15 +211,55 @@ ceres::Solver::Options quiet(ceres::Solver::Options options) {
   return options;
 }
 
-// A candidate: a BaProblem built as ba_solve builds it, solved as ba_solve solves it.
-// A candidate: a parameterization with ba_solve's defaults, or se3_chart@PIVOT.
-BuildOptions candidate_build_options(const std::string& candidate) {
-  const size_t at = candidate.find('@');
-  BuildOptions build = build_options_from_flags(parse_parameterization(candidate.substr(0, at)));
-  if (at != std::string::npos) build.chart_pivot = parse_chart_pivot(candidate.substr(at + 1));
-  return build;
+// A candidate: PARAMETERIZATION[@PIVOT][/linear_solver=NAME][/preconditioner=NAME], ba_solve's
+// defaults with the chart pivot, Ceres' linear solver or its preconditioner replaced.
+struct Candidate {
+  BuildOptions build;
+  std::string linear_solver, preconditioner;  // Ceres' names, any case; empty: ba_solve's
+};
+
+Candidate parse_candidate(const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  for (std::string part; std::getline(in, part, '/');) parts.push_back(part);
+  const std::string& head = parts.at(0);
+  const size_t at = head.find('@');
+  Candidate c;
+  c.build = build_options_from_flags(parse_parameterization(head.substr(0, at)));
+  if (at != std::string::npos) c.build.chart_pivot = parse_chart_pivot(head.substr(at + 1));
+  for (size_t k = 1; k < parts.size(); ++k) {
+    const size_t eq = parts[k].find('=');
+    const std::string key = parts[k].substr(0, eq);
+    const std::string value = eq == std::string::npos ? "" : parts[k].substr(eq + 1);
+    if (key == "linear_solver") {
+      c.linear_solver = value;
+    } else if (key == "preconditioner") {
+      c.preconditioner = value;
+    } else {
+      throw std::invalid_argument("candidate " + text + ": unknown setting '" + key + "'");
+    }
+  }
+  return c;
 }
 
+ceres::Solver::Options candidate_solver_options(const Candidate& c,
+                                                ceres::Solver::Options options) {
+  const auto upper = [](std::string v) {
+    for (char& ch : v) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    return v;
+  };
+  if (!c.linear_solver.empty() &&
+      !ceres::StringToLinearSolverType(upper(c.linear_solver), &options.linear_solver_type)) {
+    throw std::invalid_argument("unknown linear solver " + c.linear_solver);
+  }
+  if (!c.preconditioner.empty() &&
+      !ceres::StringToPreconditionerType(upper(c.preconditioner), &options.preconditioner_type)) {
+    throw std::invalid_argument("unknown preconditioner " + c.preconditioner);
+  }
+  return options;
+}
+
+// A candidate's run: a BaProblem built as ba_solve builds it, solved as ba_solve solves it.
 RunFigures run_once(const BalScene& scene, const BuildOptions& build,
                     const ceres::Solver::Options& options, double best_cost) {
   BaProblem problem(scene, build);
@@ -291,7 +338,9 @@ int run() {
     const int threads = std::stoi(threads_str);
     std::map<std::string, std::vector<RunFigures>> runs;
     for (int rep = 0; rep < FLAGS_bench_reps; ++rep) {
-      runs[kBaseline].push_back(run_baseline(scene, baseline_options(threads), best_cost));
+      if (FLAGS_bench_baseline) {
+        runs[kBaseline].push_back(run_baseline(scene, baseline_options(threads), best_cost));
+      }
       for (const std::string& c : candidates) {
         ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras());
         o.num_threads = threads;
@@ -299,7 +348,9 @@ int run() {
         if (FLAGS_bench_function_tolerance >= 0) {
           o.function_tolerance = FLAGS_bench_function_tolerance;
         }
-        runs[c].push_back(run_once(scene, candidate_build_options(c), o, best_cost));
+        const Candidate candidate = parse_candidate(c);
+        runs[c].push_back(
+            run_once(scene, candidate.build, candidate_solver_options(candidate, o), best_cost));
       }
     }
     auto med = [&](const std::string& name, auto field) {

@@ -481,8 +481,10 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     }
     costs.push_back(info.make_cost(args));
   }
+  costs_.reserve(costs.size());
   for (size_t r = 0; r < costs.size(); ++r) {
     const BalObservation& o = observations_[residual_observations_[r]];
+    costs_.push_back(costs[r].get());
     if (joint) {
       problem_->AddResidualBlock(costs[r].release(), loss_.get(), pose_block(o.camera),
                                  point_block(o.point));
@@ -564,13 +566,46 @@ BaScene BaProblem::to_ba_scene() const {
 
 BalScene BaProblem::to_scene() const { return ba_scene_to_bal(to_ba_scene()); }
 
-double BaProblem::evaluate_cost(bool apply_loss) const {
-  ceres::Problem::EvaluateOptions evaluate_options;
-  evaluate_options.apply_loss_function = apply_loss;
-  double cost = 0.0;
-  if (!problem_->Evaluate(evaluate_options, &cost, nullptr, nullptr, nullptr)) {
-    return std::numeric_limits<double>::quiet_NaN();
+// The costs are called directly: Problem::Evaluate would build a Program and an evaluator for
+// each call (≈ 5 % of a 4-iteration solve of 88k residuals, two calls: RMS before and after).
+bool BaProblem::evaluate_residuals(bool apply_loss, double* cost,
+                                   std::vector<double>* residuals) const {
+  const bool joint = camera_block_ == CameraBlock::kJoint;
+  // What Problem::Evaluate would do first: the chart points brought to the current ξ.
+  if (chart_cache_) chart_cache_->PrepareForEvaluation(false, true);
+  if (residuals != nullptr) residuals->assign(2 * costs_.size(), 0.0);
+  double sum = 0.0;
+  for (std::size_t r = 0; r < costs_.size(); ++r) {
+    const BalObservation& o = observations_[static_cast<std::size_t>(residual_observations_[r])];
+    const double* split[3] = {pose_block(o.camera), intrinsics_block(o.camera),
+                              point_block(o.point)};
+    const double* joined[2] = {pose_block(o.camera), point_block(o.point)};
+    double e[2];
+    if (!costs_[r]->Evaluate(joint ? joined : split, e, nullptr) || !std::isfinite(e[0]) ||
+        !std::isfinite(e[1])) {
+      return false;
+    }
+    const double squared = e[0] * e[0] + e[1] * e[1];
+    if (apply_loss && loss_ != nullptr) {
+      double rho[3];
+      loss_->Evaluate(squared, rho);
+      sum += 0.5 * rho[0];
+    } else {
+      sum += 0.5 * squared;
+    }
+    if (residuals != nullptr) {
+      (*residuals)[2 * r] = e[0];
+      (*residuals)[2 * r + 1] = e[1];
+    }
   }
+  *cost = sum;
+  return true;
+}
+
+double BaProblem::evaluate_cost(bool apply_loss) const {
+  double cost = 0.0;
+  if (!evaluate_residuals(apply_loss, &cost, nullptr))
+    return std::numeric_limits<double>::quiet_NaN();
   return cost;
 }
 
@@ -581,10 +616,9 @@ double BaProblem::rms_reprojection_error_px() const {
 
 std::vector<double> BaProblem::reprojection_errors_px() const {
   std::vector<double> errors(observations_.size(), std::numeric_limits<double>::quiet_NaN());
-  ceres::Problem::EvaluateOptions evaluate_options;
-  evaluate_options.apply_loss_function = false;
   std::vector<double> residuals;
-  if (!problem_->Evaluate(evaluate_options, nullptr, &residuals, nullptr, nullptr)) return errors;
+  double cost = 0.0;
+  if (!evaluate_residuals(false, &cost, &residuals)) return errors;
   for (std::size_t r = 0; r < residual_observations_.size(); ++r) {
     errors[static_cast<std::size_t>(residual_observations_[r])] =
         std::hypot(residuals[2 * r], residuals[2 * r + 1]);

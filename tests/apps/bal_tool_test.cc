@@ -11,6 +11,7 @@
 
 #include "apps/app_common.h"
 #include "apps/process.h"
+#include "common/bal_camera.h"
 #include "common/files.h"
 #include "common/json.h"
 #include "se3ba/io/bal_io.h"
@@ -98,6 +99,29 @@ TEST_F(BalToolTest, GenerateIsDeterministicAndSeedDependent) {
   ASSERT_EQ(tool({"generate", "--seed=5", "--output=" + path("c.txt")}).exit_code, kExitOk);
   EXPECT_TRUE(same_scene(read_bal(path("a.txt")), read_bal(path("b.txt"))));
   EXPECT_FALSE(same_scene(read_bal(path("a.txt")), read_bal(path("c.txt"))));
+}
+
+// --max_depth keeps only the projections at most that deep (BAL cameras look down −z), so the
+// tracks get shorter than with the default 3 × scale.
+TEST_F(BalToolTest, GenerateMaxDepthShortensTheTracks) {
+  ASSERT_EQ(tool({"generate", "--num_cameras=12", "--num_points=300", "--max_depth=10.5",
+                  "--output=" + path("near.txt")})
+                .exit_code,
+            kExitOk);
+  ASSERT_EQ(
+      tool({"generate", "--num_cameras=12", "--num_points=300", "--output=" + path("all.txt")})
+          .exit_code,
+      kExitOk);
+  const BalScene near = read_bal(path("near.txt")), all = read_bal(path("all.txt"));
+  EXPECT_EQ(near.num_points(), 300);
+  EXPECT_LT(near.num_observations(), all.num_observations());
+  double deepest = 0;
+  for (const BalObservation& o : near.observations) {
+    const PoseMat T = testing::bal_world_to_camera_matrix(near.cameras[o.camera]);
+    deepest = std::max(deepest, -(T.leftCols<3>() * near.points[o.point] + T.col(3)).z());
+  }
+  EXPECT_LE(deepest, 10.5);
+  EXPECT_GT(deepest, 9.0);
 }
 
 TEST_F(BalToolTest, StatsOfEveryShippedScene) {

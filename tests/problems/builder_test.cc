@@ -6,6 +6,7 @@
 #include <ceres/loss_function.h>
 #include <ceres/ordered_groups.h>
 #include <ceres/rotation.h>
+#include <ceres/solver.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -271,6 +272,43 @@ TEST_P(BaProblemTest, CostAndRmsMatchTheBalReference) {
   EXPECT_NEAR(problem.cost(), 0.5 * sum_sq, 1e-9 * sum_sq);
   EXPECT_NEAR(problem.rms_reprojection_error_px(), std::sqrt(sum_sq / scene.num_observations()),
               1e-9 * std::sqrt(sum_sq));
+}
+
+// cost(), rms_reprojection_error_px() and reprojection_errors_px() call the costs directly; Ceres'
+// Problem::Evaluate is the oracle (with a loss, away from the start, an outlier in the scene).
+TEST_P(BaProblemTest, DirectEvaluationMatchesProblemEvaluate) {
+  BalScene scene = test_scene();
+  scene.observations[1].uv += Vec2(25.0, -10.0);
+  BuildOptions build = options();
+  build.loss = "cauchy";
+  build.loss_scale = 2.0;
+  BaProblem problem(scene, build);
+  ceres::Solver::Options solver;
+  solver.max_num_iterations = 2;
+  problem.set_ordering(&solver);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem.problem(), &summary);
+  for (const bool apply_loss : {true, false}) {
+    ceres::Problem::EvaluateOptions evaluate;
+    evaluate.apply_loss_function = apply_loss;
+    double cost = 0.0;
+    std::vector<double> residuals;
+    ASSERT_TRUE(problem.problem().Evaluate(evaluate, &cost, &residuals, nullptr, nullptr));
+    if (apply_loss) {
+      EXPECT_NEAR(problem.cost(), cost, 1e-12 * cost);
+      EXPECT_NEAR(problem.cost(), summary.final_cost, 1e-9 * cost);
+      continue;
+    }
+    EXPECT_NEAR(problem.rms_reprojection_error_px(),
+                std::sqrt(2.0 * cost / scene.num_observations()), 1e-12 * std::sqrt(cost));
+    const std::vector<double> errors = problem.reprojection_errors_px();
+    ASSERT_EQ(errors.size(), scene.observations.size());
+    for (std::size_t r = 0; r < problem.residual_observations().size(); ++r) {
+      EXPECT_NEAR(errors[problem.residual_observations()[r]],
+                  std::hypot(residuals[2 * r], residuals[2 * r + 1]), 1e-12 * (1.0 + errors[r]))
+          << "residual block " << r;
+    }
+  }
 }
 
 TEST_P(BaProblemTest, ResidualsAreInObservationOrder) {

@@ -186,7 +186,9 @@ class BaProblem {
   // be evaluated).
   std::vector<double> reprojection_errors_px() const;
 
-  // ½·Σ ρ(|r|²) as Ceres reports it (with the loss). NaN if it cannot be evaluated.
+  // ½·Σ ρ(|r|²) as Ceres reports it (with the loss), over the scene's residual blocks (the three
+  // functions here call the costs themselves, not Problem::Evaluate). NaN if it cannot be
+  // evaluated.
   double cost() const;
 
  private:
@@ -203,6 +205,9 @@ class BaProblem {
   const double* storage(int which) const {
     return which == 0 ? cameras_.data() : intrinsics_storage_.data();
   }
+  // ½·Σ ρ(|r|²) (ρ = identity without apply_loss), and the residuals in residual-block order if
+  // `residuals` is given, by calling the costs directly; false if one cannot be evaluated.
+  bool evaluate_residuals(bool apply_loss, double* cost, std::vector<double>* residuals) const;
   double evaluate_cost(bool apply_loss) const;
 
   BuildOptions options_;
@@ -215,8 +220,9 @@ class BaProblem {
   std::vector<double> cameras_;             // poses, each followed by its own intrinsics if any
   std::vector<double> intrinsics_storage_;  // shared intrinsics blocks
   std::vector<double> points_;
-  std::vector<BalObservation> observations_;  // as given (the model's image coordinates)
-  std::vector<int> residual_observations_;    // residual block → observation
+  std::vector<BalObservation> observations_;       // as given (the model's image coordinates)
+  std::vector<int> residual_observations_;         // residual block → observation
+  std::vector<const ceres::CostFunction*> costs_;  // residual block → its cost (owned by problem_)
   std::vector<std::unique_ptr<ceres::Manifold>> manifolds_;  // set on the blocks
   std::unique_ptr<ceres::LossFunction> loss_;
   std::unique_ptr<ChartCache> chart_cache_;  // se3_chart: anchors, the evaluation callback
