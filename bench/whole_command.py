@@ -12,8 +12,9 @@ Commands:
              Schur up to 100 cameras, huge pages for the heap where the kernel offers them);
   no_hp      the same with SE3BA_HUGE_PAGES=0 (what the huge pages are worth);
   baseline   ba_solve --parameterization=angle_axis_autodiff with the options of Ceres'
-             bundle_adjuster example (sparse Schur, Jacobi, LM): Ceres autodiff of the same model,
-             read and written by the same code, so the ratio is model and solver.
+             bundle_adjuster example (sparse Schur, Jacobi, LM) and, as a plain program like the
+             example, 4 KiB pages (SE3BA_HUGE_PAGES=0): Ceres autodiff of the same model, read
+             and written by the same code.
 All three stop on Ceres' default tolerances (function_tolerance 1e-6) or 50 iterations.
 
   python3 bench/whole_command.py --ba_solve build/apps/ba_solve --reps 5 SCENE.txt [...]
@@ -31,7 +32,7 @@ COMMANDS = {
     "se3ba": ([], {}),
     "no_hp": ([], {"SE3BA_HUGE_PAGES": "0"}),
     "baseline": (["--parameterization=angle_axis_autodiff", "--linear_solver=sparse_schur",
-                  "--preconditioner=jacobi"], {}),
+                  "--preconditioner=jacobi"], {"SE3BA_HUGE_PAGES": "0"}),
 }
 
 

@@ -481,10 +481,8 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     }
     costs.push_back(info.make_cost(args));
   }
-  costs_.reserve(costs.size());
   for (size_t r = 0; r < costs.size(); ++r) {
     const BalObservation& o = observations_[residual_observations_[r]];
-    costs_.push_back(costs[r].get());
     if (joint) {
       problem_->AddResidualBlock(costs[r].release(), loss_.get(), pose_block(o.camera),
                                  point_block(o.point));
@@ -573,15 +571,19 @@ bool BaProblem::evaluate_residuals(bool apply_loss, double* cost,
   const bool joint = camera_block_ == CameraBlock::kJoint;
   // What Problem::Evaluate would do first: the chart points brought to the current ξ.
   if (chart_cache_) chart_cache_->PrepareForEvaluation(false, true);
-  if (residuals != nullptr) residuals->assign(2 * costs_.size(), 0.0);
+  // The costs in residual-block order (a temporary: 8 bytes per residual would stay for good).
+  std::vector<ceres::ResidualBlockId> blocks;
+  problem_->GetResidualBlocks(&blocks);
+  if (residuals != nullptr) residuals->assign(2 * blocks.size(), 0.0);
   double sum = 0.0;
-  for (std::size_t r = 0; r < costs_.size(); ++r) {
+  for (std::size_t r = 0; r < blocks.size(); ++r) {
     const BalObservation& o = observations_[static_cast<std::size_t>(residual_observations_[r])];
     const double* split[3] = {pose_block(o.camera), intrinsics_block(o.camera),
                               point_block(o.point)};
     const double* joined[2] = {pose_block(o.camera), point_block(o.point)};
     double e[2];
-    if (!costs_[r]->Evaluate(joint ? joined : split, e, nullptr) || !std::isfinite(e[0]) ||
+    const ceres::CostFunction* cost_function = problem_->GetCostFunctionForResidualBlock(blocks[r]);
+    if (!cost_function->Evaluate(joint ? joined : split, e, nullptr) || !std::isfinite(e[0]) ||
         !std::isfinite(e[1])) {
       return false;
     }

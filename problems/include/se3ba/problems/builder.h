@@ -220,9 +220,8 @@ class BaProblem {
   std::vector<double> cameras_;             // poses, each followed by its own intrinsics if any
   std::vector<double> intrinsics_storage_;  // shared intrinsics blocks
   std::vector<double> points_;
-  std::vector<BalObservation> observations_;       // as given (the model's image coordinates)
-  std::vector<int> residual_observations_;         // residual block → observation
-  std::vector<const ceres::CostFunction*> costs_;  // residual block → its cost (owned by problem_)
+  std::vector<BalObservation> observations_;  // as given (the model's image coordinates)
+  std::vector<int> residual_observations_;    // residual block → observation
   std::vector<std::unique_ptr<ceres::Manifold>> manifolds_;  // set on the blocks
   std::unique_ptr<ceres::LossFunction> loss_;
   std::unique_ptr<ChartCache> chart_cache_;  // se3_chart: anchors, the evaluation callback
