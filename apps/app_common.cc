@@ -152,14 +152,16 @@ void use_huge_pages_for_the_heap(char** argv) {
   if (const char* preload = std::getenv("LD_PRELOAD"); preload != nullptr && *preload != '\0') {
     return;
   }
-  const std::string value = tunables != nullptr && *tunables != '\0'
-                                ? std::string(tunables) + ":" + kHugetlbTunable
-                                : std::string(kHugetlbTunable);
+  // A copy: setenv may free the string getenv pointed to.
+  const bool had_tunables = tunables != nullptr;
+  const std::string before = had_tunables ? tunables : "";
+  const std::string value =
+      before.empty() ? std::string(kHugetlbTunable) : before + ":" + kHugetlbTunable;
   if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
   ::execv("/proc/self/exe", argv);
   // The exec failed (no /proc): run on as we are, without the tunable in the environment.
-  if (tunables != nullptr) {
-    ::setenv("GLIBC_TUNABLES", tunables, 1);
+  if (had_tunables) {
+    ::setenv("GLIBC_TUNABLES", before.c_str(), 1);
   } else {
     ::unsetenv("GLIBC_TUNABLES");
   }
