@@ -143,7 +143,7 @@ bool malloc_uses_huge_pages() {
 void use_huge_pages_for_the_heap(char** argv) {
   const char* opt_out = std::getenv("SE3BA_HUGE_PAGES");
   if (opt_out != nullptr && std::strcmp(opt_out, "0") == 0) return;
-  if (malloc_uses_huge_pages()) return;  // set already (by the user, or by this exec)
+  // Set already, to any value (by the user, or by this exec).
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.hugetlb") != nullptr) return;
   // "always": the kernel backs the heap with huge pages anyway; "never": nothing to gain.

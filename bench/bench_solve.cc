@@ -17,7 +17,6 @@
 #include <sys/resource.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -244,16 +243,13 @@ Candidate parse_candidate(const std::string& text) {
 
 ceres::Solver::Options candidate_solver_options(const Candidate& c,
                                                 ceres::Solver::Options options) {
-  const auto upper = [](std::string v) {
-    for (char& ch : v) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-    return v;
-  };
+  // Ceres' StringTo* functions take any case.
   if (!c.linear_solver.empty() &&
-      !ceres::StringToLinearSolverType(upper(c.linear_solver), &options.linear_solver_type)) {
+      !ceres::StringToLinearSolverType(c.linear_solver, &options.linear_solver_type)) {
     throw std::invalid_argument("unknown linear solver " + c.linear_solver);
   }
   if (!c.preconditioner.empty() &&
-      !ceres::StringToPreconditionerType(upper(c.preconditioner), &options.preconditioner_type)) {
+      !ceres::StringToPreconditionerType(c.preconditioner, &options.preconditioner_type)) {
     throw std::invalid_argument("unknown preconditioner " + c.preconditioner);
   }
   return options;
@@ -333,6 +329,8 @@ int run() {
   std::printf("best known cost: %.7e\n", best_cost);
 
   std::vector<std::string> candidates = split(FLAGS_bench_parameterizations);
+  std::map<std::string, Candidate> parsed;  // once, before any solve: a typo fails at once
+  for (const std::string& c : candidates) parsed.emplace(c, parse_candidate(c));
   const std::string kBaseline = "angle_axis_autodiff (Ceres example options)";
   for (const std::string& threads_str : split(FLAGS_bench_threads)) {
     const int threads = std::stoi(threads_str);
@@ -348,7 +346,7 @@ int run() {
         if (FLAGS_bench_function_tolerance >= 0) {
           o.function_tolerance = FLAGS_bench_function_tolerance;
         }
-        const Candidate candidate = parse_candidate(c);
+        const Candidate& candidate = parsed.at(c);
         runs[c].push_back(
             run_once(scene, candidate.build, candidate_solver_options(candidate, o), best_cost));
       }

@@ -114,12 +114,12 @@ std::string to_string(ChartPivot pivot) {
 }
 
 ChartPivot parse_chart_pivot(const std::string& name) {
-  for (ChartPivot pivot :
-       {ChartPivot::kCameraCentre, ChartPivot::kWorldOrigin, ChartPivot::kPointCentroid}) {
+  std::string valid;
+  for (ChartPivot pivot : kAllChartPivots) {
     if (name == to_string(pivot)) return pivot;
+    valid += (valid.empty() ? "" : ", ") + to_string(pivot);
   }
-  throw InvalidValueError("unknown chart pivot '" + name +
-                          "'; expected one of: camera_centre, world_origin, point_centroid");
+  throw InvalidValueError("unknown chart pivot '" + name + "'; expected one of: " + valid);
 }
 
 std::unique_ptr<ceres::Manifold> make_pose_manifold(Parameterization parameterization,

@@ -445,8 +445,7 @@ TEST(ChartProblem, SolvesToTheSe3SolutionWithEveryPivot) {
   const BalScene scene = perturbed_scene();
   for (Convention c : kAllConventions) {
     std::vector<double> costs;
-    for (const ChartPivot pivot :
-         {ChartPivot::kCameraCentre, ChartPivot::kWorldOrigin, ChartPivot::kPointCentroid}) {
+    for (const ChartPivot pivot : kAllChartPivots) {
       for (Parameterization p : {Parameterization::kSE3, Parameterization::kSE3Chart}) {
         if (p == Parameterization::kSE3 && pivot != ChartPivot::kCameraCentre) continue;
         BuildOptions build;
@@ -494,10 +493,9 @@ TEST(ChartProblem, SolvesToTheSe3SolutionWithEveryPivot) {
 }
 
 TEST(ChartPivot, NamesRoundTripAndUnknownNamesAreRefused) {
-  for (const ChartPivot pivot :
-       {ChartPivot::kCameraCentre, ChartPivot::kWorldOrigin, ChartPivot::kPointCentroid}) {
+  for (const ChartPivot pivot : kAllChartPivots)
     EXPECT_EQ(parse_chart_pivot(to_string(pivot)), pivot);
-  }
+  EXPECT_EQ(std::size(kAllChartPivots), 3u);
   EXPECT_EQ(to_string(ChartPivot::kWorldOrigin), "world_origin");
   EXPECT_THROW(parse_chart_pivot("centroid"), InvalidValueError);
 }

@@ -29,6 +29,8 @@ enum class ChartPivot {
   kWorldOrigin,    // the world origin: the update of se3_decoupled and of Ceres' angle-axis camera
   kPointCentroid,  // the centroid of the starting points the camera observes (its centre if none)
 };
+inline constexpr ChartPivot kAllChartPivots[] = {
+    ChartPivot::kCameraCentre, ChartPivot::kWorldOrigin, ChartPivot::kPointCentroid};
 std::string to_string(ChartPivot pivot);
 ChartPivot parse_chart_pivot(const std::string& name);  // throws InvalidValueError
 
