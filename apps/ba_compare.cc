@@ -115,8 +115,9 @@ int run() {
   const int num_images = colmap ? colmap_scene.num_images() : scene.num_cameras();
   const int num_points = colmap ? colmap_scene.num_points() : scene.num_points();
   const int num_observations = colmap ? colmap_scene.num_observations() : scene.num_observations();
-  // --linear_solver=auto needs the shape.
-  solver = solver_options_from_flags(num_images);
+  // --linear_solver=auto and --sparse_linear_algebra_library=auto need the shape.
+  solver = solver_options_from_flags(num_images,
+                                     colmap ? &colmap_scene.observations : &scene.observations);
   if (colmap) apply_colmap_solver_defaults(&solver);
   solver.minimizer_progress_to_stdout = FLAGS_progress;
   std::error_code ec;

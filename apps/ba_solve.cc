@@ -162,7 +162,8 @@ int run() {
   BalScene scene = read_bal(FLAGS_input, FLAGS_progress ? make_read_progress(FLAGS_input)
                                                         : std::function<void(double)>{});
   validate_scene(scene, FLAGS_input);
-  solver = solver_options_from_flags(scene.num_cameras());  // --linear_solver=auto needs the shape
+  // --linear_solver=auto and --sparse_linear_algebra_library=auto need the shape.
+  solver = solver_options_from_flags(scene.num_cameras(), &scene.observations);
   if (const int behind = compute_stats(scene).num_behind_camera; behind > 0) {
     std::cerr << "ba_solve: warning: " << FLAGS_input << ": " << behind << " of "
               << scene.num_observations()
@@ -276,7 +277,8 @@ int run_colmap() {
   std::cout << "ba_solve: " << FLAGS_input << ": read the COLMAP "
             << describe_colmap_format(input.format) << " model\n";
   BaScene scene = colmap_input_scene(input);
-  solver = solver_options_from_flags(scene.num_images());  // --linear_solver=auto needs the shape
+  // --linear_solver=auto and --sparse_linear_algebra_library=auto need the shape.
+  solver = solver_options_from_flags(scene.num_images(), &scene.observations);
   apply_colmap_solver_defaults(&solver);
   if (const int behind = count_behind_camera(scene); behind > 0) {
     std::cerr << "ba_solve: warning: " << FLAGS_input << ": " << behind << " of "

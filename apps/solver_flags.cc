@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "apps/app_common.h"
+#include "se3ba/problems/reduced_camera_system.h"
 
 // ---- Defaults: the one place they are set (a benchmark issue may retune them). ----
 // "auto": dense_schur up to kDenseSchurMaxCameras cameras, sparse_schur above (bench/RESULTS.md).
@@ -18,8 +19,11 @@ DEFINE_string(preconditioner, "jacobi",
               "(used by iterative linear solvers)");
 DEFINE_string(trust_region_strategy, "levenberg_marquardt", "levenberg_marquardt or dogleg");
 DEFINE_string(dogleg, "traditional_dogleg", "traditional_dogleg or subspace_dogleg");
-DEFINE_string(sparse_linear_algebra_library, "suite_sparse",
-              "suite_sparse, eigen_sparse, accelerate_sparse or cx_sparse (as built into Ceres)");
+// "auto": choose_sparse_library_for_schur for sparse_schur, else suite_sparse (bench/RESULTS.md).
+DEFINE_string(sparse_linear_algebra_library, "auto",
+              "auto (sparse_schur: eigen_sparse when the reduced camera system's Cholesky factor "
+              "is sparse, else suite_sparse; other solvers: suite_sparse), suite_sparse, "
+              "eigen_sparse, accelerate_sparse or cx_sparse (as built into Ceres)");
 DEFINE_string(dense_linear_algebra_library, "eigen",
               "eigen or lapack (as built into Ceres): the dense factorization of dense_schur, "
               "dense_qr and dense_normal_cholesky");
@@ -79,7 +83,8 @@ void require(bool ok, const std::string& flag, const std::string& what) {
 
 }  // namespace
 
-ceres::Solver::Options solver_options_from_flags(int num_cameras) {
+ceres::Solver::Options solver_options_from_flags(int num_cameras,
+                                                 const std::vector<BalObservation>* observations) {
   ceres::Solver::Options options;
   if (FLAGS_linear_solver == "auto") {
     options.linear_solver_type = num_cameras >= 0 && num_cameras <= kDenseSchurMaxCameras
@@ -99,11 +104,19 @@ ceres::Solver::Options solver_options_from_flags(int num_cameras) {
       "levenberg_marquardt, dogleg");
   options.dogleg_type = parse_ceres_enum<ceres::DoglegType>(
       "dogleg", FLAGS_dogleg, ceres::StringToDoglegType, "traditional_dogleg, subspace_dogleg");
-  options.sparse_linear_algebra_library_type =
-      parse_ceres_enum<ceres::SparseLinearAlgebraLibraryType>(
-          "sparse_linear_algebra_library", FLAGS_sparse_linear_algebra_library,
-          ceres::StringToSparseLinearAlgebraLibraryType,
-          "suite_sparse, eigen_sparse, accelerate_sparse, cx_sparse, no_sparse");
+  if (FLAGS_sparse_linear_algebra_library == "auto") {
+    options.sparse_linear_algebra_library_type =
+        options.linear_solver_type == ceres::SPARSE_SCHUR && num_cameras >= 0 && observations
+            ? choose_sparse_library_for_schur(
+                  reduced_camera_system_shape(num_cameras, *observations))
+            : ceres::SUITE_SPARSE;
+  } else {
+    options.sparse_linear_algebra_library_type =
+        parse_ceres_enum<ceres::SparseLinearAlgebraLibraryType>(
+            "sparse_linear_algebra_library", FLAGS_sparse_linear_algebra_library,
+            ceres::StringToSparseLinearAlgebraLibraryType,
+            "auto, suite_sparse, eigen_sparse, accelerate_sparse, cx_sparse, no_sparse");
+  }
   options.dense_linear_algebra_library_type =
       parse_ceres_enum<ceres::DenseLinearAlgebraLibraryType>(
           "dense_linear_algebra_library", FLAGS_dense_linear_algebra_library,

@@ -7,6 +7,7 @@
 #include <ceres/solver.h>
 
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "se3ba/problems/builder.h"
 
@@ -18,9 +19,13 @@ namespace se3ba {
 // --inner_iterations. Throws UsageError naming the flag and the valid values on a bad value.
 // --linear_solver=auto (the default) picks by problem shape: DENSE_SCHUR for at most
 // kDenseSchurMaxCameras cameras (the reduced camera system is small and, in BA, nearly dense),
-// SPARSE_SCHUR above or when num_cameras < 0 (unknown). Figures: bench/RESULTS.md.
+// SPARSE_SCHUR above or when num_cameras < 0 (unknown).
+// --sparse_linear_algebra_library=auto (the default) is choose_sparse_library_for_schur of the
+// reduced camera system of `observations` for SPARSE_SCHUR, SUITE_SPARSE otherwise or without
+// observations. Figures: bench/RESULTS.md.
 constexpr int kDenseSchurMaxCameras = 100;
-ceres::Solver::Options solver_options_from_flags(int num_cameras = -1);
+ceres::Solver::Options solver_options_from_flags(
+    int num_cameras = -1, const std::vector<BalObservation>* observations = nullptr);
 
 // BuildOptions from --convention, --update, --loss, --loss_scale, --fix_intrinsics,
 // --camera_model, with the given parameterization. Throws UsageError naming the flag.

@@ -17,6 +17,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -32,6 +33,7 @@
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/costs.h"
 #include "se3ba/problems/generator.h"
+#include "se3ba/problems/reduced_camera_system.h"
 
 DEFINE_string(bench_input, "", "BAL scene; empty: generate one with --bench_generate_*");
 DEFINE_int32(bench_reps, 5, "Runs per candidate (interleaved)");
@@ -210,11 +212,13 @@ ceres::Solver::Options quiet(ceres::Solver::Options options) {
   return options;
 }
 
-// A candidate: PARAMETERIZATION[@PIVOT][/linear_solver=NAME][/preconditioner=NAME], ba_solve's
-// defaults with the chart pivot, Ceres' linear solver or its preconditioner replaced.
+// A candidate: PARAMETERIZATION[@PIVOT][/linear_solver=NAME][/preconditioner=NAME]
+// [/sparse_linear_algebra_library=NAME], ba_solve's defaults with the chart pivot, Ceres' linear
+// solver, its preconditioner or its sparse library replaced.
 struct Candidate {
   BuildOptions build;
-  std::string linear_solver, preconditioner;  // Ceres' names, any case; empty: ba_solve's
+  // Ceres' names, any case; empty: ba_solve's
+  std::string linear_solver, preconditioner, sparse_library;
 };
 
 Candidate parse_candidate(const std::string& text) {
@@ -234,6 +238,8 @@ Candidate parse_candidate(const std::string& text) {
       c.linear_solver = value;
     } else if (key == "preconditioner") {
       c.preconditioner = value;
+    } else if (key == "sparse_linear_algebra_library") {
+      c.sparse_library = value;
     } else {
       throw std::invalid_argument("candidate " + text + ": unknown setting '" + key + "'");
     }
@@ -251,6 +257,11 @@ ceres::Solver::Options candidate_solver_options(const Candidate& c,
   if (!c.preconditioner.empty() &&
       !ceres::StringToPreconditionerType(c.preconditioner, &options.preconditioner_type)) {
     throw std::invalid_argument("unknown preconditioner " + c.preconditioner);
+  }
+  if (!c.sparse_library.empty() &&
+      !ceres::StringToSparseLinearAlgebraLibraryType(c.sparse_library,
+                                                     &options.sparse_linear_algebra_library_type)) {
+    throw std::invalid_argument("unknown sparse linear algebra library " + c.sparse_library);
   }
   return options;
 }
@@ -303,10 +314,23 @@ int run() {
   }
   std::printf("scene: %s (%d cameras, %d points, %d observations)\n", scene_name.c_str(),
               scene.num_cameras(), scene.num_points(), scene.num_observations());
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ReducedCameraSystemShape rcs =
+        reduced_camera_system_shape(scene.num_cameras(), scene.observations);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::printf(
+        "reduced camera system: S %lld blocks, L %lld blocks, %.4g block flops (%.3g per point; "
+        "sparse_schur library %s), %.1f ms\n",
+        static_cast<long long>(rcs.s_blocks), static_cast<long long>(rcs.l_blocks),
+        rcs.l_block_flops, rcs.l_block_flops / std::max(1, rcs.num_points),
+        ceres::SparseLinearAlgebraLibraryTypeToString(choose_sparse_library_for_schur(rcs)), ms);
+  }
 
   double best_cost = FLAGS_bench_best_cost;
   if (best_cost == 0) {
-    ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras());
+    ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras(), &scene.observations);
     o.max_num_iterations = 500;
     o.function_tolerance = 1e-12;
     o.parameter_tolerance = 1e-14;
@@ -340,7 +364,8 @@ int run() {
         runs[kBaseline].push_back(run_baseline(scene, baseline_options(threads), best_cost));
       }
       for (const std::string& c : candidates) {
-        ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras());
+        ceres::Solver::Options o =
+            solver_options_from_flags(scene.num_cameras(), &scene.observations);
         o.num_threads = threads;
         if (FLAGS_bench_iterations > 0) o.max_num_iterations = FLAGS_bench_iterations;
         if (FLAGS_bench_function_tolerance >= 0) {

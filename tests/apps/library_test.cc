@@ -26,6 +26,7 @@
 
 DECLARE_string(linear_solver);
 DECLARE_string(preconditioner);
+DECLARE_string(sparse_linear_algebra_library);
 DECLARE_int32(num_iterations);
 DECLARE_int32(num_threads);
 DECLARE_string(convention);
@@ -53,6 +54,55 @@ TEST(SolverFlagsTest, DefaultLinearSolverIsChosenByTheNumberOfCameras) {
   EXPECT_EQ(solver_options_from_flags().linear_solver_type, ceres::SPARSE_SCHUR);  // unknown
   FLAGS_linear_solver = "sparse_schur";  // an explicit choice wins
   EXPECT_EQ(solver_options_from_flags(49).linear_solver_type, ceres::SPARSE_SCHUR);
+}
+
+// A sequence (cameras i and i + 1 see ten points) factors without fill; ten points seen by all
+// make the reduced camera system dense.
+std::vector<BalObservation> sequence_or_clique(int num_cameras, bool clique) {
+  std::vector<BalObservation> observations;
+  for (int i = 0; i < num_cameras; ++i) {
+    for (int j = 0; j < 10; ++j) {
+      for (int k = 0; k < 2; ++k) {
+        BalObservation o;
+        o.camera = clique ? i : std::min(i + k, num_cameras - 1);
+        o.point = clique ? j : 10 * i + j;
+        observations.push_back(o);
+      }
+    }
+  }
+  return observations;
+}
+
+TEST(SolverFlagsTest, DefaultSparseLibraryIsChosenByTheReducedCameraSystem) {
+  gflags::FlagSaver saver;
+  EXPECT_EQ(FLAGS_sparse_linear_algebra_library, "auto");
+  const int n = kDenseSchurMaxCameras + 50;  // sparse_schur by --linear_solver=auto
+  const std::vector<BalObservation> sequence = sequence_or_clique(n, false);
+  const std::vector<BalObservation> clique = sequence_or_clique(n, true);
+  EXPECT_EQ(solver_options_from_flags(n, &sequence).sparse_linear_algebra_library_type,
+            ceres::EIGEN_SPARSE);
+  EXPECT_EQ(solver_options_from_flags(n, &clique).sparse_linear_algebra_library_type,
+            ceres::SUITE_SPARSE);
+  EXPECT_EQ(solver_options_from_flags(n).sparse_linear_algebra_library_type,
+            ceres::SUITE_SPARSE);  // no observations
+  EXPECT_EQ(
+      solver_options_json(solver_options_from_flags(n, &sequence))["sparse_linear_algebra_library"],
+      "EIGEN_SPARSE");
+  FLAGS_linear_solver = "iterative_schur";  // only sparse_schur is chosen for
+  EXPECT_EQ(solver_options_from_flags(n, &sequence).sparse_linear_algebra_library_type,
+            ceres::SUITE_SPARSE);
+  FLAGS_linear_solver = "sparse_schur";
+  FLAGS_sparse_linear_algebra_library = "suite_sparse";  // an explicit choice wins
+  EXPECT_EQ(solver_options_from_flags(n, &sequence).sparse_linear_algebra_library_type,
+            ceres::SUITE_SPARSE);
+  FLAGS_sparse_linear_algebra_library = "blas";
+  try {
+    solver_options_from_flags(n, &sequence);
+    FAIL() << "no UsageError";
+  } catch (const UsageError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--sparse_linear_algebra_library"));
+    EXPECT_THAT(e.what(), HasSubstr("auto, suite_sparse"));
+  }
 }
 
 TEST(SolverFlagsTest, DefaultsWithoutAShapeAreSparseSchurJacobiLevenbergMarquardt) {
