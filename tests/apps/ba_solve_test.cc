@@ -7,11 +7,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "apps/app_common.h"
 #include "apps/process.h"
+#include "apps/solver_flags.h"
 #include "common/files.h"
 #include "common/json.h"
 #include "common/scenes.h"
@@ -239,6 +241,32 @@ TEST_F(BaSolveTest, DenseLibraryAndJacobiScalingReachCeres) {
     EXPECT_EQ(options["jacobi_scaling"], !lapack);
     EXPECT_EQ(options["linear_solver"], "DENSE_SCHUR");  // auto, for a few cameras
   }
+}
+
+// Above 100 cameras auto is sparse_schur; a trajectory's reduced camera system is banded, so its
+// library is eigen_sparse, and SuiteSparse reaches the same cost.
+TEST_F(BaSolveTest, SparseLibraryIsChosenFromTheReducedCameraSystem) {
+  GeneratorOptions g;
+  g.layout = "trajectory";
+  g.num_cameras = kDenseSchurMaxCameras + 20;
+  g.num_points = 12000;  // 100 per camera
+  g.max_depth = 6;
+  const std::string scene = path("trajectory.txt");
+  write_bal(scene, testing::perturbed(generate_scene(g), 0.5, 0.02, 0.02));
+  std::map<std::string, double> final_cost;
+  for (const std::string library : {"auto", "suite_sparse"}) {
+    const ProcessResult r =
+        solve({"--input=" + scene, "--report=" + path("report.json"), "--num_iterations=5",
+               "--sparse_linear_algebra_library=" + library});
+    ASSERT_EQ(r.exit_code, kExitOk) << r.output;
+    const nlohmann::json report = read_json(path("report.json"));
+    EXPECT_EQ(report["solver_options"]["linear_solver"], "SPARSE_SCHUR");
+    EXPECT_EQ(report["solver_options"]["sparse_linear_algebra_library"],
+              library == "auto" ? "EIGEN_SPARSE" : "SUITE_SPARSE");
+    final_cost[library] = report["final_cost"].get<double>();
+    EXPECT_LT(final_cost[library], report["initial_cost"].get<double>());
+  }
+  EXPECT_NEAR(final_cost["auto"], final_cost["suite_sparse"], 1e-8 * final_cost["suite_sparse"]);
 }
 
 TEST_F(BaSolveTest, InitialTrustRegionRadiusReachesCeres) {
