@@ -354,8 +354,9 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   points_.resize(static_cast<size_t>(num_points_) * 3);
   for (int j = 0; j < num_points_; ++j) Eigen::Map<Vec3>{point_block(j)} = scene.points[j];
 
-  // The problem: one residual block per observation; manifolds and loss owned here.
+  // The problem: one residual block per observation; costs, manifolds and loss owned here.
   ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.evaluation_callback = chart_cache_.get();  // se3_chart only
@@ -466,8 +467,8 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   std::iota(residual_observations_.begin(), residual_observations_.end(), 0);
   std::stable_sort(residual_observations_.begin(), residual_observations_.end(),
                    [&](int a, int b) { return observations_[a].point < observations_[b].point; });
-  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
-  costs.reserve(observations_.size());
+  // Every cost first, then every residual block, so the costs lie together in memory.
+  costs_.reserve(observations_.size());
   for (const int r : residual_observations_) {
     const BalObservation& o = observations_[r];
     CostArgs args;
@@ -479,15 +480,15 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
       args.anchor = &chart_cache_->anchor(o.camera);
       args.cached = &chart_cache_->point(o.camera);
     }
-    costs.push_back(info.make_cost(args));
+    costs_.push_back(info.make_cost(args));
   }
-  for (size_t r = 0; r < costs.size(); ++r) {
+  for (size_t r = 0; r < costs_.size(); ++r) {
     const BalObservation& o = observations_[residual_observations_[r]];
     if (joint) {
-      problem_->AddResidualBlock(costs[r].release(), loss_.get(), pose_block(o.camera),
+      problem_->AddResidualBlock(costs_[r].get(), loss_.get(), pose_block(o.camera),
                                  point_block(o.point));
     } else {
-      problem_->AddResidualBlock(costs[r].release(), loss_.get(), pose_block(o.camera),
+      problem_->AddResidualBlock(costs_[r].get(), loss_.get(), pose_block(o.camera),
                                  intrinsics_block(o.camera), point_block(o.point));
     }
   }
@@ -571,19 +572,15 @@ bool BaProblem::evaluate_residuals(bool apply_loss, double* cost,
   const bool joint = camera_block_ == CameraBlock::kJoint;
   // What Problem::Evaluate would do first: the chart points brought to the current ξ.
   if (chart_cache_) chart_cache_->PrepareForEvaluation(false, true);
-  // The costs in residual-block order (a temporary: 8 bytes per residual would stay for good).
-  std::vector<ceres::ResidualBlockId> blocks;
-  problem_->GetResidualBlocks(&blocks);
-  if (residuals != nullptr) residuals->assign(2 * blocks.size(), 0.0);
+  if (residuals != nullptr) residuals->assign(2 * costs_.size(), 0.0);
   double sum = 0.0;
-  for (std::size_t r = 0; r < blocks.size(); ++r) {
+  for (std::size_t r = 0; r < costs_.size(); ++r) {
     const BalObservation& o = observations_[static_cast<std::size_t>(residual_observations_[r])];
     const double* split[3] = {pose_block(o.camera), intrinsics_block(o.camera),
                               point_block(o.point)};
     const double* joined[2] = {pose_block(o.camera), point_block(o.point)};
     double e[2];
-    const ceres::CostFunction* cost_function = problem_->GetCostFunctionForResidualBlock(blocks[r]);
-    if (!cost_function->Evaluate(joint ? joined : split, e, nullptr) || !std::isfinite(e[0]) ||
+    if (!costs_[r]->Evaluate(joint ? joined : split, e, nullptr) || !std::isfinite(e[0]) ||
         !std::isfinite(e[1])) {
       return false;
     }

@@ -227,6 +227,9 @@ class BaProblem {
   std::vector<std::unique_ptr<ceres::Manifold>> manifolds_;  // set on the blocks
   std::unique_ptr<ceres::LossFunction> loss_;
   std::unique_ptr<ChartCache> chart_cache_;  // se3_chart: anchors, the evaluation callback
+  // The residual blocks' costs in residual order, owned here: Ceres would keep a hash map entry
+  // (~40 bytes) per cost it owns.
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
   std::unique_ptr<ceres::Problem> problem_;  // last: destroyed before what it points to
 };
 
