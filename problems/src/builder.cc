@@ -351,6 +351,16 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
         num_images > 1 ? static_cast<int>(images_[1].offset - images_[0].offset) : pose_size;
     chart_cache_ = std::make_unique<ChartCache>(std::move(anchors), cameras_.data(), stride);
   }
+  // Slots: a counting sort of the points by the first camera that sees them (unseen ones last).
+  std::vector<int> first_camera(num_points_, num_images);
+  for (const BalObservation& o : observations_) {
+    first_camera[o.point] = std::min(first_camera[o.point], o.camera);
+  }
+  std::vector<int> slot_start(static_cast<size_t>(num_images) + 2, 0);
+  for (int j = 0; j < num_points_; ++j) ++slot_start[first_camera[j] + 1];
+  for (int i = 0; i <= num_images; ++i) slot_start[i + 1] += slot_start[i];
+  point_slots_.resize(num_points_);
+  for (int j = 0; j < num_points_; ++j) point_slots_[j] = slot_start[first_camera[j]]++;
   points_.resize(static_cast<size_t>(num_points_) * 3);
   for (int j = 0; j < num_points_; ++j) Eigen::Map<Vec3>{point_block(j)} = scene.points[j];
 
@@ -414,14 +424,16 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
 
   // Memory layout (RESULTS.md §2.5): Ceres visits its ParameterBlocks and ResidualBlocks in the
   // Schur order (points, then cameras; residuals grouped by point) and each visit is a chain of
-  // dependent loads. So the parameter blocks are added first, in that order, the residual blocks
-  // grouped by point (stable: BAL files and generate_scene already are), and every cost is built
+  // dependent loads. So the parameter blocks are added first, in that order (points in slot
+  // order), the residual blocks grouped by point (stable), and every cost is built
   // before the first residual block: then Ceres' blocks, and our costs, each lie contiguously in
   // the order they are visited.
   std::vector<char> point_observed(num_points_, 0), camera_observed(num_images, 0);
   for (const BalObservation& o : observations_)
     point_observed[o.point] = camera_observed[o.camera] = 1;
-  for (int j = 0; j < num_points_; ++j) {
+  std::vector<int> slot_points(num_points_);
+  for (int j = 0; j < num_points_; ++j) slot_points[point_slots_[j]] = j;
+  for (const int j : slot_points) {
     if (point_observed[j]) problem_->AddParameterBlock(point_block(j), 3);
   }
   std::vector<char> intrinsics_added(num_intrinsics, 0);
@@ -465,8 +477,9 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   }
   residual_observations_.resize(observations_.size());
   std::iota(residual_observations_.begin(), residual_observations_.end(), 0);
-  std::stable_sort(residual_observations_.begin(), residual_observations_.end(),
-                   [&](int a, int b) { return observations_[a].point < observations_[b].point; });
+  std::stable_sort(residual_observations_.begin(), residual_observations_.end(), [&](int a, int b) {
+    return point_slots_[observations_[a].point] < point_slots_[observations_[b].point];
+  });
   // Every cost first, then every residual block, so the costs lie together in memory.
   costs_.reserve(observations_.size());
   for (const int r : residual_observations_) {

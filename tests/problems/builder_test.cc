@@ -633,6 +633,57 @@ TEST(BaProblemOptions, ParameterBlocksAreAddedPointsFirstThenCameras) {
   }
 }
 
+// Points are stored (and added, and visited) sorted by the first camera that sees them, stably,
+// whatever the scene's order; point_block, residual_observations and to_scene keep the scene's
+// indices.
+TEST(BaProblemOptions, PointsAreStoredByTheFirstCameraThatSeesThem) {
+  GeneratorOptions g;  // a short sequence: each point is seen by a few neighbouring cameras
+  g.layout = "trajectory";
+  g.num_cameras = 8;
+  g.num_points = 60;
+  g.max_depth = 4;
+  g.seed = kSeed;
+  BalScene scene = testing::perturbed(generate_scene(g), 0.5, 0.05, 0.05, kSeed);
+  const int n = scene.num_points();
+  std::vector<int> first_camera(n, scene.num_cameras());
+  for (const BalObservation& o : scene.observations) {
+    first_camera[o.point] = std::min(first_camera[o.point], o.camera);
+  }
+  ASSERT_FALSE(std::is_sorted(first_camera.begin(), first_camera.end())) << "a scene to reorder";
+  const std::vector<Vec2> expected = reference_residuals(scene);
+  for (const Parameterization param : {Parameterization::kSE3, Parameterization::kSE3Chart}) {
+    BuildOptions options;
+    options.parameterization = param;
+    BaProblem problem(scene, options);
+    std::vector<int> by_address(n);
+    std::iota(by_address.begin(), by_address.end(), 0);
+    std::sort(by_address.begin(), by_address.end(),
+              [&](int a, int b) { return problem.point_block(a) < problem.point_block(b); });
+    for (int k = 1; k < n; ++k) {
+      const int a = by_address[k - 1], b = by_address[k];
+      ASSERT_TRUE(first_camera[a] < first_camera[b] ||
+                  (first_camera[a] == first_camera[b] && a < b))
+          << to_string(param) << ": slots " << k - 1 << ", " << k;
+      EXPECT_EQ(problem.point_block(b) - problem.point_block(a), 3) << "contiguous";
+    }
+    const std::vector<int>& order = problem.residual_observations();
+    const std::vector<double> residuals = problem_residuals(&problem);
+    ASSERT_EQ(residuals.size(), 2 * order.size());
+    for (size_t r = 0; r < order.size(); ++r) {
+      EXPECT_NEAR(residuals[2 * r], expected[order[r]].x(), 1e-9) << to_string(param) << " " << r;
+      EXPECT_NEAR(residuals[2 * r + 1], expected[order[r]].y(), 1e-9)
+          << to_string(param) << " " << r;
+      if (r > 0) {
+        const BalObservation& a = scene.observations[order[r - 1]];
+        const BalObservation& b = scene.observations[order[r]];
+        EXPECT_LE(problem.point_block(a.point), problem.point_block(b.point)) << "grouped, " << r;
+      }
+    }
+    const BalScene back = problem.to_scene();
+    for (int j = 0; j < n; ++j) EXPECT_EQ(back.points[j], scene.points[j]) << j;
+  }
+}
+
 // Residual blocks are grouped by point whatever the scene's order; residual_observations() says
 // which observation each one is (the identity for a scene already grouped by point).
 TEST(BaProblemOptions, ResidualBlocksAreGroupedByPointAndMappedToObservations) {

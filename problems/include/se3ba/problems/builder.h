@@ -125,7 +125,8 @@ class BaProblem {
   int num_points() const { return num_points_; }
   int num_observations() const { return static_cast<int>(observations_.size()); }
   // Residual block r of problem() (Problem::Evaluate's residuals 2r, 2r + 1) is observation
-  // residual_observations()[r] of the scene; the identity when the scene is grouped by point.
+  // residual_observations()[r] of the scene; the identity when the scene is grouped by point and
+  // its points are in slot order (sorted by the first camera that sees them).
   const std::vector<int>& residual_observations() const { return residual_observations_; }
 
   // Where every image has its own intrinsics of one model, a camera's storage is
@@ -154,8 +155,8 @@ class BaProblem {
   int intrinsics_size() const { return intrinsics_.empty() ? 0 : intrinsics_size_of(0); }
   int intrinsics_size_of(int k) const { return se3ba::intrinsics_size(intrinsics_[k].model); }
   int camera_size() const { return pose_ambient_size() + intrinsics_size(); }
-  double* point_block(int point) { return &points_[3 * point]; }
-  const double* point_block(int point) const { return &points_[3 * point]; }
+  double* point_block(int point) { return &points_[3 * point_slots_[point]]; }
+  const double* point_block(int point) const { return &points_[3 * point_slots_[point]]; }
 
   // Schur ordering: points in group 0 (eliminated first), camera blocks in group 1.
   void set_ordering(ceres::Solver::Options* options) const;
@@ -221,7 +222,11 @@ class BaProblem {
   std::vector<Intrinsics> intrinsics_;
   std::vector<double> cameras_;             // poses, each followed by its own intrinsics if any
   std::vector<double> intrinsics_storage_;  // shared intrinsics blocks
-  std::vector<double> points_;
+  std::vector<double> points_;              // in slot order
+  // Point j's slot in points_: points sorted by the first camera that sees them (stable), so
+  // consecutive points share cameras and the Schur eliminator's writes into the reduced camera
+  // system stay in cache.
+  std::vector<int> point_slots_;
   std::vector<BalObservation> observations_;  // as given (the model's image coordinates)
   std::vector<int> residual_observations_;    // residual block → observation
   std::vector<std::unique_ptr<ceres::Manifold>> manifolds_;  // set on the blocks
