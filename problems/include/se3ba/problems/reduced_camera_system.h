@@ -1,7 +1,7 @@
 // The shape of a bundle adjustment problem's reduced camera system S (the Schur complement of the
-// points, [Triggs00, §6.1]) and of its Cholesky factor, from which camera pairs see a common point.
-// It is computed before the solve and chooses Ceres' sparse linear algebra library for
-// sparse_schur (choose_sparse_library_for_schur).
+// points [Triggs00], docs/api.md) and of its Cholesky factor, from which camera pairs see a
+// common point. It is computed before the solve and chooses Ceres' sparse linear algebra library
+// for sparse_schur (choose_sparse_library_for_schur).
 #pragma once
 
 #include <ceres/types.h>
