@@ -328,9 +328,12 @@ int run() {
         ceres::SparseLinearAlgebraLibraryTypeToString(choose_sparse_library_for_schur(rcs)), ms);
   }
 
+  // ba_solve's solver options for this scene (auto needs its shape), once.
+  const ceres::Solver::Options scene_options =
+      solver_options_from_flags(scene.num_cameras(), &scene.observations);
   double best_cost = FLAGS_bench_best_cost;
   if (best_cost == 0) {
-    ceres::Solver::Options o = solver_options_from_flags(scene.num_cameras(), &scene.observations);
+    ceres::Solver::Options o = scene_options;
     o.max_num_iterations = 500;
     o.function_tolerance = 1e-12;
     o.parameter_tolerance = 1e-14;
@@ -364,8 +367,7 @@ int run() {
         runs[kBaseline].push_back(run_baseline(scene, baseline_options(threads), best_cost));
       }
       for (const std::string& c : candidates) {
-        ceres::Solver::Options o =
-            solver_options_from_flags(scene.num_cameras(), &scene.observations);
+        ceres::Solver::Options o = scene_options;
         o.num_threads = threads;
         if (FLAGS_bench_iterations > 0) o.max_num_iterations = FLAGS_bench_iterations;
         if (FLAGS_bench_function_tolerance >= 0) {

@@ -360,7 +360,11 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   for (int j = 0; j < num_points_; ++j) ++slot_start[first_camera[j] + 1];
   for (int i = 0; i <= num_images; ++i) slot_start[i + 1] += slot_start[i];
   point_slots_.resize(num_points_);
-  for (int j = 0; j < num_points_; ++j) point_slots_[j] = slot_start[first_camera[j]]++;
+  std::vector<int> slot_points(num_points_);  // the inverse: the point in each slot
+  for (int j = 0; j < num_points_; ++j) {
+    point_slots_[j] = slot_start[first_camera[j]]++;
+    slot_points[point_slots_[j]] = j;
+  }
   points_.resize(static_cast<size_t>(num_points_) * 3);
   for (int j = 0; j < num_points_; ++j) Eigen::Map<Vec3>{point_block(j)} = scene.points[j];
 
@@ -428,13 +432,10 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   // order), the residual blocks grouped by point (stable), and every cost is built
   // before the first residual block: then Ceres' blocks, and our costs, each lie contiguously in
   // the order they are visited.
-  std::vector<char> point_observed(num_points_, 0), camera_observed(num_images, 0);
-  for (const BalObservation& o : observations_)
-    point_observed[o.point] = camera_observed[o.camera] = 1;
-  std::vector<int> slot_points(num_points_);
-  for (int j = 0; j < num_points_; ++j) slot_points[point_slots_[j]] = j;
+  std::vector<char> camera_observed(num_images, 0);
+  for (const BalObservation& o : observations_) camera_observed[o.camera] = 1;
   for (const int j : slot_points) {
-    if (point_observed[j]) problem_->AddParameterBlock(point_block(j), 3);
+    if (first_camera[j] < num_images) problem_->AddParameterBlock(point_block(j), 3);  // observed
   }
   std::vector<char> intrinsics_added(num_intrinsics, 0);
   auto add_intrinsics = [&](int k) {

@@ -8,6 +8,28 @@
 #include <string>
 
 namespace se3ba {
+namespace {
+
+// The observations grouped by key(o) in [0, num_keys): group k is items[start[k], start[k + 1]),
+// value(o) of its observations in their order.
+struct Grouping {
+  std::vector<int> start, items;
+};
+
+template <typename Key, typename Value>
+Grouping group_observations(int num_keys, const std::vector<BalObservation>& observations, Key key,
+                            Value value) {
+  Grouping g;
+  g.start.assign(static_cast<std::size_t>(num_keys) + 1, 0);
+  for (const BalObservation& o : observations) ++g.start[key(o) + 1];
+  for (int k = 0; k < num_keys; ++k) g.start[k + 1] += g.start[k];
+  g.items.resize(observations.size());
+  std::vector<int> next(g.start.begin(), g.start.end() - 1);
+  for (const BalObservation& o : observations) g.items[next[key(o)]++] = value(o);
+  return g;
+}
+
+}  // namespace
 
 ReducedCameraSystemShape reduced_camera_system_shape(
     int num_cameras, const std::vector<BalObservation>& observations) {
@@ -21,23 +43,19 @@ ReducedCameraSystemShape reduced_camera_system_shape(
     }
     num_points = std::max(num_points, o.point + 1);
   }
-  // Each point's cameras (CSR), then S's lower triangle camera by camera.
-  std::vector<int> point_start(num_points + 1, 0);
-  for (const BalObservation& o : observations) ++point_start[o.point + 1];
-  for (int j = 0; j < num_points; ++j) point_start[j + 1] += point_start[j];
-  std::vector<int> point_cameras(observations.size());
-  std::vector<int> fill(point_start.begin(), point_start.end() - 1);
-  for (const BalObservation& o : observations) point_cameras[fill[o.point]++] = o.camera;
-  std::vector<int> camera_start(num_cameras + 1, 0);
-  for (const BalObservation& o : observations) ++camera_start[o.camera + 1];
-  for (int i = 0; i < num_cameras; ++i) camera_start[i + 1] += camera_start[i];
-  std::vector<int> camera_points(observations.size());
-  fill.assign(camera_start.begin(), camera_start.end() - 1);
-  for (const BalObservation& o : observations) camera_points[fill[o.camera]++] = o.point;
+  // Each point's cameras and each camera's points (CSR), then S's lower triangle camera by camera.
+  const Grouping point_cameras = group_observations(
+      num_points, observations, [](const BalObservation& o) { return o.point; },
+      [](const BalObservation& o) { return o.camera; });
+  const Grouping camera_points = group_observations(
+      num_cameras, observations, [](const BalObservation& o) { return o.camera; },
+      [](const BalObservation& o) { return o.point; });
 
   ReducedCameraSystemShape shape;
   shape.num_cameras = num_cameras;
-  for (int j = 0; j < num_points; ++j) shape.num_points += point_start[j + 1] > point_start[j];
+  for (int j = 0; j < num_points; ++j) {
+    shape.num_points += point_cameras.start[j + 1] > point_cameras.start[j];
+  }
 
   // S as a graph Laplacian plus the identity: SPD, with S's block pattern.
   std::vector<Eigen::Triplet<double>> entries;
@@ -45,10 +63,10 @@ ReducedCameraSystemShape reduced_camera_system_shape(
   std::vector<int> degree(num_cameras, 0);
   for (int a = 0; a < num_cameras; ++a) {
     seen_by[a] = a;
-    for (int k = camera_start[a]; k < camera_start[a + 1]; ++k) {
-      const int point = camera_points[k];
-      for (int m = point_start[point]; m < point_start[point + 1]; ++m) {
-        const int b = point_cameras[m];
+    for (int k = camera_points.start[a]; k < camera_points.start[a + 1]; ++k) {
+      const int point = camera_points.items[k];
+      for (int m = point_cameras.start[point]; m < point_cameras.start[point + 1]; ++m) {
+        const int b = point_cameras.items[m];
         if (b > a && seen_by[b] != a) {
           seen_by[b] = a;
           entries.emplace_back(b, a, -1.0);

@@ -215,6 +215,18 @@ std::vector<double> problem_residuals(BaProblem* problem) {
   return residuals;
 }
 
+// Residual block r of `problem` is expected[residual_observations()[r]] (the scene's order).
+void expect_residuals_of_the_observations(BaProblem* problem, const std::vector<Vec2>& expected,
+                                          const std::string& label) {
+  const std::vector<int>& order = problem->residual_observations();
+  const std::vector<double> residuals = problem_residuals(problem);
+  ASSERT_EQ(residuals.size(), 2 * order.size());
+  for (size_t r = 0; r < order.size(); ++r) {
+    EXPECT_NEAR(residuals[2 * r], expected[order[r]].x(), 1e-9) << label << " " << r;
+    EXPECT_NEAR(residuals[2 * r + 1], expected[order[r]].y(), 1e-9) << label << " " << r;
+  }
+}
+
 struct BuildCase {
   Parameterization parameterization;
   Convention convention;
@@ -666,18 +678,12 @@ TEST(BaProblemOptions, PointsAreStoredByTheFirstCameraThatSeesThem) {
           << to_string(param) << ": slots " << k - 1 << ", " << k;
       EXPECT_EQ(problem.point_block(b) - problem.point_block(a), 3) << "contiguous";
     }
+    expect_residuals_of_the_observations(&problem, expected, to_string(param));
     const std::vector<int>& order = problem.residual_observations();
-    const std::vector<double> residuals = problem_residuals(&problem);
-    ASSERT_EQ(residuals.size(), 2 * order.size());
-    for (size_t r = 0; r < order.size(); ++r) {
-      EXPECT_NEAR(residuals[2 * r], expected[order[r]].x(), 1e-9) << to_string(param) << " " << r;
-      EXPECT_NEAR(residuals[2 * r + 1], expected[order[r]].y(), 1e-9)
-          << to_string(param) << " " << r;
-      if (r > 0) {
-        const BalObservation& a = scene.observations[order[r - 1]];
-        const BalObservation& b = scene.observations[order[r]];
-        EXPECT_LE(problem.point_block(a.point), problem.point_block(b.point)) << "grouped, " << r;
-      }
+    for (size_t r = 1; r < order.size(); ++r) {
+      const BalObservation& a = scene.observations[order[r - 1]];
+      const BalObservation& b = scene.observations[order[r]];
+      EXPECT_LE(problem.point_block(a.point), problem.point_block(b.point)) << "grouped, " << r;
     }
     const BalScene back = problem.to_scene();
     for (int j = 0; j < n; ++j) EXPECT_EQ(back.points[j], scene.points[j]) << j;
@@ -712,13 +718,7 @@ TEST(BaProblemOptions, ResidualBlocksAreGroupedByPointAndMappedToObservations) {
     std::vector<int> sorted = order;
     std::sort(sorted.begin(), sorted.end());
     EXPECT_EQ(sorted, identity) << "a permutation";
-    const std::vector<double> residuals = problem_residuals(&problem);
-    ASSERT_EQ(residuals.size(), 2 * order.size());
-    for (size_t r = 0; r < order.size(); ++r) {
-      EXPECT_NEAR(residuals[2 * r], expected[order[r]].x(), 1e-9) << to_string(param) << " " << r;
-      EXPECT_NEAR(residuals[2 * r + 1], expected[order[r]].y(), 1e-9)
-          << to_string(param) << " " << r;
-    }
+    expect_residuals_of_the_observations(&problem, expected, to_string(param));
     EXPECT_EQ(problem.to_scene().observations.size(), scene.observations.size());
     EXPECT_EQ(problem.to_scene().observations[0].camera, scene.observations[0].camera)
         << "to_scene keeps the scene's order";
