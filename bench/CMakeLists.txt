@@ -16,6 +16,10 @@ if(TARGET se3ba_apps)
   add_executable(bench_solve bench_solve.cc)
   target_link_libraries(bench_solve PRIVATE se3ba_apps se3ba_warnings)
 endif()
+# The core-to-core latency probe (core_latency.h) that the scripts record beside two-thread runs.
+find_package(Threads REQUIRED)
+add_executable(core_latency core_latency.cc)
+target_link_libraries(core_latency PRIVATE Threads::Threads se3ba_warnings)
 
 # A smoke test of the runner (≈ 1 s, default label): a tiny generated scene, one repetition, the
 # table printed with the baseline (built as Ceres' example builds it) and a candidate row whose
@@ -39,4 +43,12 @@ if(TARGET bench_solve AND SE3BA_BUILD_TESTS)
   set_tests_properties(bench_solve_candidate_settings PROPERTIES LABELS apps TIMEOUT 120
     PASS_REGULAR_EXPRESSION
     "\\| se3_chart@world_origin/linear_solver=iterative_schur/preconditioner=schur_jacobi/point_threads=2 \\| [0-9.]+ \\| nan \\|")
+  # The latency probe prints a round trip in ns, or says why it cannot (one CPU), both pinned to
+  # one CPU (n/a) and free.
+  add_test(NAME core_latency_probe COMMAND core_latency)
+  set_tests_properties(core_latency_probe PROPERTIES LABELS apps TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "^core-to-core round trip (\\(CPUs [0-9]+ and [0-9]+\\): [0-9]+\\.[0-9] ns|: n/a \\(this process may run on one CPU only\\))\n$")
+  add_test(NAME core_latency_probe_one_cpu COMMAND taskset -c 0 $<TARGET_FILE:core_latency>)
+  set_tests_properties(core_latency_probe_one_cpu PROPERTIES LABELS apps TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "^core-to-core round trip: n/a \\(this process may run on one CPU only\\)\n$")
 endif()

@@ -29,6 +29,7 @@
 
 #include "apps/solve_run.h"
 #include "apps/solver_flags.h"
+#include "core_latency.h"
 #include "se3ba/io/bal_io.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/costs.h"
@@ -369,6 +370,11 @@ int run() {
   const std::string kBaseline = "angle_axis_autodiff (Ceres example options)";
   for (const std::string& threads_str : split(FLAGS_bench_threads)) {
     const int threads = std::stoi(threads_str);
+    // Beside a multi-thread section, the core-to-core round trip before and after it
+    // (core_latency.h): on a shared VM it decides what the extra threads are worth.
+    const auto [cpu_a, cpu_b] = bench::first_two_cpus();
+    const double round_trip_before =
+        threads > 1 ? bench::core_to_core_round_trip_ns(cpu_a, cpu_b) : 0.0;
     std::map<std::string, std::vector<RunFigures>> runs;
     for (int rep = 0; rep < FLAGS_bench_reps; ++rep) {
       if (FLAGS_bench_baseline) {
@@ -408,6 +414,10 @@ int run() {
     std::printf(
         "\n### %d thread(s), medians of %d interleaved runs (ratio = candidate / baseline)\n\n",
         threads, FLAGS_bench_reps);
+    if (threads > 1) {
+      std::printf("core-to-core round trip: %.1f ns before, %.1f ns after (nan: one CPU)\n\n",
+                  round_trip_before, bench::core_to_core_round_trip_ns(cpu_a, cpu_b));
+    }
     std::printf(
         "| run | ms/iter | ratio | Jacobian ms/eval | ratio | linear solver ms/iter | "
         "ratio | s to 1e-4 | ratio | iters to 1e-4 | s to 1e-6 | ratio | iters to 1e-6 "

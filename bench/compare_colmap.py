@@ -14,7 +14,9 @@ the principal point; trivial loss; first image fixed and the second's tx) and wi
 (COLMAP has no thread option): ba_solve gets --num_threads equal to the core count unless
 --se3ba_threads says otherwise. Perturbed starts: --perturb_depth=0.01 moves every 3D point by
 Gaussian noise of 1 % of its depth in the first image that sees it (as a fresh triangulation
-would leave it), seeded, in a copy of the model.
+would leave it), seeded, in a copy of the model. Unless --one_core, the core-to-core round trip
+of a cache line (bench/core_latency, --core_latency) is measured before every repetition and its
+range printed per model: on a shared VM it decides what two threads are worth (RESULTS.md).
 
   python3 bench/compare_colmap.py --ba_solve build/apps/ba_solve --reps 3 MODEL_DIR [...]
 """
@@ -42,6 +44,15 @@ def run(cmd):
     if proc.returncode != 0:
         sys.exit(f"compare_colmap: {' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout}")
     return wall, proc.stdout
+
+
+def core_round_trip_ns(probe):
+    """The core-to-core round trip in ns that bench/core_latency prints, or None."""
+    if not probe or not os.path.exists(probe):
+        return None
+    out = subprocess.run([probe], stdout=subprocess.PIPE, text=True).stdout
+    m = re.search(r": ([0-9.]+) ns$", out.strip())
+    return float(m.group(1)) if m else None
 
 
 def colmap_iterations(log):
@@ -109,6 +120,13 @@ def perturbed_copy(model, out_dir, depth_fraction, seed, work):
          "--output_type", "BIN"])
 
 
+def round_trip_range(values):
+    if not values:
+        return "—"
+    lo, hi = min(values), max(values)
+    return f"{lo:.0f}" if round(lo) == round(hi) else f"{lo:.0f}–{hi:.0f}"
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("models", nargs="+")
@@ -120,6 +138,9 @@ def main():
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--json", default="", help="write every run's figures here")
     p.add_argument("--extra", default="", help="extra ba_solve flags, space-separated")
+    p.add_argument("--core_latency", default="",
+                   help="the core-to-core latency probe (default: bench/core_latency beside "
+                        "ba_solve's build directory)")
     p.add_argument("--one_core", action="store_true",
                    help="pin both commands to one core (taskset -c 0) and run ba_solve with one "
                         "thread: the same compute for both (COLMAP has no thread option)")
@@ -128,6 +149,8 @@ def main():
     pin = ["taskset", "-c", "0"] if args.one_core else []
     if args.one_core:
         args.se3ba_threads = 1
+    probe = args.core_latency or os.path.join(
+        os.path.dirname(os.path.dirname(os.path.abspath(args.ba_solve))), "bench", "core_latency")
     results = []
     for model in args.models:
         work = tempfile.mkdtemp(prefix="se3ba_compare_colmap_")
@@ -140,6 +163,7 @@ def main():
             for rep in range(args.reps):
                 order = ["colmap", "se3ba"] if rep % 2 == 0 else ["se3ba", "colmap"]
                 run_figures = {}
+                round_trip = None if args.one_core else core_round_trip_ns(probe)
                 for who in order:
                     out = os.path.join(work, f"out_{who}_{rep}")
                     shutil.rmtree(out, ignore_errors=True)
@@ -165,6 +189,7 @@ def main():
                                            "initial_cost": rows[0][1], "final_cost": rows[-1][1],
                                            "iterations": rows[-1][0]})
                     del run_figures[w]["rows"]
+                run_figures["core_round_trip_ns"] = round_trip
                 runs.append(run_figures)
             med = lambda who, key: statistics.median(r[who][key] for r in runs)
             summary = {
@@ -181,6 +206,8 @@ def main():
                 "wall_ratio": statistics.median(r["se3ba"]["wall_s"] / r["colmap"]["wall_s"] for r in runs),
                 "time_to_tol_ratio": statistics.median(
                     r["se3ba"]["time_to_tol_s"] / r["colmap"]["time_to_tol_s"] for r in runs),
+                "core_round_trip_ns": [r["core_round_trip_ns"] for r in runs
+                                       if r["core_round_trip_ns"] is not None],
                 "runs": runs,
             }
             results.append(summary)
@@ -188,8 +215,9 @@ def main():
             shutil.rmtree(work, ignore_errors=True)
 
     print(f"| model | start | whole command se3ba / COLMAP (s) | ratio | to {args.rel_tol:g} of best "
-          "se3ba / COLMAP (s) | ratio | iterations to tol | final cost se3ba / COLMAP |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|")
+          "se3ba / COLMAP (s) | ratio | iterations to tol | final cost se3ba / COLMAP | "
+          "core-to-core round trip (ns) |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
     for s in results:
         start = f"points ±{s['perturb_depth']:g}·depth" if s["perturb_depth"] else "as given"
         print(f"| {os.path.basename(os.path.normpath(s['model']))} | {start} | "
@@ -197,7 +225,7 @@ def main():
               f"{s['se3ba_time_to_tol_s']:.3f} / {s['colmap_time_to_tol_s']:.3f} | "
               f"{s['time_to_tol_ratio']:.2f} | {s['se3ba_iterations_to_tol']:g} / "
               f"{s['colmap_iterations_to_tol']:g} | {s['se3ba_final_cost']:.7g} / "
-              f"{s['colmap_final_cost']:.7g} |")
+              f"{s['colmap_final_cost']:.7g} | {round_trip_range(s['core_round_trip_ns'])} |")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)

@@ -4,6 +4,6 @@
 namespace se3ba {
 
 const char* version();     // e.g. "0.1.0"
-const char* git_commit();  // short hash at configure time, or "unknown"
+const char* git_commit();  // short hash at build time ("+dirty": uncommitted changes), or "unknown"
 
 }  // namespace se3ba

@@ -1,0 +1,103 @@
+// How long a cache line takes to travel between two cores and back: two threads, each pinned to
+// one CPU, hand a flag to each other through one shared atomic. On a shared VM this is the figure
+// that decides whether fine-grained sharing between threads is cheap: Ceres 2.1's ParallelFor gives
+// neighbouring work items to different threads, and its Schur eliminator takes a mutex per cell,
+// so a two-thread solve pays this latency many times per residual block. The pure-compute speed
+// of each core does not show it (RESULTS.md, "Two threads").
+#pragma once
+
+#include <pthread.h>
+#include <sched.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <thread>
+#include <vector>
+
+namespace se3ba::bench {
+
+// The first two CPUs this process may run on, or {-1, -1} when it may run on only one.
+inline std::pair<int, int> first_two_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) != 0) return {-1, -1};
+  std::vector<int> cpus;
+  for (int cpu = 0; cpu < CPU_SETSIZE && cpus.size() < 2; ++cpu) {
+    if (CPU_ISSET(cpu, &set)) cpus.push_back(cpu);
+  }
+  if (cpus.size() < 2) return {-1, -1};
+  return {cpus[0], cpus[1]};
+}
+
+// Median over `batches` of the mean round trip in ns (A → B → A) of up to `round_trips`
+// hand-offs, the threads pinned to cpu_a and cpu_b. A batch stops after `batch_seconds` (a busy
+// CPU can hold the other thread off for a whole time slice) and counts the hand-offs it made.
+// NaN when a thread cannot be pinned or no batch completed a round trip.
+inline double core_to_core_round_trip_ns(int cpu_a, int cpu_b, long round_trips = 200000,
+                                         int batches = 5, double batch_seconds = 1.0) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (cpu_a < 0 || cpu_b < 0 || round_trips < 1 || batches < 1) return nan;
+  auto pin = [](int cpu) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    return pthread_setaffinity_np(pthread_self(), sizeof(set), &set) == 0;
+  };
+  using Clock = std::chrono::steady_clock;
+  std::vector<double> means;
+  for (int b = 0; b < batches; ++b) {
+    // turn: 2i for A's i-th hand-off, 2i + 1 for B's; −1 stops both threads.
+    alignas(64) std::atomic<long> turn{0};
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(batch_seconds));
+    // Waits until turn == value; false when it turned −1 or the batch ran out of time.
+    auto wait_for = [&](long value) {
+      long spins = 0;
+      for (long now; (now = turn.load(std::memory_order_acquire)) != value;) {
+        if (now < 0) return false;
+        if ((++spins & 4095) == 0 && Clock::now() > deadline) return false;
+      }
+      return true;
+    };
+    bool pinned = true;
+    std::thread other([&] {
+      if (!pin(cpu_b)) {
+        pinned = false;
+        turn.store(-1, std::memory_order_release);
+        return;
+      }
+      for (long i = 0; i < round_trips && wait_for(2 * i + 1); ++i) {
+        turn.store(2 * i + 2, std::memory_order_release);
+      }
+    });
+    long completed = 0;
+    double seconds = 0.0;
+    std::thread self([&] {
+      if (!pin(cpu_a)) {
+        pinned = false;
+        turn.store(-1, std::memory_order_release);
+        return;
+      }
+      const auto start = Clock::now();
+      for (long i = 0; i < round_trips && wait_for(2 * i); ++i) {
+        turn.store(2 * i + 1, std::memory_order_release);
+        if (wait_for(2 * i + 2)) completed = i + 1;
+        if (completed != i + 1) break;
+      }
+      seconds = std::chrono::duration<double>(Clock::now() - start).count();
+      turn.store(-1, std::memory_order_release);
+    });
+    self.join();
+    other.join();
+    if (!pinned) return nan;
+    if (completed > 0) means.push_back(1e9 * seconds / static_cast<double>(completed));
+  }
+  if (means.empty()) return nan;
+  std::nth_element(means.begin(), means.begin() + means.size() / 2, means.end());
+  return means[means.size() / 2];
+}
+
+}  // namespace se3ba::bench
