@@ -43,11 +43,11 @@ if(TARGET bench_solve AND SE3BA_BUILD_TESTS)
   set_tests_properties(bench_solve_candidate_settings PROPERTIES LABELS apps TIMEOUT 120
     PASS_REGULAR_EXPRESSION
     "\\| se3_chart@world_origin/linear_solver=iterative_schur/preconditioner=schur_jacobi/point_threads=2 \\| [0-9.]+ \\| nan \\|")
-  # The latency probe prints a round trip in ns, or says why it cannot (one CPU), both pinned to
-  # one CPU (n/a) and free.
+  # The probe prints a round trip in ns and the parallel compute fraction, or says why it cannot
+  # (one CPU): free, and pinned to one CPU.
   add_test(NAME core_latency_probe COMMAND core_latency)
   set_tests_properties(core_latency_probe PROPERTIES LABELS apps TIMEOUT 60
-    PASS_REGULAR_EXPRESSION "^core-to-core round trip (\\(CPUs [0-9]+ and [0-9]+\\): [0-9]+\\.[0-9] ns|: n/a \\(this process may run on one CPU only\\))\n$")
+    PASS_REGULAR_EXPRESSION "^core-to-core round trip (\\(CPUs [0-9]+ and [0-9]+\\): [0-9]+\\.[0-9] ns. parallel compute [0-9]+\\.[0-9][0-9]|: n/a \\(this process may run on one CPU only\\))\n$")
   add_test(NAME core_latency_probe_one_cpu COMMAND taskset -c 0 $<TARGET_FILE:core_latency>)
   set_tests_properties(core_latency_probe_one_cpu PROPERTIES LABELS apps TIMEOUT 60
     PASS_REGULAR_EXPRESSION "^core-to-core round trip: n/a \\(this process may run on one CPU only\\)\n$")

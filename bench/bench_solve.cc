@@ -370,11 +370,14 @@ int run() {
   const std::string kBaseline = "angle_axis_autodiff (Ceres example options)";
   for (const std::string& threads_str : split(FLAGS_bench_threads)) {
     const int threads = std::stoi(threads_str);
-    // Beside a multi-thread section, the core-to-core round trip before and after it
-    // (core_latency.h): on a shared VM it decides what the extra threads are worth.
+    // Beside a multi-thread section, the core-to-core round trip and the parallel compute
+    // fraction before and after it (core_latency.h): on a shared VM they decide what the extra
+    // threads are worth.
     const auto [cpu_a, cpu_b] = bench::first_two_cpus();
     const double round_trip_before =
         threads > 1 ? bench::core_to_core_round_trip_ns(cpu_a, cpu_b) : 0.0;
+    const double compute_before =
+        threads > 1 ? bench::parallel_compute_fraction(cpu_a, cpu_b) : 0.0;
     std::map<std::string, std::vector<RunFigures>> runs;
     for (int rep = 0; rep < FLAGS_bench_reps; ++rep) {
       if (FLAGS_bench_baseline) {
@@ -415,8 +418,11 @@ int run() {
         "\n### %d thread(s), medians of %d interleaved runs (ratio = candidate / baseline)\n\n",
         threads, FLAGS_bench_reps);
     if (threads > 1) {
-      std::printf("core-to-core round trip: %.1f ns before, %.1f ns after (nan: one CPU)\n\n",
-                  round_trip_before, bench::core_to_core_round_trip_ns(cpu_a, cpu_b));
+      std::printf(
+          "core-to-core round trip: %.1f ns before, %.1f ns after; parallel compute %.2f before, "
+          "%.2f after (nan: one CPU)\n\n",
+          round_trip_before, bench::core_to_core_round_trip_ns(cpu_a, cpu_b), compute_before,
+          bench::parallel_compute_fraction(cpu_a, cpu_b));
     }
     std::printf(
         "| run | ms/iter | ratio | Jacobian ms/eval | ratio | linear solver ms/iter | "

@@ -15,8 +15,9 @@ the principal point; trivial loss; first image fixed and the second's tx) and wi
 --se3ba_threads says otherwise. Perturbed starts: --perturb_depth=0.01 moves every 3D point by
 Gaussian noise of 1 % of its depth in the first image that sees it (as a fresh triangulation
 would leave it), seeded, in a copy of the model. Unless --one_core, the core-to-core round trip
-of a cache line (bench/core_latency, --core_latency) is measured before every repetition and its
-range printed per model: on a shared VM it decides what two threads are worth (RESULTS.md).
+of a cache line and the two CPUs' parallel compute fraction (bench/core_latency, --core_latency)
+are measured before every repetition and their ranges printed per model: on a shared VM they
+decide what two threads are worth (RESULTS.md).
 
   python3 bench/compare_colmap.py --ba_solve build/apps/ba_solve --reps 3 MODEL_DIR [...]
 """
@@ -46,13 +47,14 @@ def run(cmd):
     return wall, proc.stdout
 
 
-def core_round_trip_ns(probe):
-    """The core-to-core round trip in ns that bench/core_latency prints, or None."""
+def probe_machine(probe):
+    """(core-to-core round trip in ns, parallel compute fraction) from bench/core_latency, or
+    (None, None)."""
     if not probe or not os.path.exists(probe):
-        return None
+        return None, None
     out = subprocess.run([probe], stdout=subprocess.PIPE, text=True).stdout
-    m = re.search(r": ([0-9.]+) ns$", out.strip())
-    return float(m.group(1)) if m else None
+    m = re.search(r": ([0-9.]+) ns; parallel compute ([0-9.]+)", out)
+    return (float(m.group(1)), float(m.group(2))) if m else (None, None)
 
 
 def colmap_iterations(log):
@@ -120,11 +122,11 @@ def perturbed_copy(model, out_dir, depth_fraction, seed, work):
          "--output_type", "BIN"])
 
 
-def round_trip_range(values):
+def value_range(values, digits):
     if not values:
         return "—"
-    lo, hi = min(values), max(values)
-    return f"{lo:.0f}" if round(lo) == round(hi) else f"{lo:.0f}–{hi:.0f}"
+    lo, hi = f"{min(values):.{digits}f}", f"{max(values):.{digits}f}"
+    return lo if lo == hi else f"{lo}–{hi}"
 
 
 def main():
@@ -163,7 +165,7 @@ def main():
             for rep in range(args.reps):
                 order = ["colmap", "se3ba"] if rep % 2 == 0 else ["se3ba", "colmap"]
                 run_figures = {}
-                round_trip = None if args.one_core else core_round_trip_ns(probe)
+                round_trip, compute = (None, None) if args.one_core else probe_machine(probe)
                 for who in order:
                     out = os.path.join(work, f"out_{who}_{rep}")
                     shutil.rmtree(out, ignore_errors=True)
@@ -190,6 +192,7 @@ def main():
                                            "iterations": rows[-1][0]})
                     del run_figures[w]["rows"]
                 run_figures["core_round_trip_ns"] = round_trip
+                run_figures["parallel_compute"] = compute
                 runs.append(run_figures)
             med = lambda who, key: statistics.median(r[who][key] for r in runs)
             summary = {
@@ -208,6 +211,8 @@ def main():
                     r["se3ba"]["time_to_tol_s"] / r["colmap"]["time_to_tol_s"] for r in runs),
                 "core_round_trip_ns": [r["core_round_trip_ns"] for r in runs
                                        if r["core_round_trip_ns"] is not None],
+                "parallel_compute": [r["parallel_compute"] for r in runs
+                                     if r["parallel_compute"] is not None],
                 "runs": runs,
             }
             results.append(summary)
@@ -216,8 +221,8 @@ def main():
 
     print(f"| model | start | whole command se3ba / COLMAP (s) | ratio | to {args.rel_tol:g} of best "
           "se3ba / COLMAP (s) | ratio | iterations to tol | final cost se3ba / COLMAP | "
-          "core-to-core round trip (ns) |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
+          "core-to-core round trip (ns) | parallel compute |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for s in results:
         start = f"points ±{s['perturb_depth']:g}·depth" if s["perturb_depth"] else "as given"
         print(f"| {os.path.basename(os.path.normpath(s['model']))} | {start} | "
@@ -225,7 +230,8 @@ def main():
               f"{s['se3ba_time_to_tol_s']:.3f} / {s['colmap_time_to_tol_s']:.3f} | "
               f"{s['time_to_tol_ratio']:.2f} | {s['se3ba_iterations_to_tol']:g} / "
               f"{s['colmap_iterations_to_tol']:g} | {s['se3ba_final_cost']:.7g} / "
-              f"{s['colmap_final_cost']:.7g} | {round_trip_range(s['core_round_trip_ns'])} |")
+              f"{s['colmap_final_cost']:.7g} | {value_range(s['core_round_trip_ns'], 0)} | "
+              f"{value_range(s['parallel_compute'], 2)} |")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)

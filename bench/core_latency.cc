@@ -1,7 +1,7 @@
 // core_latency: prints the core-to-core round trip of a cache line between the first two CPUs
-// this process may run on (core_latency.h), for the benchmark scripts to record beside every
-// multi-thread figure.
-//   core_latency            →  core-to-core round trip (CPUs 0 and 1): 98.4 ns
+// this process may run on, and how fast they compute together (core_latency.h), for the
+// benchmark scripts to record beside every multi-thread figure.
+//   core_latency  →  core-to-core round trip (CPUs 0 and 1): 98.4 ns; parallel compute 0.99
 #include "core_latency.h"
 
 #include <cmath>
@@ -20,6 +20,7 @@ int main() {
         cpu_b);
     return 0;
   }
-  std::printf("core-to-core round trip (CPUs %d and %d): %.1f ns\n", cpu_a, cpu_b, ns);
+  std::printf("core-to-core round trip (CPUs %d and %d): %.1f ns; parallel compute %.2f\n", cpu_a,
+              cpu_b, ns, se3ba::bench::parallel_compute_fraction(cpu_a, cpu_b));
   return 0;
 }

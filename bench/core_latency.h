@@ -1,9 +1,10 @@
-// How long a cache line takes to travel between two cores and back: two threads, each pinned to
-// one CPU, hand a flag to each other through one shared atomic. On a shared VM this is the figure
-// that decides whether fine-grained sharing between threads is cheap: Ceres 2.1's ParallelFor gives
-// neighbouring work items to different threads, and its Schur eliminator takes a mutex per cell,
-// so a two-thread solve pays this latency many times per residual block. The pure-compute speed
-// of each core does not show it (RESULTS.md, "Two threads").
+// Two figures of the machine under a multi-thread benchmark. First, how long a cache line takes to
+// travel between two cores and back: two threads, each pinned to one CPU, hand a flag to each other
+// through one shared atomic. On a shared VM this is the figure that decides whether fine-grained
+// sharing between threads is cheap: Ceres 2.1's ParallelFor gives neighbouring work items to
+// different threads, and its Schur eliminator takes a mutex per cell, so a two-thread solve pays
+// this latency many times per residual block. The pure-compute speed of each core does not show it
+// (RESULTS.md, "Two threads").
 #pragma once
 
 #include <pthread.h>
@@ -98,6 +99,45 @@ inline double core_to_core_round_trip_ns(int cpu_a, int cpu_b, long round_trips 
   if (means.empty()) return nan;
   std::nth_element(means.begin(), means.begin() + means.size() / 2, means.end());
   return means[means.size() / 2];
+}
+
+// How fast each of two CPUs computes while the other computes too, as a fraction of one CPU's
+// speed alone (1: two full cores; ≈ 0.5–0.7: SMT siblings of one core, or a host that gives the
+// VM less than two cores). The work is a 48×48 matrix product repeated, in cache, as the Schur
+// eliminator's dense block products are. NaN when a thread cannot be pinned.
+inline double parallel_compute_fraction(int cpu_a, int cpu_b, int repetitions = 1000) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (cpu_a < 0 || cpu_b < 0) return nan;
+  constexpr int n = 48;
+  auto work = [&](int cpu, double* seconds) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    if (pthread_setaffinity_np(pthread_self(), sizeof(set), &set) != 0) return;
+    std::vector<double> a(n * n, 1.0 / n), b(n * n, 0.5), c(n * n, 0.0);
+    const auto start = std::chrono::steady_clock::now();
+    for (int r = 0; r < repetitions; ++r) {
+      for (int i = 0; i < n; ++i) {
+        for (int k = 0; k < n; ++k) {
+          const double aik = a[i * n + k];
+          for (int j = 0; j < n; ++j) c[i * n + j] += aik * b[k * n + j];
+        }
+      }
+      b.swap(c);
+      std::fill(c.begin(), c.end(), 0.0);
+    }
+    *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    volatile double sink = b[0];
+    (void)sink;
+  };
+  double alone = nan;
+  std::thread(work, cpu_a, &alone).join();
+  double together_a = nan, together_b = nan;
+  std::thread ta(work, cpu_a, &together_a), tb(work, cpu_b, &together_b);
+  ta.join();
+  tb.join();
+  if (std::isnan(alone) || std::isnan(together_a) || std::isnan(together_b)) return nan;
+  return alone / std::max(together_a, together_b);
 }
 
 }  // namespace se3ba::bench
