@@ -4,7 +4,8 @@
 // sharing between threads is cheap: Ceres 2.1's ParallelFor gives neighbouring work items to
 // different threads, and its Schur eliminator takes a mutex per cell, so a two-thread solve pays
 // this latency many times per residual block. The pure-compute speed of each core does not show it
-// (RESULTS.md, "Two threads").
+// (RESULTS.md, "Two threads and where the VM puts its two vCPUs"). Second, how fast the two CPUs
+// compute at once.
 #pragma once
 
 #include <pthread.h>
@@ -16,9 +17,18 @@
 #include <cmath>
 #include <limits>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace se3ba::bench {
+
+// Pins the calling thread to `cpu`; false when the system refuses.
+inline bool pin_this_thread(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return pthread_setaffinity_np(pthread_self(), sizeof(set), &set) == 0;
+}
 
 // The first two CPUs this process may run on, or {-1, -1} when it may run on only one.
 inline std::pair<int, int> first_two_cpus() {
@@ -41,12 +51,6 @@ inline double core_to_core_round_trip_ns(int cpu_a, int cpu_b, long round_trips 
                                          int batches = 5, double batch_seconds = 1.0) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (cpu_a < 0 || cpu_b < 0 || round_trips < 1 || batches < 1) return nan;
-  auto pin = [](int cpu) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    return pthread_setaffinity_np(pthread_self(), sizeof(set), &set) == 0;
-  };
   using Clock = std::chrono::steady_clock;
   std::vector<double> means;
   for (int b = 0; b < batches; ++b) {
@@ -63,9 +67,9 @@ inline double core_to_core_round_trip_ns(int cpu_a, int cpu_b, long round_trips 
       }
       return true;
     };
-    bool pinned = true;
+    std::atomic<bool> pinned{true};
     std::thread other([&] {
-      if (!pin(cpu_b)) {
+      if (!pin_this_thread(cpu_b)) {
         pinned = false;
         turn.store(-1, std::memory_order_release);
         return;
@@ -77,7 +81,7 @@ inline double core_to_core_round_trip_ns(int cpu_a, int cpu_b, long round_trips 
     long completed = 0;
     double seconds = 0.0;
     std::thread self([&] {
-      if (!pin(cpu_a)) {
+      if (!pin_this_thread(cpu_a)) {
         pinned = false;
         turn.store(-1, std::memory_order_release);
         return;
@@ -110,10 +114,7 @@ inline double parallel_compute_fraction(int cpu_a, int cpu_b, int repetitions = 
   if (cpu_a < 0 || cpu_b < 0) return nan;
   constexpr int n = 48;
   auto work = [&](int cpu, double* seconds) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    if (pthread_setaffinity_np(pthread_self(), sizeof(set), &set) != 0) return;
+    if (!pin_this_thread(cpu)) return;
     std::vector<double> a(n * n, 1.0 / n), b(n * n, 0.5), c(n * n, 0.0);
     const auto start = std::chrono::steady_clock::now();
     for (int r = 0; r < repetitions; ++r) {
