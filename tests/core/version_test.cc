@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <regex>
 #include <string>
 
 namespace se3ba {
@@ -15,16 +14,39 @@ int run_quietly(const std::string& command) {
   return std::system((command + " >/dev/null 2>&1").c_str());
 }
 
+// True when `text` is one or more characters, each satisfying `pred`.
+template <class Pred>
+bool all_of_nonempty(const std::string& text, Pred pred) {
+  if (text.empty()) return false;
+  for (char c : text) {
+    if (!pred(c)) return false;
+  }
+  return true;
+}
+
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+bool is_lower_hex(char c) { return is_digit(c) || (c >= 'a' && c <= 'f'); }
+
 TEST(Version, IsMajorMinorPatch) {
-  EXPECT_TRUE(std::regex_match(std::string(version()), std::regex(R"(\d+\.\d+\.\d+)")))
-      << version();
+  const std::string v = version();
+  const auto first = v.find('.');
+  const auto second = first == std::string::npos ? first : v.find('.', first + 1);
+  ASSERT_NE(second, std::string::npos) << v;
+  EXPECT_TRUE(all_of_nonempty(v.substr(0, first), is_digit)) << v;
+  EXPECT_TRUE(all_of_nonempty(v.substr(first + 1, second - first - 1), is_digit)) << v;
+  EXPECT_TRUE(all_of_nonempty(v.substr(second + 1), is_digit)) << v;
 }
 
 TEST(GitCommit, IsAShortHashWithAnOptionalDirtyMarkOrUnknown) {
-  const std::string commit = git_commit();
-  EXPECT_TRUE(commit == "unknown" ||
-              std::regex_match(commit, std::regex("[0-9a-f]{4,40}(\\+dirty)?")))
-      << commit;
+  std::string commit = git_commit();
+  if (commit == "unknown") return;
+  const std::string dirty = "+dirty";
+  if (commit.size() > dirty.size() &&
+      commit.compare(commit.size() - dirty.size(), dirty.size(), dirty) == 0) {
+    commit.resize(commit.size() - dirty.size());
+  }
+  EXPECT_TRUE(commit.size() >= 4 && commit.size() <= 40 && all_of_nonempty(commit, is_lower_hex))
+      << git_commit();
 }
 
 // The hash is a commit of the checkout the library was built from (written at build time, so a
