@@ -1,6 +1,7 @@
 // COLMAP itself as the oracle (label colmap): Debian's `colmap` 3.8, the bundle adjuster COLMAP
-// users run today, on the real model of ../shared/data/colmap/statue40 (when present) and on
-// generated models of every camera model se3ba supports.
+// users run today, on the real model of ../shared/data/colmap/statue40 (when present), on
+// generated models of every camera model se3ba supports, and on one with two shared cameras and
+// unused ones.
 //   - se3ba's initial cost equals the iteration-0 cost COLMAP prints (COLMAP prints 7 significant
 //     digits, so to 1e-6 relative), and equals, to 1e-9 relative, Ceres autodiff of COLMAP's
 //     BundleAdjustmentCostFunction written out below (unit-quaternion rotation, the model's
@@ -316,6 +317,46 @@ TEST_P(ColmapOracleModelTest, GeneratedModel) {
   const std::string input = dir_ + "/input";
   write_colmap_model(input, model, ColmapFormat::kBinary);
   check_against_colmap(input);
+}
+
+// Two cameras shared by four images each and seven that no image uses (six SIMPLE_RADIAL, one
+// OPENCV): se3ba solves it as COLMAP does, and writes the unused cameras back unchanged.
+TEST_F(ColmapOracleTest, TwoSharedCamerasAndUnusedOnes) {
+  GeneratorOptions options;
+  options.layout = "ring";
+  options.num_cameras = 8;
+  options.num_points = 300;
+  options.seed = 9;
+  ColmapModel model = generate_colmap_model(options, CameraModel::kSimpleRadial, false);
+  ASSERT_EQ(model.images.size(), 8u);
+  ASSERT_EQ(model.cameras.size(), 8u);
+  for (std::size_t i = 0; i < model.images.size(); ++i) {
+    model.images[i].camera_id = model.images[i < 4 ? 0 : 4].camera_id;
+  }
+  ColmapCamera opencv = model.cameras.back();
+  opencv.camera_id = 100;
+  opencv.model_id = 4;  // OPENCV fx, fy, cx, cy, k1, k2, p1, p2
+  opencv.params = {500, 510, 130, 120, 0.01, -0.02, 0.001, 0.002};
+  model.cameras.push_back(opencv);
+  const std::string input = dir_ + "/input";
+  write_colmap_model(input, model, ColmapFormat::kBinary);
+  check_against_colmap(input);
+
+  const ColmapModel out = read_colmap_model(dir_ + "/se3ba_out");
+  ASSERT_EQ(out.cameras.size(), model.cameras.size());
+  int changed = 0;
+  for (const ColmapCamera& before : model.cameras) {
+    const ColmapCamera& after = out.cameras[out.camera_index(before.camera_id)];
+    EXPECT_EQ(after.model_id, before.model_id);
+    const bool used = before.camera_id == model.images[0].camera_id ||
+                      before.camera_id == model.images[4].camera_id;
+    if (used) {
+      changed += after.params != before.params;
+    } else {
+      EXPECT_EQ(after.params, before.params) << "unused camera " << before.camera_id;
+    }
+  }
+  EXPECT_EQ(changed, 2) << "both shared cameras are refined";
 }
 
 INSTANTIATE_TEST_SUITE_P(
