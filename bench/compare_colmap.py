@@ -16,8 +16,9 @@ the principal point; trivial loss; first image fixed and the second's tx) and wi
 Gaussian noise of 1 % of its depth in the first image that sees it (as a fresh triangulation
 would leave it), seeded, in a copy of the model. Unless --one_core, the core-to-core round trip
 of a cache line and the two CPUs' parallel compute fraction (bench/core_latency, --core_latency)
-are measured before every repetition and their ranges printed per model: on a shared VM they
-decide what two threads are worth (RESULTS.md).
+are measured before and after every repetition and their ranges printed per model: on a shared
+VM they decide what two threads are worth (RESULTS.md). --state=fast|slow runs every repetition
+in one state of the machine: it waits for it, and repeats a repetition the machine left it during.
 
   python3 bench/compare_colmap.py --ba_solve build/apps/ba_solve --reps 3 MODEL_DIR [...]
 """
@@ -122,6 +123,36 @@ def perturbed_copy(model, out_dir, depth_fraction, seed, work):
          "--output_type", "BIN"])
 
 
+def fmt_ns(value):
+    return "no probe" if value is None else f"{value:.0f} ns"
+
+
+def state_of(round_trip_ns, fast_below_ns):
+    """'fast' or 'slow' for a probed round trip, None when there is none."""
+    if round_trip_ns is None:
+        return None
+    return "fast" if round_trip_ns < fast_below_ns else "slow"
+
+
+def wait_for_state(probe, state, fast_below_ns, wait_s):
+    """Probes the machine until it is in `state` ('any' returns at once) and returns the probe's
+    (round trip, compute fraction); exits when `wait_s` pass first or there is no probe."""
+    deadline = time.monotonic() + wait_s
+    while True:
+        round_trip, compute = probe_machine(probe)
+        if state == "any":
+            return round_trip, compute
+        if round_trip is None:
+            sys.exit(f"compare_colmap: --state={state} needs the probe ({probe or 'not found'}): "
+                     "build bench/core_latency")
+        if state_of(round_trip, fast_below_ns) == state:
+            return round_trip, compute
+        if time.monotonic() > deadline:
+            sys.exit(f"compare_colmap: the machine did not reach the {state} state within "
+                     f"{wait_s:g} s (last round trip {round_trip:.0f} ns)")
+        time.sleep(5)
+
+
 def value_range(values, digits):
     if not values:
         return "—"
@@ -140,6 +171,12 @@ def main():
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--json", default="", help="write every run's figures here")
     p.add_argument("--extra", default="", help="extra ba_solve flags, space-separated")
+    p.add_argument("--state", choices=["any", "fast", "slow"], default="any",
+                   help="run each repetition only in this state of the machine (round trip "
+                        "below --fast_below_ns: fast), waiting for it and repeating a "
+                        "repetition the machine left it during (RESULTS.md, two threads)")
+    p.add_argument("--fast_below_ns", type=float, default=200.0)
+    p.add_argument("--state_wait_s", type=float, default=900.0)
     p.add_argument("--core_latency", default="",
                    help="the core-to-core latency probe (default: bench/core_latency beside "
                         "ba_solve's build directory)")
@@ -148,6 +185,8 @@ def main():
                         "thread: the same compute for both (COLMAP has no thread option)")
     args = p.parse_args()
 
+    if args.one_core and args.state != "any":
+        p.error("--state needs two cores; --one_core runs on one")
     pin = ["taskset", "-c", "0"] if args.one_core else []
     if args.one_core:
         args.se3ba_threads = 1
@@ -161,11 +200,9 @@ def main():
             if args.perturb_depth > 0:
                 source = os.path.join(work, "perturbed")
                 perturbed_copy(model, source, args.perturb_depth, args.seed, work)
-            runs = []
-            for rep in range(args.reps):
+            def run_pair(rep):
                 order = ["colmap", "se3ba"] if rep % 2 == 0 else ["se3ba", "colmap"]
                 run_figures = {}
-                round_trip, compute = (None, None) if args.one_core else probe_machine(probe)
                 for who in order:
                     out = os.path.join(work, f"out_{who}_{rep}")
                     shutil.rmtree(out, ignore_errors=True)
@@ -191,7 +228,26 @@ def main():
                                            "initial_cost": rows[0][1], "final_cost": rows[-1][1],
                                            "iterations": rows[-1][0]})
                     del run_figures[w]["rows"]
+                return run_figures
+
+            runs = []
+            for rep in range(args.reps):
+                for attempt in range(1, 6):
+                    round_trip, compute = ((None, None) if args.one_core else
+                                           wait_for_state(probe, args.state, args.fast_below_ns,
+                                                          args.state_wait_s))
+                    run_figures = run_pair(rep)
+                    after, _ = (None, None) if args.one_core else probe_machine(probe)
+                    if args.state == "any" or state_of(after, args.fast_below_ns) == args.state:
+                        break
+                    print(f"compare_colmap: {model} repetition {rep + 1}: the machine left the "
+                          f"{args.state} state during the run ({fmt_ns(round_trip)} → {fmt_ns(after)}); "
+                          f"again (attempt {attempt + 1})", file=sys.stderr)
+                else:
+                    sys.exit(f"compare_colmap: {model}: five attempts at repetition {rep + 1} "
+                             f"left the {args.state} state")
                 run_figures["core_round_trip_ns"] = round_trip
+                run_figures["core_round_trip_after_ns"] = after
                 run_figures["parallel_compute"] = compute
                 runs.append(run_figures)
             med = lambda who, key: statistics.median(r[who][key] for r in runs)
@@ -209,8 +265,9 @@ def main():
                 "wall_ratio": statistics.median(r["se3ba"]["wall_s"] / r["colmap"]["wall_s"] for r in runs),
                 "time_to_tol_ratio": statistics.median(
                     r["se3ba"]["time_to_tol_s"] / r["colmap"]["time_to_tol_s"] for r in runs),
-                "core_round_trip_ns": [r["core_round_trip_ns"] for r in runs
-                                       if r["core_round_trip_ns"] is not None],
+                "core_round_trip_ns": [r[k] for r in runs
+                                       for k in ("core_round_trip_ns", "core_round_trip_after_ns")
+                                       if r[k] is not None],
                 "parallel_compute": [r["parallel_compute"] for r in runs
                                      if r["parallel_compute"] is not None],
                 "runs": runs,
