@@ -240,9 +240,10 @@ def main():
                     after, _ = (None, None) if args.one_core else probe_machine(probe)
                     if args.state == "any" or state_of(after, args.fast_below_ns) == args.state:
                         break
-                    print(f"compare_colmap: {model} repetition {rep + 1}: the machine left the "
-                          f"{args.state} state during the run ({fmt_ns(round_trip)} → {fmt_ns(after)}); "
-                          f"again (attempt {attempt + 1})", file=sys.stderr)
+                    if attempt < 5:
+                        print(f"compare_colmap: {model} repetition {rep + 1}: the machine left the "
+                              f"{args.state} state during the run ({fmt_ns(round_trip)} → "
+                              f"{fmt_ns(after)}); again (attempt {attempt + 1})", file=sys.stderr)
                 else:
                     sys.exit(f"compare_colmap: {model}: five attempts at repetition {rep + 1} "
                              f"left the {args.state} state")

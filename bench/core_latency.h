@@ -89,8 +89,8 @@ inline double core_to_core_round_trip_ns(int cpu_a, int cpu_b, long round_trips 
       const auto start = Clock::now();
       for (long i = 0; i < round_trips && wait_for(2 * i); ++i) {
         turn.store(2 * i + 1, std::memory_order_release);
-        if (wait_for(2 * i + 2)) completed = i + 1;
-        if (completed != i + 1) break;
+        if (!wait_for(2 * i + 2)) break;
+        completed = i + 1;
       }
       seconds = std::chrono::duration<double>(Clock::now() - start).count();
       turn.store(-1, std::memory_order_release);

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -14,18 +15,25 @@ int run_quietly(const std::string& command) {
   return std::system((command + " >/dev/null 2>&1").c_str());
 }
 
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+bool is_lower_hex(char c) { return is_digit(c) || (c >= 'a' && c <= 'f'); }
+
 // True when `text` is one or more characters, each satisfying `pred`.
 template <class Pred>
 bool all_of_nonempty(const std::string& text, Pred pred) {
-  if (text.empty()) return false;
-  for (char c : text) {
-    if (!pred(c)) return false;
-  }
-  return true;
+  return !text.empty() && std::all_of(text.begin(), text.end(), pred);
 }
 
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
-bool is_lower_hex(char c) { return is_digit(c) || (c >= 'a' && c <= 'f'); }
+// git_commit() without its "+dirty" mark.
+std::string commit_hash() {
+  std::string commit = git_commit();
+  const std::string dirty = "+dirty";
+  if (commit.size() > dirty.size() &&
+      commit.compare(commit.size() - dirty.size(), dirty.size(), dirty) == 0) {
+    commit.resize(commit.size() - dirty.size());
+  }
+  return commit;
+}
 
 TEST(Version, IsMajorMinorPatch) {
   const std::string v = version();
@@ -38,13 +46,8 @@ TEST(Version, IsMajorMinorPatch) {
 }
 
 TEST(GitCommit, IsAShortHashWithAnOptionalDirtyMarkOrUnknown) {
-  std::string commit = git_commit();
+  const std::string commit = commit_hash();
   if (commit == "unknown") return;
-  const std::string dirty = "+dirty";
-  if (commit.size() > dirty.size() &&
-      commit.compare(commit.size() - dirty.size(), dirty.size(), dirty) == 0) {
-    commit.resize(commit.size() - dirty.size());
-  }
   EXPECT_TRUE(commit.size() >= 4 && commit.size() <= 40 && all_of_nonempty(commit, is_lower_hex))
       << git_commit();
 }
@@ -56,10 +59,8 @@ TEST(GitCommit, NamesACommitOfTheSourceCheckout) {
   if (run_quietly("git -C '" + source + "' rev-parse --git-dir") != 0) {
     GTEST_SKIP() << source << " is not a git checkout";
   }
-  std::string commit = git_commit();
+  const std::string commit = commit_hash();
   ASSERT_NE(commit, "unknown") << "built from a git checkout, the commit must be known";
-  const auto plus = commit.find('+');
-  if (plus != std::string::npos) commit.resize(plus);
   EXPECT_EQ(run_quietly("git -C '" + source + "' cat-file -e " + commit + "^{commit}"), 0)
       << commit << " is not a commit of " << source;
 }
