@@ -102,7 +102,8 @@ int run() {
   if (colmap) {
     colmap_input = read_colmap_input(FLAGS_input, colmap_input_format_from_flags());
     std::cout << "ba_compare: " << FLAGS_input << ": read the COLMAP "
-              << describe_colmap_format(colmap_input->format) << " model\n";
+              << describe_colmap_format(colmap_input->format, colmap_input->model.has_rigs)
+              << " model\n";
     colmap_scene = colmap_input_scene(*colmap_input);
     if (perturbs(perturb)) perturb_ba_scene(&colmap_scene, perturb);
     for (BuildOptions& build : builds)

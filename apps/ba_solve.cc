@@ -275,7 +275,7 @@ int run_colmap() {
 
   const ColmapInput input = read_colmap_input(FLAGS_input, input_format);
   std::cout << "ba_solve: " << FLAGS_input << ": read the COLMAP "
-            << describe_colmap_format(input.format) << " model\n";
+            << describe_colmap_format(input.format, input.model.has_rigs) << " model\n";
   BaScene scene = colmap_input_scene(input);
   // --linear_solver=auto and --sparse_linear_algebra_library=auto need the shape.
   solver = solver_options_from_flags(scene.num_images(), &scene.observations);
@@ -360,8 +360,8 @@ int run_colmap() {
     if (!FLAGS_output.empty()) {
       write_colmap_output(FLAGS_output, solved, written_format);
       outputs["output"] = FLAGS_output;
-      std::cout << "  written: COLMAP " << describe_colmap_format(written_format) << " model in "
-                << FLAGS_output << "\n";
+      std::cout << "  written: COLMAP " << describe_colmap_format(written_format, solved.has_rigs)
+                << " model in " << FLAGS_output << "\n";
     }
     if (!FLAGS_final_ply.empty()) {
       const BaScene final_scene = problem.to_ba_scene();

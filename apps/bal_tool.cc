@@ -297,7 +297,7 @@ int convert_colmap(bool to_colmap) {
   if (to_colmap) {
     const ColmapFormat written = format.value_or(input.format);
     write_colmap_output(FLAGS_output, input.model, written);
-    what = "COLMAP " + describe_colmap_format(written);
+    what = "COLMAP " + describe_colmap_format(written, input.model.has_rigs);
   } else if (ends_with(FLAGS_output, ".ply")) {
     std::vector<Vec3> points;
     for (const ColmapPoint3D& p : input.model.points3D) points.push_back(p.xyz);
@@ -317,8 +317,8 @@ int convert_colmap(bool to_colmap) {
            std::to_string(scene.num_observations()) + " observations";
   }
   std::cout << "bal_tool convert: " << FLAGS_input << " (COLMAP "
-            << describe_colmap_format(input.format) << ") -> " << FLAGS_output << " (" << what
-            << ")\n";
+            << describe_colmap_format(input.format, input.model.has_rigs) << ") -> " << FLAGS_output
+            << " (" << what << ")\n";
   return kExitOk;
 }
 

@@ -61,10 +61,14 @@ ColmapInput read_colmap_input(const std::string& dir, std::optional<ColmapFormat
   return input;
 }
 
-std::string describe_colmap_format(ColmapFormat format) {
-  const std::array<std::string, 3> names = colmap_file_names(format);
-  return std::string(format == ColmapFormat::kBinary ? "binary" : "text") + " (" + names[0] + ", " +
-         names[1] + ", " + names[2] + ")";
+std::string describe_colmap_format(ColmapFormat format, bool with_rigs) {
+  ColmapModel files;
+  files.has_rigs = with_rigs;
+  std::string list;
+  for (const std::string& name : colmap_model_file_names(files, format)) {
+    list += (list.empty() ? "" : ", ") + name;
+  }
+  return std::string(format == ColmapFormat::kBinary ? "binary" : "text") + " (" + list + ")";
 }
 
 BaScene colmap_input_scene(const ColmapInput& input) {
@@ -131,7 +135,7 @@ void write_colmap_output(const std::string& dir, const ColmapModel& model, Colma
   std::error_code ec;
   const fs::path target = directory_path(dir);
   if (fs::exists(target, ec)) {
-    const std::array<std::string, 3> names = colmap_file_names(format);
+    const std::vector<std::string> names = colmap_model_file_names(model, format);
     try {
       write_colmap_model(target.string(), model, format);
     } catch (...) {

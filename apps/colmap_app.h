@@ -34,8 +34,9 @@ struct ColmapInput {
 // read_colmap_model(dir, format); its FileFormatError / FileIoError as they are.
 ColmapInput read_colmap_input(const std::string& dir, std::optional<ColmapFormat> format);
 
-// "binary (cameras.bin, images.bin, points3D.bin)" or "text (cameras.txt, …)".
-std::string describe_colmap_format(ColmapFormat format);
+// "binary (cameras.bin, images.bin, points3D.bin)" or "text (cameras.txt, …)"; with_rigs adds
+// the rigs and frames files.
+std::string describe_colmap_format(ColmapFormat format, bool with_rigs = false);
 
 // The model as a BaScene (ba_scene_from_colmap) after checking every camera: a camera model
 // se3ba does not support, or parameters check_camera_params rejects (a focal length <= 0), throw

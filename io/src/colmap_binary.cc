@@ -1,5 +1,6 @@
 // COLMAP binary model files (cameras.bin, images.bin, points3D.bin), little-endian, as COLMAP
-// 3.8's Reconstruction::{Read,Write}*Binary lay them out (layout in colmap.h).
+// 3.8's Reconstruction::{Read,Write}*Binary lay them out, and COLMAP ≥ 3.12's rigs.bin and
+// frames.bin (layout in colmap.h).
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -19,6 +20,10 @@ constexpr std::uint64_t kMinImageBytes = 4 + 4 * 8 + 3 * 8 + 4 + 1 + 8;  // empt
 constexpr std::uint64_t kMinPointBytes = 8 + 3 * 8 + 3 + 8 + 8;
 constexpr std::uint64_t kPoint2DBytes = 8 + 8 + 8;
 constexpr std::uint64_t kTrackElementBytes = 4 + 4;
+constexpr std::uint64_t kMinRigBytes = 4 + 4;                // no sensors
+constexpr std::uint64_t kMinRigSensorBytes = 4 + 4;          // the reference sensor (no has_pose)
+constexpr std::uint64_t kMinFrameBytes = 4 + 4 + 7 * 8 + 4;  // no data
+constexpr std::uint64_t kFrameDataBytes = 4 + 4 + 8;
 constexpr std::size_t kChunk = std::size_t{1} << 20;
 
 struct FileCloser {
@@ -29,7 +34,7 @@ struct FileCloser {
 
 // What is being read, for messages: "image 7 (record 3 of 40, byte 1234): num_points2D".
 struct Where {
-  const char* kind = nullptr;  // "camera", "image", "point3D"; null for the header
+  const char* kind = nullptr;  // "camera", "image", "point3D", "rig", "frame"; null: the header
   std::size_t index = 0;
   std::uint64_t count = 0;
   std::uint64_t start = 0;  // byte offset of the record
@@ -269,6 +274,88 @@ void read_points3D(Reader& r, ColmapModel* model, std::vector<std::uint64_t>* lo
   r.expect_end(count, "point3D");
 }
 
+// A sensor type as COLMAP's SensorType: CAMERA 0, IMU 1.
+std::int32_t read_sensor_type(Reader& r, const Where& w, const char* field) {
+  const std::int32_t type = r.i32(w, field);
+  if (type != kColmapSensorCamera && type != kColmapSensorImu) {
+    r.fail(w, field, "a sensor type 0 (CAMERA) or 1 (IMU), got " + std::to_string(type), true);
+  }
+  return type;
+}
+
+void read_pose(Reader& r, const Where& w, const char* what, ColmapRigidPose* pose) {
+  static const char* const kPose[7] = {"qw", "qx", "qy", "qz", "tx", "ty", "tz"};
+  for (int k = 0; k < 7; ++k) {
+    const std::string field = std::string(what) + " " + kPose[k];
+    const double v = r.f64(w, field.c_str());
+    if (k < 4) {
+      pose->qvec[k] = v;
+    } else {
+      pose->tvec[k - 4] = v;
+    }
+  }
+}
+
+void read_rigs(Reader& r, ColmapModel* model, std::vector<std::uint64_t>* locations) {
+  Where w;
+  const std::uint64_t count = r.u64(w, "number of rigs");
+  r.check_count(w, "number of rigs", count, kMinRigBytes);
+  model->rigs.reserve(count);
+  locations->reserve(count);
+  for (std::uint64_t i = 0; i < count; ++i) {
+    w = Where{"rig", static_cast<std::size_t>(i), count, r.offset()};
+    locations->push_back(r.offset());
+    ColmapRig rig;
+    rig.rig_id = r.u32(w, "rig_id");
+    w.has_id = true;
+    w.id = rig.rig_id;
+    const std::uint32_t n = r.u32(w, "num_sensors");
+    r.check_count(w, "num_sensors", n, kMinRigSensorBytes);
+    rig.sensors.resize(n);
+    for (std::uint32_t k = 0; k < n; ++k) {
+      ColmapRigSensor& s = rig.sensors[k];
+      s.sensor.type = read_sensor_type(r, w, k == 0 ? "ref_sensor type" : "sensor type");
+      s.sensor.id = r.u32(w, k == 0 ? "ref_sensor id" : "sensor id");
+      if (k == 0) continue;
+      const std::uint8_t has_pose = r.u8(w, "has_pose");
+      if (has_pose > 1) {
+        r.fail(w, "has_pose", "0 or 1, got " + std::to_string(has_pose), true);
+      }
+      if (has_pose == 1) read_pose(r, w, "sensor_from_rig", &s.sensor_from_rig.emplace());
+    }
+    model->rigs.push_back(std::move(rig));
+  }
+  r.expect_end(count, "rig");
+}
+
+void read_frames(Reader& r, ColmapModel* model, std::vector<std::uint64_t>* locations) {
+  Where w;
+  const std::uint64_t count = r.u64(w, "number of frames");
+  r.check_count(w, "number of frames", count, kMinFrameBytes);
+  model->frames.reserve(count);
+  locations->reserve(count);
+  for (std::uint64_t i = 0; i < count; ++i) {
+    w = Where{"frame", static_cast<std::size_t>(i), count, r.offset()};
+    locations->push_back(r.offset());
+    ColmapFrame frame;
+    frame.frame_id = r.u32(w, "frame_id");
+    w.has_id = true;
+    w.id = frame.frame_id;
+    frame.rig_id = r.u32(w, "rig_id");
+    read_pose(r, w, "rig_from_world", &frame.rig_from_world);
+    const std::uint32_t n = r.u32(w, "num_data_ids");
+    r.check_count(w, "num_data_ids", n, kFrameDataBytes);
+    frame.data.resize(n);
+    for (ColmapFrameData& d : frame.data) {
+      d.sensor.type = read_sensor_type(r, w, "data sensor type");
+      d.sensor.id = r.u32(w, "data sensor id");
+      d.data_id = r.u64(w, "data_id");
+    }
+    model->frames.push_back(std::move(frame));
+  }
+  r.expect_end(count, "frame");
+}
+
 // Little-endian appends.
 class Writer {
  public:
@@ -317,6 +404,15 @@ ColmapModel read_binary(const FileNames& paths, RecordLocations* locations) {
   {
     Reader r(paths.points3D);
     read_points3D(r, &model, &locations->points3D);
+  }
+  if (!paths.rigs.empty()) {
+    model.has_rigs = true;
+    {
+      Reader r(paths.rigs);
+      read_rigs(r, &model, &locations->rigs);
+    }
+    Reader r(paths.frames);
+    read_frames(r, &model, &locations->frames);
   }
   return model;
 }
@@ -376,6 +472,50 @@ std::array<std::string, 3> serialize_binary(const ColmapModel& model) {
       for (const ColmapTrackElement& el : p.track) {
         w.u32(el.image_id);
         w.u32(el.point2D_idx);
+      }
+    }
+  }
+  return files;
+}
+
+std::array<std::string, 2> serialize_rigs_binary(const ColmapModel& model) {
+  std::array<std::string, 2> files;
+  auto pose = [](Writer& w, const ColmapRigidPose& p) {
+    for (int k = 0; k < 4; ++k) w.f64(p.qvec[k]);
+    for (int k = 0; k < 3; ++k) w.f64(p.tvec[k]);
+  };
+  {
+    Writer w(&files[0]);
+    w.u64(model.rigs.size());
+    for (const ColmapRig& rig : model.rigs) {
+      w.u32(rig.rig_id);
+      w.u32(static_cast<std::uint32_t>(rig.sensors.size()));
+      for (std::size_t k = 0; k < rig.sensors.size(); ++k) {
+        const ColmapRigSensor& s = rig.sensors[k];
+        w.i32(s.sensor.type);
+        w.u32(s.sensor.id);
+        if (k == 0) continue;
+        w.u8(s.sensor_from_rig ? 1 : 0);
+        if (s.sensor_from_rig) pose(w, *s.sensor_from_rig);
+      }
+    }
+  }
+  {
+    std::size_t size = 8;
+    for (const ColmapFrame& f : model.frames)
+      size += kMinFrameBytes + kFrameDataBytes * f.data.size();
+    files[1].reserve(size);
+    Writer w(&files[1]);
+    w.u64(model.frames.size());
+    for (const ColmapFrame& f : model.frames) {
+      w.u32(f.frame_id);
+      w.u32(f.rig_id);
+      pose(w, f.rig_from_world);
+      w.u32(static_cast<std::uint32_t>(f.data.size()));
+      for (const ColmapFrameData& d : f.data) {
+        w.i32(d.sensor.type);
+        w.u32(d.sensor.id);
+        w.u64(d.data_id);
       }
     }
   }

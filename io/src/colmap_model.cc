@@ -3,7 +3,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <system_error>
+#include <utility>
 
 #include "colmap_internal.h"
 #include "se3ba/io/atomic_file.h"
@@ -103,6 +105,20 @@ std::array<std::string, 3> colmap_file_names(ColmapFormat f) {
   return {"cameras" + ext, "images" + ext, "points3D" + ext};
 }
 
+std::array<std::string, 2> colmap_rig_file_names(ColmapFormat f) {
+  const std::string ext = f == ColmapFormat::kBinary ? ".bin" : ".txt";
+  return {"rigs" + ext, "frames" + ext};
+}
+
+std::vector<std::string> colmap_model_file_names(const ColmapModel& model, ColmapFormat f) {
+  const std::array<std::string, 3> three = colmap_file_names(f);
+  std::vector<std::string> names(three.begin(), three.end());
+  if (model.has_rigs) {
+    for (const std::string& name : colmap_rig_file_names(f)) names.push_back(name);
+  }
+  return names;
+}
+
 namespace {
 
 std::string join_path(const std::string& dir, const std::string& file) {
@@ -115,9 +131,16 @@ bool is_regular_file(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
-colmap_detail::FileNames file_paths(const std::string& dir, ColmapFormat f) {
+colmap_detail::FileNames file_paths(const std::string& dir, ColmapFormat f, bool with_rigs) {
   const std::array<std::string, 3> names = colmap_file_names(f);
-  return {join_path(dir, names[0]), join_path(dir, names[1]), join_path(dir, names[2])};
+  colmap_detail::FileNames paths{join_path(dir, names[0]), join_path(dir, names[1]),
+                                 join_path(dir, names[2]), "", ""};
+  if (with_rigs) {
+    const std::array<std::string, 2> rig_names = colmap_rig_file_names(f);
+    paths.rigs = join_path(dir, rig_names[0]);
+    paths.frames = join_path(dir, rig_names[1]);
+  }
+  return paths;
 }
 
 [[noreturn]] void invalid(const std::string& file, const std::string& what) {
@@ -142,7 +165,7 @@ std::string number(double v) {
 std::vector<ColmapFormat> colmap_formats_in(const std::string& dir) {
   std::vector<ColmapFormat> formats;
   for (const ColmapFormat f : {ColmapFormat::kBinary, ColmapFormat::kText}) {
-    const colmap_detail::FileNames p = file_paths(dir, f);
+    const colmap_detail::FileNames p = file_paths(dir, f, false);
     if (is_regular_file(p.cameras) && is_regular_file(p.images) && is_regular_file(p.points3D)) {
       formats.push_back(f);
     }
@@ -169,7 +192,16 @@ ColmapModel read_colmap_model(const std::string& dir, std::optional<ColmapFormat
     }
     format = found.front();
   }
-  const colmap_detail::FileNames paths = file_paths(dir, *format);
+  const colmap_detail::FileNames rig_paths = file_paths(dir, *format, true);
+  const bool has_rigs = is_regular_file(rig_paths.rigs);
+  const bool has_frames = is_regular_file(rig_paths.frames);
+  if (has_rigs != has_frames) {
+    const std::array<std::string, 2> names = colmap_rig_file_names(*format);
+    throw FileFormatError((has_rigs ? rig_paths.rigs : rig_paths.frames) + ": " +
+                          (has_rigs ? names[1] : names[0]) +
+                          " is missing: a model holds both (COLMAP 3.12 and later) or neither");
+  }
+  const colmap_detail::FileNames paths = file_paths(dir, *format, has_rigs);
   colmap_detail::RecordLocations locations;
   ColmapModel model = *format == ColmapFormat::kBinary
                           ? colmap_detail::read_binary(paths, &locations)
@@ -180,23 +212,55 @@ ColmapModel read_colmap_model(const std::string& dir, std::optional<ColmapFormat
   return model;
 }
 
+void add_one_rig_per_camera(ColmapModel* model) {
+  if (model->has_rigs) throw InvalidValueError("add_one_rig_per_camera: the model has rigs already");
+  model->rigs.clear();
+  model->frames.clear();
+  for (const ColmapCamera& camera : model->cameras) {
+    ColmapRig rig;
+    rig.rig_id = camera.camera_id;
+    rig.sensors.push_back({{kColmapSensorCamera, camera.camera_id}, std::nullopt});
+    model->rigs.push_back(std::move(rig));
+  }
+  for (const ColmapImage& image : model->images) {
+    ColmapFrame frame;
+    frame.frame_id = image.image_id;
+    frame.rig_id = image.camera_id;
+    frame.rig_from_world = {image.qvec, image.tvec};
+    frame.data.push_back({{kColmapSensorCamera, image.camera_id}, image.image_id});
+    model->frames.push_back(std::move(frame));
+  }
+  model->has_rigs = true;
+}
+
 void validate_colmap_model(const ColmapModel& model, const std::string& name) {
-  colmap_detail::validate(model, {name, name, name}, nullptr);
+  colmap_detail::validate(model, {name, name, name, name, name}, nullptr);
 }
 
 void write_colmap_model(const std::string& dir, const ColmapModel& model, ColmapFormat format) {
-  const colmap_detail::FileNames paths = file_paths(dir, format);
+  const colmap_detail::FileNames paths = file_paths(dir, format, model.has_rigs);
   colmap_detail::validate(model, paths, nullptr);
-  const std::array<std::string, 3> bytes = format == ColmapFormat::kBinary
-                                               ? colmap_detail::serialize_binary(model)
-                                               : colmap_detail::serialize_text(model, paths);
+  const bool binary = format == ColmapFormat::kBinary;
+  const std::array<std::string, 3> bytes =
+      binary ? colmap_detail::serialize_binary(model) : colmap_detail::serialize_text(model, paths);
+  std::array<std::string, 2> rig_bytes;
+  if (model.has_rigs) {
+    rig_bytes = binary ? colmap_detail::serialize_rigs_binary(model)
+                       : colmap_detail::serialize_rigs_text(model);
+  }
   std::error_code ec;
   if (!dir.empty()) std::filesystem::create_directories(dir, ec);
   if (ec) throw FileIoError(dir + ": cannot create directory: " + ec.message());
-  const std::string* targets[3] = {&paths.cameras, &paths.images, &paths.points3D};
-  for (int i = 0; i < 3; ++i) {
-    const std::string& data = bytes[static_cast<std::size_t>(i)];
-    write_file_atomically(*targets[i], [&data](std::ostream& out) {
+  // COLMAP's order: rigs, cameras, frames, images, points3D.
+  std::vector<std::pair<const std::string*, const std::string*>> files;
+  if (model.has_rigs) files.emplace_back(&paths.rigs, &rig_bytes[0]);
+  files.emplace_back(&paths.cameras, &bytes[0]);
+  if (model.has_rigs) files.emplace_back(&paths.frames, &rig_bytes[1]);
+  files.emplace_back(&paths.images, &bytes[1]);
+  files.emplace_back(&paths.points3D, &bytes[2]);
+  for (const auto& [target, content] : files) {
+    const std::string& data = *content;
+    write_file_atomically(*target, [&data](std::ostream& out) {
       out.write(data.data(), static_cast<std::streamsize>(data.size()));
     });
   }
@@ -212,6 +276,143 @@ std::string record_label(const char* kind, std::uint64_t id, std::size_t index, 
     s += std::string(", ") + unit + " " + std::to_string((*locations)[index]);
   }
   return s + ")";
+}
+
+namespace {
+
+// A pose of rigs or frames: finite, with a non-zero quaternion.
+void check_rigid_pose(const ColmapRigidPose& pose, const std::string& file,
+                      const std::string& what) {
+  static const char* const kPose[7] = {"QW", "QX", "QY", "QZ", "TX", "TY", "TZ"};
+  for (int k = 0; k < 7; ++k) {
+    const double v = k < 4 ? pose.qvec[k] : pose.tvec[k - 4];
+    if (!std::isfinite(v)) {
+      invalid(file, what + " " + kPose[k] + ": expected a finite number, got " + number(v));
+    }
+  }
+  if (pose.qvec.isZero(0.0)) {
+    invalid(file, what +
+                      " QW QX QY QZ: the zero quaternion is no rotation, expected a non-zero "
+                      "quaternion");
+  }
+}
+
+std::string sensor_label(const ColmapSensorId& s) {
+  return std::string(s.type == kColmapSensorImu ? "IMU " : "CAMERA ") + std::to_string(s.id);
+}
+
+std::uint64_t sensor_key(const ColmapSensorId& s) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(s.type)) << 32) | s.id;
+}
+
+}  // namespace
+
+void validate_rigs(const ColmapModel& model, const FileNames& names,
+                   const RecordLocations* locations,
+                   const std::unordered_map<std::uint32_t, std::size_t>& camera_index,
+                   const std::unordered_map<std::uint32_t, std::size_t>& image_index) {
+  const char* unit = locations != nullptr ? locations->unit : "";
+  auto rig_label = [&](std::size_t i) {
+    return record_label("rig", model.rigs[i].rig_id, i, model.rigs.size(),
+                        locations ? &locations->rigs : nullptr, unit);
+  };
+  auto frame_label = [&](std::size_t i) {
+    return record_label("frame", model.frames[i].frame_id, i, model.frames.size(),
+                        locations ? &locations->frames : nullptr, unit);
+  };
+
+  // Rigs: unique ids; each sensor in one rig; camera sensors exist.
+  std::unordered_map<std::uint32_t, std::size_t> rig_index;
+  std::unordered_map<std::uint64_t, std::size_t> sensor_rig;  // sensor → rig record
+  for (std::size_t i = 0; i < model.rigs.size(); ++i) {
+    const ColmapRig& rig = model.rigs[i];
+    const auto [it, fresh] = rig_index.emplace(rig.rig_id, i);
+    if (!fresh) {
+      invalid(names.rigs, rig_label(i) + ": RIG_ID: duplicate id, already used by record " +
+                              std::to_string(it->second + 1));
+    }
+    for (std::size_t k = 0; k < rig.sensors.size(); ++k) {
+      const ColmapRigSensor& s = rig.sensors[k];
+      const std::string what =
+          rig_label(i) + ": " +
+          (k == 0 ? std::string("REF_SENSOR") : "SENSORS[" + std::to_string(k - 1) + "]") + " (" +
+          sensor_label(s.sensor) + ")";
+      if (s.sensor.type != kColmapSensorCamera && s.sensor.type != kColmapSensorImu) {
+        invalid(names.rigs, what + ": SENSOR_TYPE: expected CAMERA (0) or IMU (1), got " +
+                                std::to_string(s.sensor.type));
+      }
+      if (s.sensor.type == kColmapSensorCamera && camera_index.count(s.sensor.id) == 0) {
+        invalid(names.rigs, what + ": camera " + std::to_string(s.sensor.id) +
+                                " does not exist in " + names.cameras);
+      }
+      const auto [at, first] = sensor_rig.emplace(sensor_key(s.sensor), i);
+      if (!first) {
+        invalid(names.rigs, what + ": the sensor is already in " + rig_label(at->second) +
+                                "; a sensor belongs to one rig");
+      }
+      if (k == 0 && s.sensor_from_rig) {
+        invalid(names.rigs, what +
+                                ": the reference sensor defines the rig's frame and has no "
+                                "sensor_from_rig pose");
+      }
+      if (s.sensor_from_rig) check_rigid_pose(*s.sensor_from_rig, names.rigs, what + ":");
+    }
+  }
+
+  // Frames: unique ids, an existing rig, data of the rig's sensors; each image in one frame.
+  std::unordered_map<std::uint32_t, std::size_t> frame_index;
+  std::vector<std::size_t> image_frame(model.images.size(), model.frames.size());
+  for (std::size_t i = 0; i < model.frames.size(); ++i) {
+    const ColmapFrame& frame = model.frames[i];
+    const auto [it, fresh] = frame_index.emplace(frame.frame_id, i);
+    if (!fresh) {
+      invalid(names.frames, frame_label(i) + ": FRAME_ID: duplicate id, already used by record " +
+                                std::to_string(it->second + 1));
+    }
+    const auto rig = rig_index.find(frame.rig_id);
+    if (rig == rig_index.end()) {
+      invalid(names.frames, frame_label(i) + ": RIG_ID: rig " + std::to_string(frame.rig_id) +
+                                " does not exist in " + names.rigs);
+    }
+    check_rigid_pose(frame.rig_from_world, names.frames, frame_label(i) + ": RIG_FROM_WORLD");
+    for (std::size_t k = 0; k < frame.data.size(); ++k) {
+      const ColmapFrameData& d = frame.data[k];
+      const std::string what = frame_label(i) + ": DATA_IDS[" + std::to_string(k) + "] (" +
+                               sensor_label(d.sensor) + ", data " + std::to_string(d.data_id) + ")";
+      const auto owner = sensor_rig.find(sensor_key(d.sensor));
+      if (owner == sensor_rig.end() || owner->second != rig->second) {
+        invalid(names.frames, what + ": the sensor is not in the frame's rig " +
+                                  std::to_string(frame.rig_id) + " in " + names.rigs);
+      }
+      if (d.sensor.type != kColmapSensorCamera) continue;
+      const auto image = d.data_id <= std::numeric_limits<std::uint32_t>::max()
+                             ? image_index.find(static_cast<std::uint32_t>(d.data_id))
+                             : image_index.end();
+      if (image == image_index.end()) {
+        invalid(names.frames, what + ": DATA_ID: image " + std::to_string(d.data_id) +
+                                  " does not exist in " + names.images);
+      }
+      const ColmapImage& im = model.images[image->second];
+      if (im.camera_id != d.sensor.id) {
+        invalid(names.frames, what + ": image " + std::to_string(im.image_id) + " is of camera " +
+                                  std::to_string(im.camera_id) + " in " + names.images +
+                                  ", expected camera " + std::to_string(d.sensor.id));
+      }
+      std::size_t& holder = image_frame[image->second];
+      if (holder != model.frames.size()) {
+        invalid(names.frames, what + ": image " + std::to_string(im.image_id) + " is already in " +
+                                  frame_label(holder) + "; an image belongs to one frame");
+      }
+      holder = i;
+    }
+  }
+  for (std::size_t i = 0; i < model.images.size(); ++i) {
+    if (image_frame[i] == model.frames.size()) {
+      invalid(names.frames, "image " + std::to_string(model.images[i].image_id) + " of " +
+                                names.images +
+                                " is in no frame; every image is the datum of one frame");
+    }
+  }
 }
 
 void validate(const ColmapModel& model, const FileNames& names, const RecordLocations* locations) {
@@ -385,6 +586,7 @@ void validate(const ColmapModel& model, const FileNames& names, const RecordLoca
       }
     }
   }
+  if (model.has_rigs) validate_rigs(model, names, locations, camera_index, image_index);
 }
 
 }  // namespace colmap_detail

@@ -1,6 +1,7 @@
 // COLMAP text model files (cameras.txt, images.txt, points3D.txt) as COLMAP 3.8's
 // Reconstruction::{Read,Write}*Text read and write them: space-separated fields, '#' comments,
-// two lines per image, doubles printed with precision 17 ("%.17g"), POINT3D_ID −1 for none.
+// two lines per image, doubles printed with precision 17 ("%.17g"), POINT3D_ID −1 for none; and
+// COLMAP ≥ 3.12's rigs.txt and frames.txt, sensor types by name.
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -274,6 +275,100 @@ void read_points3D(const std::string& path, ColmapModel* model, std::vector<std:
   }
 }
 
+const char* sensor_type_name(std::int32_t type) {
+  return type == kColmapSensorImu ? "IMU" : "CAMERA";
+}
+
+std::int32_t sensor_type(const Fields& f, std::size_t i, const std::string& field) {
+  const std::string_view t = i < f.size() ? f.token(i) : std::string_view();
+  if (t == "CAMERA") return kColmapSensorCamera;
+  if (t == "IMU") return kColmapSensorImu;
+  if (i >= f.size()) {
+    f.fail(field + ": expected field " + std::to_string(i + 1) + ", but the line ends after " +
+           std::to_string(f.size()) + " fields");
+  }
+  f.fail(field, "a sensor type (CAMERA or IMU)", t);
+}
+
+void read_pose(const Fields& f, std::size_t first, const std::string& what, ColmapRigidPose* pose) {
+  static const char* const kPose[7] = {"QW", "QX", "QY", "QZ", "TX", "TY", "TZ"};
+  for (std::size_t k = 0; k < 7; ++k) {
+    const double v = f.real(first + k, what + kPose[k]);
+    if (k < 4) {
+      pose->qvec[static_cast<int>(k)] = v;
+    } else {
+      pose->tvec[static_cast<int>(k - 4)] = v;
+    }
+  }
+}
+
+void read_rigs(const std::string& path, ColmapModel* model, std::vector<std::uint64_t>* lines) {
+  LineReader reader(path);
+  std::string line;
+  while (reader.next_record(&line)) {
+    Fields f(reader, line);
+    lines->push_back(static_cast<std::uint64_t>(reader.line_number()));
+    ColmapRig rig;
+    rig.rig_id = f.integer<std::uint32_t>(0, "RIG_ID");
+    f.set_record("rig " + std::to_string(rig.rig_id));
+    const std::uint32_t n = f.integer<std::uint32_t>(1, "NUM_SENSORS");
+    std::size_t pos = 2;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const std::string name =
+          k == 0 ? std::string("REF_SENSOR_") : "SENSORS[" + std::to_string(k - 1) + "] ";
+      ColmapRigSensor s;
+      s.sensor.type = sensor_type(f, pos, name + "TYPE");
+      s.sensor.id = f.integer<std::uint32_t>(pos + 1, name + "ID");
+      pos += 2;
+      if (k > 0) {
+        const unsigned has_pose = f.integer<unsigned>(pos, name + "HAS_POSE");
+        if (has_pose > 1) f.fail(name + "HAS_POSE", "0 or 1", f.token(pos));
+        ++pos;
+        if (has_pose == 1) {
+          read_pose(f, pos, name, &s.sensor_from_rig.emplace());
+          pos += 7;
+        }
+      }
+      rig.sensors.push_back(s);
+    }
+    if (pos != f.size()) {
+      f.fail("expected " + std::to_string(pos) + " fields for " + std::to_string(n) +
+             " sensors, got " + std::to_string(f.size()) + ": unexpected '" +
+             printable(f.token(pos)) + "'");
+    }
+    model->rigs.push_back(std::move(rig));
+  }
+}
+
+void read_frames(const std::string& path, ColmapModel* model, std::vector<std::uint64_t>* lines) {
+  LineReader reader(path);
+  std::string line;
+  while (reader.next_record(&line)) {
+    Fields f(reader, line);
+    lines->push_back(static_cast<std::uint64_t>(reader.line_number()));
+    ColmapFrame frame;
+    frame.frame_id = f.integer<std::uint32_t>(0, "FRAME_ID");
+    f.set_record("frame " + std::to_string(frame.frame_id));
+    frame.rig_id = f.integer<std::uint32_t>(1, "RIG_ID");
+    read_pose(f, 2, "RIG_FROM_WORLD ", &frame.rig_from_world);
+    const std::uint32_t n = f.integer<std::uint32_t>(9, "NUM_DATA_IDS");
+    const std::size_t expected = 10 + 3 * static_cast<std::size_t>(n);
+    if (f.size() != expected) {
+      f.fail("DATA_IDS: expected " + std::to_string(n) +
+             " triples (SENSOR_TYPE SENSOR_ID DATA_ID), " + std::to_string(expected) +
+             " fields in all, got " + std::to_string(f.size()));
+    }
+    frame.data.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::string idx = "DATA_IDS[" + std::to_string(k) + "] ";
+      frame.data[k].sensor.type = sensor_type(f, 10 + 3 * k, idx + "SENSOR_TYPE");
+      frame.data[k].sensor.id = f.integer<std::uint32_t>(11 + 3 * k, idx + "SENSOR_ID");
+      frame.data[k].data_id = f.integer<std::uint64_t>(12 + 3 * k, idx + "DATA_ID");
+    }
+    model->frames.push_back(std::move(frame));
+  }
+}
+
 // Text appends: doubles as std::ostream with precision(17) prints them ("%.17g").
 class TextWriter {
  public:
@@ -320,6 +415,11 @@ ColmapModel read_text(const FileNames& paths, RecordLocations* locations) {
   read_cameras(paths.cameras, &model, &locations->cameras);
   read_images(paths.images, &model, &locations->images);
   read_points3D(paths.points3D, &model, &locations->points3D);
+  if (!paths.rigs.empty()) {
+    model.has_rigs = true;
+    read_rigs(paths.rigs, &model, &locations->rigs);
+    read_frames(paths.frames, &model, &locations->frames);
+  }
   return model;
 }
 
@@ -402,6 +502,54 @@ std::array<std::string, 3> serialize_text(const ColmapModel& model, const FileNa
       const std::size_t before = out.size();
       for (const ColmapTrackElement& el : p.track) w << el.image_id << ' ' << el.point2D_idx << ' ';
       if (out.size() > before) w.drop_last();
+      w << '\n';
+    }
+  }
+  return files;
+}
+
+std::array<std::string, 2> serialize_rigs_text(const ColmapModel& model) {
+  std::array<std::string, 2> files;
+  {
+    TextWriter w(&files[0]);
+    w << "# Rig calib list with one line of data per calib:\n"
+      << "#   RIG_ID, NUM_SENSORS, REF_SENSOR_TYPE, REF_SENSOR_ID, SENSORS[] as (SENSOR_TYPE, "
+         "SENSOR_ID, HAS_POSE, [QW, QX, QY, QZ, TX, TY, TZ])\n"
+      << "# Number of rigs: " << std::uint64_t{model.rigs.size()} << '\n';
+    for (const ColmapRig& rig : model.rigs) {
+      w << rig.rig_id << ' ' << std::uint64_t{rig.sensors.size()} << ' ';
+      for (std::size_t k = 0; k < rig.sensors.size(); ++k) {
+        const ColmapRigSensor& s = rig.sensors[k];
+        w << sensor_type_name(s.sensor.type) << ' ' << s.sensor.id << ' ';
+        if (k == 0) continue;
+        if (s.sensor_from_rig) {
+          w << "1 ";
+          for (int i = 0; i < 4; ++i) w << s.sensor_from_rig->qvec[i] << ' ';
+          for (int i = 0; i < 3; ++i) w << s.sensor_from_rig->tvec[i] << ' ';
+        } else {
+          w << "0 ";
+        }
+      }
+      w.drop_last();
+      w << '\n';
+    }
+  }
+  {
+    std::string& out = files[1];
+    out.reserve(256 + 200 * model.frames.size());
+    TextWriter w(&out);
+    w << "# Frame list with one line of data per frame:\n"
+      << "#   FRAME_ID, RIG_ID, RIG_FROM_WORLD[QW, QX, QY, QZ, TX, TY, TZ], NUM_DATA_IDS, "
+         "DATA_IDS[] as (SENSOR_TYPE, SENSOR_ID, DATA_ID)\n"
+      << "# Number of frames: " << std::uint64_t{model.frames.size()} << '\n';
+    for (const ColmapFrame& f : model.frames) {
+      w << f.frame_id << ' ' << f.rig_id << ' ';
+      for (int i = 0; i < 4; ++i) w << f.rig_from_world.qvec[i] << ' ';
+      for (int i = 0; i < 3; ++i) w << f.rig_from_world.tvec[i] << ' ';
+      w << std::uint64_t{f.data.size()};
+      for (const ColmapFrameData& d : f.data) {
+        w << ' ' << sensor_type_name(d.sensor.type) << ' ' << d.sensor.id << ' ' << d.data_id;
+      }
       w << '\n';
     }
   }

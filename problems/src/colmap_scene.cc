@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/errors.h"
@@ -9,7 +10,70 @@
 
 namespace se3ba {
 
+namespace {
+
+// The image of a frame se3ba can solve (one camera datum, of the rig's reference sensor), as an
+// index into model.images; −1 for a frame without images. Throws InvalidValueError for a frame
+// that ties images through a rig, or (check_pose) whose image's pose is not the frame's.
+int frame_image(const ColmapModel& model, const ColmapFrame& frame, bool check_pose) {
+  const std::string what =
+      "frame " + std::to_string(frame.frame_id) + " (rig " + std::to_string(frame.rig_id) + ")";
+  const ColmapRig* rig = nullptr;
+  for (const ColmapRig& r : model.rigs) {
+    if (r.rig_id == frame.rig_id) rig = &r;
+  }
+  int found = -1;
+  int cameras = 0;
+  for (const ColmapFrameData& d : frame.data) {
+    if (d.sensor.type != kColmapSensorCamera) continue;
+    ++cameras;
+    if (d.data_id <= std::numeric_limits<std::uint32_t>::max()) {
+      found = model.image_index(static_cast<std::uint32_t>(d.data_id));
+    }
+    if (found < 0) {
+      throw InvalidValueError(what + ": image " + std::to_string(d.data_id) + " does not exist");
+    }
+    const bool reference = rig != nullptr && !rig->sensors.empty() &&
+                           rig->sensors[0].sensor.type == kColmapSensorCamera &&
+                           rig->sensors[0].sensor.id == d.sensor.id;
+    if (!reference) {
+      throw InvalidValueError(
+          what + ": image " + std::to_string(d.data_id) + " is taken by camera " +
+          std::to_string(d.sensor.id) +
+          ", not the rig's reference sensor: se3ba solves every image's pose on its own and does "
+          "not refine a rig's sensor_from_rig poses (solve the rig with COLMAP)");
+    }
+  }
+  if (cameras > 1) {
+    throw InvalidValueError(
+        what + ": the frame holds " + std::to_string(cameras) +
+        " images of a multi-camera rig: se3ba solves every image's pose on its own and cannot "
+        "keep the rig's relative poses (solve the rig with COLMAP)");
+  }
+  if (found >= 0 && check_pose) {
+    const ColmapImage& image = model.images[static_cast<std::size_t>(found)];
+    const Quat q_image = quat_normalize(Quat(image.qvec));
+    Quat q_frame = quat_normalize(Quat(frame.rig_from_world.qvec));
+    if (q_frame.dot(q_image) < 0) q_frame = -q_frame;
+    const double dq = (q_frame - q_image).cwiseAbs().maxCoeff();
+    const double dt = (frame.rig_from_world.tvec - image.tvec).cwiseAbs().maxCoeff();
+    const double scale = 1.0 + image.tvec.cwiseAbs().maxCoeff();
+    if (!(dq <= 1e-9) || !(dt <= 1e-9 * scale)) {
+      throw InvalidValueError(what + ": its rig_from_world is not image " +
+                              std::to_string(image.image_id) + "'s pose (quaternions differ by " +
+                              std::to_string(dq) + ", translations by " + std::to_string(dt) +
+                              "); COLMAP takes an image's pose from its frame: make the two agree");
+    }
+  }
+  return found;
+}
+
+}  // namespace
+
 BaScene ba_scene_from_colmap(const ColmapModel& model) {
+  if (model.has_rigs) {
+    for (const ColmapFrame& frame : model.frames) frame_image(model, frame, true);
+  }
   BaScene scene;
   scene.intrinsics.resize(model.cameras.size());
   for (std::size_t k = 0; k < model.cameras.size(); ++k) {
@@ -61,6 +125,15 @@ void update_colmap_model(const BaProblem& problem, ColmapModel* model) {
     const PoseQuat pose = to_quat(solved.images[i].T_cam_world);  // [t; qr qx qy qz], qr ≥ 0
     model->images[i].tvec = pose.head<3>();
     model->images[i].qvec = pose.tail<4>();
+  }
+  // A frame's pose is its image's (ba_scene_from_colmap allows no other frames).
+  if (model->has_rigs) {
+    for (ColmapFrame& frame : model->frames) {
+      const int i = frame_image(*model, frame, false);
+      if (i < 0) continue;
+      frame.rig_from_world.qvec = model->images[static_cast<std::size_t>(i)].qvec;
+      frame.rig_from_world.tvec = model->images[static_cast<std::size_t>(i)].tvec;
+    }
   }
   // Mean |r| over each point's track (observations are per keypoint, in scene order).
   const std::vector<double> errors = problem.reprojection_errors_px();

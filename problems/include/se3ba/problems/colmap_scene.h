@@ -18,13 +18,18 @@ namespace se3ba {
 // per keypoint with a 3D point, image by image in keypoint order. Quaternions are normalized.
 // Throws InvalidValueError naming the camera id and model when the camera model is not one
 // se3ba supports (the message lists them), or when the model does not hold together (an image
-// of a missing camera, a keypoint of a missing 3D point).
+// of a missing camera, a keypoint of a missing 3D point). With rigs and frames (COLMAP ≥ 3.12)
+// every frame must hold at most one image, of its rig's reference sensor, whose pose is the
+// frame's rig_from_world (to 1e-9): COLMAP's standard pipeline writes one rig per camera and one
+// frame per image. A frame of several images (a multi-camera rig) or of another sensor's image
+// throws InvalidValueError: se3ba does not refine sensor_from_rig poses.
 BaScene ba_scene_from_colmap(const ColmapModel& model);
 
 // Writes `problem`'s current poses, intrinsics and points back into `model` (the model it was
 // built from, through ba_scene_from_colmap), and sets every 3D point's ERROR to its mean
 // reprojection error in pixels over its track (what COLMAP stores and model_analyzer reports).
-// Keypoints, names, ids, colours and track order are kept.
+// Keypoints, names, ids, colours and track order are kept; each frame's rig_from_world becomes
+// its image's new pose.
 void update_colmap_model(const BaProblem& problem, ColmapModel* model);
 
 // The gauge of COLMAP's bundle adjuster, as BuildOptions indices: the first image's pose fixed
