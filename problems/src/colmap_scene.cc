@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/errors.h"
@@ -15,18 +16,23 @@ namespace {
 // The image of a frame se3ba can solve (one camera datum, of the rig's reference sensor), as an
 // index into model.images; −1 for a frame without images. Throws InvalidValueError for a frame
 // that ties images through a rig, or (check_pose) whose image's pose is not the frame's.
-int frame_image(const ColmapModel& model, const ColmapFrame& frame, bool check_pose) {
+int frame_image(const ColmapModel& model, const ColmapFrame& frame,
+                const std::unordered_map<std::uint32_t, const ColmapRig*>& rigs, bool check_pose) {
   const std::string what =
       "frame " + std::to_string(frame.frame_id) + " (rig " + std::to_string(frame.rig_id) + ")";
-  const ColmapRig* rig = nullptr;
-  for (const ColmapRig& r : model.rigs) {
-    if (r.rig_id == frame.rig_id) rig = &r;
+  const auto found_rig = rigs.find(frame.rig_id);
+  const ColmapRig* rig = found_rig == rigs.end() ? nullptr : found_rig->second;
+  int cameras = 0;
+  for (const ColmapFrameData& d : frame.data) cameras += d.sensor.type == kColmapSensorCamera;
+  if (cameras > 1) {
+    throw InvalidValueError(
+        what + ": the frame holds " + std::to_string(cameras) +
+        " images of a multi-camera rig: se3ba solves every image's pose on its own and cannot "
+        "keep the rig's relative poses (solve the rig with COLMAP)");
   }
   int found = -1;
-  int cameras = 0;
   for (const ColmapFrameData& d : frame.data) {
     if (d.sensor.type != kColmapSensorCamera) continue;
-    ++cameras;
     if (d.data_id <= std::numeric_limits<std::uint32_t>::max()) {
       found = model.image_index(static_cast<std::uint32_t>(d.data_id));
     }
@@ -43,12 +49,6 @@ int frame_image(const ColmapModel& model, const ColmapFrame& frame, bool check_p
           ", not the rig's reference sensor: se3ba solves every image's pose on its own and does "
           "not refine a rig's sensor_from_rig poses (solve the rig with COLMAP)");
     }
-  }
-  if (cameras > 1) {
-    throw InvalidValueError(
-        what + ": the frame holds " + std::to_string(cameras) +
-        " images of a multi-camera rig: se3ba solves every image's pose on its own and cannot "
-        "keep the rig's relative poses (solve the rig with COLMAP)");
   }
   if (found >= 0 && check_pose) {
     const ColmapImage& image = model.images[static_cast<std::size_t>(found)];
@@ -68,11 +68,18 @@ int frame_image(const ColmapModel& model, const ColmapFrame& frame, bool check_p
   return found;
 }
 
+std::unordered_map<std::uint32_t, const ColmapRig*> rigs_by_id(const ColmapModel& model) {
+  std::unordered_map<std::uint32_t, const ColmapRig*> rigs;
+  for (const ColmapRig& rig : model.rigs) rigs.emplace(rig.rig_id, &rig);
+  return rigs;
+}
+
 }  // namespace
 
 BaScene ba_scene_from_colmap(const ColmapModel& model) {
   if (model.has_rigs) {
-    for (const ColmapFrame& frame : model.frames) frame_image(model, frame, true);
+    const auto rigs = rigs_by_id(model);
+    for (const ColmapFrame& frame : model.frames) frame_image(model, frame, rigs, true);
   }
   BaScene scene;
   scene.intrinsics.resize(model.cameras.size());
@@ -128,8 +135,9 @@ void update_colmap_model(const BaProblem& problem, ColmapModel* model) {
   }
   // A frame's pose is its image's (ba_scene_from_colmap allows no other frames).
   if (model->has_rigs) {
+    const auto rigs = rigs_by_id(*model);
     for (ColmapFrame& frame : model->frames) {
-      const int i = frame_image(*model, frame, false);
+      const int i = frame_image(*model, frame, rigs, false);
       if (i < 0) continue;
       frame.rig_from_world.qvec = model->images[static_cast<std::size_t>(i)].qvec;
       frame.rig_from_world.tvec = model->images[static_cast<std::size_t>(i)].tvec;

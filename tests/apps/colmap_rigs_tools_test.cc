@@ -1,0 +1,173 @@
+// COLMAP 3.12 models with rigs and frames through the library and the tools: one rig per camera
+// (COLMAP's standard pipeline) solves as the same model without them and writes the frames back
+// at the solved poses; multi-camera rigs and inconsistent frames are refused (exit 2, nothing
+// written); bal_tool converts keep them.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "apps/app_common.h"
+#include "apps/process.h"
+#include "colmap_test_util.h"
+#include "common/files.h"
+#include "common/json.h"
+#include "se3ba/problems/colmap_scene.h"
+
+namespace se3ba {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::read_json;
+using testing::small_colmap_model;
+
+ColmapModel rig_model(bool shared_camera) {
+  ColmapModel model = small_colmap_model(CameraModel::kSimpleRadial, shared_camera);
+  add_one_rig_per_camera(&model);
+  return model;
+}
+
+// Images 0 and 1 of a per-image-camera model in one frame of a two-camera rig.
+ColmapModel two_camera_rig_model() {
+  ColmapModel model = rig_model(false);
+  ColmapRig& rig = model.rigs[0];
+  rig.sensors.push_back({model.rigs[1].sensors[0].sensor, ColmapRigidPose{}});
+  model.rigs.erase(model.rigs.begin() + 1);
+  model.frames[0].data.push_back(model.frames[1].data[0]);
+  model.frames.erase(model.frames.begin() + 1);
+  return model;
+}
+
+std::string error_of(const ColmapModel& model) {
+  try {
+    ba_scene_from_colmap(model);
+  } catch (const InvalidValueError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ColmapRigsScene, OneRigPerCameraIsTheSameSceneAndFramesFollowTheSolve) {
+  for (bool shared : {true, false}) {
+    const ColmapModel legacy = small_colmap_model(CameraModel::kSimpleRadial, shared);
+    ColmapModel model = rig_model(shared);
+    const BaProblem a(ba_scene_from_colmap(legacy), BuildOptions{});
+    BaProblem b(ba_scene_from_colmap(model), BuildOptions{});
+    EXPECT_EQ(a.cost(), b.cost());
+    // Move every pose, then write back: each frame is its image's new pose.
+    BaScene moved = ba_scene_from_colmap(model);
+    for (BaImage& image : moved.images) image.T_cam_world(0, 3) += 0.25;
+    update_colmap_model(BaProblem(moved, BuildOptions{}), &model);
+    for (std::size_t i = 0; i < model.images.size(); ++i) {
+      EXPECT_EQ(model.frames[i].rig_from_world.qvec, model.images[i].qvec);
+      EXPECT_EQ(model.frames[i].rig_from_world.tvec, model.images[i].tvec);
+      EXPECT_NE(model.frames[i].rig_from_world.tvec, legacy.images[i].tvec);
+    }
+    EXPECT_EQ(error_of(model), "");
+  }
+}
+
+TEST(ColmapRigsScene, RefusesMultiCameraRigsOtherSensorsAndInconsistentFrames) {
+  EXPECT_THAT(error_of(two_camera_rig_model()),
+              HasSubstr("frame 1 (rig 1): the frame holds 2 images of a multi-camera rig"));
+  ColmapModel other_sensor = two_camera_rig_model();
+  other_sensor.frames[0].data.erase(other_sensor.frames[0].data.begin());
+  ColmapFrame alone = other_sensor.frames[0];
+  alone.frame_id = 1;
+  alone.data = {{{kColmapSensorCamera, 1}, 1}};
+  other_sensor.frames[0].frame_id = 2;
+  other_sensor.frames.insert(other_sensor.frames.begin(), alone);
+  EXPECT_THAT(error_of(other_sensor),
+              HasSubstr("frame 2 (rig 1): image 2 is taken by camera 2, not the rig's reference"));
+  ColmapModel moved = rig_model(true);
+  moved.frames[3].rig_from_world.tvec[1] += 1e-6;
+  EXPECT_THAT(error_of(moved), HasSubstr("frame 4 (rig 1): its rig_from_world is not image 4's"));
+  ColmapModel flipped = rig_model(true);
+  flipped.frames[3].rig_from_world.qvec *= -2.0;  // the same rotation
+  EXPECT_EQ(error_of(flipped), "");
+}
+
+class ColmapRigsToolsTest : public testing::ScratchDirTest {
+ protected:
+  ColmapRigsToolsTest() : ScratchDirTest("se3ba_colmap_rigs_") {}
+  std::string write_model(const std::string& name, const ColmapModel& model,
+                          ColmapFormat format) const {
+    write_colmap_model(path(name), model, format);
+    return path(name);
+  }
+};
+
+TEST_F(ColmapRigsToolsTest, BaSolveKeepsRigsAndFramesInEitherFormat) {
+  const ColmapModel model = rig_model(true);
+  const ColmapModel legacy = small_colmap_model(CameraModel::kSimpleRadial, true);
+  const std::string legacy_in = write_model("legacy", legacy, ColmapFormat::kBinary);
+  const ProcessResult base = testing::run_tool_process(
+      SE3BA_BA_SOLVE,
+      {"--input=" + legacy_in, "--report=" + path("legacy.json"), "--progress=false"});
+  ASSERT_EQ(base.exit_code, 0) << base.output;
+  for (const ColmapFormat in_format : {ColmapFormat::kBinary, ColmapFormat::kText}) {
+    for (const ColmapFormat out_format : {ColmapFormat::kBinary, ColmapFormat::kText}) {
+      const std::string tag = to_string(in_format) + "_" + to_string(out_format);
+      SCOPED_TRACE(tag);
+      const std::string in = write_model("in_" + tag, model, in_format);
+      const ProcessResult r = testing::run_tool_process(
+          SE3BA_BA_SOLVE, {"--input=" + in, "--output=" + path("out_" + tag),
+                           "--output_format=" + to_string(out_format),
+                           "--report=" + path(tag + ".json"), "--progress=false"});
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      const std::string ext = "." + to_string(in_format);
+      EXPECT_THAT(r.output, HasSubstr("rigs" + ext + ", frames" + ext));
+      ColmapFormat read_as = ColmapFormat::kBinary;
+      const ColmapModel solved = read_colmap_model(path("out_" + tag), std::nullopt, &read_as);
+      EXPECT_EQ(read_as, out_format);
+      ASSERT_TRUE(solved.has_rigs);
+      ASSERT_EQ(solved.frames.size(), solved.images.size());
+      for (std::size_t i = 0; i < solved.images.size(); ++i) {
+        EXPECT_EQ(solved.frames[i].rig_from_world.qvec, solved.images[i].qvec);
+        EXPECT_EQ(solved.frames[i].rig_from_world.tvec, solved.images[i].tvec);
+      }
+      EXPECT_EQ(solved.rigs.size(), model.rigs.size());
+      const nlohmann::json report = read_json(path(tag + ".json"));
+      const nlohmann::json legacy_report = read_json(path("legacy.json"));
+      EXPECT_LT(report["final_cost"].get<double>(), report["initial_cost"].get<double>());
+      // Equal up to rounding: Eigen's reductions start where the heap puts the vectors.
+      EXPECT_NEAR(report["final_cost"].get<double>(), legacy_report["final_cost"].get<double>(),
+                  1e-12 * legacy_report["final_cost"].get<double>());
+      EXPECT_EQ(report["iterations"], legacy_report["iterations"]);
+    }
+  }
+}
+
+TEST_F(ColmapRigsToolsTest, BaSolveRefusesAMultiCameraRigAndWritesNothing) {
+  const std::string in = write_model("stereo", two_camera_rig_model(), ColmapFormat::kBinary);
+  const ProcessResult r = testing::run_tool_process(
+      SE3BA_BA_SOLVE,
+      {"--input=" + in, "--output=" + path("o"), "--report=" + path("r.json"), "--progress=false"});
+  EXPECT_EQ(r.exit_code, kExitBadInput) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(in + ": frame 1 (rig 1): the frame holds 2 images"));
+  EXPECT_THAT(r.output, HasSubstr("solve the rig with COLMAP"));
+  EXPECT_FALSE(fs::exists(path("o")));
+  EXPECT_FALSE(fs::exists(path("r.json")));
+}
+
+TEST_F(ColmapRigsToolsTest, BalToolConvertKeepsRigsAcrossFormats) {
+  const ColmapModel model = two_camera_rig_model();  // conversion needs no solve
+  const std::string in = write_model("in", model, ColmapFormat::kBinary);
+  const ProcessResult r = testing::run_tool_process(
+      SE3BA_BAL_TOOL,
+      {"convert", "--input=" + in, "--output=" + path("txt"), "--output_format=txt"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("rigs.txt, frames.txt"));
+  const ColmapModel back = read_colmap_model(path("txt"));
+  ASSERT_TRUE(back.has_rigs);
+  ASSERT_EQ(back.rigs.size(), model.rigs.size());
+  EXPECT_EQ(back.rigs[0].sensors.size(), 2u);
+  ASSERT_EQ(back.frames.size(), model.frames.size());
+  EXPECT_EQ(back.frames[0].data.size(), 2u);
+  EXPECT_EQ(back.frames[0].rig_from_world.tvec, model.frames[0].rig_from_world.tvec);
+}
+
+}  // namespace
+}  // namespace se3ba
