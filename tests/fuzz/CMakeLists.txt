@@ -39,7 +39,8 @@ target_link_libraries(se3ba_fuzz_problems PUBLIC Eigen3::Eigen Ceres::ceres BZip
 target_compile_options(se3ba_fuzz_problems PUBLIC ${_flags} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(se3ba_fuzz_problems PUBLIC -fsanitize=${SE3BA_FUZZ_SANITIZERS})
 
-foreach(_target read_bal_txt read_bal_bz2 validate_scene read_colmap_bin read_colmap_txt)
+foreach(_target read_bal_txt read_bal_bz2 validate_scene read_colmap_bin read_colmap_txt
+    read_colmap_rigs_bin read_colmap_rigs_txt)
   add_executable(fuzz_${_target} ${_target}_fuzz.cc)
   target_compile_options(fuzz_${_target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${_target} PRIVATE -fsanitize=fuzzer)

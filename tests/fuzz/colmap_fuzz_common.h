@@ -1,6 +1,8 @@
 // Shared by the COLMAP fuzz targets: the fuzz input holds a three-file model, split as
 //   [u16 LE n_cameras][u16 LE n_images][n_cameras bytes][n_images bytes][the rest: points3D]
-// (lengths clamped to what is there; a short input gives empty files). The files are written to a
+// (lengths clamped to what is there; a short input gives empty files); for the rigs targets, the
+// rigs and frames files of the fixed model rig_base_model(), split as
+//   [u16 LE n_rigs][n_rigs bytes][the rest: frames]. The files are written to a
 // per-process scratch directory and read with read_colmap_model; only se3ba::InputError is
 // caught, and only FileFormatError (naming the file) is an expected answer. An accepted model
 // must survive the writers and readers of both formats bit for bit.
@@ -69,6 +71,50 @@ inline std::array<std::string, 3> get_model_files(const std::string& dir, Colmap
   return files;
 }
 
+inline bool same_pose(const ColmapRigidPose& a, const ColmapRigidPose& b) {
+  for (int k = 0; k < 4; ++k) {
+    if (!same_bits(a.qvec[k], b.qvec[k])) return false;
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (!same_bits(a.tvec[k], b.tvec[k])) return false;
+  }
+  return true;
+}
+
+// Bit-for-bit equality of two models' rigs and frames.
+inline bool same_rigs(const ColmapModel& a, const ColmapModel& b) {
+  if (a.has_rigs != b.has_rigs || a.rigs.size() != b.rigs.size() ||
+      a.frames.size() != b.frames.size()) {
+    return false;
+  }
+  for (std::size_t i = 0; i < a.rigs.size(); ++i) {
+    const ColmapRig &x = a.rigs[i], &y = b.rigs[i];
+    if (x.rig_id != y.rig_id || x.sensors.size() != y.sensors.size()) return false;
+    for (std::size_t k = 0; k < x.sensors.size(); ++k) {
+      const ColmapRigSensor &p = x.sensors[k], &q = y.sensors[k];
+      if (p.sensor.type != q.sensor.type || p.sensor.id != q.sensor.id ||
+          p.sensor_from_rig.has_value() != q.sensor_from_rig.has_value()) {
+        return false;
+      }
+      if (p.sensor_from_rig && !same_pose(*p.sensor_from_rig, *q.sensor_from_rig)) return false;
+    }
+  }
+  for (std::size_t i = 0; i < a.frames.size(); ++i) {
+    const ColmapFrame &x = a.frames[i], &y = b.frames[i];
+    if (x.frame_id != y.frame_id || x.rig_id != y.rig_id || x.data.size() != y.data.size() ||
+        !same_pose(x.rig_from_world, y.rig_from_world)) {
+      return false;
+    }
+    for (std::size_t k = 0; k < x.data.size(); ++k) {
+      if (x.data[k].sensor.type != y.data[k].sensor.type ||
+          x.data[k].sensor.id != y.data[k].sensor.id || x.data[k].data_id != y.data[k].data_id) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
 // Bit-for-bit equality of two models.
 inline bool same_model(const ColmapModel& a, const ColmapModel& b) {
   if (a.cameras.size() != b.cameras.size() || a.images.size() != b.images.size() ||
@@ -121,7 +167,7 @@ inline bool same_model(const ColmapModel& a, const ColmapModel& b) {
       }
     }
   }
-  return true;
+  return same_rigs(a, b);
 }
 
 // read_colmap_model(dir, format): true with *model set when accepted; false for a FileFormatError
@@ -133,7 +179,9 @@ inline bool read_model(const std::string& dir, ColmapFormat format, ColmapModel*
     return true;
   } catch (const FileFormatError& e) {
     bool named = false;
-    for (const std::string& name : colmap_file_names(format)) {
+    ColmapModel with_rigs;
+    with_rigs.has_rigs = true;
+    for (const std::string& name : colmap_model_file_names(with_rigs, format)) {
       const std::string path = dir + "/" + name + ":";
       named = named || std::strncmp(e.what(), path.c_str(), path.size()) == 0;
     }
@@ -210,6 +258,94 @@ inline void read_and_check_model(const std::uint8_t* data, std::size_t size, Col
   ColmapModel model;
   if (read_model(in, format, &model)) {
     check_accepted_model(model, work, format == ColmapFormat::kBinary ? &files : nullptr);
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(work, ec);
+}
+
+// The model under the rigs targets' rigs and frames (make_colmap_corpus.py's CAMERAS, IMAGES and
+// POINTS): cameras 1, 7; images 5 and 9 of camera 1, image 2 of camera 7; points 10, 3, 7.
+inline ColmapModel rig_base_model() {
+  auto kp = [](double x, double y, std::uint64_t id) {
+    ColmapPoint2D p;
+    p.xy = Vec2(x, y);
+    p.point3D_id = id;
+    return p;
+  };
+  ColmapModel m;
+  m.cameras.push_back({1, 2, 640, 480, {500.25, 320, 240, -0.015625}});
+  m.cameras.push_back({7, 1, 1024, 768, {800.5, 801.25, 512.125, 383.875}});
+  ColmapImage a;
+  a.image_id = 5;
+  a.qvec = Vec4(0.9, 0.1, -0.3, 0.2);
+  a.tvec = Vec3(1.0 / 3.0, -2, 0.5);
+  a.camera_id = 1;
+  a.name = "a.jpg";
+  a.points2D = {kp(10.5, 20.25, 10), kp(11, 12, kColmapInvalidPoint3DId), kp(1e-300, -0.0, 3)};
+  ColmapImage b;
+  b.image_id = 2;
+  b.camera_id = 7;
+  b.name = "dir/b.png";
+  b.points2D = {kp(100.125, 200.5, 10), kp(300, 400, 3)};
+  ColmapImage c;
+  c.image_id = 9;
+  c.qvec = Vec4(0.5, 0.5, 0.5, 0.5);
+  c.tvec = Vec3(1e10, -1e-10, 3);
+  c.camera_id = 1;
+  c.name = "c.jpg";
+  m.images = {a, b, c};
+  ColmapPoint3D p10;
+  p10.point3D_id = 10;
+  p10.xyz = Vec3(1, 2, 3);
+  p10.rgb = {255, 0, 17};
+  p10.error = 0.75;
+  p10.track = {{2, 0}, {5, 0}};
+  ColmapPoint3D p3;
+  p3.point3D_id = 3;
+  p3.xyz = Vec3(-1.0 / 3.0, 0.1, 1e20);
+  p3.rgb = {1, 2, 3};
+  p3.error = -1;
+  p3.track = {{5, 2}, {2, 1}};
+  ColmapPoint3D p7;
+  p7.point3D_id = 7;
+  m.points3D = {p10, p3, p7};
+  return m;
+}
+
+// The rigs targets: rig_base_model() in `format` with the input's rigs and frames files; an
+// accepted model is checked as above, and its binary rigs and frames files are the input's.
+inline void read_and_check_rigs(const std::uint8_t* data, std::size_t size, ColmapFormat format,
+                                const char* name) {
+  const std::string work = scratch_dir(name);
+  const std::string in = work + "/in";
+  try {
+    write_colmap_model(in, rig_base_model(), format);
+  } catch (const InputError& e) {
+    finding(std::string("the rigs targets' base model is rejected: ") + e.what());
+  }
+  const std::size_t n_rigs =
+      size >= 2 ? std::min<std::size_t>(data[0] | (data[1] << 8), size - 2) : 0;
+  const std::size_t start = std::min<std::size_t>(size, 2);
+  const char* bytes = reinterpret_cast<const char*>(data);
+  const std::array<std::string, 2> names = colmap_rig_file_names(format);
+  const std::string rigs(bytes + start, n_rigs);
+  const std::string frames(bytes + start + n_rigs, size - start - n_rigs);
+  write_bytes(in + "/" + names[0], rigs.data(), rigs.size());
+  write_bytes(in + "/" + names[1], frames.data(), frames.size());
+  ColmapModel model;
+  if (read_model(in, format, &model)) {
+    if (!model.has_rigs) finding("a model with rigs and frames files was read without them");
+    check_accepted_model(model, work, nullptr);
+    if (format == ColmapFormat::kBinary) {
+      const std::string out = work + "/bin";
+      std::ifstream r(out + "/rigs.bin", std::ios::binary),
+          f(out + "/frames.bin", std::ios::binary);
+      const std::string rigs_back{std::istreambuf_iterator<char>(r), {}};
+      const std::string frames_back{std::istreambuf_iterator<char>(f), {}};
+      if (rigs_back != rigs || frames_back != frames) {
+        finding("binary rigs/frames read -> write is not byte-identical");
+      }
+    }
   }
   std::error_code ec;
   std::filesystem::remove_all(work, ec);

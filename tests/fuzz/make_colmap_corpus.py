@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
-"""Writes the seed corpus of the COLMAP fuzz targets (tests/fuzz/corpus/read_colmap_bin/ and
-read_colmap_txt/). Run by hand when the seeds change; the files are committed. Each seed is a
+"""Writes the seed corpus of the COLMAP fuzz targets (tests/fuzz/corpus/read_colmap_bin/,
+read_colmap_txt/, read_colmap_rigs_bin/ and read_colmap_rigs_txt/). Run by hand when the seeds change; the files are committed. Each seed is a
 three-file model in the container of colmap_fuzz_common.h:
   [u16 LE len(cameras)][u16 LE len(images)][cameras][images][points3D]
-Seeds: a small valid model (COLMAP 3.8 layout), an empty one, and broken variants of it."""
+Seeds: a small valid model (COLMAP 3.8 layout), an empty one, and broken variants of it. The
+rigs seeds are the rigs and frames files (COLMAP 3.12 layout) of that model, as
+  [u16 LE len(rigs)][rigs][frames]
+one rig per camera, a stereo rig with an IMU, and broken variants."""
 import os
 import struct
 
@@ -90,6 +93,107 @@ def changed(table, index, field, value):
     return cams, ims, pts
 
 
+# Rigs and frames of the model above. Rig: (rig_id, [(type, id, pose or None)]), the first the
+# reference sensor; frame: (frame_id, rig_id, qvec + tvec, [(type, sensor_id, data_id)]).
+CAMERA, IMU = 0, 1
+POSE = {iid: q + t for iid, q, t, *_ in IMAGES}
+RIGS = [(1, [(CAMERA, 1, None)]), (7, [(CAMERA, 7, None)])]
+FRAMES = [(5, 1, POSE[5], [(CAMERA, 1, 5)]), (2, 7, POSE[2], [(CAMERA, 7, 2)]),
+          (9, 1, POSE[9], [(CAMERA, 1, 9)])]
+STEREO_RIGS = [(3, [(CAMERA, 1, None), (CAMERA, 7, [0.5, -0.5, 0.5, 0.5, 0.1, 1e-17, -3.0]),
+                    (IMU, 2, None)])]
+STEREO_FRAMES = [(1, 3, POSE[5], [(CAMERA, 1, 5), (CAMERA, 7, 2), (IMU, 2, 77)]),
+                 (4, 3, POSE[9], [(CAMERA, 1, 9)])]
+
+
+def rigs_binary(rigs, frames):
+    r = struct.pack("<Q", len(rigs))
+    for rid, sensors in rigs:
+        r += struct.pack("<II", rid, len(sensors))
+        for k, (kind, sid, pose) in enumerate(sensors):
+            r += struct.pack("<iI", kind, sid)
+            if k > 0:
+                r += struct.pack("<B", 0 if pose is None else 1)
+                if pose is not None:
+                    r += struct.pack("<7d", *pose)
+    f = struct.pack("<Q", len(frames))
+    for fid, rid, pose, data in frames:
+        f += struct.pack("<II7dI", fid, rid, *pose, len(data))
+        for kind, sid, did in data:
+            f += struct.pack("<iIQ", kind, sid, did)
+    return [r, f]
+
+
+def rigs_text(rigs, frames):
+    name = {CAMERA: "CAMERA", IMU: "IMU"}
+    r = ("# Rig calib list with one line of data per calib:\n#   RIG_ID, NUM_SENSORS, "
+         "REF_SENSOR_TYPE, REF_SENSOR_ID, SENSORS[] as (SENSOR_TYPE, SENSOR_ID, HAS_POSE, [QW, QX, "
+         "QY, QZ, TX, TY, TZ])\n# Number of rigs: %d\n") % len(rigs)
+    for rid, sensors in rigs:
+        items = [str(rid), str(len(sensors))]
+        for k, (kind, sid, pose) in enumerate(sensors):
+            items += [name[kind], str(sid)]
+            if k > 0:
+                items += ["0"] if pose is None else ["1"] + [g17(v) for v in pose]
+        r += " ".join(items) + "\n"
+    f = ("# Frame list with one line of data per frame:\n#   FRAME_ID, RIG_ID, RIG_FROM_WORLD[QW, "
+         "QX, QY, QZ, TX, TY, TZ], NUM_DATA_IDS, DATA_IDS[] as (SENSOR_TYPE, SENSOR_ID, "
+         "DATA_ID)\n# Number of frames: %d\n") % len(frames)
+    for fid, rid, pose, data in frames:
+        items = [str(fid), str(rid)] + [g17(v) for v in pose] + [str(len(data))]
+        for kind, sid, did in data:
+            items += [name[kind], str(sid), str(did)]
+        f += " ".join(items) + "\n"
+    return [s.encode("latin-1") for s in (r, f)]
+
+
+def rigs_container(files):
+    r, f = files
+    return struct.pack("<H", len(r)) + r + f
+
+
+def write_rigs(target, name, files):
+    path = os.path.join(HERE, "corpus", target, name)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "wb") as out:
+        out.write(rigs_container(files) if isinstance(files, list) else files)
+
+
+def rig_seeds():
+    broken = {
+        "missing_rig": (RIGS, [(5, 4, POSE[5], [(CAMERA, 1, 5)])] + FRAMES[1:]),
+        "missing_image": (RIGS, FRAMES[:2] + [(9, 1, POSE[9], [(CAMERA, 1, 8)])]),
+        "image_in_no_frame": (RIGS, FRAMES[:2]),
+        "image_in_two_frames": (RIGS, FRAMES + [(6, 1, POSE[9], [(CAMERA, 1, 9)])]),
+        "wrong_camera": (RIGS, FRAMES[:2] + [(9, 7, POSE[9], [(CAMERA, 7, 9)])]),
+        "sensor_not_in_rig": (RIGS, FRAMES[:2] + [(9, 1, POSE[9], [(CAMERA, 7, 9)])]),
+        "missing_camera": ([(1, [(CAMERA, 3, None)])] + RIGS[1:], FRAMES),
+        "duplicate_rig": (RIGS + RIGS[:1], FRAMES),
+        "duplicate_frame": (RIGS, FRAMES + FRAMES[:1]),
+        "sensor_in_two_rigs": (RIGS + [(8, [(CAMERA, 7, None)])], FRAMES),
+        "zero_frame_quaternion": (RIGS, [(5, 1, [0.0] * 7, [(CAMERA, 1, 5)])] + FRAMES[1:]),
+        "nan_sensor_pose": ([(3, [(CAMERA, 1, None), (CAMERA, 7, [float("nan")] + [0.0] * 6)])],
+                            STEREO_FRAMES),
+    }
+    for target, encode in (("read_colmap_rigs_bin", rigs_binary), ("read_colmap_rigs_txt", rigs_text)):
+        write_rigs(target, "one_rig_per_camera", encode(RIGS, FRAMES))
+        write_rigs(target, "stereo_rig_with_imu", encode(STEREO_RIGS, STEREO_FRAMES))
+        write_rigs(target, "empty", encode([], []))
+        write_rigs(target, "short_input", b"\x01")
+        for name, (rigs, frames) in broken.items():
+            write_rigs(target, name, encode(rigs, frames))
+    r, f = rigs_binary(RIGS, FRAMES)
+    write_rigs("read_colmap_rigs_bin", "truncated_frames", [r, f[:-5]])
+    write_rigs("read_colmap_rigs_bin", "huge_sensor_count",
+               [r[:12] + struct.pack("<I", 2**32 - 1) + r[16:], f])
+    write_rigs("read_colmap_rigs_bin", "unknown_sensor_type", [r[:16] + struct.pack("<i", 5) + r[20:], f])
+    write_rigs("read_colmap_rigs_bin", "trailing_data", [r, f + b"\0"])
+    r, f = rigs_text(STEREO_RIGS, STEREO_FRAMES)
+    write_rigs("read_colmap_rigs_txt", "unknown_sensor_name", [r.replace(b"IMU", b"LIDAR"), f])
+    write_rigs("read_colmap_rigs_txt", "short_data_ids", [r, f.replace(b"CAMERA 1 9", b"CAMERA 1")])
+    write_rigs("read_colmap_rigs_txt", "bad_has_pose", [r.replace(b"IMU 2 0", b"IMU 2 2"), f])
+
+
 def main():
     valid_bin = binary(CAMERAS, IMAGES, POINTS)
     valid_txt = text(CAMERAS, IMAGES, POINTS)
@@ -139,6 +243,7 @@ def main():
     write("read_colmap_txt", "bad_number", [c, i.replace(b"10.5", b"1O.5"), p])
     write("read_colmap_txt", "trailing_garbage", [c + b"garbage\n", i, p])
     write("read_colmap_txt", "rgb_out_of_range", [c, i, p.replace(b"255 0 17", b"256 0 17")])
+    rig_seeds()
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 // COLMAP sparse models (cameras, images, points3D) in COLMAP 3.x's binary and text formats, and
-// their conversion to and from BAL scenes.   [COLMAP docs, "Output Format";
-// src/base/reconstruction.cc]
+// their conversion to and from BAL scenes; COLMAP 3.12's rigs and frames too.   [COLMAP docs,
+// "Output Format"; 3.8 src/base/reconstruction.cc; 3.12 src/colmap/scene/reconstruction_io_*.cc]
 //
 // Binary (little-endian; every file starts with a uint64 record count):
 //   cameras.bin:  camera_id u32, model_id i32, width u64, height u64, params f64 ×
