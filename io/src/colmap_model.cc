@@ -213,7 +213,8 @@ ColmapModel read_colmap_model(const std::string& dir, std::optional<ColmapFormat
 }
 
 void add_one_rig_per_camera(ColmapModel* model) {
-  if (model->has_rigs) throw InvalidValueError("add_one_rig_per_camera: the model has rigs already");
+  if (model->has_rigs)
+    throw InvalidValueError("add_one_rig_per_camera: the model has rigs already");
   model->rigs.clear();
   model->frames.clear();
   for (const ColmapCamera& camera : model->cameras) {
