@@ -194,7 +194,7 @@ void read_cameras(Reader& r, ColmapModel* model, std::vector<std::uint64_t>* loc
     c.model_id = r.i32(w, "model_id");
     const ColmapCameraModelInfo* info = find_colmap_camera_model(c.model_id);
     if (info == nullptr) {
-      r.fail(w, "model_id", "a COLMAP 3.8 camera model id 0..10, got " + std::to_string(c.model_id),
+      r.fail(w, "model_id", "a COLMAP camera model id 0..17, got " + std::to_string(c.model_id),
              true);
     }
     c.width = r.u64(w, "width");

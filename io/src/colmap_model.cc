@@ -14,7 +14,8 @@
 namespace se3ba {
 
 const std::vector<ColmapCameraModelInfo>& colmap_camera_models() {
-  // COLMAP 3.8, src/base/camera_models.h: CAMERA_MODEL_DEFINITIONS(id, name, num_params).
+  // COLMAP 3.8, src/base/camera_models.h: CAMERA_MODEL_DEFINITIONS(id, name, num_params); ids 11
+  // and on from later COLMAP, src/colmap/sensor/models.h (CameraModelId).
   static const std::vector<ColmapCameraModelInfo> kModels = {{0, "SIMPLE_PINHOLE", 3},
                                                              {1, "PINHOLE", 4},
                                                              {2, "SIMPLE_RADIAL", 4},
@@ -25,7 +26,14 @@ const std::vector<ColmapCameraModelInfo>& colmap_camera_models() {
                                                              {7, "FOV", 5},
                                                              {8, "SIMPLE_RADIAL_FISHEYE", 4},
                                                              {9, "RADIAL_FISHEYE", 5},
-                                                             {10, "THIN_PRISM_FISHEYE", 12}};
+                                                             {10, "THIN_PRISM_FISHEYE", 12},
+                                                             {11, "RAD_TAN_THIN_PRISM_FISHEYE", 16},
+                                                             {12, "SIMPLE_DIVISION", 4},
+                                                             {13, "DIVISION", 5},
+                                                             {14, "SIMPLE_FISHEYE", 3},
+                                                             {15, "FISHEYE", 4},
+                                                             {16, "EUCM", 6},
+                                                             {17, "EQUIRECTANGULAR", 2}};
   return kModels;
 }
 
@@ -445,7 +453,8 @@ void validate(const ColmapModel& model, const FileNames& names, const RecordLoca
     const ColmapCameraModelInfo* info = find_colmap_camera_model(c.model_id);
     if (info == nullptr) {
       invalid(names.cameras, camera_label(i) + ": MODEL: unknown camera model id " +
-                                 std::to_string(c.model_id) + ", expected 0..10 (COLMAP 3.8)");
+                                 std::to_string(c.model_id) +
+                                 ", expected 0..17 (COLMAP's camera models)");
     }
     if (c.params.size() != static_cast<std::size_t>(info->num_params)) {
       invalid(names.cameras, camera_label(i) + ": PARAMS: model " + info->name + " has " +

@@ -171,7 +171,7 @@ void read_cameras(const std::string& path, ColmapModel* model, std::vector<std::
       for (const ColmapCameraModelInfo& m : colmap_camera_models()) {
         valid += std::string(valid.empty() ? "" : ", ") + m.name;
       }
-      f.fail("MODEL", "a COLMAP 3.8 camera model (" + valid + ")", name);
+      f.fail("MODEL", "a COLMAP camera model (" + valid + ")", name);
     }
     if (info == nullptr) f.fail("MODEL: missing, expected a camera model name");
     c.model_id = info->id;

@@ -225,7 +225,7 @@ def main():
     write("read_colmap_bin", "huge_counts", [struct.pack("<Q", 2**62) + c[8:], i, p])
     at = i.index(b"a.jpg\0") + 6  # image 5's num_points2D
     write("read_colmap_bin", "huge_points2D", [c, i[:at] + struct.pack("<Q", 2**63) + i[at + 8:], p])
-    write("read_colmap_bin", "unknown_model", [c[:12] + struct.pack("<i", 11) + c[16:], i, p])
+    write("read_colmap_bin", "unknown_model", [c[:12] + struct.pack("<i", 18) + c[16:], i, p])
     write("read_colmap_bin", "trailing_data", [c, i, p + b"\0"])
     # Text seeds.
     write("read_colmap_txt", "valid", valid_txt)

@@ -311,18 +311,26 @@ std::string read_error(const std::string& dir, ColmapFormat f) {
 
 // --- camera models, formats, the index ---------------------------------------------------------
 
-TEST(ColmapCameraModels, TableMatchesColmap38) {
-  const std::vector<std::tuple<int, std::string, int>> expected = {{0, "SIMPLE_PINHOLE", 3},
-                                                                   {1, "PINHOLE", 4},
-                                                                   {2, "SIMPLE_RADIAL", 4},
-                                                                   {3, "RADIAL", 5},
-                                                                   {4, "OPENCV", 8},
-                                                                   {5, "OPENCV_FISHEYE", 8},
-                                                                   {6, "FULL_OPENCV", 12},
-                                                                   {7, "FOV", 5},
-                                                                   {8, "SIMPLE_RADIAL_FISHEYE", 4},
-                                                                   {9, "RADIAL_FISHEYE", 5},
-                                                                   {10, "THIN_PRISM_FISHEYE", 12}};
+TEST(ColmapCameraModels, TableMatchesColmap) {
+  const std::vector<std::tuple<int, std::string, int>> expected = {
+      {0, "SIMPLE_PINHOLE", 3},
+      {1, "PINHOLE", 4},
+      {2, "SIMPLE_RADIAL", 4},
+      {3, "RADIAL", 5},
+      {4, "OPENCV", 8},
+      {5, "OPENCV_FISHEYE", 8},
+      {6, "FULL_OPENCV", 12},
+      {7, "FOV", 5},
+      {8, "SIMPLE_RADIAL_FISHEYE", 4},
+      {9, "RADIAL_FISHEYE", 5},
+      {10, "THIN_PRISM_FISHEYE", 12},
+      {11, "RAD_TAN_THIN_PRISM_FISHEYE", 16},
+      {12, "SIMPLE_DIVISION", 4},
+      {13, "DIVISION", 5},
+      {14, "SIMPLE_FISHEYE", 3},
+      {15, "FISHEYE", 4},
+      {16, "EUCM", 6},
+      {17, "EQUIRECTANGULAR", 2}};
   ASSERT_EQ(colmap_camera_models().size(), expected.size());
   for (const auto& [id, name, n] : expected) {
     const ColmapCameraModelInfo* by_id = find_colmap_camera_model(id);
@@ -336,7 +344,7 @@ TEST(ColmapCameraModels, TableMatchesColmap38) {
 
 TEST(ColmapCameraModels, UnknownIdOrNameIsNull) {
   EXPECT_EQ(find_colmap_camera_model(-1), nullptr);
-  EXPECT_EQ(find_colmap_camera_model(11), nullptr);
+  EXPECT_EQ(find_colmap_camera_model(18), nullptr);
   EXPECT_EQ(find_colmap_camera_model("simple_radial"), nullptr);
   EXPECT_EQ(find_colmap_camera_model(""), nullptr);
 }
@@ -718,11 +726,26 @@ TEST(ColmapBinaryBadInput, EmptyFile) {
 TEST(ColmapBinaryBadInput, UnknownCameraModelId) {
   const std::string dir = fresh_dir();
   std::array<std::string, 3> files = layout_bytes(small_model());
-  files[0].replace(8 + 4, 4, Bytes().i32(11).str());
+  files[0].replace(8 + 4, 4, Bytes().i32(18).str());
   put_files(dir, ColmapFormat::kBinary, files);
   const std::string error = read_error(dir, ColmapFormat::kBinary);
   EXPECT_THAT(error, HasSubstr("cameras.bin: camera 1 (record 1 of 2, byte 8): model_id"));
-  EXPECT_THAT(error, HasSubstr("got 11"));
+  EXPECT_THAT(error, HasSubstr("a COLMAP camera model id 0..17, got 18"));
+}
+
+TEST(ColmapBinary, CameraModelsAfterColmap38ReadAndRoundTrip) {
+  ColmapModel m = small_model();
+  m.cameras[0].model_id = find_colmap_camera_model("SIMPLE_DIVISION")->id;  // 12: f, cx, cy, k
+  m.cameras[1].model_id = find_colmap_camera_model("EUCM")->id;             // 16: 6 params
+  m.cameras[1].params = {800.5, 801.25, 512.125, 383.875, 0.5, 1.25};
+  for (const ColmapFormat f : {ColmapFormat::kBinary, ColmapFormat::kText}) {
+    const std::string dir = fresh_dir(to_string(f));
+    write_colmap_model(dir, m, f);
+    const ColmapModel back = read_colmap_model(dir, f);
+    EXPECT_EQ(back.cameras[0].model_id, 12);
+    EXPECT_EQ(back.cameras[1].model_id, 16);
+    EXPECT_EQ(back.cameras[1].params, m.cameras[1].params);
+  }
 }
 
 // --- invalid models, in both formats and in memory ---------------------------------------------
@@ -866,7 +889,7 @@ TEST(ColmapBadModel, WrongParameterCountAndReservedPointId) {
               HasSubstr("cameras.txt:4: camera 1: PARAMS: model SIMPLE_RADIAL has 4 parameters, "
                         "got 5"));
   m = small_model();
-  m.cameras[0].model_id = 12;
+  m.cameras[0].model_id = 18;
   EXPECT_THROW(validate_colmap_model(m, "model"), FileFormatError);
   m = small_model();
   m.points3D[2].point3D_id = kColmapInvalidPoint3DId;
@@ -907,7 +930,7 @@ TEST(ColmapTextBadInput, SyntaxErrorsNameFileLineRecordAndField) {
       {0,
        "SIMPLE_RADIAL",
        "SIMPLE_RADIALX",
-       {"cameras.txt:4: camera 1: MODEL: expected a COLMAP 3.8 camera model", "'SIMPLE_RADIALX'"}},
+       {"cameras.txt:4: camera 1: MODEL: expected a COLMAP camera model", "'SIMPLE_RADIALX'"}},
       {0, "-0.015625", "-0.015625 7", {"cameras.txt:4:", "has 4 parameters, got 5"}},
       {0, " -0.015625", "", {"cameras.txt:4:", "has 4 parameters, got 3"}},
       {0, "800.5", "8OO.5", {"cameras.txt:5: camera 7: PARAMS[0]: expected a number, got '8OO.5'"}},

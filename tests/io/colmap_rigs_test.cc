@@ -3,6 +3,7 @@
 // every class of bad input naming file, record and field.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -20,12 +21,24 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
+// Removes the directories fresh_dir made when the test program exits.
+struct DirCleanup {
+  std::vector<fs::path> dirs;
+  ~DirCleanup() {
+    std::error_code ec;
+    for (const fs::path& d : dirs) fs::remove_all(d, ec);
+  }
+};
+
+// A fresh directory under the gtest temp dir, named after the process and the running test.
 std::string fresh_dir(const std::string& name) {
+  static DirCleanup cleanup;
   const testing::TestInfo* info = testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir =
-      fs::path(testing::TempDir()) / (std::string("se3ba_rigs_") + info->name() + "_" + name);
+  const fs::path dir = fs::path(testing::TempDir()) /
+                       ("se3ba_rigs_" + std::to_string(getpid()) + "_" + info->name() + "_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
+  cleanup.dirs.push_back(dir);
   return dir.string();
 }
 

@@ -45,14 +45,16 @@
 
 namespace se3ba {
 
-// One of COLMAP 3.8's camera models (src/base/camera_models.h): id, name, parameter count.
+// One of COLMAP's camera models (3.8: src/base/camera_models.h; later: src/colmap/sensor/models.h):
+// id, name, parameter count.
 struct ColmapCameraModelInfo {
   int id;
   const char* name;
   int num_params;
 };
 
-// Every model COLMAP 3.8 defines, by id 0..10.
+// Every model COLMAP defines, by id: 0..10 as in COLMAP 3.8, then RAD_TAN_THIN_PRISM_FISHEYE,
+// SIMPLE_DIVISION, DIVISION, SIMPLE_FISHEYE, FISHEYE, EUCM and EQUIRECTANGULAR (11..17).
 const std::vector<ColmapCameraModelInfo>& colmap_camera_models();
 const ColmapCameraModelInfo* find_colmap_camera_model(int id);  // nullptr if unknown
 const ColmapCameraModelInfo* find_colmap_camera_model(
