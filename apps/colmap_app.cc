@@ -202,14 +202,19 @@ int count_behind_camera(const BaScene& scene) {
 }
 
 nlohmann::json colmap_input_json(const ColmapInput& input) {
-  return {{"path", input.dir},
-          {"format", "colmap"},
-          {"colmap_format", to_string(input.format)},
-          {"num_cameras", input.model.cameras.size()},
-          {"num_images", input.model.images.size()},
-          {"num_points", input.model.points3D.size()},
-          {"num_observations", input.model.num_observations()},
-          {"num_points2D", input.model.num_points2D()}};
+  nlohmann::json json = {{"path", input.dir},
+                         {"format", "colmap"},
+                         {"colmap_format", to_string(input.format)},
+                         {"num_cameras", input.model.cameras.size()},
+                         {"num_images", input.model.images.size()},
+                         {"num_points", input.model.points3D.size()},
+                         {"num_observations", input.model.num_observations()},
+                         {"num_points2D", input.model.num_points2D()}};
+  if (input.model.has_rigs) {
+    json["num_rigs"] = input.model.rigs.size();
+    json["num_frames"] = input.model.frames.size();
+  }
+  return json;
 }
 
 double mean_reprojection_error_px(const BaProblem& problem) {

@@ -68,7 +68,8 @@ std::vector<Vec3> camera_centers(const BaScene& scene);
 int count_behind_camera(const BaScene& scene);
 
 // The "input" object of a report: path, format "colmap", colmap_format, and the counts
-// (num_cameras: COLMAP cameras; num_images; num_points; num_observations; num_points2D).
+// (num_cameras: COLMAP cameras; num_images; num_points; num_observations; num_points2D; with
+// rigs and frames num_rigs and num_frames).
 nlohmann::json colmap_input_json(const ColmapInput& input);
 
 // mean |r| over the observations at the problem's current values (NaN without any, or where a

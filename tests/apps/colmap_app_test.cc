@@ -297,6 +297,11 @@ TEST(ColmapFigures, CamerasJsonAndInputJson) {
   EXPECT_EQ(json["num_points"], 20);
   EXPECT_EQ(json["num_observations"], initial.num_observations());
   EXPECT_EQ(json["num_points2D"], initial.num_points2D());
+  EXPECT_FALSE(json.contains("num_rigs"));
+  add_one_rig_per_camera(&input.model);
+  const nlohmann::json with_rigs = colmap_input_json(input);
+  EXPECT_EQ(with_rigs["num_rigs"], 3);
+  EXPECT_EQ(with_rigs["num_frames"], 3);
 }
 
 TEST(ColmapStats, ModelAnalyzerFiguresAndTheRecomputedError) {

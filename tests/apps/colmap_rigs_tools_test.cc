@@ -169,5 +169,34 @@ TEST_F(ColmapRigsToolsTest, BalToolConvertKeepsRigsAcrossFormats) {
   EXPECT_EQ(back.frames[0].rig_from_world.tvec, model.frames[0].rig_from_world.tvec);
 }
 
+TEST_F(ColmapRigsToolsTest, Statue40AsColmap312WritesItSolvesAsTheModelWithoutRigs) {
+  const std::string statue40 = SE3BA_SOURCE_DIR "/../shared/data/colmap/statue40";
+  if (!fs::is_directory(statue40)) GTEST_SKIP() << statue40 << " is absent";
+  ColmapModel model = read_colmap_model(statue40);
+  add_one_rig_per_camera(&model);
+  const std::string in = write_model("statue40_rigs", model, ColmapFormat::kBinary);
+  auto solve = [&](const std::string& input, const std::string& name) {
+    const ProcessResult r = testing::run_tool_process(
+        SE3BA_BA_SOLVE, {"--input=" + input, "--output=" + path(name),
+                         "--report=" + path(name + ".json"), "--progress=false"});
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return read_json(path(name + ".json"));
+  };
+  const nlohmann::json with_rigs = solve(in, "rigs_out");
+  const nlohmann::json without = solve(statue40, "plain_out");
+  EXPECT_EQ(with_rigs["input"]["num_frames"], 40);
+  EXPECT_NEAR(with_rigs["final_cost"].get<double>(), without["final_cost"].get<double>(),
+              1e-12 * without["final_cost"].get<double>());
+  EXPECT_EQ(with_rigs["iterations"], without["iterations"]);
+  const ColmapModel solved = read_colmap_model(path("rigs_out"));
+  const ColmapModel plain = read_colmap_model(path("plain_out"));
+  ASSERT_TRUE(solved.has_rigs);
+  for (std::size_t i = 0; i < solved.images.size(); ++i) {
+    EXPECT_EQ(solved.frames[i].rig_from_world.tvec, solved.images[i].tvec);
+    EXPECT_LT((solved.images[i].tvec - plain.images[i].tvec).norm(),
+              1e-9 * (1 + plain.images[i].tvec.norm()));
+  }
+}
+
 }  // namespace
 }  // namespace se3ba
