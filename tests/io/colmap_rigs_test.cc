@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "le_bytes.h"
 #include "se3ba/io/colmap.h"
 
 namespace se3ba {
@@ -33,8 +34,8 @@ struct DirCleanup {
 // A fresh directory under the gtest temp dir, named after the process and the running test.
 std::string fresh_dir(const std::string& name) {
   static DirCleanup cleanup;
-  const testing::TestInfo* info = testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::path(testing::TempDir()) /
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir = fs::path(::testing::TempDir()) /
                        ("se3ba_rigs_" + std::to_string(getpid()) + "_" + info->name() + "_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -52,35 +53,14 @@ void write_bytes(const std::string& path, const std::string& bytes) {
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
-// Little-endian bytes, field by field.
-class Bytes {
- public:
-  template <typename T>
-  Bytes& le(T v) {
-    for (std::size_t i = 0; i < sizeof(T); ++i) {
-      s_.push_back(static_cast<char>((static_cast<std::uint64_t>(v) >> (8 * i)) & 0xff));
-    }
-    return *this;
-  }
-  Bytes& u64(std::uint64_t v) { return le(v); }
-  Bytes& u32(std::uint32_t v) { return le(v); }
-  Bytes& i32(std::int32_t v) { return le(static_cast<std::uint32_t>(v)); }
-  Bytes& u8(std::uint8_t v) { return le(v); }
-  Bytes& f64(double v) {
-    std::uint64_t u;
-    std::memcpy(&u, &v, 8);
-    return le(u);
-  }
-  Bytes& pose(const ColmapRigidPose& p) {
-    for (int k = 0; k < 4; ++k) f64(p.qvec[k]);
-    for (int k = 0; k < 3; ++k) f64(p.tvec[k]);
-    return *this;
-  }
-  const std::string& str() const { return s_; }
+using testing::Bytes;
 
- private:
-  std::string s_;
-};
+// A pose as COLMAP lays it out: qvec f64×4, tvec f64×3.
+Bytes& pose(Bytes& b, const ColmapRigidPose& p) {
+  for (int k = 0; k < 4; ++k) b.f64(p.qvec[k]);
+  for (int k = 0; k < 3; ++k) b.f64(p.tvec[k]);
+  return b;
+}
 
 ColmapPoint2D kp(double x, double y, std::uint64_t id) {
   ColmapPoint2D p;
@@ -222,14 +202,14 @@ TEST(ColmapRigs, BinaryWriterMatchesColmapLayout) {
   Bytes rigs;
   rigs.u64(1).u32(1).u32(3);
   rigs.i32(0).u32(3);  // reference sensor: no has_pose
-  rigs.i32(0).u32(8).u8(1).pose(*m.rigs[0].sensors[1].sensor_from_rig);
+  pose(rigs.i32(0).u32(8).u8(1), *m.rigs[0].sensors[1].sensor_from_rig);
   rigs.i32(1).u32(2).u8(0);
   EXPECT_EQ(read_bytes(dir + "/rigs.bin"), rigs.str());
   Bytes frames;
   frames.u64(2);
-  frames.u32(1).u32(1).pose(m.frames[0].rig_from_world).u32(3);
+  pose(frames.u32(1).u32(1), m.frames[0].rig_from_world).u32(3);
   frames.i32(0).u32(3).u64(4).i32(0).u32(8).u64(9).i32(1).u32(2).u64(77);
-  frames.u32(2).u32(1).pose(m.frames[1].rig_from_world).u32(1).i32(0).u32(3).u64(6);
+  pose(frames.u32(2).u32(1), m.frames[1].rig_from_world).u32(1).i32(0).u32(3).u64(6);
   EXPECT_EQ(read_bytes(dir + "/frames.bin"), frames.str());
 }
 
