@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <unordered_map>
 
@@ -59,9 +60,10 @@ int frame_image(const ColmapModel& model, const ColmapFrame& frame,
     const double dt = (frame.rig_from_world.tvec - image.tvec).cwiseAbs().maxCoeff();
     const double scale = 1.0 + image.tvec.cwiseAbs().maxCoeff();
     if (!(dq <= 1e-9) || !(dt <= 1e-9 * scale)) {
+      char diff[96];
+      std::snprintf(diff, sizeof(diff), "quaternions differ by %.3g, translations by %.3g", dq, dt);
       throw InvalidValueError(what + ": its rig_from_world is not image " +
-                              std::to_string(image.image_id) + "'s pose (quaternions differ by " +
-                              std::to_string(dq) + ", translations by " + std::to_string(dt) +
+                              std::to_string(image.image_id) + "'s pose (" + diff +
                               "); COLMAP takes an image's pose from its frame: make the two agree");
     }
   }

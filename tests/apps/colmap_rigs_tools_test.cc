@@ -83,7 +83,9 @@ TEST(ColmapRigsScene, RefusesMultiCameraRigsOtherSensorsAndInconsistentFrames) {
               HasSubstr("frame 2 (rig 1): image 2 is taken by camera 2, not the rig's reference"));
   ColmapModel moved = rig_model(true);
   moved.frames[3].rig_from_world.tvec[1] += 1e-6;
-  EXPECT_THAT(error_of(moved), HasSubstr("frame 4 (rig 1): its rig_from_world is not image 4's"));
+  EXPECT_THAT(error_of(moved),
+              HasSubstr("frame 4 (rig 1): its rig_from_world is not image 4's pose (quaternions "
+                        "differ by 0, translations by 1e-06)"));
   ColmapModel flipped = rig_model(true);
   flipped.frames[3].rig_from_world.qvec *= -2.0;  // the same rotation
   EXPECT_EQ(error_of(flipped), "");
