@@ -29,7 +29,8 @@ int frame_image(const ColmapModel& model, const ColmapFrame& frame,
     throw InvalidValueError(
         what + ": the frame holds " + std::to_string(cameras) +
         " images of a multi-camera rig: se3ba solves every image's pose on its own and cannot "
-        "keep the rig's relative poses (solve the rig with COLMAP)");
+        "keep the rig's relative poses (solve the rig with COLMAP, or remove the rigs and frames "
+        "files to solve its images independently)");
   }
   int found = -1;
   for (const ColmapFrameData& d : frame.data) {
@@ -48,7 +49,8 @@ int frame_image(const ColmapModel& model, const ColmapFrame& frame,
           what + ": image " + std::to_string(d.data_id) + " is taken by camera " +
           std::to_string(d.sensor.id) +
           ", not the rig's reference sensor: se3ba solves every image's pose on its own and does "
-          "not refine a rig's sensor_from_rig poses (solve the rig with COLMAP)");
+          "not refine a rig's sensor_from_rig poses (solve the rig with COLMAP, or remove the rigs "
+          "and frames files to solve its images independently)");
     }
   }
   if (found >= 0 && check_pose) {
