@@ -62,10 +62,8 @@ ColmapInput read_colmap_input(const std::string& dir, std::optional<ColmapFormat
 }
 
 std::string describe_colmap_format(ColmapFormat format, bool with_rigs) {
-  ColmapModel files;
-  files.has_rigs = with_rigs;
   std::string list;
-  for (const std::string& name : colmap_model_file_names(files, format)) {
+  for (const std::string& name : colmap_model_file_names(format, with_rigs)) {
     list += (list.empty() ? "" : ", ") + name;
   }
   return std::string(format == ColmapFormat::kBinary ? "binary" : "text") + " (" + list + ")";
@@ -135,7 +133,7 @@ void write_colmap_output(const std::string& dir, const ColmapModel& model, Colma
   std::error_code ec;
   const fs::path target = directory_path(dir);
   if (fs::exists(target, ec)) {
-    const std::vector<std::string> names = colmap_model_file_names(model, format);
+    const std::vector<std::string> names = colmap_model_file_names(format, model.has_rigs);
     try {
       write_colmap_model(target.string(), model, format);
     } catch (...) {

@@ -178,6 +178,21 @@ class Reader {
   std::uint64_t size_ = 0;
 };
 
+// A pose as COLMAP lays it out: qvec f64×4 (qw qx qy qz), tvec f64×3; fields named "qw" … "tz",
+// after `what` and a space when `what` is not empty.
+void read_pose(Reader& r, const Where& w, const std::string& what, Vec4* qvec, Vec3* tvec) {
+  static const char* const kPose[7] = {"qw", "qx", "qy", "qz", "tx", "ty", "tz"};
+  for (int k = 0; k < 7; ++k) {
+    const std::string field = what.empty() ? kPose[k] : what + " " + kPose[k];
+    const double v = r.f64(w, field.c_str());
+    if (k < 4) {
+      (*qvec)[k] = v;
+    } else {
+      (*tvec)[k - 4] = v;
+    }
+  }
+}
+
 void read_cameras(Reader& r, ColmapModel* model, std::vector<std::uint64_t>* locations) {
   Where w;
   const std::uint64_t count = r.u64(w, "number of cameras");
@@ -216,8 +231,6 @@ void read_images(Reader& r, ColmapModel* model, std::vector<std::uint64_t>* loca
   r.check_count(w, "number of images", count, kMinImageBytes);
   model->images.reserve(count);
   locations->reserve(count);
-  static const char* const kQ[4] = {"qw", "qx", "qy", "qz"};
-  static const char* const kT[3] = {"tx", "ty", "tz"};
   for (std::uint64_t i = 0; i < count; ++i) {
     w = Where{"image", static_cast<std::size_t>(i), count, r.offset()};
     locations->push_back(r.offset());
@@ -225,8 +238,7 @@ void read_images(Reader& r, ColmapModel* model, std::vector<std::uint64_t>* loca
     im.image_id = r.u32(w, "image_id");
     w.has_id = true;
     w.id = im.image_id;
-    for (int k = 0; k < 4; ++k) im.qvec[k] = r.f64(w, kQ[k]);
-    for (int k = 0; k < 3; ++k) im.tvec[k] = r.f64(w, kT[k]);
+    read_pose(r, w, "", &im.qvec, &im.tvec);
     im.camera_id = r.u32(w, "camera_id");
     im.name = r.name(w, "name");
     const std::uint64_t n = r.u64(w, "num_points2D");
@@ -283,19 +295,6 @@ std::int32_t read_sensor_type(Reader& r, const Where& w, const char* field) {
   return type;
 }
 
-void read_pose(Reader& r, const Where& w, const char* what, ColmapRigidPose* pose) {
-  static const char* const kPose[7] = {"qw", "qx", "qy", "qz", "tx", "ty", "tz"};
-  for (int k = 0; k < 7; ++k) {
-    const std::string field = std::string(what) + " " + kPose[k];
-    const double v = r.f64(w, field.c_str());
-    if (k < 4) {
-      pose->qvec[k] = v;
-    } else {
-      pose->tvec[k - 4] = v;
-    }
-  }
-}
-
 void read_rigs(Reader& r, ColmapModel* model, std::vector<std::uint64_t>* locations) {
   Where w;
   const std::uint64_t count = r.u64(w, "number of rigs");
@@ -321,7 +320,10 @@ void read_rigs(Reader& r, ColmapModel* model, std::vector<std::uint64_t>* locati
       if (has_pose > 1) {
         r.fail(w, "has_pose", "0 or 1, got " + std::to_string(has_pose), true);
       }
-      if (has_pose == 1) read_pose(r, w, "sensor_from_rig", &s.sensor_from_rig.emplace());
+      if (has_pose == 1) {
+        ColmapRigidPose& pose = s.sensor_from_rig.emplace();
+        read_pose(r, w, "sensor_from_rig", &pose.qvec, &pose.tvec);
+      }
     }
     model->rigs.push_back(std::move(rig));
   }
@@ -342,7 +344,7 @@ void read_frames(Reader& r, ColmapModel* model, std::vector<std::uint64_t>* loca
     w.has_id = true;
     w.id = frame.frame_id;
     frame.rig_id = r.u32(w, "rig_id");
-    read_pose(r, w, "rig_from_world", &frame.rig_from_world);
+    read_pose(r, w, "rig_from_world", &frame.rig_from_world.qvec, &frame.rig_from_world.tvec);
     const std::uint32_t n = r.u32(w, "num_data_ids");
     r.check_count(w, "num_data_ids", n, kFrameDataBytes);
     frame.data.resize(n);
@@ -382,6 +384,10 @@ class Writer {
   void name(const std::string& s) {
     out_->append(s);
     out_->push_back('\0');
+  }
+  void pose(const Vec4& qvec, const Vec3& tvec) {
+    for (int k = 0; k < 4; ++k) f64(qvec[k]);
+    for (int k = 0; k < 3; ++k) f64(tvec[k]);
   }
 
  private:
@@ -443,8 +449,7 @@ std::array<std::string, 3> serialize_binary(const ColmapModel& model) {
     w.u64(model.images.size());
     for (const ColmapImage& im : model.images) {
       w.u32(im.image_id);
-      for (int k = 0; k < 4; ++k) w.f64(im.qvec[k]);
-      for (int k = 0; k < 3; ++k) w.f64(im.tvec[k]);
+      w.pose(im.qvec, im.tvec);
       w.u32(im.camera_id);
       w.name(im.name);
       w.u64(im.points2D.size());
@@ -480,10 +485,6 @@ std::array<std::string, 3> serialize_binary(const ColmapModel& model) {
 
 std::array<std::string, 2> serialize_rigs_binary(const ColmapModel& model) {
   std::array<std::string, 2> files;
-  auto pose = [](Writer& w, const ColmapRigidPose& p) {
-    for (int k = 0; k < 4; ++k) w.f64(p.qvec[k]);
-    for (int k = 0; k < 3; ++k) w.f64(p.tvec[k]);
-  };
   {
     Writer w(&files[0]);
     w.u64(model.rigs.size());
@@ -496,7 +497,7 @@ std::array<std::string, 2> serialize_rigs_binary(const ColmapModel& model) {
         w.u32(s.sensor.id);
         if (k == 0) continue;
         w.u8(s.sensor_from_rig ? 1 : 0);
-        if (s.sensor_from_rig) pose(w, *s.sensor_from_rig);
+        if (s.sensor_from_rig) w.pose(s.sensor_from_rig->qvec, s.sensor_from_rig->tvec);
       }
     }
   }
@@ -510,7 +511,7 @@ std::array<std::string, 2> serialize_rigs_binary(const ColmapModel& model) {
     for (const ColmapFrame& f : model.frames) {
       w.u32(f.frame_id);
       w.u32(f.rig_id);
-      pose(w, f.rig_from_world);
+      w.pose(f.rig_from_world.qvec, f.rig_from_world.tvec);
       w.u32(static_cast<std::uint32_t>(f.data.size()));
       for (const ColmapFrameData& d : f.data) {
         w.i32(d.sensor.type);

@@ -118,10 +118,10 @@ std::array<std::string, 2> colmap_rig_file_names(ColmapFormat f) {
   return {"rigs" + ext, "frames" + ext};
 }
 
-std::vector<std::string> colmap_model_file_names(const ColmapModel& model, ColmapFormat f) {
+std::vector<std::string> colmap_model_file_names(ColmapFormat f, bool with_rigs) {
   const std::array<std::string, 3> three = colmap_file_names(f);
   std::vector<std::string> names(three.begin(), three.end());
-  if (model.has_rigs) {
+  if (with_rigs) {
     for (const std::string& name : colmap_rig_file_names(f)) names.push_back(name);
   }
   return names;
@@ -168,6 +168,27 @@ std::string number(double v) {
   return text;
 }
 
+// A pose of an image, rig sensor or frame: a finite quaternion, not zero, and a finite
+// translation. Messages are `what`, a space, the field ("QW" … "TZ") and what was expected.
+void check_pose(const Vec4& qvec, const Vec3& tvec, const std::string& file,
+                const std::string& what) {
+  static const char* const kQ[4] = {"QW", "QX", "QY", "QZ"};
+  static const char* const kT[3] = {"TX", "TY", "TZ"};
+  int bad = first_non_finite(qvec.data(), 4);
+  if (bad >= 0) {
+    invalid(file, what + " " + kQ[bad] + ": expected a finite number, got " + number(qvec[bad]));
+  }
+  if (qvec.isZero(0.0)) {
+    invalid(file, what +
+                      " QW QX QY QZ: the zero quaternion is no rotation, expected a non-zero "
+                      "quaternion");
+  }
+  bad = first_non_finite(tvec.data(), 3);
+  if (bad >= 0) {
+    invalid(file, what + " " + kT[bad] + ": expected a finite number, got " + number(tvec[bad]));
+  }
+}
+
 }  // namespace
 
 std::vector<ColmapFormat> colmap_formats_in(const std::string& dir) {
@@ -200,16 +221,16 @@ ColmapModel read_colmap_model(const std::string& dir, std::optional<ColmapFormat
     }
     format = found.front();
   }
-  const colmap_detail::FileNames rig_paths = file_paths(dir, *format, true);
-  const bool has_rigs = is_regular_file(rig_paths.rigs);
-  const bool has_frames = is_regular_file(rig_paths.frames);
+  colmap_detail::FileNames paths = file_paths(dir, *format, true);
+  const bool has_rigs = is_regular_file(paths.rigs);
+  const bool has_frames = is_regular_file(paths.frames);
   if (has_rigs != has_frames) {
     const std::array<std::string, 2> names = colmap_rig_file_names(*format);
-    throw FileFormatError((has_rigs ? rig_paths.rigs : rig_paths.frames) + ": " +
+    throw FileFormatError((has_rigs ? paths.rigs : paths.frames) + ": " +
                           (has_rigs ? names[1] : names[0]) +
                           " is missing: a model holds both (COLMAP 3.12 and later) or neither");
   }
-  const colmap_detail::FileNames paths = file_paths(dir, *format, has_rigs);
+  if (!has_rigs) paths.rigs = paths.frames = "";  // read_binary / read_text: no rig files
   colmap_detail::RecordLocations locations;
   ColmapModel model = *format == ColmapFormat::kBinary
                           ? colmap_detail::read_binary(paths, &locations)
@@ -289,23 +310,6 @@ std::string record_label(const char* kind, std::uint64_t id, std::size_t index, 
 
 namespace {
 
-// A pose of rigs or frames: finite, with a non-zero quaternion.
-void check_rigid_pose(const ColmapRigidPose& pose, const std::string& file,
-                      const std::string& what) {
-  static const char* const kPose[7] = {"QW", "QX", "QY", "QZ", "TX", "TY", "TZ"};
-  for (int k = 0; k < 7; ++k) {
-    const double v = k < 4 ? pose.qvec[k] : pose.tvec[k - 4];
-    if (!std::isfinite(v)) {
-      invalid(file, what + " " + kPose[k] + ": expected a finite number, got " + number(v));
-    }
-  }
-  if (pose.qvec.isZero(0.0)) {
-    invalid(file, what +
-                      " QW QX QY QZ: the zero quaternion is no rotation, expected a non-zero "
-                      "quaternion");
-  }
-}
-
 std::string sensor_label(const ColmapSensorId& s) {
   return std::string(s.type == kColmapSensorImu ? "IMU " : "CAMERA ") + std::to_string(s.id);
 }
@@ -364,7 +368,9 @@ void validate_rigs(const ColmapModel& model, const FileNames& names,
                                 ": the reference sensor defines the rig's frame and has no "
                                 "sensor_from_rig pose");
       }
-      if (s.sensor_from_rig) check_rigid_pose(*s.sensor_from_rig, names.rigs, what + ":");
+      if (s.sensor_from_rig) {
+        check_pose(s.sensor_from_rig->qvec, s.sensor_from_rig->tvec, names.rigs, what + ":");
+      }
     }
   }
 
@@ -383,7 +389,8 @@ void validate_rigs(const ColmapModel& model, const FileNames& names,
       invalid(names.frames, frame_label(i) + ": RIG_ID: rig " + std::to_string(frame.rig_id) +
                                 " does not exist in " + names.rigs);
     }
-    check_rigid_pose(frame.rig_from_world, names.frames, frame_label(i) + ": RIG_FROM_WORLD");
+    check_pose(frame.rig_from_world.qvec, frame.rig_from_world.tvec, names.frames,
+               frame_label(i) + ": RIG_FROM_WORLD");
     for (std::size_t k = 0; k < frame.data.size(); ++k) {
       const ColmapFrameData& d = frame.data[k];
       const std::string what = frame_label(i) + ": DATA_IDS[" + std::to_string(k) + "] (" +
@@ -507,23 +514,7 @@ void validate(const ColmapModel& model, const FileNames& names, const RecordLoca
       invalid(names.images, image_label(i) + ": IMAGE_ID: duplicate id, already used by record " +
                                 std::to_string(it->second + 1));
     }
-    static const char* const kQ[4] = {"QW", "QX", "QY", "QZ"};
-    static const char* const kT[3] = {"TX", "TY", "TZ"};
-    int bad = first_non_finite(im.qvec.data(), 4);
-    if (bad >= 0) {
-      invalid(names.images, image_label(i) + ": " + kQ[bad] + ": expected a finite number, got " +
-                                number(im.qvec[bad]));
-    }
-    if (im.qvec[0] == 0.0 && im.qvec[1] == 0.0 && im.qvec[2] == 0.0 && im.qvec[3] == 0.0) {
-      invalid(names.images, image_label(i) +
-                                ": QW QX QY QZ: the zero quaternion is no rotation, expected "
-                                "a non-zero quaternion");
-    }
-    bad = first_non_finite(im.tvec.data(), 3);
-    if (bad >= 0) {
-      invalid(names.images, image_label(i) + ": " + kT[bad] + ": expected a finite number, got " +
-                                number(im.tvec[bad]));
-    }
+    check_pose(im.qvec, im.tvec, names.images, image_label(i) + ":");
     if (camera_index.count(im.camera_id) == 0) {
       invalid(names.images, image_label(i) + ": CAMERA_ID: camera " + std::to_string(im.camera_id) +
                                 " does not exist in " + names.cameras);
@@ -536,7 +527,7 @@ void validate(const ColmapModel& model, const FileNames& names, const RecordLoca
     }
     for (std::size_t k = 0; k < im.points2D.size(); ++k) {
       const ColmapPoint2D& kp = im.points2D[k];
-      bad = first_non_finite(kp.xy.data(), 2);
+      const int bad = first_non_finite(kp.xy.data(), 2);
       if (bad >= 0) {
         invalid(names.images, image_label(i) + ": POINTS2D[" + std::to_string(k) +
                                   "]: " + (bad == 0 ? "X" : "Y") +

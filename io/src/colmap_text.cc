@@ -155,6 +155,20 @@ class Fields {
   std::string record_;
 };
 
+// QW QX QY QZ TX TY TZ from field `first` on, each field named `what` + its name.
+void read_pose(const Fields& f, std::size_t first, const std::string& what, Vec4* qvec,
+               Vec3* tvec) {
+  static const char* const kPose[7] = {"QW", "QX", "QY", "QZ", "TX", "TY", "TZ"};
+  for (std::size_t k = 0; k < 7; ++k) {
+    const double v = f.real(first + k, what + kPose[k]);
+    if (k < 4) {
+      (*qvec)[static_cast<int>(k)] = v;
+    } else {
+      (*tvec)[static_cast<int>(k - 4)] = v;
+    }
+  }
+}
+
 void read_cameras(const std::string& path, ColmapModel* model, std::vector<std::uint64_t>* lines) {
   LineReader reader(path);
   std::string line;
@@ -191,7 +205,6 @@ void read_cameras(const std::string& path, ColmapModel* model, std::vector<std::
 }
 
 void read_images(const std::string& path, ColmapModel* model, std::vector<std::uint64_t>* lines) {
-  static const char* const kPose[7] = {"QW", "QX", "QY", "QZ", "TX", "TY", "TZ"};
   LineReader reader(path);
   std::string line;
   while (reader.next_record(&line)) {
@@ -200,8 +213,7 @@ void read_images(const std::string& path, ColmapModel* model, std::vector<std::u
     ColmapImage im;
     im.image_id = f.integer<std::uint32_t>(0, "IMAGE_ID");
     f.set_record("image " + std::to_string(im.image_id));
-    for (int k = 0; k < 4; ++k) im.qvec[k] = f.real(static_cast<std::size_t>(1 + k), kPose[k]);
-    for (int k = 0; k < 3; ++k) im.tvec[k] = f.real(static_cast<std::size_t>(5 + k), kPose[4 + k]);
+    read_pose(f, 1, "", &im.qvec, &im.tvec);
     im.camera_id = f.integer<std::uint32_t>(8, "CAMERA_ID");
     if (f.size() < 10) f.fail("NAME: missing, expected a non-empty image name as field 10");
     if (f.size() > 10) {
@@ -290,18 +302,6 @@ std::int32_t sensor_type(const Fields& f, std::size_t i, const std::string& fiel
   f.fail(field, "a sensor type (CAMERA or IMU)", t);
 }
 
-void read_pose(const Fields& f, std::size_t first, const std::string& what, ColmapRigidPose* pose) {
-  static const char* const kPose[7] = {"QW", "QX", "QY", "QZ", "TX", "TY", "TZ"};
-  for (std::size_t k = 0; k < 7; ++k) {
-    const double v = f.real(first + k, what + kPose[k]);
-    if (k < 4) {
-      pose->qvec[static_cast<int>(k)] = v;
-    } else {
-      pose->tvec[static_cast<int>(k - 4)] = v;
-    }
-  }
-}
-
 void read_rigs(const std::string& path, ColmapModel* model, std::vector<std::uint64_t>* lines) {
   LineReader reader(path);
   std::string line;
@@ -325,7 +325,8 @@ void read_rigs(const std::string& path, ColmapModel* model, std::vector<std::uin
         if (has_pose > 1) f.fail(name + "HAS_POSE", "0 or 1", f.token(pos));
         ++pos;
         if (has_pose == 1) {
-          read_pose(f, pos, name, &s.sensor_from_rig.emplace());
+          ColmapRigidPose& pose = s.sensor_from_rig.emplace();
+          read_pose(f, pos, name, &pose.qvec, &pose.tvec);
           pos += 7;
         }
       }
@@ -350,7 +351,7 @@ void read_frames(const std::string& path, ColmapModel* model, std::vector<std::u
     frame.frame_id = f.integer<std::uint32_t>(0, "FRAME_ID");
     f.set_record("frame " + std::to_string(frame.frame_id));
     frame.rig_id = f.integer<std::uint32_t>(1, "RIG_ID");
-    read_pose(f, 2, "RIG_FROM_WORLD ", &frame.rig_from_world);
+    read_pose(f, 2, "RIG_FROM_WORLD ", &frame.rig_from_world.qvec, &frame.rig_from_world.tvec);
     const std::uint32_t n = f.integer<std::uint32_t>(9, "NUM_DATA_IDS");
     const std::size_t expected = 10 + 3 * static_cast<std::size_t>(n);
     if (f.size() != expected) {
@@ -397,6 +398,11 @@ class TextWriter {
   TextWriter& operator<<(char c) {
     out_->push_back(c);
     return *this;
+  }
+  // QW QX QY QZ TX TY TZ, each followed by a space.
+  void pose(const Vec4& qvec, const Vec3& tvec) {
+    for (int k = 0; k < 4; ++k) *this << qvec[k] << ' ';
+    for (int k = 0; k < 3; ++k) *this << tvec[k] << ' ';
   }
   // COLMAP builds each list with a space after every item and drops the last character.
   void drop_last() {
@@ -466,8 +472,7 @@ std::array<std::string, 3> serialize_text(const ColmapModel& model, const FileNa
         }
       }
       w << im.image_id << ' ';
-      for (int k = 0; k < 4; ++k) w << im.qvec[k] << ' ';
-      for (int k = 0; k < 3; ++k) w << im.tvec[k] << ' ';
+      w.pose(im.qvec, im.tvec);
       w << im.camera_id << ' ' << im.name << '\n';
       for (const ColmapPoint2D& p : im.points2D) {
         w << p.xy.x() << ' ' << p.xy.y() << ' ';
@@ -524,8 +529,7 @@ std::array<std::string, 2> serialize_rigs_text(const ColmapModel& model) {
         if (k == 0) continue;
         if (s.sensor_from_rig) {
           w << "1 ";
-          for (int i = 0; i < 4; ++i) w << s.sensor_from_rig->qvec[i] << ' ';
-          for (int i = 0; i < 3; ++i) w << s.sensor_from_rig->tvec[i] << ' ';
+          w.pose(s.sensor_from_rig->qvec, s.sensor_from_rig->tvec);
         } else {
           w << "0 ";
         }
@@ -544,8 +548,7 @@ std::array<std::string, 2> serialize_rigs_text(const ColmapModel& model) {
       << "# Number of frames: " << std::uint64_t{model.frames.size()} << '\n';
     for (const ColmapFrame& f : model.frames) {
       w << f.frame_id << ' ' << f.rig_id << ' ';
-      for (int i = 0; i < 4; ++i) w << f.rig_from_world.qvec[i] << ' ';
-      for (int i = 0; i < 3; ++i) w << f.rig_from_world.tvec[i] << ' ';
+      w.pose(f.rig_from_world.qvec, f.rig_from_world.tvec);
       w << std::uint64_t{f.data.size()};
       for (const ColmapFrameData& d : f.data) {
         w << ' ' << sensor_type_name(d.sensor.type) << ' ' << d.sensor.id << ' ' << d.data_id;

@@ -1,7 +1,7 @@
 // Shared by the COLMAP fuzz targets: the fuzz input holds a three-file model, split as
 //   [u16 LE n_cameras][u16 LE n_images][n_cameras bytes][n_images bytes][the rest: points3D]
 // (lengths clamped to what is there; a short input gives empty files); for the rigs targets, the
-// rigs and frames files of the fixed model rig_base_model(), split as
+// rigs and frames files of the fixed model colmap_small_model(), split as
 //   [u16 LE n_rigs][n_rigs bytes][the rest: frames]. The files are written to a
 // per-process scratch directory and read with read_colmap_model; only se3ba::InputError is
 // caught, and only FileFormatError (naming the file) is an expected answer. An accepted model
@@ -18,6 +18,7 @@
 #include <string>
 #include <typeinfo>
 
+#include "colmap_small_model.h"
 #include "fuzz_common.h"
 #include "se3ba/io/colmap.h"
 
@@ -179,9 +180,7 @@ inline bool read_model(const std::string& dir, ColmapFormat format, ColmapModel*
     return true;
   } catch (const FileFormatError& e) {
     bool named = false;
-    ColmapModel with_rigs;
-    with_rigs.has_rigs = true;
-    for (const std::string& name : colmap_model_file_names(with_rigs, format)) {
+    for (const std::string& name : colmap_model_file_names(format, /*with_rigs=*/true)) {
       const std::string path = dir + "/" + name + ":";
       named = named || std::strncmp(e.what(), path.c_str(), path.size()) == 0;
     }
@@ -263,63 +262,14 @@ inline void read_and_check_model(const std::uint8_t* data, std::size_t size, Col
   std::filesystem::remove_all(work, ec);
 }
 
-// The model under the rigs targets' rigs and frames (make_colmap_corpus.py's CAMERAS, IMAGES and
-// POINTS): cameras 1, 7; images 5 and 9 of camera 1, image 2 of camera 7; points 10, 3, 7.
-inline ColmapModel rig_base_model() {
-  auto kp = [](double x, double y, std::uint64_t id) {
-    ColmapPoint2D p;
-    p.xy = Vec2(x, y);
-    p.point3D_id = id;
-    return p;
-  };
-  ColmapModel m;
-  m.cameras.push_back({1, 2, 640, 480, {500.25, 320, 240, -0.015625}});
-  m.cameras.push_back({7, 1, 1024, 768, {800.5, 801.25, 512.125, 383.875}});
-  ColmapImage a;
-  a.image_id = 5;
-  a.qvec = Vec4(0.9, 0.1, -0.3, 0.2);
-  a.tvec = Vec3(1.0 / 3.0, -2, 0.5);
-  a.camera_id = 1;
-  a.name = "a.jpg";
-  a.points2D = {kp(10.5, 20.25, 10), kp(11, 12, kColmapInvalidPoint3DId), kp(1e-300, -0.0, 3)};
-  ColmapImage b;
-  b.image_id = 2;
-  b.camera_id = 7;
-  b.name = "dir/b.png";
-  b.points2D = {kp(100.125, 200.5, 10), kp(300, 400, 3)};
-  ColmapImage c;
-  c.image_id = 9;
-  c.qvec = Vec4(0.5, 0.5, 0.5, 0.5);
-  c.tvec = Vec3(1e10, -1e-10, 3);
-  c.camera_id = 1;
-  c.name = "c.jpg";
-  m.images = {a, b, c};
-  ColmapPoint3D p10;
-  p10.point3D_id = 10;
-  p10.xyz = Vec3(1, 2, 3);
-  p10.rgb = {255, 0, 17};
-  p10.error = 0.75;
-  p10.track = {{2, 0}, {5, 0}};
-  ColmapPoint3D p3;
-  p3.point3D_id = 3;
-  p3.xyz = Vec3(-1.0 / 3.0, 0.1, 1e20);
-  p3.rgb = {1, 2, 3};
-  p3.error = -1;
-  p3.track = {{5, 2}, {2, 1}};
-  ColmapPoint3D p7;
-  p7.point3D_id = 7;
-  m.points3D = {p10, p3, p7};
-  return m;
-}
-
-// The rigs targets: rig_base_model() in `format` with the input's rigs and frames files; an
+// The rigs targets: colmap_small_model() in `format` with the input's rigs and frames files; an
 // accepted model is checked as above, and its binary rigs and frames files are the input's.
 inline void read_and_check_rigs(const std::uint8_t* data, std::size_t size, ColmapFormat format,
                                 const char* name) {
   const std::string work = scratch_dir(name);
   const std::string in = work + "/in";
   try {
-    write_colmap_model(in, rig_base_model(), format);
+    write_colmap_model(in, testing::colmap_small_model(), format);
   } catch (const InputError& e) {
     finding(std::string("the rigs targets' base model is rejected: ") + e.what());
   }

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "../fuzz/colmap_small_model.h"
 #include "le_bytes.h"
 #include "se3ba/io/colmap.h"
 
@@ -119,53 +120,9 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) 
   return ::testing::AssertionSuccess();
 }
 
-ColmapPoint2D kp(double x, double y, std::uint64_t id = kColmapInvalidPoint3DId) {
-  ColmapPoint2D p;
-  p.xy = Vec2(x, y);
-  p.point3D_id = id;
-  return p;
-}
-
-// Two cameras, three images (one without keypoints, one keypoint without a 3D point), three
-// points (one with an empty track); ids out of order, values that exercise the formatting.
+// The shared small model (tests/fuzz/colmap_small_model.h), indexed.
 ColmapModel small_model() {
-  ColmapModel m;
-  m.cameras.push_back({1, 2, 640, 480, {500.25, 320, 240, -0.015625}});
-  m.cameras.push_back({7, 1, 1024, 768, {800.5, 801.25, 512.125, 383.875}});
-  ColmapImage a;
-  a.image_id = 5;
-  a.qvec = Vec4(0.9, 0.1, -0.3, 0.2);
-  a.tvec = Vec3(1.0 / 3.0, -2, 0.5);
-  a.camera_id = 1;
-  a.name = "a.jpg";
-  a.points2D = {kp(10.5, 20.25, 10), kp(11, 12), kp(1e-300, -0.0, 3)};
-  ColmapImage b;
-  b.image_id = 2;
-  b.camera_id = 7;
-  b.name = "dir/b.png";
-  b.points2D = {kp(100.125, 200.5, 10), kp(300, 400, 3)};
-  ColmapImage c;
-  c.image_id = 9;
-  c.qvec = Vec4(0.5, 0.5, 0.5, 0.5);
-  c.tvec = Vec3(1e10, -1e-10, 3);
-  c.camera_id = 1;
-  c.name = "c.jpg";
-  m.images = {a, b, c};
-  ColmapPoint3D p10;
-  p10.point3D_id = 10;
-  p10.xyz = Vec3(1, 2, 3);
-  p10.rgb = {255, 0, 17};
-  p10.error = 0.75;
-  p10.track = {{2, 0}, {5, 0}};
-  ColmapPoint3D p3;
-  p3.point3D_id = 3;
-  p3.xyz = Vec3(-1.0 / 3.0, 0.1, 1e20);
-  p3.rgb = {1, 2, 3};
-  p3.error = -1;
-  p3.track = {{5, 2}, {2, 1}};
-  ColmapPoint3D p7;
-  p7.point3D_id = 7;
-  m.points3D = {p10, p3, p7};
+  ColmapModel m = testing::colmap_small_model();
   m.build_index();
   return m;
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../fuzz/colmap_small_model.h"
 #include "le_bytes.h"
 #include "se3ba/io/colmap.h"
 
@@ -62,12 +63,7 @@ Bytes& pose(Bytes& b, const ColmapRigidPose& p) {
   return b;
 }
 
-ColmapPoint2D kp(double x, double y, std::uint64_t id) {
-  ColmapPoint2D p;
-  p.xy = Vec2(x, y);
-  p.point3D_id = id;
-  return p;
-}
+using testing::kp;
 
 // Two cameras (ids 3, 8), three images (ids 4, 6, 9; 9 of camera 8), one point seen by all.
 ColmapModel legacy_model() {
@@ -187,9 +183,8 @@ TEST(ColmapRigs, AddOneRigPerCameraIsColmapsLegacyLayout) {
 TEST(ColmapRigs, FileNames) {
   EXPECT_EQ(colmap_rig_file_names(ColmapFormat::kBinary)[0], "rigs.bin");
   EXPECT_EQ(colmap_rig_file_names(ColmapFormat::kText)[1], "frames.txt");
-  EXPECT_EQ(colmap_model_file_names(legacy_model(), ColmapFormat::kBinary).size(), 3u);
-  const std::vector<std::string> five =
-      colmap_model_file_names(model_with_rigs(), ColmapFormat::kText);
+  EXPECT_EQ(colmap_model_file_names(ColmapFormat::kBinary, false).size(), 3u);
+  const std::vector<std::string> five = colmap_model_file_names(ColmapFormat::kText, true);
   ASSERT_EQ(five.size(), 5u);
   EXPECT_EQ(five[3], "rigs.txt");
   EXPECT_EQ(five[4], "frames.txt");
@@ -245,7 +240,7 @@ TEST(ColmapRigs, RoundTripsInBothFormatsAndBinaryIsByteIdentical) {
       expect_same_rigs(m, back);
       const std::string b = fresh_dir("b" + to_string(f));
       write_colmap_model(b, back, f);
-      for (const std::string& name : colmap_model_file_names(m, f)) {
+      for (const std::string& name : colmap_model_file_names(f, m.has_rigs)) {
         EXPECT_EQ(read_bytes(a + "/" + name), read_bytes(b + "/" + name)) << name;
       }
     }

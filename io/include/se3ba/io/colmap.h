@@ -172,9 +172,9 @@ ColmapFormat parse_colmap_format(const std::string&);  // "bin" | "txt"; else In
 std::array<std::string, 3> colmap_file_names(ColmapFormat f);
 // The rigs and frames files of `f` (COLMAP ≥ 3.12): {"rigs.bin", "frames.bin"} or the .txt ones.
 std::array<std::string, 2> colmap_rig_file_names(ColmapFormat f);
-// Every file write_colmap_model writes for `model`: the three above, then the two rig files when
-// model.has_rigs.
-std::vector<std::string> colmap_model_file_names(const ColmapModel& model, ColmapFormat f);
+// Every file of a model in `f`: the three above, then the two rig files when with_rigs (what
+// write_colmap_model writes for a model with has_rigs == with_rigs).
+std::vector<std::string> colmap_model_file_names(ColmapFormat f, bool with_rigs);
 // The formats whose three files are all present in `dir` (binary first).
 std::vector<ColmapFormat> colmap_formats_in(const std::string& dir);
 bool is_colmap_model_dir(const std::string& dir);  // some format complete in `dir`
