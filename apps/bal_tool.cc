@@ -38,6 +38,9 @@ DEFINE_string(camera_model, "simple_radial",
 DEFINE_bool(shared_camera, true,
             "generate --format=colmap: one camera shared by every image (true) or one camera per "
             "image (false).");
+DEFINE_int32(rig_cameras, 0,
+             "generate --format=colmap: the scene taken by a rig of this many cameras (COLMAP "
+             "3.12 rigs and frames; see generate_colmap_rig_model); 0: images on their own.");
 DEFINE_string(input_format, "",
               "COLMAP input: bin or txt (default: bin when its three files are there, else txt).");
 DEFINE_string(output_format, "",
@@ -70,7 +73,8 @@ constexpr char kUsage[] =
     "  bal_tool generate --layout=ring|trajectory|nadir [--num_cameras=10 --num_points=500 ...]\n"
     "                    --output=scene.txt[.bz2]\n"
     "  bal_tool generate --format=colmap --camera_model=simple_pinhole|pinhole|simple_radial|\n"
-    "                    radial|opencv [--shared_camera=true|false] [--output_format=bin|txt]\n"
+    "                    radial|opencv [--shared_camera=true|false | --rig_cameras=N]\n"
+    "                    [--output_format=bin|txt]\n"
     "                    --output=DIR\n"
     "  bal_tool perturb  --input=a.txt|DIR --output=b.txt|DIR [--rotation_sigma=deg "
     "--translation_sigma=s\n"
@@ -88,7 +92,7 @@ const std::map<std::string, std::set<std::string>>& command_flags() {
       {"generate",
        {"output", "layout", "num_cameras", "num_points", "pixel_noise", "focal", "k1", "k2",
         "min_track", "image_half_size", "scale", "max_depth", "up_axis", "seed", "format",
-        "camera_model", "shared_camera", "output_format"}},
+        "camera_model", "shared_camera", "rig_cameras", "output_format"}},
       {"perturb",
        {"input", "output", "rotation_sigma", "translation_sigma", "point_sigma", "random_seed",
         "input_format", "output_format"}},
@@ -167,7 +171,7 @@ int generate() {
   }
   const bool colmap = FLAGS_format == "colmap";
   if (!colmap) {
-    for (const char* flag : {"camera_model", "shared_camera", "output_format"}) {
+    for (const char* flag : {"camera_model", "shared_camera", "rig_cameras", "output_format"}) {
       if (flag_given(flag)) {
         throw UsageError(std::string("--") + flag +
                          " applies to 'bal_tool generate --format=colmap'");
@@ -211,12 +215,25 @@ int generate() {
     const std::optional<ColmapFormat> format =
         parse_colmap_format_flag(FLAGS_output_format, "output_format");
     check_colmap_output_dir(FLAGS_output, "output");
-    const ColmapModel generated = generate_colmap_model(options, model, FLAGS_shared_camera);
+    if (FLAGS_rig_cameras < 0 || (FLAGS_rig_cameras > 0 && flag_given("shared_camera"))) {
+      throw UsageError("--rig_cameras=" + std::to_string(FLAGS_rig_cameras) +
+                       ": expected a count >= 1 of the rig's cameras (each with its own camera), "
+                       "without --shared_camera");
+    }
+    const bool rig = FLAGS_rig_cameras > 0;
+    const ColmapModel generated =
+        rig ? generate_colmap_rig_model(options, model, FLAGS_rig_cameras)
+            : generate_colmap_model(options, model, FLAGS_shared_camera);
     const ColmapFormat written = format.value_or(ColmapFormat::kBinary);
     write_colmap_output(FLAGS_output, generated, written);
     std::cout << "bal_tool generate: " << options.layout << " scene, "
               << camera_model_info(model).colmap_name << " camera"
-              << (FLAGS_shared_camera ? " shared by " : " per image, ") << generated.images.size()
+              << (rig ? " per rig camera, a rig of " + std::to_string(FLAGS_rig_cameras) +
+                            " cameras in " + std::to_string(generated.frames.size()) +
+                            " frames, "
+                      : FLAGS_shared_camera ? " shared by "
+                                            : " per image, ")
+              << generated.images.size()
               << " images, " << generated.points3D.size() << " points, "
               << generated.num_observations() << " observations ("
               << generated.num_points2D() - generated.num_observations()

@@ -14,6 +14,7 @@
 
 #include "apps/app_common.h"
 #include "se3ba/core/errors.h"
+#include "se3ba/core/matrix_ops.h"
 #include "se3ba/problems/camera_models.h"
 #include "se3ba/problems/colmap_scene.h"
 
@@ -162,21 +163,35 @@ void perturb_ba_scene(BaScene* scene, const PerturbOptions& options) {
   if (scene == nullptr) throw InvalidValueError("perturb_ba_scene: scene is null");
   // perturb_scene on a BAL scene holding these poses: it treats [angle-axis, t] as a rigid
   // world-to-camera transform only.
+  // With rigs the frames move (each rig's cameras with them) and the images follow.
+  BaRigs& rigs = scene->rigs;
+  std::vector<PoseMat*> poses;
+  if (rigs.empty()) {
+    for (BaImage& image : scene->images) poses.push_back(&image.T_cam_world);
+  } else {
+    for (PoseMat& T : rigs.T_rig_world) poses.push_back(&T);
+  }
   BalScene proxy;
-  proxy.cameras.resize(scene->images.size());
-  for (std::size_t i = 0; i < scene->images.size(); ++i) {
-    const Mat3 R = scene->images[i].T_cam_world.leftCols<3>();
+  proxy.cameras.resize(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const Mat3 R = poses[i]->leftCols<3>();
     ceres::RotationMatrixToAngleAxis(R.data(), proxy.cameras[i].angle_axis.data());
-    proxy.cameras[i].t = scene->images[i].T_cam_world.col(3);
+    proxy.cameras[i].t = poses[i]->col(3);
   }
   proxy.points = scene->points;
   perturb_scene(&proxy, options);
   scene->points = proxy.points;
   if (options.rotation_sigma == 0 && options.translation_sigma == 0) return;
-  for (std::size_t i = 0; i < scene->images.size(); ++i) {
+  for (std::size_t i = 0; i < poses.size(); ++i) {
     Mat3 R;
     ceres::AngleAxisToRotationMatrix(proxy.cameras[i].angle_axis.data(), R.data());
-    scene->images[i].T_cam_world << R, proxy.cameras[i].t;
+    *poses[i] << R, proxy.cameras[i].t;
+  }
+  for (std::size_t i = 0; !rigs.empty() && i < scene->images.size(); ++i) {
+    const PoseMat& T = rigs.T_rig_world[static_cast<std::size_t>(rigs.image_frame[i])];
+    const int s = rigs.image_sensor[i];
+    scene->images[i].T_cam_world =
+        s < 0 ? T : compose(rigs.T_cam_rig[static_cast<std::size_t>(s)], T);
   }
 }
 

@@ -58,7 +58,8 @@ void write_colmap_output(const std::string& dir, const ColmapModel& model, Colma
 // perturb_scene (generator.h) on a BaScene: the same draws in the same order (points, then per
 // image a rotation about its centre and a centre shift); intrinsics and observations untouched; a
 // zero sigma leaves its part bit-identical. The noise is isotropic, so the frame convention of
-// the images (+z or −z forward) does not change its distribution.
+// the images (+z or −z forward) does not change its distribution. With rigs the frames are
+// perturbed (the rig cameras' poses in their rigs kept) and the images recomposed.
 void perturb_ba_scene(BaScene* scene, const PerturbOptions& options);
 
 // The images' centres C = −Rᵀ·t (world frame), in image order.

@@ -30,6 +30,9 @@ DEFINE_bool(refine_principal_point, false,
 DEFINE_bool(refine_extra_params, true,
             "COLMAP input: refine the distortion parameters (COLMAP's default true). BAL input: "
             "applied only when given.");
+DEFINE_bool(refine_sensor_from_rig, true,
+            "COLMAP input with multi-camera rigs: refine each rig camera's pose in its rig "
+            "(sensor_from_rig; COLMAP's default true). false holds them as read.");
 DEFINE_string(fix_images, "",
               "COLMAP input: comma-separated image ids or names whose pose is held constant.");
 DEFINE_string(gauge, "colmap", se3ba::kGaugeHelp);
@@ -68,6 +71,11 @@ void apply_colmap_flags_to_bal(BuildOptions* build) {
   if (flag_given("fix_images")) {
     throw UsageError("--fix_images applies to COLMAP input (a model folder), not to a BAL file");
   }
+  if (flag_given("refine_sensor_from_rig")) {
+    throw UsageError(
+        "--refine_sensor_from_rig applies to COLMAP input with rigs (a model folder), not to a BAL "
+        "file");
+  }
   if (flag_given("gauge") && colmap_gauge()) {
     throw UsageError(
         "--gauge=colmap applies to COLMAP input (a model folder); a BAL solve holds no gauge");
@@ -87,6 +95,7 @@ void apply_colmap_flags(const ColmapModel& model, const BaScene& scene, BuildOpt
   build->fix_focal_length = !FLAGS_refine_focal_length;
   build->fix_principal_point = !FLAGS_refine_principal_point;
   build->fix_extra_params = !FLAGS_refine_extra_params;
+  build->fix_sensor_from_rig = !FLAGS_refine_sensor_from_rig;
   try {
     build->fixed_cameras = colmap_image_indices(model, split_list(FLAGS_fix_images));
   } catch (const InputError& e) {
@@ -116,7 +125,7 @@ nlohmann::json colmap_options_json(const ColmapModel& model, const BuildOptions&
     for (int i : indices) ids.push_back(model.images[static_cast<std::size_t>(i)].image_id);
     return ids;
   };
-  return {{"refine_focal_length", !build.fix_intrinsics && !build.fix_focal_length},
+  nlohmann::json options = {{"refine_focal_length", !build.fix_intrinsics && !build.fix_focal_length},
           {"refine_principal_point", !build.fix_intrinsics && !build.fix_principal_point},
           {"refine_extra_params", !build.fix_intrinsics && !build.fix_extra_params},
           {"gauge", FLAGS_gauge},
@@ -129,6 +138,8 @@ nlohmann::json colmap_options_json(const ColmapModel& model, const BuildOptions&
            }())},
           {"held_translation_x_images", image_ids(build.fixed_translation_x_cameras)},
           {"camera_block_used", to_string(camera_block_used)}};
+  if (model.has_rigs) options["refine_sensor_from_rig"] = !build.fix_sensor_from_rig;
+  return options;
 }
 
 }  // namespace se3ba

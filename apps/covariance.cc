@@ -75,6 +75,11 @@ UsageError covariance_usage_error(const CovarianceRequestError& error) {
       return UsageError("covariance: the problem has " + value +
                         " free tangent parameters (> --covariance_max_sparse_parameters=" + limit +
                         "); refusing");
+    case Reason::kRigs:
+      return UsageError(
+          "--covariance is not estimated for a model with multi-camera rigs: a rig's image is "
+          "posed by its frame and its camera's pose in the rig, which the estimate does not "
+          "compose");
     case Reason::kEmptyScene:
       break;
   }

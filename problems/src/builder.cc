@@ -101,6 +101,56 @@ std::vector<Vec3> chart_pivots_world(const BaScene& scene, ChartPivot pivot) {
   throw InvalidValueError("unknown chart pivot");
 }
 
+// With rigs: every pose block's chart pivot in its input frame (frames: the world; rig cameras:
+// the rig). Frames as images are (their rig's centre, the origin, the centroid of the points
+// their images see); a rig camera turns about its own centre, or the rig's origin for
+// kWorldOrigin.
+std::vector<Vec3> rig_chart_pivots(const BaScene& scene, ChartPivot pivot) {
+  const BaRigs& rigs = scene.rigs;
+  const int num_frames = static_cast<int>(rigs.T_rig_world.size());
+  const int num_sensors = static_cast<int>(rigs.T_cam_rig.size());
+  std::vector<Vec3> pivots(static_cast<std::size_t>(num_frames + num_sensors), Vec3::Zero());
+  if (pivot == ChartPivot::kWorldOrigin) return pivots;
+  for (int f = 0; f < num_frames; ++f) pivots[f] = inverse(rigs.T_rig_world[f]).col(3);
+  for (int s = 0; s < num_sensors; ++s) {
+    pivots[num_frames + s] = inverse(rigs.T_cam_rig[s]).col(3);
+  }
+  if (pivot == ChartPivot::kPointCentroid) {
+    std::vector<Vec3> sums(num_frames, Vec3::Zero());
+    std::vector<int> counts(num_frames, 0);
+    for (const BalObservation& o : scene.observations) {
+      sums[rigs.image_frame[o.camera]] += scene.points[o.point];
+      ++counts[rigs.image_frame[o.camera]];
+    }
+    for (int f = 0; f < num_frames; ++f) {
+      if (counts[f] > 0) pivots[f] = sums[f] / counts[f];
+    }
+  }
+  return pivots;
+}
+
+// Throws InvalidValueError unless `rigs` describes `num_images` images.
+void check_rigs(const BaRigs& rigs, int num_images) {
+  const int num_frames = static_cast<int>(rigs.T_rig_world.size());
+  const int num_sensors = static_cast<int>(rigs.T_cam_rig.size());
+  if (static_cast<int>(rigs.image_frame.size()) != num_images ||
+      static_cast<int>(rigs.image_sensor.size()) != num_images) {
+    throw InvalidValueError("rigs: " + std::to_string(rigs.image_frame.size()) + " frame and " +
+                            std::to_string(rigs.image_sensor.size()) + " sensor indices for " +
+                            std::to_string(num_images) + " images");
+  }
+  for (int i = 0; i < num_images; ++i) {
+    if (rigs.image_frame[i] < 0 || rigs.image_frame[i] >= num_frames ||
+        rigs.image_sensor[i] < -1 || rigs.image_sensor[i] >= num_sensors) {
+      throw InvalidValueError("rigs: image " + std::to_string(i) + " refers to frame " +
+                              std::to_string(rigs.image_frame[i]) + " and sensor " +
+                              std::to_string(rigs.image_sensor[i]) + " (rigs have " +
+                              std::to_string(num_frames) + " frames, " +
+                              std::to_string(num_sensors) + " sensors)");
+    }
+  }
+}
+
 }  // namespace
 
 std::string to_string(ChartPivot pivot) {
@@ -308,11 +358,25 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     }
   }
 
+  has_rigs_ = !scene.rigs.empty();
+  if (has_rigs_) {
+    check_rigs(scene.rigs, num_images);
+    num_frames_ = static_cast<int>(scene.rigs.T_rig_world.size());
+    num_sensors_ = static_cast<int>(scene.rigs.T_cam_rig.size());
+  }
+  // Pose blocks: the images' or, with rigs, the frames' and then the rig cameras'.
+  const int num_pose_blocks = has_rigs_ ? num_frames_ + num_sensors_ : num_images;
+  auto image_blocks = [&](int i) {  // (frame block, sensor block or −1)
+    if (!has_rigs_) return std::make_pair(i, -1);
+    const int s = scene.rigs.image_sensor[i];
+    return std::make_pair(scene.rigs.image_frame[i], s < 0 ? -1 : num_frames_ + s);
+  };
+
   // Storage. Where every image has its own intrinsics of one model (BAL), a camera is
   // [pose | intrinsics], contiguous, and may be one joint block; otherwise poses lie contiguously
   // and the intrinsics apart, in split blocks.
   const int pose_size = info.ambient_size;
-  bool own = num_intrinsics == num_images;
+  bool own = !has_rigs_ && num_intrinsics == num_images;
   for (int i = 0; own && i < num_images; ++i) {
     own = users[scene.images[i].intrinsics] == 1 &&
           scene.intrinsics[scene.images[i].intrinsics].model == scene.intrinsics[0].model;
@@ -324,16 +388,24 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   std::size_t size = 0;
   for (int i = 0; i < num_images; ++i) {
     const int k = scene.images[i].intrinsics;
-    images_[i].offset = size;
     images_[i].intrinsics = k;
-    size += pose_size;
     intrinsics_[k].model = scene.intrinsics[k].model;
+    if (has_rigs_) {
+      images_[i].frame = scene.rigs.image_frame[i];
+      images_[i].sensor = scene.rigs.image_sensor[i];
+      images_[i].offset = static_cast<std::size_t>(images_[i].frame) * pose_size;
+      continue;
+    }
+    images_[i].frame = i;
+    images_[i].offset = size;
+    size += pose_size;
     if (own) {
       intrinsics_[k].storage = 0;
       intrinsics_[k].offset = size;
       size += scene.intrinsics[k].params.size();
     }
   }
+  if (has_rigs_) size = static_cast<std::size_t>(num_pose_blocks) * pose_size;
   cameras_.resize(size);
   if (!own) {
     std::size_t k_size = 0;
@@ -350,27 +422,35 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
               intrinsics_parameters(k));
   }
   // Poses; se3_chart: ξ = 0 around the starting pose as anchor, and the pivot.
+  // With rigs the blocks hold T_rig_world and T_cam_rig: the same roles (T_out_in) one level
+  // down, stored alike.
   std::vector<ChartAnchor> anchors;
-  const std::vector<Vec3> pivots_world =
-      info.chart ? chart_pivots_world(scene, options_.chart_pivot) : std::vector<Vec3>();
-  for (int i = 0; i < num_images; ++i) {
-    const PoseMat& T_cam_world = scene.images[i].T_cam_world;
+  std::vector<Vec3> pivots_in;  // each block's pivot in its input frame (world, or rig)
+  if (info.chart) {
+    pivots_in = has_rigs_ ? rig_chart_pivots(scene, options_.chart_pivot)
+                          : chart_pivots_world(scene, options_.chart_pivot);
+  }
+  for (int b = 0; b < num_pose_blocks; ++b) {
+    const PoseMat& T_out_in = !has_rigs_          ? scene.images[b].T_cam_world
+                              : b < num_frames_ ? scene.rigs.T_rig_world[b]
+                                                : scene.rigs.T_cam_rig[b - num_frames_];
+    double* block = has_rigs_ ? &cameras_[static_cast<std::size_t>(b) * pose_size] : pose_block(b);
     if (info.chart) {
       // c in D's output frame: the camera frame for world-to-camera, the world for camera pose.
-      const Vec3 pivot =
-          options_.convention == Convention::kWorldToCamera
-              ? Vec3(T_cam_world.leftCols<3>() * pivots_world[i] + T_cam_world.col(3))
-              : pivots_world[i];
-      anchors.emplace_back(convention_pose(T_cam_world, options_.convention), pivot);
-      Eigen::Map<Vec6>{pose_block(i)}.setZero();
+      const Vec3 pivot = options_.convention == Convention::kWorldToCamera
+                             ? Vec3(T_out_in.leftCols<3>() * pivots_in[b] + T_out_in.col(3))
+                             : pivots_in[b];
+      anchors.emplace_back(convention_pose(T_out_in, options_.convention), pivot);
+      Eigen::Map<Vec6>{block}.setZero();
     } else {
-      store_world_to_camera(T_cam_world, param, options_.convention, pose_block(i));
+      store_world_to_camera(T_out_in, param, options_.convention, block);
     }
   }
   if (info.chart) {
-    // The ChartCache reads every camera's ξ at a fixed stride: the poses' spacing.
-    const int stride =
-        num_images > 1 ? static_cast<int>(images_[1].offset - images_[0].offset) : pose_size;
+    // The ChartCache reads every block's ξ at a fixed stride: the poses' spacing.
+    const int stride = !has_rigs_ && num_images > 1
+                           ? static_cast<int>(images_[1].offset - images_[0].offset)
+                           : pose_size;
     chart_cache_ = std::make_unique<ChartCache>(std::move(anchors), cameras_.data(), stride);
   }
   // Slots: a counting sort of the points by the first camera that sees them; then the held
@@ -413,10 +493,22 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   // Manifolds, one per kind of block: (model, held pose coordinate) for joint camera blocks, the
   // pose (held or not) and each model's partly constant intrinsics for split ones.
   // held_x: 0 free, 1 translation x held, 2 the whole pose held (fixed_poses).
-  std::vector<char> held_x(num_images, 0), fixed(num_images, 0);
-  for (int i : options_.fixed_translation_x_cameras) held_x[i] = 1;
-  for (int i : options_.fixed_poses) held_x[i] = 2;
-  for (int i : options_.fixed_cameras) fixed[i] = 1;
+  // Both per pose block (the image's, or its frame's and rig camera's).
+  std::vector<char> held_x(num_pose_blocks, 0), fixed(num_pose_blocks, 0);
+  for (int i : options_.fixed_translation_x_cameras) held_x[image_blocks(i).first] = 1;
+  for (int i : options_.fixed_poses) {
+    const auto [frame, sensor] = image_blocks(i);
+    held_x[frame] = 2;
+    if (sensor >= 0) held_x[sensor] = 2;
+  }
+  if (options_.fix_sensor_from_rig) {
+    for (int b = num_frames_; b < num_pose_blocks && has_rigs_; ++b) held_x[b] = 2;
+  }
+  for (int i : options_.fixed_cameras) {
+    const auto [frame, sensor] = image_blocks(i);
+    fixed[frame] = 1;
+    if (sensor >= 0) fixed[sensor] = 1;
+  }
   const std::vector<int> held = {info.translation_x_index};
   std::map<std::pair<int, int>, ceres::Manifold*> joint_manifolds;  // (model, held)
   std::map<int, ceres::Manifold*> pose_manifolds;                   // held
@@ -452,7 +544,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
                                                             constant_intrinsics(options_, model),
                                                             held_x[i] ? held : std::vector<int>{}));
   };
-  auto pose_manifold = [&](int i) -> ceres::Manifold* {
+  auto pose_manifold = [&](int i) -> ceres::Manifold* {  // i: a pose block
     auto it = pose_manifolds.find(held_x[i]);
     if (it != pose_manifolds.end()) return it->second;
     return pose_manifolds[held_x[i]] = keep(
@@ -466,8 +558,15 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   // order), the residual blocks grouped by point (stable), and every cost is built
   // before the first residual block: then Ceres' blocks, and our costs, each lie contiguously in
   // the order they are visited.
-  std::vector<char> camera_observed(num_images, 0);
+  std::vector<char> camera_observed(num_images, 0), block_observed(num_pose_blocks, 0);
   for (const BalObservation& o : observations_) camera_observed[o.camera] = 1;
+  for (int i = 0; i < num_images; ++i) {
+    if (!camera_observed[i]) continue;
+    const auto [frame, sensor] = image_blocks(i);
+    block_observed[frame] = 1;
+    if (sensor >= 0) block_observed[sensor] = 1;
+  }
+  auto block_storage = [&](int b) { return &cameras_[static_cast<std::size_t>(b) * pose_size]; };
   for (const int j : slot_points) {
     if (first_camera[j] < num_images) problem_->AddParameterBlock(point_block(j), 3);  // observed
   }
@@ -490,7 +589,16 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
       problem_->SetManifold(intrinsics_parameters(k), m);
     }
   };
-  for (int i = 0; i < num_images; ++i) {
+  for (int b = 0; has_rigs_ && b < num_pose_blocks; ++b) {
+    if (!block_observed[b]) continue;
+    problem_->AddParameterBlock(block_storage(b), pose_size);
+    if (held_x[b] == 2) {
+      problem_->SetParameterBlockConstant(block_storage(b));
+    } else if (ceres::Manifold* m = pose_manifold(b)) {
+      problem_->SetManifold(block_storage(b), m);
+    }
+  }
+  for (int i = 0; !has_rigs_ && i < num_images; ++i) {
     if (!camera_observed[i]) continue;  // a camera without observations stays out of the problem
     if (joint) {
       problem_->AddParameterBlock(pose_block(i), camera_size());
@@ -524,15 +632,26 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     args.camera_model = intrinsics_[images_[o.camera].intrinsics].model;
     args.camera_block = camera_block_;
     args.observed = o.uv;
+    const auto [frame, sensor] = image_blocks(o.camera);
+    args.rig = sensor >= 0;
     if (chart_cache_) {
-      args.anchor = &chart_cache_->anchor(o.camera);
-      args.cached = &chart_cache_->point(o.camera);
+      args.anchor = &chart_cache_->anchor(frame);
+      args.cached = &chart_cache_->point(frame);
+      if (args.rig) {
+        args.sensor_anchor = &chart_cache_->anchor(sensor);
+        args.sensor_cached = &chart_cache_->point(sensor);
+      }
     }
     costs_.push_back(info.make_cost(args));
   }
   for (size_t r = 0; r < costs_.size(); ++r) {
     const BalObservation& o = observations_[residual_observations_[r]];
-    if (joint) {
+    const int sensor = image_blocks(o.camera).second;
+    if (sensor >= 0) {
+      problem_->AddResidualBlock(costs_[r].get(), loss_.get(), block_storage(sensor),
+                                 pose_block(o.camera), intrinsics_block(o.camera),
+                                 point_block(o.point));
+    } else if (joint) {
       problem_->AddResidualBlock(costs_[r].get(), loss_.get(), pose_block(o.camera),
                                  point_block(o.point));
     } else {
@@ -540,10 +659,13 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
                                  intrinsics_block(o.camera), point_block(o.point));
     }
   }
-  for (int i = 0; i < num_images; ++i) {
-    if (!fixed[i] || !problem_->HasParameterBlock(pose_block(i))) continue;
-    problem_->SetParameterBlockConstant(pose_block(i));
-    if (!joint && users[images_[i].intrinsics] == 1) {
+  for (int b = 0; b < num_pose_blocks; ++b) {
+    if (fixed[b] && block_observed[b]) {
+      problem_->SetParameterBlockConstant(has_rigs_ ? block_storage(b) : pose_block(b));
+    }
+  }
+  for (int i : options_.fixed_cameras) {
+    if (!joint && camera_observed[i] && users[images_[i].intrinsics] == 1) {
       problem_->SetParameterBlockConstant(intrinsics_block(i));
     }
   }
@@ -562,10 +684,14 @@ void BaProblem::set_ordering(ceres::Solver::Options* options) const {
     double* point = const_cast<double*>(point_block(j));
     if (problem_->HasParameterBlock(point)) ordering->AddElementToGroup(point, 0);
   }
+  for (int b = 0; has_rigs_ && b < num_frames_ + num_sensors_; ++b) {
+    double* pose = const_cast<double*>(&cameras_[static_cast<std::size_t>(b) * pose_ambient_size()]);
+    if (problem_->HasParameterBlock(pose)) ordering->AddElementToGroup(pose, 1);
+  }
   for (int i = 0; i < num_cameras(); ++i) {
     double* pose = const_cast<double*>(pose_block(i));
     if (!problem_->HasParameterBlock(pose)) continue;
-    ordering->AddElementToGroup(pose, 1);
+    if (!has_rigs_) ordering->AddElementToGroup(pose, 1);
     if (camera_block_ == CameraBlock::kSplit) {
       ordering->AddElementToGroup(const_cast<double*>(intrinsics_block(i)), 1);
     }
@@ -573,11 +699,22 @@ void BaProblem::set_ordering(ceres::Solver::Options* options) const {
   options->linear_solver_ordering = ordering;
 }
 
+PoseMat BaProblem::load_block(const double* block, int b) const {
+  return load_world_to_camera(block, options_.parameterization, options_.convention,
+                              chart_cache_ ? chart_cache_->anchor(b) : ChartAnchor());
+}
+
+PoseMat BaProblem::T_rig_world(int frame) const {
+  return load_block(frame_block(frame), frame);
+}
+
+PoseMat BaProblem::T_cam_rig(int sensor) const {
+  return load_block(sensor_block(sensor), num_frames_ + sensor);
+}
+
 PoseMat BaProblem::camera_world_to_camera(int camera) const {
-  const ChartAnchor* anchor = chart_anchor(camera);
-  const PoseMat T =
-      load_world_to_camera(pose_block(camera), options_.parameterization, options_.convention,
-                           anchor != nullptr ? *anchor : ChartAnchor());
+  PoseMat T = load_block(pose_block(camera), image_frame(camera));
+  if (has_rigs_ && images_[camera].sensor >= 0) T = compose(T_cam_rig(images_[camera].sensor), T);
   return from_bal_ && intrinsics_model(intrinsics_index(camera)) == CameraModel::kPinhole
              ? flip_bal_pinhole_frame(T)
              : T;
@@ -586,7 +723,7 @@ PoseMat BaProblem::camera_world_to_camera(int camera) const {
 PoseMat BaProblem::T_world_cam(int camera) const { return inverse(camera_world_to_camera(camera)); }
 
 const ChartAnchor* BaProblem::chart_anchor(int camera) const {
-  return chart_cache_ ? &chart_cache_->anchor(camera) : nullptr;
+  return chart_cache_ ? &chart_cache_->anchor(image_frame(camera)) : nullptr;
 }
 
 BaScene BaProblem::to_ba_scene() const {
@@ -599,11 +736,18 @@ BaScene BaProblem::to_ba_scene() const {
   }
   scene.images.resize(images_.size());
   for (int i = 0; i < num_cameras(); ++i) {
-    const ChartAnchor* anchor = chart_anchor(i);
-    scene.images[i].T_cam_world =
-        load_world_to_camera(pose_block(i), options_.parameterization, options_.convention,
-                             anchor != nullptr ? *anchor : ChartAnchor());
+    PoseMat T = load_block(pose_block(i), image_frame(i));
+    if (has_rigs_ && images_[i].sensor >= 0) T = compose(T_cam_rig(images_[i].sensor), T);
+    scene.images[i].T_cam_world = T;
     scene.images[i].intrinsics = images_[i].intrinsics;
+  }
+  if (has_rigs_) {
+    for (int f = 0; f < num_frames_; ++f) scene.rigs.T_rig_world.push_back(T_rig_world(f));
+    for (int s = 0; s < num_sensors_; ++s) scene.rigs.T_cam_rig.push_back(T_cam_rig(s));
+    for (const Image& image : images_) {
+      scene.rigs.image_frame.push_back(image.frame);
+      scene.rigs.image_sensor.push_back(image.sensor);
+    }
   }
   scene.points.resize(num_points_);
   for (int j = 0; j < num_points_; ++j) scene.points[j] = Eigen::Map<const Vec3>(point_block(j));
@@ -627,8 +771,12 @@ bool BaProblem::evaluate_residuals(bool apply_loss, double* cost,
     const double* split[3] = {pose_block(o.camera), intrinsics_block(o.camera),
                               point_block(o.point)};
     const double* joined[2] = {pose_block(o.camera), point_block(o.point)};
+    const int sensor = has_rigs_ ? images_[static_cast<std::size_t>(o.camera)].sensor : -1;
+    const double* rig[4] = {sensor >= 0 ? sensor_block(sensor) : nullptr, pose_block(o.camera),
+                            intrinsics_block(o.camera), point_block(o.point)};
+    const double* const* parameters = sensor >= 0 ? rig : joint ? joined : split;
     double e[2];
-    if (!costs_[r]->Evaluate(joint ? joined : split, e, nullptr) || !std::isfinite(e[0]) ||
+    if (!costs_[r]->Evaluate(parameters, e, nullptr) || !std::isfinite(e[0]) ||
         !std::isfinite(e[1])) {
       return false;
     }

@@ -169,4 +169,103 @@ ColmapModel generate_colmap_model(const GeneratorOptions& options, CameraModel c
   return model;
 }
 
+ColmapModel generate_colmap_rig_model(const GeneratorOptions& options, CameraModel camera_model,
+                                      int num_rig_cameras) {
+  if (num_rig_cameras < 1) {
+    throw InvalidValueError("generate_colmap_rig_model: num_rig_cameras must be >= 1, got " +
+                            std::to_string(num_rig_cameras));
+  }
+  ColmapModel model = generate_colmap_model(options, camera_model, true);
+  std::seed_seq seq{options.seed, 0x72696773u};  // a stream apart from the others
+  std::mt19937 rng(seq);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const std::size_t num_frames = model.images.size();
+  const ColmapCamera reference = model.cameras[0];
+  const CameraModelInfo& info = camera_model_info(camera_model);
+
+  ColmapRig rig;
+  rig.rig_id = 1;
+  rig.sensors.push_back({{kColmapSensorCamera, reference.camera_id}, std::nullopt});
+  for (std::size_t f = 0; f < num_frames; ++f) {
+    ColmapFrame frame;
+    frame.frame_id = static_cast<std::uint32_t>(f + 1);
+    frame.rig_id = rig.rig_id;
+    frame.rig_from_world = {model.images[f].qvec, model.images[f].tvec};
+    frame.data.push_back({{kColmapSensorCamera, reference.camera_id}, model.images[f].image_id});
+    model.frames.push_back(frame);
+  }
+  for (int c = 1; c < num_rig_cameras; ++c) {
+    ColmapCamera camera = reference;
+    camera.camera_id = static_cast<std::uint32_t>(c + 1);
+    for (int k : info.focal) camera.params[static_cast<std::size_t>(k)] *= 1.0 + 0.02 * c;
+    model.cameras.push_back(camera);
+    // sensor_from_rig: R = Rot_y(10°·c), centre (0.02·scale·c, 0, 0) in the rig: t = −R·centre.
+    const double angle = 10.0 * c * M_PI / 180.0;
+    const Mat3 R_cam_rig = Eigen::AngleAxisd(angle, Vec3::UnitY()).toRotationMatrix();
+    const Vec3 t_cam_rig = -R_cam_rig * Vec3(0.02 * options.scale * c, 0.0, 0.0);
+    ColmapRigidPose sensor_from_rig;
+    sensor_from_rig.qvec = rotation_to_quat(R_cam_rig);
+    sensor_from_rig.tvec = t_cam_rig;
+    rig.sensors.push_back({{kColmapSensorCamera, camera.camera_id}, sensor_from_rig});
+    const Mat3 R_S = quat_to_rotation(Quat(sensor_from_rig.qvec));  // as a reader gets it
+    for (std::size_t f = 0; f < num_frames; ++f) {
+      const ColmapImage& taken_with = model.images[f];
+      const Mat3 R_rig_world = quat_to_rotation(Quat(taken_with.qvec));
+      ColmapImage image;
+      image.image_id = static_cast<std::uint32_t>(static_cast<std::size_t>(c) * num_frames + f + 1);
+      image.camera_id = camera.camera_id;
+      image.qvec = rotation_to_quat(Mat3(R_S * R_rig_world));
+      image.tvec = R_S * taken_with.tvec + t_cam_rig;
+      char name[48];
+      std::snprintf(name, sizeof(name), "cam%d/image_%06zu.jpg", c, f + 1);
+      image.name = name;
+      const Mat3 R = quat_to_rotation(Quat(image.qvec));
+      for (const ColmapPoint2D& seen : taken_with.points2D) {
+        if (!seen.has_point3D()) continue;
+        const Vec3 p_cam = R * model.points3D[seen.point3D_id - 1].xyz + image.tvec;
+        if (!(p_cam.z() > 0.05 * options.scale)) continue;
+        Vec2 uv = Vec2::Zero();
+        const bool projected = visit_camera_model(camera_model, [&](auto m) {
+          return decltype(m)::project(p_cam, camera.params.data(), &uv, nullptr, nullptr);
+        });
+        ColmapPoint2D keypoint;
+        keypoint.xy = uv + options.pixel_noise * Vec2(noise(rng), noise(rng));
+        keypoint.point3D_id = seen.point3D_id;
+        if (!projected || !(keypoint.xy.x() >= 0 &&
+                            keypoint.xy.x() <= static_cast<double>(camera.width) &&
+                            keypoint.xy.y() >= 0 &&
+                            keypoint.xy.y() <= static_cast<double>(camera.height))) {
+          continue;
+        }
+        image.points2D.push_back(keypoint);
+      }
+      model.frames[f].data.push_back({{kColmapSensorCamera, camera.camera_id}, image.image_id});
+      model.images.push_back(image);
+    }
+  }
+  model.rigs.push_back(rig);
+  model.has_rigs = true;
+  // Tracks image by image in keypoint order, and every point's mean reprojection error.
+  model.build_index();
+  std::vector<double> error_sum(model.points3D.size(), 0.0);
+  for (ColmapPoint3D& point : model.points3D) point.track.clear();
+  for (const ColmapImage& image : model.images) {
+    const ColmapCamera& camera = model.cameras[static_cast<std::size_t>(model.camera_index(image.camera_id))];
+    const Mat3 R = quat_to_rotation(Quat(image.qvec));
+    for (std::size_t k = 0; k < image.points2D.size(); ++k) {
+      const ColmapPoint2D& keypoint = image.points2D[k];
+      if (!keypoint.has_point3D()) continue;
+      ColmapPoint3D& point = model.points3D[keypoint.point3D_id - 1];
+      point.track.push_back({image.image_id, static_cast<std::uint32_t>(k)});
+      const Vec2 uv = project(camera_model, R * point.xyz + image.tvec, camera.params);
+      error_sum[keypoint.point3D_id - 1] += (keypoint.xy - uv).norm();
+    }
+  }
+  for (std::size_t j = 0; j < model.points3D.size(); ++j) {
+    const std::size_t n = model.points3D[j].track.size();
+    model.points3D[j].error = n > 0 ? error_sum[j] / static_cast<double>(n) : 0.0;
+  }
+  return model;
+}
+
 }  // namespace se3ba

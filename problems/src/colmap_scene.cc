@@ -4,87 +4,131 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
+#include <utility>
+#include <vector>
 #include <unordered_map>
 
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/errors.h"
+#include "se3ba/core/matrix_ops.h"
 #include "se3ba/core/quaternion.h"
 
 namespace se3ba {
 
 namespace {
 
-// The image of a frame se3ba can solve (one camera datum, of the rig's reference sensor), as an
-// index into model.images; −1 for a frame without images. Throws InvalidValueError for a frame
-// that ties images through a rig, or (check_pose) whose image's pose is not the frame's.
-int frame_image(const ColmapModel& model, const ColmapFrame& frame,
-                const std::unordered_map<std::uint32_t, const ColmapRig*>& rigs, bool check_pose) {
-  const std::string what =
-      "frame " + std::to_string(frame.frame_id) + " (rig " + std::to_string(frame.rig_id) + ")";
-  const auto found_rig = rigs.find(frame.rig_id);
-  const ColmapRig* rig = found_rig == rigs.end() ? nullptr : found_rig->second;
-  int cameras = 0;
-  for (const ColmapFrameData& d : frame.data) cameras += d.sensor.type == kColmapSensorCamera;
-  if (cameras > 1) {
-    throw InvalidValueError(
-        what + ": the frame holds " + std::to_string(cameras) +
-        " images of a multi-camera rig: se3ba solves every image's pose on its own and cannot "
-        "keep the rig's relative poses (solve the rig with COLMAP, or remove the rigs and frames "
-        "files to solve its images independently)");
-  }
-  int found = -1;
-  for (const ColmapFrameData& d : frame.data) {
-    if (d.sensor.type != kColmapSensorCamera) continue;
-    if (d.data_id <= std::numeric_limits<std::uint32_t>::max()) {
-      found = model.image_index(static_cast<std::uint32_t>(d.data_id));
-    }
-    if (found < 0) {
-      throw InvalidValueError(what + ": image " + std::to_string(d.data_id) + " does not exist");
-    }
-    const bool reference = rig != nullptr && !rig->sensors.empty() &&
-                           rig->sensors[0].sensor.type == kColmapSensorCamera &&
-                           rig->sensors[0].sensor.id == d.sensor.id;
-    if (!reference) {
-      throw InvalidValueError(
-          what + ": image " + std::to_string(d.data_id) + " is taken by camera " +
-          std::to_string(d.sensor.id) +
-          ", not the rig's reference sensor: se3ba solves every image's pose on its own and does "
-          "not refine a rig's sensor_from_rig poses (solve the rig with COLMAP, or remove the rigs "
-          "and frames files to solve its images independently)");
-    }
-  }
-  if (found >= 0 && check_pose) {
-    const ColmapImage& image = model.images[static_cast<std::size_t>(found)];
-    const Quat q_image = quat_normalize(Quat(image.qvec));
-    Quat q_frame = quat_normalize(Quat(frame.rig_from_world.qvec));
-    if (q_frame.dot(q_image) < 0) q_frame = -q_frame;
-    const double dq = (q_frame - q_image).cwiseAbs().maxCoeff();
-    const double dt = (frame.rig_from_world.tvec - image.tvec).cwiseAbs().maxCoeff();
-    const double scale = 1.0 + image.tvec.cwiseAbs().maxCoeff();
-    if (!(dq <= 1e-9) || !(dt <= 1e-9 * scale)) {
-      char diff[96];
-      std::snprintf(diff, sizeof(diff), "quaternions differ by %.3g, translations by %.3g", dq, dt);
-      throw InvalidValueError(what + ": its rig_from_world is not image " +
-                              std::to_string(image.image_id) + "'s pose (" + diff +
-                              "); COLMAP takes an image's pose from its frame: make the two agree");
-    }
-  }
-  return found;
+// The largest coordinate difference of two poses' unit quaternions (sign-aligned) and of their
+// translations; true when within 1e-9 (the translations relative to 1 + |t|∞).
+bool same_pose(const Quat& q_a, const Vec3& t_a, const Quat& q_b, const Vec3& t_b,
+               std::string* differences) {
+  const Quat q_b_aligned = q_a.dot(q_b) < 0 ? Quat(-q_b) : q_b;
+  const double dq = (q_b_aligned - q_a).cwiseAbs().maxCoeff();
+  const double dt = (t_b - t_a).cwiseAbs().maxCoeff();
+  char diff[96];
+  std::snprintf(diff, sizeof(diff), "quaternions differ by %.3g, translations by %.3g", dq, dt);
+  *differences = diff;
+  return dq <= 1e-9 && dt <= 1e-9 * (1.0 + t_a.cwiseAbs().maxCoeff());
 }
 
-std::unordered_map<std::uint32_t, const ColmapRig*> rigs_by_id(const ColmapModel& model) {
-  std::unordered_map<std::uint32_t, const ColmapRig*> rigs;
-  for (const ColmapRig& rig : model.rigs) rigs.emplace(rig.rig_id, &rig);
-  return rigs;
+PoseMat pose_matrix(const Vec4& qvec, const Vec3& tvec) {
+  PoseMat T;
+  T << quat_to_rotation(quat_normalize(Quat(qvec))), tvec;
+  return T;
+}
+
+// How a model's rigs and frames become BaRigs: frame f is model.frames[frames[f]] (the frames
+// that hold an image, in file order), rig camera s is model.rigs[sensors[s].first]
+// .sensors[sensors[s].second] (the non-reference cameras with an image, in order of first use);
+// per image its frame and rig camera (−1: its rig's reference camera).
+struct RigLayout {
+  std::vector<std::size_t> frames;
+  std::vector<std::pair<std::size_t, std::size_t>> sensors;
+  std::vector<int> image_frame, image_sensor;
+};
+
+std::string frame_name(const ColmapFrame& frame) {
+  return "frame " + std::to_string(frame.frame_id) + " (rig " + std::to_string(frame.rig_id) + ")";
+}
+
+// Throws InvalidValueError for links read_colmap_model would have refused (for models built in
+// code) and for a rig camera with an image but no sensor_from_rig.
+RigLayout rig_layout(const ColmapModel& model) {
+  std::unordered_map<std::uint32_t, std::size_t> rig_index;
+  for (std::size_t r = 0; r < model.rigs.size(); ++r) rig_index.emplace(model.rigs[r].rig_id, r);
+  RigLayout layout;
+  layout.image_frame.assign(model.images.size(), -1);
+  layout.image_sensor.assign(model.images.size(), -1);
+  std::map<std::pair<std::size_t, std::size_t>, int> sensor_index;
+  for (std::size_t fi = 0; fi < model.frames.size(); ++fi) {
+    const ColmapFrame& frame = model.frames[fi];
+    const auto found_rig = rig_index.find(frame.rig_id);
+    if (found_rig == rig_index.end()) {
+      throw InvalidValueError(frame_name(frame) + ": rig " + std::to_string(frame.rig_id) +
+                              " does not exist");
+    }
+    const ColmapRig& rig = model.rigs[found_rig->second];
+    int frame_number = -1;
+    for (const ColmapFrameData& d : frame.data) {
+      if (d.sensor.type != kColmapSensorCamera) continue;
+      const int i = d.data_id <= std::numeric_limits<std::uint32_t>::max()
+                        ? model.image_index(static_cast<std::uint32_t>(d.data_id))
+                        : -1;
+      const std::string image = "image " + std::to_string(d.data_id);
+      if (i < 0) throw InvalidValueError(frame_name(frame) + ": " + image + " does not exist");
+      if (layout.image_frame[i] >= 0 || model.images[i].camera_id != d.sensor.id) {
+        throw InvalidValueError(frame_name(frame) + ": " + image +
+                                " is in another frame or not taken by camera " +
+                                std::to_string(d.sensor.id));
+      }
+      std::size_t position = rig.sensors.size();
+      for (std::size_t k = 0; k < rig.sensors.size(); ++k) {
+        if (rig.sensors[k].sensor.type == kColmapSensorCamera &&
+            rig.sensors[k].sensor.id == d.sensor.id) {
+          position = k;
+        }
+      }
+      if (position == rig.sensors.size()) {
+        throw InvalidValueError(frame_name(frame) + ": camera " + std::to_string(d.sensor.id) +
+                                " is not a sensor of its rig");
+      }
+      if (frame_number < 0) {
+        frame_number = static_cast<int>(layout.frames.size());
+        layout.frames.push_back(fi);
+      }
+      layout.image_frame[i] = frame_number;
+      if (position == 0) continue;  // the reference camera: the frame's own pose
+      if (!rig.sensors[position].sensor_from_rig) {
+        throw InvalidValueError("rig " + std::to_string(rig.rig_id) + ": camera " +
+                                std::to_string(d.sensor.id) +
+                                " has no sensor_from_rig, so its images have no pose in the rig "
+                                "(calibrate the rig with COLMAP first)");
+      }
+      const auto [it, added] = sensor_index.emplace(std::make_pair(found_rig->second, position),
+                                                    static_cast<int>(layout.sensors.size()));
+      if (added) layout.sensors.emplace_back(found_rig->second, position);
+      layout.image_sensor[i] = it->second;
+    }
+  }
+  for (std::size_t i = 0; i < model.images.size(); ++i) {
+    if (layout.image_frame[i] < 0) {
+      throw InvalidValueError("image " + std::to_string(model.images[i].image_id) +
+                              " is in no frame; with rigs and frames every image is in one");
+    }
+  }
+  return layout;
+}
+
+const ColmapRigidPose& sensor_pose(const ColmapModel& model,
+                                   const std::pair<std::size_t, std::size_t>& sensor) {
+  return *model.rigs[sensor.first].sensors[sensor.second].sensor_from_rig;
 }
 
 }  // namespace
 
 BaScene ba_scene_from_colmap(const ColmapModel& model) {
-  if (model.has_rigs) {
-    const auto rigs = rigs_by_id(model);
-    for (const ColmapFrame& frame : model.frames) frame_image(model, frame, rigs, true);
-  }
+  RigLayout layout;
+  if (model.has_rigs) layout = rig_layout(model);
   BaScene scene;
   scene.intrinsics.resize(model.cameras.size());
   for (std::size_t k = 0; k < model.cameras.size(); ++k) {
@@ -124,6 +168,50 @@ BaScene ba_scene_from_colmap(const ColmapModel& model) {
   }
   scene.points.resize(model.points3D.size());
   for (std::size_t j = 0; j < model.points3D.size(); ++j) scene.points[j] = model.points3D[j].xyz;
+  if (!model.has_rigs) return scene;
+  // Each image's pose must be its frame's (a reference camera) or its camera's sensor_from_rig
+  // composed with it: COLMAP takes an image's pose from its frame.
+  BaRigs& rigs = scene.rigs;
+  for (const std::size_t f : layout.frames) {
+    rigs.T_rig_world.push_back(
+        pose_matrix(model.frames[f].rig_from_world.qvec, model.frames[f].rig_from_world.tvec));
+  }
+  for (const auto& sensor : layout.sensors) {
+    rigs.T_cam_rig.push_back(pose_matrix(sensor_pose(model, sensor).qvec, sensor_pose(model, sensor).tvec));
+  }
+  for (std::size_t i = 0; i < model.images.size(); ++i) {
+    const int f = layout.image_frame[i], s = layout.image_sensor[i];
+    const ColmapRigidPose& frame_pose = model.frames[layout.frames[f]].rig_from_world;
+    Quat q = quat_normalize(Quat(frame_pose.qvec));
+    Vec3 t = frame_pose.tvec;
+    PoseMat T = rigs.T_rig_world[f];
+    if (s >= 0) {
+      // cam_from_world = sensor_from_rig · rig_from_world
+      const ColmapRigidPose& S = sensor_pose(model, layout.sensors[s]);
+      const Quat q_S = quat_normalize(Quat(S.qvec));
+      t = quat_rotate(q_S, t) + S.tvec;
+      q = quat_multiply(q_S, q);
+      T = compose(rigs.T_cam_rig[s], T);
+    }
+    const ColmapImage& image = model.images[i];
+    std::string differences;
+    if (!same_pose(quat_normalize(Quat(image.qvec)), image.tvec, q, t, &differences)) {
+      const std::string frame = frame_name(model.frames[layout.frames[f]]);
+      const std::string id = std::to_string(image.image_id);
+      throw InvalidValueError(
+          frame + (s < 0 ? ": its rig_from_world is not image " + id + "'s pose ("
+                         : ": image " + id +
+                               "'s pose is not its camera's sensor_from_rig · rig_from_world (") +
+          differences + "); COLMAP takes an image's pose from its frame: make the two agree");
+    }
+    scene.images[i].T_cam_world = T;
+  }
+  if (layout.sensors.empty()) {
+    scene.rigs = BaRigs();  // one rig per camera (or only reference cameras): images on their own
+  } else {
+    rigs.image_frame = layout.image_frame;
+    rigs.image_sensor = layout.image_sensor;
+  }
   return scene;
 }
 
@@ -137,14 +225,32 @@ void update_colmap_model(const BaProblem& problem, ColmapModel* model) {
     model->images[i].tvec = pose.head<3>();
     model->images[i].qvec = pose.tail<4>();
   }
-  // A frame's pose is its image's (ba_scene_from_colmap allows no other frames).
   if (model->has_rigs) {
-    const auto rigs = rigs_by_id(*model);
-    for (ColmapFrame& frame : model->frames) {
-      const int i = frame_image(*model, frame, rigs, false);
-      if (i < 0) continue;
-      frame.rig_from_world.qvec = model->images[static_cast<std::size_t>(i)].qvec;
-      frame.rig_from_world.tvec = model->images[static_cast<std::size_t>(i)].tvec;
+    const RigLayout layout = rig_layout(*model);
+    const auto set = [](ColmapRigidPose* pose, const PoseMat& T) {
+      const PoseQuat p = to_quat(T);
+      pose->tvec = p.head<3>();
+      pose->qvec = p.tail<4>();
+    };
+    if (problem.has_rigs()) {
+      for (int f = 0; f < problem.num_frames(); ++f) {
+        set(&model->frames[layout.frames[static_cast<std::size_t>(f)]].rig_from_world,
+            problem.T_rig_world(f));
+      }
+      for (int s = 0; s < problem.num_rig_sensors(); ++s) {
+        const auto& sensor = layout.sensors[static_cast<std::size_t>(s)];
+        set(&*model->rigs[sensor.first].sensors[sensor.second].sensor_from_rig,
+            problem.T_cam_rig(s));
+      }
+    } else {
+      // Every frame holds one image, of its rig's reference camera: the frame's pose is its own.
+      for (std::size_t i = 0; i < model->images.size(); ++i) {
+        ColmapRigidPose& pose =
+            model->frames[layout.frames[static_cast<std::size_t>(layout.image_frame[i])]]
+                .rig_from_world;
+        pose.qvec = model->images[i].qvec;
+        pose.tvec = model->images[i].tvec;
+      }
     }
   }
   // Mean |r| over each point's track (observations are per keypoint, in scene order).
@@ -163,8 +269,34 @@ void update_colmap_model(const BaProblem& problem, ColmapModel* model) {
 }
 
 void set_colmap_gauge(const BaScene& scene, BuildOptions* options) {
-  if (scene.num_images() >= 1) options->fixed_poses.push_back(0);
-  if (scene.num_images() >= 2) options->fixed_translation_x_cameras.push_back(1);
+  const int num_images = scene.num_images();
+  if (scene.rigs.empty()) {
+    if (num_images >= 1) options->fixed_poses.push_back(0);
+    if (num_images >= 2) options->fixed_translation_x_cameras.push_back(1);
+    return;
+  }
+  // Rigs: the frame of the first image of a reference camera (fixed_poses holds an image's
+  // camera in the rig too: only where no image is a reference camera's).
+  int first = 0;
+  for (int i = 0; i < num_images; ++i) {
+    if (scene.rigs.image_sensor[i] < 0) {
+      first = i;
+      break;
+    }
+  }
+  options->fixed_poses.push_back(first);
+  // The scale: held rig baselines set it; otherwise the translation x of the next frame.
+  if (options->fix_sensor_from_rig) {
+    for (const PoseMat& T : scene.rigs.T_cam_rig) {
+      if (T.col(3).norm() > 0) return;
+    }
+  }
+  for (int i = 0; i < num_images; ++i) {
+    if (scene.rigs.image_frame[i] != scene.rigs.image_frame[first]) {
+      options->fixed_translation_x_cameras.push_back(i);
+      return;
+    }
+  }
 }
 
 std::vector<int> colmap_image_indices(const ColmapModel& model,

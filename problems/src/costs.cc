@@ -9,11 +9,16 @@ namespace se3ba {
 template <class M>
 std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost(const CostArgs& args);
 
+// costs_rig*.cc
+template <Parameterization P, class M>
+std::unique_ptr<ceres::CostFunction> make_rig_cost_with(const CostArgs& args);
+
 template <Parameterization P>
 std::unique_ptr<ceres::CostFunction> make_cost_for(const CostArgs& args) {
   return visit_camera_model(
       args.camera_model, [&](auto camera_model) -> std::unique_ptr<ceres::CostFunction> {
         using M = decltype(camera_model);
+        if (args.rig) return make_rig_cost_with<P, M>(args);
         if constexpr (P == Parameterization::kAngleAxisAutodiff) {
           return make_angle_axis_autodiff_cost<M>(args);
         } else {

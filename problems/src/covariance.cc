@@ -19,6 +19,14 @@
 namespace se3ba {
 namespace {
 
+CovarianceRequestError rigs_error() {
+  return CovarianceRequestError(
+      CovarianceRequestError::Reason::kRigs,
+      "covariance: camera covariances are estimated for images posed on their own; a rig's image "
+      "is posed by its frame and its camera's pose in the rig, which this estimate does not "
+      "compose");
+}
+
 using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Mat3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 
@@ -208,6 +216,7 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> pose_tangent_to_eps(const BaProblem& pr
 
 void check_covariance_feasible(BaProblem* problem, const CovarianceOptions& options) {
   using Reason = CovarianceRequestError::Reason;
+  if (problem->has_rigs()) throw rigs_error();
   if (!(options.pixel_sigma > 0) || !std::isfinite(options.pixel_sigma)) {
     std::ostringstream out;
     out << "covariance: pixel_sigma must be a finite value > 0 (got " << options.pixel_sigma << ")";
@@ -415,6 +424,7 @@ CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildO
 
 CovarianceResult estimate_camera_covariances(const BaScene& scene, const BuildOptions& build,
                                              const CovarianceOptions& options) {
+  if (!scene.rigs.empty()) throw rigs_error();
   return estimate_covariances(scene, build, options);
 }
 

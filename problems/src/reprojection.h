@@ -245,6 +245,39 @@ bool evaluate_reprojection(const Vec2& observed, double const* const* parameters
   return evaluate_reprojection<Pose, Camera, B>(observed, parameters, residuals, jacobians, pose);
 }
 
+// An image of a rig: r = h(p_cam, intrinsics) − observed with p_rig from the frame's pose model
+// and p_cam from the sensor's at p_rig. Parameters {sensor, frame, intrinsics, point}; the
+// sensor's J_uv_point is J_uv_prig, the input of the frame's chain.
+template <class Pose, class Camera>
+bool evaluate_rig_reprojection(const Vec2& observed, double const* const* parameters,
+                               double* residuals, double** jacobians, Pose& sensor, Pose& frame) {
+  double* J_uv_sensor = jacobians != nullptr ? jacobians[0] : nullptr;
+  double* J_uv_frame = jacobians != nullptr ? jacobians[1] : nullptr;
+  double* J_uv_k = jacobians != nullptr ? jacobians[2] : nullptr;
+  double* J_uv_point = jacobians != nullptr ? jacobians[3] : nullptr;
+  const bool chain_frame = J_uv_frame != nullptr || J_uv_point != nullptr;
+  const bool chain = chain_frame || J_uv_sensor != nullptr;
+  const double* point = parameters[3];
+  frame.transform(parameters[1], Vec3(point[0], point[1], point[2]), chain_frame);
+  sensor.transform(parameters[0], frame.p_cam, chain);
+  Vec2 uv;
+  Mat<2, 3> J_uv_pcam;
+  if (!Camera::template project<Camera::kNumParams>(sensor.p_cam, parameters[2], &uv,
+                                                    chain ? &J_uv_pcam : nullptr, J_uv_k)) {
+    return false;
+  }
+  residuals[0] = uv[0] - observed[0];
+  residuals[1] = uv[1] - observed[1];
+  if (!chain) return true;
+  RowMat2<3> J_uv_prig;
+  sensor.template jacobians<Pose::kSize>(J_uv_pcam, J_uv_sensor,
+                                         chain_frame ? J_uv_prig.data() : nullptr);
+  if (chain_frame) {
+    frame.template jacobians<Pose::kSize>(Mat<2, 3>(J_uv_prig), J_uv_frame, J_uv_point);
+  }
+  return true;
+}
+
 // The pose model of each parameterization's pose block (the descriptor's cost factory picks it):
 // ypr → (3.2)/(4.3); quat, quat_manifold → normalized quaternion (3.8)/(4.4) with (1.7);
 // se3, se3_decoupled → vec([R|t]); se3_quat → unit quaternion; se3_chart → chart coordinates.

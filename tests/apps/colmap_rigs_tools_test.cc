@@ -1,6 +1,7 @@
 // COLMAP 3.12 models with rigs and frames through the library and the tools: one rig per camera
 // (COLMAP's standard pipeline) solves as the same model without them and writes the frames back
-// at the solved poses; multi-camera rigs and inconsistent frames are refused (exit 2, nothing
+// at the solved poses; multi-camera rigs solve with their cameras' poses in the rig and write
+// frames, rigs and images that agree; inconsistent frames are refused (exit 2, nothing
 // written); bal_tool converts keep them.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -13,6 +14,9 @@
 #include "colmap_test_util.h"
 #include "common/files.h"
 #include "common/json.h"
+#include "se3ba/core/matrix_ops.h"
+#include "se3ba/core/quaternion.h"
+#include "se3ba/problems/colmap_generator.h"
 #include "se3ba/problems/colmap_scene.h"
 
 namespace se3ba {
@@ -29,11 +33,21 @@ ColmapModel rig_model(bool shared_camera) {
   return model;
 }
 
-// Images 0 and 1 of a per-image-camera model in one frame of a two-camera rig.
+// Images 0 and 1 of a per-image-camera model in one frame of a two-camera rig, camera 2 at
+// sensor_from_rig = T_1·T_0⁻¹.
 ColmapModel two_camera_rig_model() {
   ColmapModel model = rig_model(false);
   ColmapRig& rig = model.rigs[0];
-  rig.sensors.push_back({model.rigs[1].sensors[0].sensor, ColmapRigidPose{}});
+  const auto pose = [&](std::size_t i) {
+    PoseMat T;
+    T << quat_to_rotation(quat_normalize(Quat(model.images[i].qvec))), model.images[i].tvec;
+    return T;
+  };
+  const PoseMat S = compose(pose(1), inverse(pose(0)));
+  ColmapRigidPose sensor_from_rig;
+  sensor_from_rig.qvec = rotation_to_quat(Mat3(S.leftCols<3>()));
+  sensor_from_rig.tvec = S.col(3);
+  rig.sensors.push_back({model.rigs[1].sensors[0].sensor, sensor_from_rig});
   model.rigs.erase(model.rigs.begin() + 1);
   model.frames[0].data.push_back(model.frames[1].data[0]);
   model.frames.erase(model.frames.begin() + 1);
@@ -69,9 +83,15 @@ TEST(ColmapRigsScene, OneRigPerCameraIsTheSameSceneAndFramesFollowTheSolve) {
   }
 }
 
-TEST(ColmapRigsScene, RefusesMultiCameraRigsOtherSensorsAndInconsistentFrames) {
-  EXPECT_THAT(error_of(two_camera_rig_model()),
-              HasSubstr("frame 1 (rig 1): the frame holds 2 images of a multi-camera rig"));
+TEST(ColmapRigsScene, TakesMultiCameraRigsAndOtherSensorsRefusesInconsistentFrames) {
+  const ColmapModel stereo = two_camera_rig_model();
+  EXPECT_EQ(error_of(stereo), "");
+  EXPECT_FALSE(ba_scene_from_colmap(stereo).rigs.empty());
+  ColmapModel off_rig = stereo;
+  off_rig.images[1].tvec[0] += 1e-6;
+  EXPECT_THAT(error_of(off_rig),
+              HasSubstr("frame 1 (rig 1): image 2's pose is not its camera's sensor_from_rig · "
+                        "rig_from_world (quaternions differ by"));
   ColmapModel other_sensor = two_camera_rig_model();
   other_sensor.frames[0].data.erase(other_sensor.frames[0].data.begin());
   ColmapFrame alone = other_sensor.frames[0];
@@ -79,8 +99,12 @@ TEST(ColmapRigsScene, RefusesMultiCameraRigsOtherSensorsAndInconsistentFrames) {
   alone.data = {{{kColmapSensorCamera, 1}, 1}};
   other_sensor.frames[0].frame_id = 2;
   other_sensor.frames.insert(other_sensor.frames.begin(), alone);
-  EXPECT_THAT(error_of(other_sensor),
-              HasSubstr("frame 2 (rig 1): image 2 is taken by camera 2, not the rig's reference"));
+  // A frame of the rig's second camera alone: its pose is sensor_from_rig · rig_from_world.
+  other_sensor.frames[1].rig_from_world = other_sensor.frames[0].rig_from_world;
+  EXPECT_EQ(error_of(other_sensor), "");
+  const BaScene posed = ba_scene_from_colmap(other_sensor);
+  EXPECT_EQ(posed.rigs.image_sensor[1], 0);
+  EXPECT_EQ(posed.rigs.image_frame[1], 1);
   ColmapModel moved = rig_model(true);
   moved.frames[3].rig_from_world.tvec[1] += 1e-6;
   EXPECT_THAT(error_of(moved),
@@ -142,14 +166,47 @@ TEST_F(ColmapRigsToolsTest, BaSolveKeepsRigsAndFramesInEitherFormat) {
   }
 }
 
-TEST_F(ColmapRigsToolsTest, BaSolveRefusesAMultiCameraRigAndWritesNothing) {
-  const std::string in = write_model("stereo", two_camera_rig_model(), ColmapFormat::kBinary);
+// A three-camera rig: ba_solve refines the frames and the rig cameras' poses in the rig (held
+// with --refine_sensor_from_rig=false), and writes a model whose images, frames and rigs agree.
+TEST_F(ColmapRigsToolsTest, BaSolveSolvesAMultiCameraRig) {
+  GeneratorOptions g;
+  g.num_cameras = 8;
+  g.num_points = 120;
+  g.seed = 3;
+  const ColmapModel model = generate_colmap_rig_model(g, CameraModel::kSimpleRadial, 3);
+  const std::string in = write_model("rig", model, ColmapFormat::kBinary);
+  for (const bool refine : {true, false}) {
+    SCOPED_TRACE(refine);
+    const std::string tag = refine ? "refined" : "held";
+    const ProcessResult r = testing::run_tool_process(
+        SE3BA_BA_SOLVE, {"--input=" + in, "--output=" + path(tag), "--progress=false",
+                         "--report=" + path(tag + ".json"), "--rotation_sigma=0.5",
+                         std::string("--refine_sensor_from_rig=") + (refine ? "true" : "false")});
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const ColmapModel solved = read_colmap_model(path(tag));
+    ASSERT_TRUE(solved.has_rigs);
+    EXPECT_EQ(error_of(solved), "");  // every image's pose is its frame's through its camera
+    const nlohmann::json report = read_json(path(tag + ".json"));
+    EXPECT_LT(report["final_cost"].get<double>(), 0.05 * report["initial_cost"].get<double>());
+    EXPECT_EQ(report["colmap"]["options"]["refine_sensor_from_rig"], refine);
+    for (std::size_t k = 1; k < 3; ++k) {
+      const ColmapRigidPose& before = *model.rigs[0].sensors[k].sensor_from_rig;
+      const ColmapRigidPose& after = *solved.rigs[0].sensors[k].sensor_from_rig;
+      EXPECT_EQ(after.tvec == before.tvec, !refine);
+    }
+  }
+}
+
+TEST_F(ColmapRigsToolsTest, BaSolveRefusesARigWhoseImagesAreOffItAndWritesNothing) {
+  ColmapModel model = two_camera_rig_model();
+  model.images[1].qvec[1] += 1e-3;
+  const std::string in = write_model("stereo", model, ColmapFormat::kBinary);
   const ProcessResult r = testing::run_tool_process(
       SE3BA_BA_SOLVE,
       {"--input=" + in, "--output=" + path("o"), "--report=" + path("r.json"), "--progress=false"});
   EXPECT_EQ(r.exit_code, kExitBadInput) << r.output;
-  EXPECT_THAT(r.output, HasSubstr(in + ": frame 1 (rig 1): the frame holds 2 images"));
-  EXPECT_THAT(r.output, HasSubstr("solve the rig with COLMAP"));
+  EXPECT_THAT(r.output, HasSubstr(in + ": frame 1 (rig 1): image 2's pose is not its camera's "
+                                       "sensor_from_rig · rig_from_world"));
   EXPECT_FALSE(fs::exists(path("o")));
   EXPECT_FALSE(fs::exists(path("r.json")));
 }

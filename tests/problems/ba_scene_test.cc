@@ -151,7 +151,7 @@ TEST(BaProblem, ToBaSceneKeepsStructureAndReadsThePoses) {
   }
   EXPECT_EQ(back.intrinsics[0].params, scene.intrinsics[0].params);
   EXPECT_EQ(back.observations.size(), scene.observations.size());
-  EXPECT_THROW(BaProblem(BaScene{{{CameraModel::kPinhole, {1.0, 2.0}}}, {}, {}, {}}, options),
+  EXPECT_THROW(BaProblem(BaScene{{{CameraModel::kPinhole, {1.0, 2.0}}}, {}, {}, {}, {}}, options),
                InvalidValueError);
 }
 

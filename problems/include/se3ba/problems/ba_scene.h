@@ -24,12 +24,28 @@ struct BaImage {
   int intrinsics = 0;
 };
 
+// Multi-camera rigs (COLMAP ≥ 3.12 rigs and frames): the images a rig's cameras take together
+// (a frame) share the rig's pose. Image i is frame image_frame[i] seen by sensor
+// image_sensor[i]: T_cam_world = T_cam_rig[image_sensor[i]]·T_rig_world[image_frame[i]], or the
+// frame's pose itself for −1 (the rig's reference camera, whose pose in the rig is the identity).
+// Empty (no frames) for images posed on their own.
+struct BaRigs {
+  std::vector<PoseMat> T_rig_world;  // one per frame
+  std::vector<PoseMat> T_cam_rig;    // one per rig camera but the references
+  std::vector<int> image_frame;      // one per image
+  std::vector<int> image_sensor;     // one per image; −1: its rig's reference camera
+  bool empty() const { return T_rig_world.empty(); }
+};
+
 struct BaScene {
   std::vector<BaIntrinsics> intrinsics;
+  // With rigs, every image's T_cam_world is the composition BaRigs describes (the problem is
+  // built from `rigs`; these are what the image poses are).
   std::vector<BaImage> images;
   std::vector<Vec3> points;
   // `camera` is the image index; uv in the camera model's pixel coordinates.
   std::vector<BalObservation> observations;
+  BaRigs rigs;
 
   int num_images() const { return static_cast<int>(images.size()); }
   int num_points() const { return static_cast<int>(points.size()); }

@@ -65,6 +65,11 @@ struct BuildOptions {
   // COLMAP's bundle adjuster (first pose fixed, the second's tx: the scale).
   std::vector<int> fixed_translation_x_cameras;
   std::vector<int> fixed_points;
+  // A scene with rigs: every rig camera's pose in its rig (BaRigs::T_cam_rig) held constant
+  // (COLMAP's refine_sensor_from_rig negated). fixed_poses and fixed_cameras hold an image's
+  // frame and its camera's pose in the rig; fixed_translation_x_cameras its frame's
+  // translation x.
+  bool fix_sensor_from_rig = false;
   // The Solver::Options::num_threads the problem will be solved with. It only sets the points'
   // storage order (strided_point_slot): any value gives the same problem, the right one the
   // fastest multithreaded Schur elimination.
@@ -171,6 +176,24 @@ class BaProblem {
   double* point_block(int point) { return &points_[3 * point_slots_[point]]; }
   const double* point_block(int point) const { return &points_[3 * point_slots_[point]]; }
 
+  // Rigs (BaScene::rigs): the pose blocks are the frames' (T_rig_world in the convention's
+  // form), then the rig cameras' (T_cam_rig), and pose_block(camera) is the image's frame block.
+  // An image of a rig's reference camera has the frame's pose; the others' costs compose the two
+  // blocks (RigReprojectionCostOf). Without rigs every image is a frame of its own and there are
+  // no sensors.
+  bool has_rigs() const { return has_rigs_; }
+  int num_frames() const { return has_rigs_ ? num_frames_ : num_cameras(); }
+  int num_rig_sensors() const { return num_sensors_; }
+  int image_frame(int camera) const { return has_rigs_ ? images_[camera].frame : camera; }
+  int image_sensor(int camera) const { return images_[camera].sensor; }  // −1: none
+  double* frame_block(int frame) { return &cameras_[frame_offset(frame)]; }
+  const double* frame_block(int frame) const { return &cameras_[frame_offset(frame)]; }
+  double* sensor_block(int sensor) { return &cameras_[sensor_offset(sensor)]; }
+  const double* sensor_block(int sensor) const { return &cameras_[sensor_offset(sensor)]; }
+  // The current T_rig_world of a frame and T_cam_rig of a rig camera.
+  PoseMat T_rig_world(int frame) const;
+  PoseMat T_cam_rig(int sensor) const;
+
   // Schur ordering: points in group 0 (eliminated first), camera blocks in group 1.
   void set_ordering(ceres::Solver::Options* options) const;
 
@@ -209,9 +232,21 @@ class BaProblem {
 
  private:
   struct Image {
-    std::size_t offset = 0;  // of the pose block in cameras_
+    std::size_t offset = 0;  // of the pose block in cameras_ (with rigs, its frame's)
     int intrinsics = 0;
+    int frame = 0;    // rigs: its frame
+    int sensor = -1;  // rigs: its rig camera, −1 for a rig's reference camera
   };
+  std::size_t frame_offset(int frame) const {
+    return has_rigs_ ? static_cast<std::size_t>(frame) * pose_ambient_size()
+                     : images_[frame].offset;
+  }
+  std::size_t sensor_offset(int sensor) const {
+    return static_cast<std::size_t>(num_frames_ + sensor) * pose_ambient_size();
+  }
+  // The convention's pose block b (frames, then rig cameras; the images without rigs) as
+  // T_out_in (load_world_to_camera around its chart anchor).
+  PoseMat load_block(const double* block, int b) const;
   struct Intrinsics {
     CameraModel model = CameraModel::kBal;
     int storage = 0;  // 0: in cameras_ (beside its image's pose), 1: in intrinsics_storage_
@@ -230,6 +265,9 @@ class BaProblem {
   bool from_bal_ =
       false;  // built from a BalScene (to_scene, camera_world_to_camera undo its frame)
   CameraBlock camera_block_ = CameraBlock::kJoint;
+  bool has_rigs_ = false;
+  int num_frames_ = 0;   // rigs only
+  int num_sensors_ = 0;  // rigs only
   int num_points_ = 0;
   std::vector<Image> images_;
   std::vector<Intrinsics> intrinsics_;

@@ -29,4 +29,16 @@ namespace se3ba {
 ColmapModel generate_colmap_model(const GeneratorOptions& options, CameraModel camera_model,
                                   bool shared_camera = true);
 
+// The scene of generate_colmap_model(options, camera_model, true) taken by a rig of
+// num_rig_cameras ≥ 1 cameras (COLMAP ≥ 3.12 rigs and frames): one rig (id 1) whose reference
+// camera is camera 1, and one frame per generated image (frame f + 1, rig_from_world = that
+// image's pose, which is camera 1's image). Rig camera c = 1 … num_rig_cameras − 1 is camera
+// c + 1 (focal length × (1 + 0.02·c)), turned by 10°·c about the rig's y axis and shifted by
+// 0.02·scale·c along its x axis (its sensor_from_rig); its image of frame f (id c·N + f + 1 for N
+// generated images, named "cam<c>/image_%06d.jpg") observes the frame's points whose projection
+// lies inside it, with the same noise. Every point's ERROR is its mean reprojection error over
+// its track. Throws InvalidValueError as generate_colmap_model, and for num_rig_cameras < 1.
+ColmapModel generate_colmap_rig_model(const GeneratorOptions& options, CameraModel camera_model,
+                                      int num_rig_cameras);
+
 }  // namespace se3ba

@@ -119,6 +119,39 @@ class ReprojectionCostOf final
   using Refs::anchor;
 };
 
+// One image of a multi-camera rig (COLMAP ≥ 3.12 rigs and frames): its pose is the rig's pose
+// (the frame) composed with the camera's pose in the rig (the sensor), two blocks of
+// parameterization P (any but kAngleAxisAutodiff: RigAngleAxisError):
+//   world-to-camera  p_cam = S ⊕ (T ⊕ p),  S = T_cam_rig,  T = T_rig_world;
+//   camera-pose      p_cam = (p ⊖ T) ⊖ S,  S = T_rig_cam,  T = T_world_rig.
+// Parameter blocks {sensor S, frame T, intrinsics, point}. Each block's Jacobian is its pose
+// model's (above): S's at the rig-frame point p_rig, then T's chained through
+// J_uv_prig = J_uv_pcam·∂p_cam/∂p_rig. se3_chart: each block has its own anchor and cached chart
+// point (borrowed, may be null).
+template <Parameterization P, Convention C, class M>
+class RigReprojectionCostOf final
+    : public ceres::SizedCostFunction<2, ParameterizationTraits<P>::kAmbientSize,
+                                      ParameterizationTraits<P>::kAmbientSize, M::kNumParams, 3> {
+ public:
+  using Refs = internal::ChartRefs<P == Parameterization::kSE3Chart>;
+  explicit RigReprojectionCostOf(const Vec2& observed, const ChartAnchor* frame_anchor = nullptr,
+                                 const ChartPoint* frame_cached = nullptr,
+                                 const ChartAnchor* sensor_anchor = nullptr,
+                                 const ChartPoint* sensor_cached = nullptr)
+      : observed_(observed),
+        frame_(frame_anchor, frame_cached),
+        sensor_(sensor_anchor, sensor_cached) {
+    static_assert(P != Parameterization::kAngleAxisAutodiff, "use RigAngleAxisError");
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+  const Vec2& observed() const { return observed_; }
+
+ private:
+  Vec2 observed_;
+  Refs frame_, sensor_;
+};
+
 // The BAL-model costs by their names.
 template <Convention C, CameraBlock B = CameraBlock::kSplit>
 using BalYPRCost = ReprojectionCostOf<Parameterization::kYPR, C, BalCameraModel, B>;
@@ -147,23 +180,36 @@ class AngleAxisError {
  public:
   explicit AngleAxisError(const Vec2& observed) : observed_(observed) {}
 
+  // p_cam of the convention's angle-axis pose [aa(3), t(3)].
   template <typename T>
-  bool operator()(const T* pose, const T* intrinsics, const T* point, T* residuals) const {
-    const Vec3T<T> p_world(point[0], point[1], point[2]);
-    Vec3T<T> p_cam;
+  static Vec3T<T> transform(const T* pose, const Vec3T<T>& p) {
     if constexpr (C == Convention::kWorldToCamera) {
-      p_cam = bal_world_to_camera(pose, p_world);
+      return bal_world_to_camera(pose, p);
     } else {
       const T aa_inverse[3] = {-pose[0], -pose[1], -pose[2]};
-      const Vec3T<T> d(p_world[0] - pose[3], p_world[1] - pose[4], p_world[2] - pose[5]);
+      const Vec3T<T> d(p[0] - pose[3], p[1] - pose[4], p[2] - pose[5]);
+      Vec3T<T> p_cam;
       ceres::AngleAxisRotatePoint(aa_inverse, d.data(), p_cam.data());
+      return p_cam;
     }
+  }
+
+  // r = uv_M(p_cam, intrinsics) − observed; false where p_cam cannot be projected.
+  template <typename T>
+  static bool project_residual(const Vec3T<T>& p_cam, const T* intrinsics, const Vec2& observed,
+                               T* residuals) {
     if (p_cam.z() == T(0.0)) return false;
     Eigen::Matrix<T, 2, 1> uv;
     if (!M::project(p_cam, intrinsics, &uv)) return false;
-    residuals[0] = uv[0] - T(observed_[0]);
-    residuals[1] = uv[1] - T(observed_[1]);
+    residuals[0] = uv[0] - T(observed[0]);
+    residuals[1] = uv[1] - T(observed[1]);
     return true;
+  }
+
+  template <typename T>
+  bool operator()(const T* pose, const T* intrinsics, const T* point, T* residuals) const {
+    const Vec3T<T> p_world(point[0], point[1], point[2]);
+    return project_residual(transform(pose, p_world), intrinsics, observed_, residuals);
   }
 
   // kJoint: camera = [pose(6) | intrinsics].
@@ -187,6 +233,33 @@ class AngleAxisError {
   Vec2 observed_;
 };
 
+// The autodiff twin of RigReprojectionCostOf with angle-axis blocks: world-to-camera
+// p_cam = S ⊕ (T ⊕ p), camera-pose (p ⊖ T) ⊖ S; blocks {sensor (6), frame (6), intrinsics,
+// point}.
+template <class M, Convention C>
+class RigAngleAxisError {
+ public:
+  explicit RigAngleAxisError(const Vec2& observed) : observed_(observed) {}
+
+  template <typename T>
+  bool operator()(const T* sensor, const T* frame, const T* intrinsics, const T* point,
+                  T* residuals) const {
+    using Single = AngleAxisError<M, C>;
+    const Vec3T<T> p_rig = Single::transform(frame, Vec3T<T>(point[0], point[1], point[2]));
+    return Single::project_residual(Single::transform(sensor, p_rig), intrinsics, observed_,
+                                    residuals);
+  }
+
+  static std::unique_ptr<ceres::CostFunction> create(const Vec2& observed) {
+    return std::make_unique<
+        ceres::AutoDiffCostFunction<RigAngleAxisError, 2, 6, 6, M::kNumParams, 3>>(
+        new RigAngleAxisError(observed));
+  }
+
+ private:
+  Vec2 observed_;
+};
+
 // Ceres' bundle_adjuster SnavelyReprojectionError (the BAL model).
 template <Convention C, CameraBlock B = CameraBlock::kSplit>
 using BalAngleAxisError = AngleAxisError<BalCameraModel, C, B>;
@@ -200,10 +273,18 @@ struct CostArgs {
   Vec2 observed = Vec2::Zero();
   const ChartAnchor* anchor = nullptr;
   const ChartPoint* cached = nullptr;
+  // An image of a multi-camera rig: RigReprojectionCostOf (RigAngleAxisError for
+  // angle_axis_autodiff), split blocks only; `anchor` and `cached` are the frame's, these the
+  // sensor's. Any camera model but kBal.
+  bool rig = false;
+  const ChartAnchor* sensor_anchor = nullptr;
+  const ChartPoint* sensor_cached = nullptr;
 };
 
 // The cost of one observation for a parameterization (its descriptor's cost factory):
-// ReprojectionCostOf<P, C, M, B>, or AngleAxisError<M, C, B> for angle_axis_autodiff.
+// ReprojectionCostOf<P, C, M, B>, or AngleAxisError<M, C, B> for angle_axis_autodiff; with
+// args.rig RigReprojectionCostOf<P, C, M> or RigAngleAxisError<M, C> (InvalidValueError for
+// kBal).
 std::unique_ptr<ceres::CostFunction> make_reprojection_cost(Parameterization parameterization,
                                                             const CostArgs& args);
 

@@ -73,6 +73,7 @@ class CovarianceRequestError : public InvalidValueError {
     kTooLargeForSparse,  // kFixFirstCamera: value = free tangent parameters > limit =
                          // max_sparse_...
     kEmptyScene,         // no camera, no point or no observation
+    kRigs,               // a scene with rigs: its images are not pose blocks of their own
   };
   CovarianceRequestError(Reason reason, const std::string& message, long long value = 0,
                          long long limit = 0)
@@ -144,8 +145,8 @@ std::unique_ptr<ceres::Manifold> apply_gauge_fixing(BaProblem* problem, const Ga
 Eigen::Matrix<double, 6, Eigen::Dynamic> pose_tangent_to_eps(const BaProblem& problem, int camera);
 
 // Throws CovarianceRequestError when `problem` is too large for the gauge's algorithm, a
-// requested camera does not exist or an option is out of range (call it before solving, so a
-// user learns it at once).
+// requested camera does not exist, an option is out of range or the problem has rigs (its images
+// are not pose blocks of their own; call it before solving, so a user learns it at once).
 void check_covariance_feasible(BaProblem* problem, const CovarianceOptions& options);
 
 struct CameraCovariance {
@@ -185,7 +186,8 @@ CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildO
 // blocks, every COLMAP camera model): "camera" c is image c, T_world_cam is in the scene's own
 // camera frame (+z forward for the pinhole and COLMAP models). For ba_scene_from_bal(scene, m)
 // with build.camera_model = m it gives the BalScene overload's covariances (ε does not see the
-// frame flip; T_world_cam differs by it).
+// frame flip; T_world_cam differs by it). A scene with rigs throws CovarianceRequestError
+// (kRigs).
 CovarianceResult estimate_camera_covariances(const BaScene& scene, const BuildOptions& build,
                                              const CovarianceOptions& options);
 
