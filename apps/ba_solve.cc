@@ -305,8 +305,14 @@ int run_colmap() {
   if (!FLAGS_initial_ply.empty()) write_ply(FLAGS_initial_ply, camera_centers(scene), scene.points);
 
   std::cout << "ba_solve: " << FLAGS_input << ": " << input.model.cameras.size() << " cameras, "
-            << scene.num_images() << " images, " << scene.num_points() << " points, "
-            << scene.num_observations() << " observations; " << to_string(build.parameterization)
+            << scene.num_images() << " images"
+            << (problem.has_rigs() ? " in " + std::to_string(problem.num_frames()) +
+                                         " rig frames (" + std::to_string(problem.num_rig_sensors()) +
+                                         " rig cameras posed in their rig" +
+                                         (build.fix_sensor_from_rig ? ", held" : "") + ")"
+                                   : std::string())
+            << ", " << scene.num_points() << " points, " << scene.num_observations()
+            << " observations; " << to_string(build.parameterization)
             << ", " << to_string(build.convention) << ", " << update_side_name(build.update)
             << "; gauge " << FLAGS_gauge << "\n";
   solver.minimizer_progress_to_stdout = FLAGS_progress;
