@@ -306,15 +306,16 @@ int run_colmap() {
 
   std::cout << "ba_solve: " << FLAGS_input << ": " << input.model.cameras.size() << " cameras, "
             << scene.num_images() << " images"
-            << (problem.has_rigs() ? " in " + std::to_string(problem.num_frames()) +
-                                         " rig frames (" + std::to_string(problem.num_rig_sensors()) +
-                                         " rig cameras posed in their rig" +
-                                         (build.fix_sensor_from_rig ? ", held" : "") + ")"
-                                   : std::string())
+            << (problem.has_rigs()
+                    ? " in " + std::to_string(problem.num_frames()) + " rig frames (" +
+                          std::to_string(problem.num_rig_sensors()) +
+                          (problem.num_rig_sensors() == 1 ? " rig camera" : " rig cameras") +
+                          " posed in their rig" + (build.fix_sensor_from_rig ? ", held" : "") + ")"
+                    : std::string())
             << ", " << scene.num_points() << " points, " << scene.num_observations()
-            << " observations; " << to_string(build.parameterization)
-            << ", " << to_string(build.convention) << ", " << update_side_name(build.update)
-            << "; gauge " << FLAGS_gauge << "\n";
+            << " observations; " << to_string(build.parameterization) << ", "
+            << to_string(build.convention) << ", " << update_side_name(build.update) << "; gauge "
+            << FLAGS_gauge << "\n";
   solver.minimizer_progress_to_stdout = FLAGS_progress;
   const SolveResult result = solve_problem(&problem, solver, FLAGS_debug_raise_sigint_at_iteration);
   if (FLAGS_full_report) std::cout << result.summary.FullReport() << "\n";

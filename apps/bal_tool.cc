@@ -221,24 +221,21 @@ int generate() {
                        "without --shared_camera");
     }
     const bool rig = FLAGS_rig_cameras > 0;
-    const ColmapModel generated =
-        rig ? generate_colmap_rig_model(options, model, FLAGS_rig_cameras)
-            : generate_colmap_model(options, model, FLAGS_shared_camera);
+    const ColmapModel generated = rig ? generate_colmap_rig_model(options, model, FLAGS_rig_cameras)
+                                      : generate_colmap_model(options, model, FLAGS_shared_camera);
     const ColmapFormat written = format.value_or(ColmapFormat::kBinary);
     write_colmap_output(FLAGS_output, generated, written);
     std::cout << "bal_tool generate: " << options.layout << " scene, "
               << camera_model_info(model).colmap_name << " camera"
               << (rig ? " per rig camera, a rig of " + std::to_string(FLAGS_rig_cameras) +
-                            " cameras in " + std::to_string(generated.frames.size()) +
-                            " frames, "
-                      : FLAGS_shared_camera ? " shared by "
-                                            : " per image, ")
-              << generated.images.size()
-              << " images, " << generated.points3D.size() << " points, "
+                            " cameras in " + std::to_string(generated.frames.size()) + " frames, "
+                  : FLAGS_shared_camera ? " shared by "
+                                        : " per image, ")
+              << generated.images.size() << " images, " << generated.points3D.size() << " points, "
               << generated.num_observations() << " observations ("
               << generated.num_points2D() - generated.num_observations()
               << " keypoints without a 3D point) -> " << FLAGS_output << " (COLMAP "
-              << describe_colmap_format(written) << ")\n";
+              << describe_colmap_format(written, generated.has_rigs) << ")\n";
     return kExitOk;
   }
   check_outputs({}, {{"output", FLAGS_output}});

@@ -125,19 +125,20 @@ nlohmann::json colmap_options_json(const ColmapModel& model, const BuildOptions&
     for (int i : indices) ids.push_back(model.images[static_cast<std::size_t>(i)].image_id);
     return ids;
   };
-  nlohmann::json options = {{"refine_focal_length", !build.fix_intrinsics && !build.fix_focal_length},
-          {"refine_principal_point", !build.fix_intrinsics && !build.fix_principal_point},
-          {"refine_extra_params", !build.fix_intrinsics && !build.fix_extra_params},
-          {"gauge", FLAGS_gauge},
-          // Images whose pose is held: --fix_images (pose and own intrinsics) and the gauge's first
-          // image (pose only).
-          {"fixed_images", image_ids([&] {
-             std::vector<int> held = build.fixed_cameras;
-             held.insert(held.end(), build.fixed_poses.begin(), build.fixed_poses.end());
-             return held;
-           }())},
-          {"held_translation_x_images", image_ids(build.fixed_translation_x_cameras)},
-          {"camera_block_used", to_string(camera_block_used)}};
+  nlohmann::json options = {
+      {"refine_focal_length", !build.fix_intrinsics && !build.fix_focal_length},
+      {"refine_principal_point", !build.fix_intrinsics && !build.fix_principal_point},
+      {"refine_extra_params", !build.fix_intrinsics && !build.fix_extra_params},
+      {"gauge", FLAGS_gauge},
+      // Images whose pose is held: --fix_images (pose and own intrinsics) and the gauge's first
+      // image (pose only).
+      {"fixed_images", image_ids([&] {
+         std::vector<int> held = build.fixed_cameras;
+         held.insert(held.end(), build.fixed_poses.begin(), build.fixed_poses.end());
+         return held;
+       }())},
+      {"held_translation_x_images", image_ids(build.fixed_translation_x_cameras)},
+      {"camera_block_used", to_string(camera_block_used)}};
   if (model.has_rigs) options["refine_sensor_from_rig"] = !build.fix_sensor_from_rig;
   return options;
 }

@@ -140,8 +140,8 @@ void check_rigs(const BaRigs& rigs, int num_images) {
                             std::to_string(num_images) + " images");
   }
   for (int i = 0; i < num_images; ++i) {
-    if (rigs.image_frame[i] < 0 || rigs.image_frame[i] >= num_frames ||
-        rigs.image_sensor[i] < -1 || rigs.image_sensor[i] >= num_sensors) {
+    if (rigs.image_frame[i] < 0 || rigs.image_frame[i] >= num_frames || rigs.image_sensor[i] < -1 ||
+        rigs.image_sensor[i] >= num_sensors) {
       throw InvalidValueError("rigs: image " + std::to_string(i) + " refers to frame " +
                               std::to_string(rigs.image_frame[i]) + " and sensor " +
                               std::to_string(rigs.image_sensor[i]) + " (rigs have " +
@@ -431,7 +431,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
                           : chart_pivots_world(scene, options_.chart_pivot);
   }
   for (int b = 0; b < num_pose_blocks; ++b) {
-    const PoseMat& T_out_in = !has_rigs_          ? scene.images[b].T_cam_world
+    const PoseMat& T_out_in = !has_rigs_        ? scene.images[b].T_cam_world
                               : b < num_frames_ ? scene.rigs.T_rig_world[b]
                                                 : scene.rigs.T_cam_rig[b - num_frames_];
     double* block = has_rigs_ ? &cameras_[static_cast<std::size_t>(b) * pose_size] : pose_block(b);
@@ -685,7 +685,8 @@ void BaProblem::set_ordering(ceres::Solver::Options* options) const {
     if (problem_->HasParameterBlock(point)) ordering->AddElementToGroup(point, 0);
   }
   for (int b = 0; has_rigs_ && b < num_frames_ + num_sensors_; ++b) {
-    double* pose = const_cast<double*>(&cameras_[static_cast<std::size_t>(b) * pose_ambient_size()]);
+    double* pose =
+        const_cast<double*>(&cameras_[static_cast<std::size_t>(b) * pose_ambient_size()]);
     if (problem_->HasParameterBlock(pose)) ordering->AddElementToGroup(pose, 1);
   }
   for (int i = 0; i < num_cameras(); ++i) {
@@ -704,9 +705,7 @@ PoseMat BaProblem::load_block(const double* block, int b) const {
                               chart_cache_ ? chart_cache_->anchor(b) : ChartAnchor());
 }
 
-PoseMat BaProblem::T_rig_world(int frame) const {
-  return load_block(frame_block(frame), frame);
-}
+PoseMat BaProblem::T_rig_world(int frame) const { return load_block(frame_block(frame), frame); }
 
 PoseMat BaProblem::T_cam_rig(int sensor) const {
   return load_block(sensor_block(sensor), num_frames_ + sensor);

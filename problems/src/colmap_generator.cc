@@ -231,10 +231,9 @@ ColmapModel generate_colmap_rig_model(const GeneratorOptions& options, CameraMod
         ColmapPoint2D keypoint;
         keypoint.xy = uv + options.pixel_noise * Vec2(noise(rng), noise(rng));
         keypoint.point3D_id = seen.point3D_id;
-        if (!projected || !(keypoint.xy.x() >= 0 &&
-                            keypoint.xy.x() <= static_cast<double>(camera.width) &&
-                            keypoint.xy.y() >= 0 &&
-                            keypoint.xy.y() <= static_cast<double>(camera.height))) {
+        if (!projected ||
+            !(keypoint.xy.x() >= 0 && keypoint.xy.x() <= static_cast<double>(camera.width) &&
+              keypoint.xy.y() >= 0 && keypoint.xy.y() <= static_cast<double>(camera.height))) {
           continue;
         }
         image.points2D.push_back(keypoint);
@@ -250,7 +249,8 @@ ColmapModel generate_colmap_rig_model(const GeneratorOptions& options, CameraMod
   std::vector<double> error_sum(model.points3D.size(), 0.0);
   for (ColmapPoint3D& point : model.points3D) point.track.clear();
   for (const ColmapImage& image : model.images) {
-    const ColmapCamera& camera = model.cameras[static_cast<std::size_t>(model.camera_index(image.camera_id))];
+    const ColmapCamera& camera =
+        model.cameras[static_cast<std::size_t>(model.camera_index(image.camera_id))];
     const Mat3 R = quat_to_rotation(Quat(image.qvec));
     for (std::size_t k = 0; k < image.points2D.size(); ++k) {
       const ColmapPoint2D& keypoint = image.points2D[k];

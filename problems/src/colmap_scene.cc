@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <unordered_map>
 #include <utility>
 #include <vector>
-#include <unordered_map>
 
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/errors.h"
@@ -177,7 +177,8 @@ BaScene ba_scene_from_colmap(const ColmapModel& model) {
         pose_matrix(model.frames[f].rig_from_world.qvec, model.frames[f].rig_from_world.tvec));
   }
   for (const auto& sensor : layout.sensors) {
-    rigs.T_cam_rig.push_back(pose_matrix(sensor_pose(model, sensor).qvec, sensor_pose(model, sensor).tvec));
+    rigs.T_cam_rig.push_back(
+        pose_matrix(sensor_pose(model, sensor).qvec, sensor_pose(model, sensor).tvec));
   }
   for (std::size_t i = 0; i < model.images.size(); ++i) {
     const int f = layout.image_frame[i], s = layout.image_sensor[i];
@@ -199,9 +200,10 @@ BaScene ba_scene_from_colmap(const ColmapModel& model) {
       const std::string frame = frame_name(model.frames[layout.frames[f]]);
       const std::string id = std::to_string(image.image_id);
       throw InvalidValueError(
-          frame + (s < 0 ? ": its rig_from_world is not image " + id + "'s pose ("
-                         : ": image " + id +
-                               "'s pose is not its camera's sensor_from_rig · rig_from_world (") +
+          frame +
+          (s < 0 ? ": its rig_from_world is not image " + id + "'s pose ("
+                 : ": image " + id +
+                       "'s pose is not its camera's sensor_from_rig · rig_from_world (") +
           differences + "); COLMAP takes an image's pose from its frame: make the two agree");
     }
     scene.images[i].T_cam_world = T;

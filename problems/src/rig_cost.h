@@ -48,15 +48,15 @@ std::unique_ptr<ceres::CostFunction> make_rig_cost_with(const CostArgs& args) {
 }  // namespace se3ba
 
 // make_rig_cost_with for every parameterization with camera model M.
-#define SE3BA_INSTANTIATE_RIG_COSTS_P(P, M) \
+#define SE3BA_INSTANTIATE_RIG_COSTS_P(P, M)                                                 \
   template std::unique_ptr<ceres::CostFunction> make_rig_cost_with<Parameterization::P, M>( \
       const CostArgs&);
-#define SE3BA_INSTANTIATE_RIG_COSTS(M)                \
-  SE3BA_INSTANTIATE_RIG_COSTS_P(kSE3, M)              \
-  SE3BA_INSTANTIATE_RIG_COSTS_P(kSE3Quat, M)          \
-  SE3BA_INSTANTIATE_RIG_COSTS_P(kSE3Decoupled, M)     \
-  SE3BA_INSTANTIATE_RIG_COSTS_P(kSE3Chart, M)         \
-  SE3BA_INSTANTIATE_RIG_COSTS_P(kQuat, M)             \
-  SE3BA_INSTANTIATE_RIG_COSTS_P(kQuatManifold, M)     \
-  SE3BA_INSTANTIATE_RIG_COSTS_P(kYPR, M)              \
+#define SE3BA_INSTANTIATE_RIG_COSTS(M)            \
+  SE3BA_INSTANTIATE_RIG_COSTS_P(kSE3, M)          \
+  SE3BA_INSTANTIATE_RIG_COSTS_P(kSE3Quat, M)      \
+  SE3BA_INSTANTIATE_RIG_COSTS_P(kSE3Decoupled, M) \
+  SE3BA_INSTANTIATE_RIG_COSTS_P(kSE3Chart, M)     \
+  SE3BA_INSTANTIATE_RIG_COSTS_P(kQuat, M)         \
+  SE3BA_INSTANTIATE_RIG_COSTS_P(kQuatManifold, M) \
+  SE3BA_INSTANTIATE_RIG_COSTS_P(kYPR, M)          \
   SE3BA_INSTANTIATE_RIG_COSTS_P(kAngleAxisAutodiff, M)

@@ -54,8 +54,7 @@ template <Parameterization P, Convention C, class M>
 struct RigTwin {
   Vec2 observed;
   template <typename T>
-  bool operator()(const T* sensor, const T* frame, const T* k, const T* point,
-                  T* residuals) const {
+  bool operator()(const T* sensor, const T* frame, const T* k, const T* point, T* residuals) const {
     const Vec3T<T> p_rig = transform<P, C>(frame, Vec3T<T>(point[0], point[1], point[2]));
     Eigen::Matrix<T, 2, 1> uv;
     if (!M::project(transform<P, C>(sensor, p_rig), k, &uv)) return false;
@@ -118,8 +117,8 @@ void check_rig_costs(std::mt19937& rng, bool with_twin) {
     store_world_to_camera(c.T_rig_world, P, C, frame.data());
     store_world_to_camera(compose(c.T_cam_rig, c.T_rig_world), P, C, composed.data());
     std::vector<double> point(c.p_world.data(), c.p_world.data() + 3);
-    const std::string what = std::string(parameterization_info(P).name) + " " + to_string(C) +
-                             " " + M::kName + " trial " + std::to_string(trial);
+    const std::string what = std::string(parameterization_info(P).name) + " " + to_string(C) + " " +
+                             M::kName + " trial " + std::to_string(trial);
     CostArgs args;
     args.convention = C;
     args.camera_model = M::kModel;

@@ -111,9 +111,10 @@ TEST(RigProblem, SolvesANoiseFreeRigBackToItsTruth) {
     start.rigs.T_rig_world[f] = turned(start.rigs.T_rig_world[f], 0.02, shift);
   }
   for (Vec3& p : start.points) p += 0.05 * Vec3(n(rng), n(rng), n(rng));
-  for (Parameterization p : {Parameterization::kSE3Decoupled, Parameterization::kSE3,
-                             Parameterization::kSE3Chart, Parameterization::kSE3Quat,
-                             Parameterization::kQuatManifold, Parameterization::kAngleAxisAutodiff}) {
+  for (Parameterization p :
+       {Parameterization::kSE3Decoupled, Parameterization::kSE3, Parameterization::kSE3Chart,
+        Parameterization::kSE3Quat, Parameterization::kQuatManifold,
+        Parameterization::kAngleAxisAutodiff}) {
     for (Convention c : kAllConventions) {
       SCOPED_TRACE(to_string(p) + " " + to_string(c));
       BuildOptions options;
