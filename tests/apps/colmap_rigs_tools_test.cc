@@ -197,6 +197,38 @@ TEST_F(ColmapRigsToolsTest, BaSolveSolvesAMultiCameraRig) {
   }
 }
 
+// bal_tool generate --rig_cameras writes a rig model; ba_compare solves it in every
+// parameterization to one final cost.
+TEST_F(ColmapRigsToolsTest, GenerateWritesARigThatBaCompareSolvesInEveryParameterization) {
+  const ProcessResult g = testing::run_tool_process(
+      SE3BA_BAL_TOOL, {"generate", "--format=colmap", "--rig_cameras=2", "--num_cameras=6",
+                       "--num_points=80", "--camera_model=pinhole", "--output=" + path("rig")});
+  ASSERT_EQ(g.exit_code, 0) << g.output;
+  EXPECT_THAT(g.output, HasSubstr("a rig of 2 cameras in 6 frames, 12 images"));
+  EXPECT_THAT(g.output, HasSubstr("rigs.bin, frames.bin"));
+  const ColmapModel model = read_colmap_model(path("rig"));
+  ASSERT_TRUE(model.has_rigs);
+  EXPECT_EQ(model.frames.size(), 6u);
+  EXPECT_EQ(model.rigs[0].sensors.size(), 2u);
+  const ProcessResult bad = testing::run_tool_process(
+      SE3BA_BAL_TOOL, {"generate", "--format=colmap", "--rig_cameras=2", "--shared_camera=true",
+                       "--output=" + path("bad")});
+  EXPECT_EQ(bad.exit_code, kExitBadInput) << bad.output;
+  EXPECT_THAT(bad.output, HasSubstr("without --shared_camera"));
+
+  const ProcessResult r = testing::run_tool_process(
+      SE3BA_BA_COMPARE,
+      {"--input=" + path("rig"), "--out_dir=" + path("cmp"), "--gnuplot=", "--rotation_sigma=0.3"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json report = read_json(path("cmp/report.json"));
+  ASSERT_EQ(report["runs"].size(), 8u);
+  const double best = report["runs"][0]["final_cost"].get<double>();
+  for (const auto& run : report["runs"]) {
+    EXPECT_LT(run["final_cost"].get<double>(), 0.1 * run["initial_cost"].get<double>());
+    EXPECT_NEAR(run["final_cost"].get<double>(), best, 1e-6 * best);
+  }
+}
+
 TEST_F(ColmapRigsToolsTest, BaSolveRefusesARigWhoseImagesAreOffItAndWritesNothing) {
   ColmapModel model = two_camera_rig_model();
   model.images[1].qvec[1] += 1e-3;
