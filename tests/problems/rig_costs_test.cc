@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "se3ba/core/matrix_ops.h"
+#include "common/camera_intrinsics.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/costs.h"
 
@@ -64,17 +65,7 @@ struct RigTwin {
   }
 };
 
-template <class M>
-std::vector<double> random_intrinsics(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> k(M::kNumParams);
-  for (int i : M::kFocal) k[i] = 1000.0 + 300.0 * u(rng);
-  int n = 0;
-  for (int i : M::kPrincipalPoint) k[i] = (n++ == 0 ? 640.0 : 480.0) + 20.0 * u(rng);
-  n = 0;
-  for (int i : M::kExtra) k[i] = (n++ < 2 ? 0.1 : 0.01) * u(rng);
-  return k;
-}
+using testing::random_intrinsics;
 
 PoseMat random_pose(std::mt19937& rng, double rotation, double translation) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
