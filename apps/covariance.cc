@@ -75,11 +75,6 @@ UsageError covariance_usage_error(const CovarianceRequestError& error) {
       return UsageError("covariance: the problem has " + value +
                         " free tangent parameters (> --covariance_max_sparse_parameters=" + limit +
                         "); refusing");
-    case Reason::kRigs:
-      return UsageError(
-          "--covariance is not estimated for a model with multi-camera rigs: a rig's image is "
-          "posed by its frame and its camera's pose in the rig, which the estimate does not "
-          "compose");
     case Reason::kEmptyScene:
       break;
   }
@@ -194,8 +189,10 @@ nlohmann::json covariance_json(const CovarianceResult& result, const BuildOption
           {"restriction_note", result.restriction_note},
           {"conventions",
            {{"matrices", "row-major nested arrays"},
-            {"tangent", "ceres::Covariance in the parameterization's own tangent: " +
-                            result.native_tangent + "; scaled by pixel_sigma^2"},
+            {"tangent",
+             "ceres::Covariance in the parameterization's own tangent: " + result.native_tangent +
+                 "; scaled by pixel_sigma^2; an image of a rig camera: its frame's "
+                 "and its rig camera's tangents, [frame; rig camera] (zero where held)"},
             {"se3",
              "covariance of eps = [t; w] (translation first) in T = exp(eps) * T_world_cam (left "
              "perturbation, world frame); T_world_cam maps camera-frame points to the world; " +

@@ -19,14 +19,6 @@
 namespace se3ba {
 namespace {
 
-CovarianceRequestError rigs_error() {
-  return CovarianceRequestError(
-      CovarianceRequestError::Reason::kRigs,
-      "covariance: camera covariances are estimated for images posed on their own; a rig's image "
-      "is posed by its frame and its camera's pose in the rig, which this estimate does not "
-      "compose");
-}
-
 using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Mat3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 
@@ -96,14 +88,14 @@ Mat6X stored_pose_tangent_to_eps(Parameterization parameterization, UpdateSide u
   return left_perturbation(t, J_t_delta, J_w_delta);
 }
 
-// pose_tangent_to_eps for the update of `tangent` (the problem's parameterization, or
-// kQuatManifold on a kQuat block: the two share their storage).
-Mat6X tangent_to_eps(const BaProblem& problem, int camera, Parameterization tangent) {
+// d ε/d δ of one pose block (`anchor`: its chart anchor, or nullptr), ε the left perturbation of
+// the pose T_in_out it holds as D (camera pose) or D⁻¹ (world-to-camera): T_world_cam for an
+// image, T_world_rig for a frame, T_rig_cam for a rig camera.
+Mat6X block_tangent_to_eps(const BaProblem& problem, const double* block, const ChartAnchor* anchor,
+                           Parameterization tangent) {
   const BuildOptions& build = problem.options();
-  const double* block = problem.pose_block(camera);
   // The stored pose D in the model's camera frame. T_world_cam differs from D⁻¹ (or D) only by a
   // fixed rotation of the camera frame (the pinhole flip), on the right: ε does not see it.
-  const ChartAnchor* anchor = problem.chart_anchor(camera);
   const PoseMat D = anchor != nullptr ? chart_to_pose(*anchor, Vec6(Eigen::Map<const Vec6>(block)))
                                       : load_world_to_camera(block, build.parameterization,
                                                              Convention::kWorldToCamera);
@@ -111,6 +103,34 @@ Mat6X tangent_to_eps(const BaProblem& problem, int camera, Parameterization tang
       tangent, build.update, block, D, anchor != nullptr ? anchor->pivot : Vec3::Zero());
   if (build.convention == Convention::kCameraPose) return J_epsD_delta;
   return -se3_adjoint(PoseMat(inverse(D))) * J_epsD_delta;
+}
+
+// The pose blocks an image's pose depends on: its own (with rigs its frame's), then, for a rig
+// camera's image, the rig camera's.
+std::vector<double*> camera_pose_blocks(BaProblem* problem, int camera) {
+  std::vector<double*> blocks = {problem->pose_block(camera)};
+  if (problem->has_rigs() && problem->image_sensor(camera) >= 0) {
+    blocks.push_back(problem->sensor_block(problem->image_sensor(camera)));
+  }
+  return blocks;
+}
+
+// pose_tangent_to_eps for the update of `tangent` (the problem's parameterization, or
+// kQuatManifold on a kQuat block: the two share their storage).
+Mat6X tangent_to_eps(const BaProblem& problem, int camera, Parameterization tangent) {
+  const Mat6X J_frame = block_tangent_to_eps(problem, problem.pose_block(camera),
+                                             problem.chart_anchor(camera), tangent);
+  const int sensor = problem.has_rigs() ? problem.image_sensor(camera) : -1;
+  if (sensor < 0) return J_frame;
+  // T_world_cam = A·B with A = T_world_rig, B = T_rig_cam: A·e^εB·B = e^(Ad(A)·εB)·A·B.
+  const ChartCache* chart = problem.chart_cache();
+  const Mat6X J_sensor = block_tangent_to_eps(
+      problem, problem.sensor_block(sensor),
+      chart != nullptr ? &chart->anchor(problem.num_frames() + sensor) : nullptr, tangent);
+  const PoseMat T_world_rig = inverse(problem.T_rig_world(problem.image_frame(camera)));
+  Mat6X J(6, J_frame.cols() + J_sensor.cols());
+  J << J_frame, se3_adjoint(T_world_rig) * J_sensor;
+  return J;
 }
 
 int free_tangent_parameters(BaProblem* problem) {
@@ -216,7 +236,6 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> pose_tangent_to_eps(const BaProblem& pr
 
 void check_covariance_feasible(BaProblem* problem, const CovarianceOptions& options) {
   using Reason = CovarianceRequestError::Reason;
-  if (problem->has_rigs()) throw rigs_error();
   if (!(options.pixel_sigma > 0) || !std::isfinite(options.pixel_sigma)) {
     std::ostringstream out;
     out << "covariance: pixel_sigma must be a finite value > 0 (got " << options.pixel_sigma << ")";
@@ -317,8 +336,8 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
         std::make_unique<
             ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::QuaternionManifold>>());
     for (int i = 0; i < problem.num_cameras(); ++i) {
-      if (p.HasParameterBlock(problem.pose_block(i))) {
-        p.SetManifold(problem.pose_block(i), manifolds.back().get());
+      for (double* block : camera_pose_blocks(&problem, i)) {
+        if (p.HasParameterBlock(block)) p.SetManifold(block, manifolds.back().get());
       }
     }
     tangent = Parameterization::kQuatManifold;
@@ -365,11 +384,19 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
                                std::to_string(result.num_cameras_unobserved) +
                                " camera(s) without observations left out";
   }
-  std::vector<std::pair<const double*, const double*>> blocks;
+  // Every free pose block a reported pose depends on, and the cross terms of a rig camera's image.
+  std::set<std::pair<const double*, const double*>> pairs;
   for (int c : cameras) {
-    const double* b = problem.pose_block(c);
-    if (!p.IsParameterBlockConstant(b)) blocks.emplace_back(b, b);
+    const std::vector<double*> own = camera_pose_blocks(&problem, c);
+    for (std::size_t i = 0; i < own.size(); ++i) {
+      for (std::size_t j = i; j < own.size(); ++j) {
+        if (!p.IsParameterBlockConstant(own[i]) && !p.IsParameterBlockConstant(own[j])) {
+          pairs.emplace(own[i], own[j]);
+        }
+      }
+    }
   }
+  const std::vector<std::pair<const double*, const double*>> blocks(pairs.begin(), pairs.end());
   ceres::Covariance covariance(cov_options);
   if (!blocks.empty() && !covariance.Compute(blocks, &p)) {
     throw CovarianceError(
@@ -386,18 +413,29 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
   for (int c : cameras) {
     CameraCovariance cam;
     cam.camera = c;
-    double* block = problem.pose_block(c);
-    const int tangent_size = p.ParameterBlockTangentSize(block);
-    cam.held_by_gauge = p.IsParameterBlockConstant(block);
-    cam.tangent_cov = Eigen::MatrixXd::Zero(tangent_size, tangent_size);
-    if (!cam.held_by_gauge) {
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov(tangent_size,
-                                                                                 tangent_size);
-      if (!covariance.GetCovarianceBlockInTangentSpace(block, block, cov.data())) {
-        throw CovarianceError(CovarianceError::Reason::kNoBlock,
-                              "covariance: no covariance block for camera " + std::to_string(c), c);
+    // The joint covariance of the pose blocks (a rig camera's image: [frame; rig camera]).
+    const std::vector<double*> own = camera_pose_blocks(&problem, c);
+    std::vector<int> offset = {0};
+    for (double* b : own) offset.push_back(offset.back() + p.ParameterBlockTangentSize(b));
+    cam.tangent_cov = Eigen::MatrixXd::Zero(offset.back(), offset.back());
+    cam.held_by_gauge = true;
+    for (std::size_t i = 0; i < own.size(); ++i) {
+      if (p.IsParameterBlockConstant(own[i])) continue;
+      cam.held_by_gauge = false;
+      for (std::size_t j = i; j < own.size(); ++j) {
+        if (p.IsParameterBlockConstant(own[j])) continue;
+        const int rows = offset[i + 1] - offset[i], cols = offset[j + 1] - offset[j];
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov(rows, cols);
+        if (!covariance.GetCovarianceBlockInTangentSpace(own[i], own[j], cov.data())) {
+          throw CovarianceError(CovarianceError::Reason::kNoBlock,
+                                "covariance: no covariance block for camera " + std::to_string(c),
+                                c);
+        }
+        cam.tangent_cov.block(offset[i], offset[j], rows, cols) = variance * cov;
+        if (j != i) {
+          cam.tangent_cov.block(offset[j], offset[i], cols, rows) = variance * cov.transpose();
+        }
       }
-      cam.tangent_cov = variance * cov;
     }
     cam.T_world_cam = problem.T_world_cam(c);
     const Mat6X J_eps_tangent = tangent_to_eps(problem, c, tangent);
@@ -424,7 +462,6 @@ CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildO
 
 CovarianceResult estimate_camera_covariances(const BaScene& scene, const BuildOptions& build,
                                              const CovarianceOptions& options) {
-  if (!scene.rigs.empty()) throw rigs_error();
   return estimate_covariances(scene, build, options);
 }
 

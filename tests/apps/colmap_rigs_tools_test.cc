@@ -181,8 +181,16 @@ TEST_F(ColmapRigsToolsTest, BaSolveSolvesAMultiCameraRig) {
     const ProcessResult r = testing::run_tool_process(
         SE3BA_BA_SOLVE, {"--input=" + in, "--output=" + path(tag), "--progress=false",
                          "--report=" + path(tag + ".json"), "--rotation_sigma=0.5",
+                         "--covariance=" + path(tag + "_cov.json"),
                          std::string("--refine_sensor_from_rig=") + (refine ? "true" : "false")});
     ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("24 images in 8 rig frames (2 rig cameras posed in their rig" +
+                                    std::string(refine ? ")" : ", held)")));
+    // Every image's pose covariance; a rig camera's image's tangent is [frame; rig camera] (its
+    // rig camera's part zero where held).
+    const nlohmann::json cov = read_json(path(tag + "_cov.json"));
+    ASSERT_EQ(cov["cameras"].size(), 24u);
+    EXPECT_EQ(cov["cameras"][20]["tangent"]["covariance"].size(), 12u);
     const ColmapModel solved = read_colmap_model(path(tag));
     ASSERT_TRUE(solved.has_rigs);
     EXPECT_EQ(error_of(solved), "");  // every image's pose is its frame's through its camera

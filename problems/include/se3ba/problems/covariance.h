@@ -73,7 +73,6 @@ class CovarianceRequestError : public InvalidValueError {
     kTooLargeForSparse,  // kFixFirstCamera: value = free tangent parameters > limit =
                          // max_sparse_...
     kEmptyScene,         // no camera, no point or no observation
-    kRigs,               // a scene with rigs: its images are not pose blocks of their own
   };
   CovarianceRequestError(Reason reason, const std::string& message, long long value = 0,
                          long long limit = 0)
@@ -140,19 +139,23 @@ std::unique_ptr<ceres::Manifold> apply_gauge_fixing(BaProblem* problem, const Ga
 // (chart′) of chart.h. The pinhole frame flip (builder.h) is a fixed rotation on the right of
 // T_world_cam, which ε does not see.
 // With kJoint camera blocks these are the first pose_tangent_size coordinates of the camera
-// block's tangent (the intrinsics follow, with a zero map). Precondition: 0 <= camera <
+// block's tangent (the intrinsics follow, with a zero map). With rigs, an image of a rig camera
+// (T_world_cam = T_world_rig·T_rig_cam) has 2·pose_tangent_size columns, [J_frame |
+// Ad(T_world_rig)· J_rig_camera], each block's map as above with its own pose in the place of
+// T_world_cam (T_world_rig; T_rig_cam, in the rig frame). Precondition: 0 <= camera <
 // problem.num_cameras().
 Eigen::Matrix<double, 6, Eigen::Dynamic> pose_tangent_to_eps(const BaProblem& problem, int camera);
 
 // Throws CovarianceRequestError when `problem` is too large for the gauge's algorithm, a
-// requested camera does not exist, an option is out of range or the problem has rigs (its images
-// are not pose blocks of their own; call it before solving, so a user learns it at once).
+// requested camera does not exist or an option is out of range (call it before solving, so a
+// user learns it at once).
 void check_covariance_feasible(BaProblem* problem, const CovarianceOptions& options);
 
 struct CameraCovariance {
   int camera = 0;
   bool held_by_gauge = false;   // the gauge camera: every covariance is zero
-  Eigen::MatrixXd tangent_cov;  // in the parameterization's own tangent (tangent_size²)
+  Eigen::MatrixXd tangent_cov;  // in the parameterization's own tangent (tangent_size²; with
+                                // rigs a rig camera's image: [frame; rig camera], twice that)
   PoseMat T_world_cam;          // mean camera pose
   Mat6 se3_cov;                 // of ε in T = e^ε·T_world_cam, ε = [t; ω], world frame
   GaussianPoseYPR ypr;          // [x y z yaw pitch roll] of T_world_cam
@@ -186,8 +189,9 @@ CovarianceResult estimate_camera_covariances(const BalScene& scene, const BuildO
 // blocks, every COLMAP camera model): "camera" c is image c, T_world_cam is in the scene's own
 // camera frame (+z forward for the pinhole and COLMAP models). For ba_scene_from_bal(scene, m)
 // with build.camera_model = m it gives the BalScene overload's covariances (ε does not see the
-// frame flip; T_world_cam differs by it). A scene with rigs throws CovarianceRequestError
-// (kRigs).
+// frame flip; T_world_cam differs by it). With rigs, an image of a rig camera has the joint
+// covariance of its frame's and its rig camera's blocks as tangent_cov ([frame; rig camera]) and
+// se3_cov composed through pose_tangent_to_eps.
 CovarianceResult estimate_camera_covariances(const BaScene& scene, const BuildOptions& build,
                                              const CovarianceOptions& options);
 

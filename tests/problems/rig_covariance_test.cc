@@ -1,0 +1,187 @@
+// Camera covariances of a multi-camera rig: the tangent → ε map of a rig camera's image
+// (pose_tangent_to_eps, [J_frame | Ad(T_world_rig)·J_rig_camera]) against central differences
+// through both blocks' updates, in every parameterization and convention; and the estimate, the
+// same ε covariance in every parameterization, symmetric positive semi-definite.
+#include <ceres/manifold.h>
+#include <ceres/solver.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <string>
+#include <vector>
+
+#include "common/numeric_diff.h"
+#include "se3ba/core/lie.h"
+#include "se3ba/core/matrix_ops.h"
+#include "se3ba/problems/colmap_generator.h"
+#include "se3ba/problems/colmap_scene.h"
+#include "se3ba/problems/covariance.h"
+
+namespace se3ba {
+namespace {
+
+// A rig of 3 cameras in 6 frames, intrinsics held, solved.
+const BaScene& solved_rig_scene() {
+  static const BaScene scene = [] {
+    GeneratorOptions g;
+    g.num_cameras = 6;
+    g.num_points = 80;
+    g.seed = 5;
+    const BaScene start =
+        ba_scene_from_colmap(generate_colmap_rig_model(g, CameraModel::kSimpleRadial, 3));
+    BuildOptions options;
+    options.fix_intrinsics = true;
+    BaProblem problem(start, options);
+    ceres::Solver::Options solver;
+    solver.linear_solver_type = ceres::DENSE_SCHUR;
+    solver.max_num_iterations = 100;
+    solver.function_tolerance = solver.gradient_tolerance = 1e-15;
+    solver.parameter_tolerance = 1e-14;
+    problem.set_ordering(&solver);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem.problem(), &summary);
+    EXPECT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
+    return problem.to_ba_scene();
+  }();
+  return scene;
+}
+
+BuildOptions build(Parameterization p, Convention c) {
+  BuildOptions options;
+  options.parameterization = p;
+  options.convention = c;
+  options.fix_intrinsics = true;
+  return options;
+}
+
+// Central differences of ε (T_world_cam(x ⊞ δ) = e^ε·T_world_cam(x)) over the tangent of each
+// block `blocks` names, side by side.
+Eigen::MatrixXd central_difference_eps(BaProblem* problem, int camera,
+                                       const std::vector<double*>& blocks) {
+  constexpr double kStep = 1e-6;
+  ceres::Problem& p = problem->problem();
+  const PoseMat T0_inv = inverse(problem->T_world_cam(camera));
+  std::vector<Eigen::MatrixXd> parts;
+  for (double* block : blocks) {
+    const int ambient = p.ParameterBlockSize(block);
+    const int tangent = p.ParameterBlockTangentSize(block);
+    const ceres::Manifold* manifold = p.GetManifold(block);
+    const std::vector<double> x0(block, block + ambient);
+    const auto eps_at = [&](int k, double step) {
+      std::vector<double> delta(tangent, 0.0);
+      delta[k] = step;
+      if (manifold != nullptr) {
+        EXPECT_TRUE(manifold->Plus(x0.data(), delta.data(), block));
+      } else {
+        for (int i = 0; i < ambient; ++i) block[i] = x0[i] + delta[i];
+      }
+      const Vec6 eps = se3_log(compose(problem->T_world_cam(camera), T0_inv));
+      std::copy(x0.begin(), x0.end(), block);
+      return eps;
+    };
+    Eigen::MatrixXd J(6, tangent);
+    for (int k = 0; k < tangent; ++k)
+      J.col(k) = (eps_at(k, kStep) - eps_at(k, -kStep)) / (2 * kStep);
+    parts.push_back(J);
+  }
+  Eigen::MatrixXd J(6, 0);
+  for (const Eigen::MatrixXd& part : parts) {
+    Eigen::MatrixXd joined(6, J.cols() + part.cols());
+    joined << J, part;
+    J = joined;
+  }
+  return J;
+}
+
+// Off the storages' special points: se3_chart away from ξ = 0, quat off unit norm.
+void move_off_special_points(Parameterization p, double* block, double shift) {
+  if (p == Parameterization::kSE3Chart) {
+    const Vec6 xi(0.03, -0.02, 0.05, 0.04, -0.03, 0.06);
+    for (int i = 0; i < 6; ++i) block[i] = shift * xi[i];
+  } else if (p == Parameterization::kQuat) {
+    for (int i = 3; i < 7; ++i) block[i] *= 1.0 + shift;
+  }
+}
+
+TEST(RigCovariance, TangentToEpsOfARigCamerasImageMatchesCentralDifferences) {
+  const BaScene& scene = solved_rig_scene();
+  for (Parameterization p : kAllParameterizations) {
+    for (Convention c : kAllConventions) {
+      SCOPED_TRACE(to_string(p) + " " + to_string(c));
+      BaProblem problem(scene, build(p, c));
+      ASSERT_TRUE(problem.has_rigs());
+      for (int s = 0; s < problem.num_rig_sensors(); ++s) {
+        move_off_special_points(p, problem.sensor_block(s), 0.3 + 0.1 * s);
+      }
+      for (int f = 1; f < problem.num_frames(); f += 2) {
+        move_off_special_points(p, problem.frame_block(f), 0.5);
+      }
+      for (int camera = 0; camera < problem.num_cameras(); ++camera) {
+        SCOPED_TRACE("image " + std::to_string(camera));
+        std::vector<double*> blocks = {problem.pose_block(camera)};
+        if (problem.image_sensor(camera) >= 0) {
+          blocks.push_back(problem.sensor_block(problem.image_sensor(camera)));
+        }
+        const Eigen::MatrixXd J = pose_tangent_to_eps(problem, camera);
+        ASSERT_EQ(J.cols(), static_cast<int>(blocks.size()) * problem.pose_tangent_size());
+        const Eigen::MatrixXd oracle = central_difference_eps(&problem, camera, blocks);
+        EXPECT_LT(testing::relative_error(J, oracle), 1e-7) << "analytic\n"
+                                                            << J << "\ncentral diff\n"
+                                                            << oracle;
+      }
+    }
+  }
+}
+
+::testing::AssertionResult IsSymmetricPsd(const Eigen::MatrixXd& m) {
+  if (!m.allFinite()) return ::testing::AssertionFailure() << "not finite:\n" << m;
+  if ((m - m.transpose()).norm() > 1e-12 * (1 + m.norm())) {
+    return ::testing::AssertionFailure() << "not symmetric:\n" << m;
+  }
+  const double min_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues().minCoeff();
+  if (min_eig < -1e-12 * (1 + m.norm())) {
+    return ::testing::AssertionFailure() << "eigenvalue " << min_eig << " < 0:\n" << m;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(RigCovariance, EveryParameterizationGivesTheSamePoseCovariancesWithTheFixedGauge) {
+  const BaScene& scene = solved_rig_scene();
+  for (const CovarianceGauge gauge :
+       {CovarianceGauge::kFixFirstCamera, CovarianceGauge::kNullSpace}) {
+    CovarianceOptions options;
+    options.gauge = gauge;
+    const CovarianceResult reference = estimate_camera_covariances(
+        scene, build(Parameterization::kSE3Decoupled, Convention::kWorldToCamera), options);
+    ASSERT_EQ(reference.cameras.size(), 18u);
+    for (const CameraCovariance& cam : reference.cameras) {
+      EXPECT_EQ(cam.tangent_cov.rows(), cam.camera < 6 ? 6 : 12) << cam.camera;
+      EXPECT_TRUE(IsSymmetricPsd(cam.tangent_cov)) << cam.camera;
+      EXPECT_TRUE(IsSymmetricPsd(cam.se3_cov)) << cam.camera;
+      // Only the gauge's frame is held, and its rig cameras' images still move with the rig.
+      EXPECT_EQ(cam.se3_cov.norm() == 0.0, cam.held_by_gauge) << cam.camera;
+    }
+    // The null-space gauge is the minimum-norm one in each parameterization's own tangent
+    // coordinates, so only the fixed gauge gives every parameterization the same covariances.
+    if (gauge == CovarianceGauge::kNullSpace) continue;
+    for (Parameterization p :
+         {Parameterization::kSE3, Parameterization::kSE3Chart, Parameterization::kQuatManifold,
+          Parameterization::kYPR, Parameterization::kAngleAxisAutodiff}) {
+      for (Convention c : kAllConventions) {
+        SCOPED_TRACE(to_string(p) + " " + to_string(c) + " " + to_string(gauge));
+        const CovarianceResult other = estimate_camera_covariances(scene, build(p, c), options);
+        ASSERT_EQ(other.cameras.size(), reference.cameras.size());
+        for (std::size_t i = 0; i < reference.cameras.size(); ++i) {
+          const Mat6& a = other.cameras[i].se3_cov;
+          const Mat6& b = reference.cameras[i].se3_cov;
+          EXPECT_LE((a - b).norm(), 1e-6 * (1e-30 + b.norm())) << "image " << i << "\n"
+                                                               << a << "\nvs\n"
+                                                               << b;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace se3ba
