@@ -164,9 +164,9 @@ TEST(RigCovariance, EveryParameterizationGivesTheSamePoseCovariancesWithTheFixed
     // The null-space gauge is the minimum-norm one in each parameterization's own tangent
     // coordinates, so only the fixed gauge gives every parameterization the same covariances.
     if (gauge == CovarianceGauge::kNullSpace) continue;
-    for (Parameterization p :
-         {Parameterization::kSE3, Parameterization::kSE3Chart, Parameterization::kQuatManifold,
-          Parameterization::kYPR, Parameterization::kAngleAxisAutodiff}) {
+    for (Parameterization p : {Parameterization::kSE3, Parameterization::kSE3Chart,
+                               Parameterization::kQuat, Parameterization::kQuatManifold,
+                               Parameterization::kYPR, Parameterization::kAngleAxisAutodiff}) {
       for (Convention c : kAllConventions) {
         SCOPED_TRACE(to_string(p) + " " + to_string(c) + " " + to_string(gauge));
         const CovarianceResult other = estimate_camera_covariances(scene, build(p, c), options);
