@@ -261,7 +261,7 @@ int perturb_colmap() {
   const ColmapFormat written = format.value_or(input.format);
   write_colmap_output(FLAGS_output, input.model, written);
   std::cout << "bal_tool perturb: " << FLAGS_input << " -> " << FLAGS_output << " (COLMAP "
-            << describe_colmap_format(written) << ")\n";
+            << describe_colmap_format(written, input.model.has_rigs) << ")\n";
   return kExitOk;
 }
 

@@ -218,6 +218,17 @@ TEST_F(ColmapRigsToolsTest, GenerateWritesARigThatBaCompareSolvesInEveryParamete
   ASSERT_TRUE(model.has_rigs);
   EXPECT_EQ(model.frames.size(), 6u);
   EXPECT_EQ(model.rigs[0].sensors.size(), 2u);
+  // bal_tool perturb moves the frames and keeps the rig: the images follow their frames.
+  const ProcessResult moved = testing::run_tool_process(
+      SE3BA_BAL_TOOL, {"perturb", "--input=" + path("rig"), "--output=" + path("moved"),
+                       "--rotation_sigma=1", "--translation_sigma=0.05"});
+  ASSERT_EQ(moved.exit_code, 0) << moved.output;
+  EXPECT_THAT(moved.output, HasSubstr("rigs.bin, frames.bin"));
+  const ColmapModel perturbed = read_colmap_model(path("moved"));
+  EXPECT_EQ(error_of(perturbed), "");
+  EXPECT_EQ(perturbed.rigs[0].sensors[1].sensor_from_rig->tvec,
+            model.rigs[0].sensors[1].sensor_from_rig->tvec);
+  EXPECT_NE(perturbed.frames[3].rig_from_world.tvec, model.frames[3].rig_from_world.tvec);
   const ProcessResult bad = testing::run_tool_process(
       SE3BA_BAL_TOOL, {"generate", "--format=colmap", "--rig_cameras=2", "--shared_camera=true",
                        "--output=" + path("bad")});
