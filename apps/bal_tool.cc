@@ -328,7 +328,10 @@ int convert_colmap(bool to_colmap) {
     write_bal(FLAGS_output, scene);
     what = "BAL: " + std::to_string(scene.num_cameras()) + " cameras (one per image), " +
            std::to_string(scene.num_points()) + " points, " +
-           std::to_string(scene.num_observations()) + " observations";
+           std::to_string(scene.num_observations()) + " observations" +
+           (input.model.has_rigs ? "; the rigs and frames are not kept: BAL has none, each image "
+                                   "is a camera at its own pose"
+                                 : "");
   }
   std::cout << "bal_tool convert: " << FLAGS_input << " (COLMAP "
             << describe_colmap_format(input.format, input.model.has_rigs) << ") -> " << FLAGS_output

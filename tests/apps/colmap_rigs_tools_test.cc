@@ -277,6 +277,11 @@ TEST_F(ColmapRigsToolsTest, BalToolConvertKeepsRigsAcrossFormats) {
   ASSERT_EQ(back.frames.size(), model.frames.size());
   EXPECT_EQ(back.frames[0].data.size(), 2u);
   EXPECT_EQ(back.frames[0].rig_from_world.tvec, model.frames[0].rig_from_world.tvec);
+  // Into BAL the images become cameras at their own poses, and the output says so.
+  const ProcessResult bal = testing::run_tool_process(
+      SE3BA_BAL_TOOL, {"convert", "--input=" + in, "--output=" + path("rig.txt")});
+  ASSERT_EQ(bal.exit_code, 0) << bal.output;
+  EXPECT_THAT(bal.output, HasSubstr("the rigs and frames are not kept: BAL has none"));
 }
 
 TEST_F(ColmapRigsToolsTest, Statue40AsColmap312WritesItSolvesAsTheModelWithoutRigs) {
