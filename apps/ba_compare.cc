@@ -131,8 +131,13 @@ int run() {
 
   const std::string counts =
       colmap ? std::to_string(colmap_input->model.cameras.size()) + " COLMAP cameras, " +
-                   std::to_string(num_images) + " images, " + std::to_string(num_points) +
-                   " points, " + std::to_string(num_observations) + " observations"
+                   std::to_string(num_images) + " images" +
+                   (colmap_scene.rigs.empty()
+                        ? std::string()
+                        : " in " + std::to_string(colmap_scene.rigs.T_rig_world.size()) +
+                              " rig frames") +
+                   ", " + std::to_string(num_points) + " points, " +
+                   std::to_string(num_observations) + " observations"
              : std::to_string(num_images) + " cameras, " + std::to_string(num_points) +
                    " points, " + std::to_string(num_observations) + " observations";
   std::cout << "ba_compare: " << FLAGS_input << ": " << counts << "\n";

@@ -239,6 +239,7 @@ TEST_F(ColmapRigsToolsTest, GenerateWritesARigThatBaCompareSolvesInEveryParamete
       SE3BA_BA_COMPARE,
       {"--input=" + path("rig"), "--out_dir=" + path("cmp"), "--gnuplot=", "--rotation_sigma=0.3"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("12 images in 6 rig frames"));
   const nlohmann::json report = read_json(path("cmp/report.json"));
   ASSERT_EQ(report["runs"].size(), 8u);
   const double best = report["runs"][0]["final_cost"].get<double>();
