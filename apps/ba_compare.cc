@@ -117,8 +117,12 @@ int run() {
   const int num_points = colmap ? colmap_scene.num_points() : scene.num_points();
   const int num_observations = colmap ? colmap_scene.num_observations() : scene.num_observations();
   // --linear_solver=auto and --sparse_linear_algebra_library=auto need the shape.
-  solver = solver_options_from_flags(num_images,
-                                     colmap ? &colmap_scene.observations : &scene.observations);
+  if (colmap) {
+    const PoseBlockShape shape = pose_block_shape(colmap_scene);
+    solver = solver_options_from_flags(shape.num_pose_blocks, &shape.observations);
+  } else {
+    solver = solver_options_from_flags(num_images, &scene.observations);
+  }
   if (colmap) apply_colmap_solver_defaults(&solver);
   solver.minimizer_progress_to_stdout = FLAGS_progress;
   std::error_code ec;

@@ -278,7 +278,8 @@ int run_colmap() {
             << describe_colmap_format(input.format, input.model.has_rigs) << " model\n";
   BaScene scene = colmap_input_scene(input);
   // --linear_solver=auto and --sparse_linear_algebra_library=auto need the shape.
-  solver = solver_options_from_flags(scene.num_images(), &scene.observations);
+  const PoseBlockShape shape = pose_block_shape(scene);
+  solver = solver_options_from_flags(shape.num_pose_blocks, &shape.observations);
   apply_colmap_solver_defaults(&solver);
   if (const int behind = count_behind_camera(scene); behind > 0) {
     std::cerr << "ba_solve: warning: " << FLAGS_input << ": " << behind << " of "

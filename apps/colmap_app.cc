@@ -159,6 +159,21 @@ void write_colmap_output(const std::string& dir, const ColmapModel& model, Colma
   }
 }
 
+PoseBlockShape pose_block_shape(const BaScene& scene) {
+  PoseBlockShape shape;
+  shape.observations = scene.observations;
+  if (scene.rigs.empty()) {
+    shape.num_pose_blocks = scene.num_images();
+    return shape;
+  }
+  shape.num_pose_blocks =
+      static_cast<int>(scene.rigs.T_rig_world.size() + scene.rigs.T_cam_rig.size());
+  for (BalObservation& o : shape.observations) {
+    o.camera = scene.rigs.image_frame[static_cast<std::size_t>(o.camera)];
+  }
+  return shape;
+}
+
 void perturb_ba_scene(BaScene* scene, const PerturbOptions& options) {
   if (scene == nullptr) throw InvalidValueError("perturb_ba_scene: scene is null");
   // perturb_scene on a BAL scene holding these poses: it treats [angle-axis, t] as a rigid

@@ -60,6 +60,15 @@ void write_colmap_output(const std::string& dir, const ColmapModel& model, Colma
 // zero sigma leaves its part bit-identical. The noise is isotropic, so the frame convention of
 // the images (+z or −z forward) does not change its distribution. With rigs the frames are
 // perturbed (the rig cameras' poses in their rigs kept) and the images recomposed.
+// The cameras --linear_solver=auto and --sparse_linear_algebra_library=auto size the reduced
+// camera system by: the images, or with rigs the frames and rig cameras (the pose blocks), each
+// observation counted on its frame.
+struct PoseBlockShape {
+  int num_pose_blocks = 0;
+  std::vector<BalObservation> observations;
+};
+PoseBlockShape pose_block_shape(const BaScene& scene);
+
 void perturb_ba_scene(BaScene* scene, const PerturbOptions& options);
 
 // The images' centres C = −Rᵀ·t (world frame), in image order.

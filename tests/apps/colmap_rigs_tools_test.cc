@@ -115,6 +115,24 @@ TEST(ColmapRigsScene, TakesMultiCameraRigsAndOtherSensorsRefusesInconsistentFram
   EXPECT_EQ(error_of(flipped), "");
 }
 
+// --linear_solver=auto sizes a rig's reduced camera system by its pose blocks.
+TEST(ColmapRigsScene, PoseBlockShapeCountsFramesAndRigCameras) {
+  GeneratorOptions g;
+  g.num_cameras = 5;
+  g.num_points = 40;
+  const BaScene rig = ba_scene_from_colmap(generate_colmap_rig_model(g, CameraModel::kPinhole, 3));
+  const PoseBlockShape shape = pose_block_shape(rig);
+  EXPECT_EQ(shape.num_pose_blocks, 5 + 2);
+  ASSERT_EQ(shape.observations.size(), rig.observations.size());
+  for (std::size_t o = 0; o < rig.observations.size(); ++o) {
+    EXPECT_EQ(shape.observations[o].camera, rig.rigs.image_frame[rig.observations[o].camera]);
+    EXPECT_EQ(shape.observations[o].point, rig.observations[o].point);
+  }
+  const BaScene alone = ba_scene_from_colmap(rig_model(true));
+  EXPECT_EQ(pose_block_shape(alone).num_pose_blocks, alone.num_images());
+  EXPECT_EQ(pose_block_shape(alone).observations[7].camera, alone.observations[7].camera);
+}
+
 class ColmapRigsToolsTest : public testing::ScratchDirTest {
  protected:
   ColmapRigsToolsTest() : ScratchDirTest("se3ba_colmap_rigs_") {}
