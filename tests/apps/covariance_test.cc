@@ -14,6 +14,7 @@
 #include <random>
 
 #include "apps/app_common.h"
+#include "common/matchers.h"
 #include "common/scenes.h"
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/lie.h"
@@ -66,15 +67,7 @@ PoseMat T_world_cam(const BaProblem& problem, int camera) {
 }
 
 ::testing::AssertionResult IsSymmetricPsd(const Eigen::MatrixXd& m) {
-  if (!m.allFinite()) return ::testing::AssertionFailure() << "not finite:\n" << m;
-  if ((m - m.transpose()).norm() > 1e-9 * (1 + m.norm())) {
-    return ::testing::AssertionFailure() << "not symmetric:\n" << m;
-  }
-  const double min_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues().minCoeff();
-  if (min_eig < -1e-9 * (1 + m.norm())) {
-    return ::testing::AssertionFailure() << "eigenvalue " << min_eig << " < 0:\n" << m;
-  }
-  return ::testing::AssertionSuccess();
+  return testing::is_symmetric_psd(m, 1e-9);
 }
 
 // One Monte-Carlo trial: `truth` with fresh noise from `noise` on every observation, solved

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <sstream>
 #include <string>
 
@@ -82,6 +83,19 @@ template <typename D, typename F, int N>
                                                 const Eigen::Matrix<double, N, 1>& x,
                                                 double central_tol, double jet_tol) {
   return matches_both_oracles(J, f, f, x, central_tol, jet_tol);
+}
+
+// m finite, symmetric and positive semi-definite, each to tol·(1 + |m|) (a covariance).
+inline ::testing::AssertionResult is_symmetric_psd(const Eigen::MatrixXd& m, double tol) {
+  if (!m.allFinite()) return ::testing::AssertionFailure() << "not finite:\n" << m;
+  if ((m - m.transpose()).norm() > tol * (1 + m.norm())) {
+    return ::testing::AssertionFailure() << "not symmetric:\n" << m;
+  }
+  const double min_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues().minCoeff();
+  if (min_eig < -tol * (1 + m.norm())) {
+    return ::testing::AssertionFailure() << "eigenvalue " << min_eig << " < 0:\n" << m;
+  }
+  return ::testing::AssertionSuccess();
 }
 
 }  // namespace se3ba::testing

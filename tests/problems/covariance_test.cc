@@ -17,8 +17,10 @@
 #include <tuple>
 #include <vector>
 
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
 #include "common/scenes.h"
+#include "eps_oracle.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/io/ply.h"
@@ -112,31 +114,7 @@ std::vector<BuildOptions> every_layout() {
 // manifold set on the camera's whole parameter block (x + δ without one), over that block's
 // tangent.
 Eigen::MatrixXd central_difference_tangent_to_eps(BaProblem* problem, int camera) {
-  constexpr double kStep = 1e-6;
-  ceres::Problem& p = problem->problem();
-  double* block = problem->pose_block(camera);
-  const int ambient = p.ParameterBlockSize(block);
-  const int tangent = p.ParameterBlockTangentSize(block);
-  const ceres::Manifold* manifold = p.GetManifold(block);
-  const std::vector<double> x0(block, block + ambient);
-  const PoseMat T0_inv = inverse(problem->T_world_cam(camera));
-  const auto eps_at = [&](int k, double step) {
-    std::vector<double> delta(tangent, 0.0);
-    delta[k] = step;
-    if (manifold != nullptr) {
-      EXPECT_TRUE(manifold->Plus(x0.data(), delta.data(), block));
-    } else {
-      for (int i = 0; i < ambient; ++i) block[i] = x0[i] + delta[i];
-    }
-    const Vec6 eps = se3_log(compose(problem->T_world_cam(camera), T0_inv));
-    std::copy(x0.begin(), x0.end(), block);
-    return eps;
-  };
-  Eigen::MatrixXd J_eps_delta(6, tangent);
-  for (int k = 0; k < tangent; ++k) {
-    J_eps_delta.col(k) = (eps_at(k, kStep) - eps_at(k, -kStep)) / (2 * kStep);
-  }
-  return J_eps_delta;
+  return testing::central_difference_eps(problem, camera, {problem->pose_block(camera)});
 }
 
 // Moves camera `camera`'s pose block off the special points of its storage: se3_chart away from
@@ -158,15 +136,7 @@ void move_off_special_points(BaProblem* problem, int camera) {
 }
 
 ::testing::AssertionResult IsSymmetricPsd(const Eigen::MatrixXd& m) {
-  if (!m.allFinite()) return ::testing::AssertionFailure() << "not finite:\n" << m;
-  if ((m - m.transpose()).norm() > 1e-12 * (1 + m.norm())) {
-    return ::testing::AssertionFailure() << "not symmetric:\n" << m;
-  }
-  const double min_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues().minCoeff();
-  if (min_eig < -1e-12 * (1 + m.norm())) {
-    return ::testing::AssertionFailure() << "eigenvalue " << min_eig << " < 0:\n" << m;
-  }
-  return ::testing::AssertionSuccess();
+  return testing::is_symmetric_psd(m, 1e-12);
 }
 
 TEST(CovarianceTest, PoseTangentToEpsMatchesCentralDifferencesOfThePlus) {

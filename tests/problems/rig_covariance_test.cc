@@ -10,7 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "common/matchers.h"
 #include "common/numeric_diff.h"
+#include "eps_oracle.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/problems/colmap_generator.h"
@@ -54,45 +56,6 @@ BuildOptions build(Parameterization p, Convention c) {
   return options;
 }
 
-// Central differences of ε (T_world_cam(x ⊞ δ) = e^ε·T_world_cam(x)) over the tangent of each
-// block `blocks` names, side by side.
-Eigen::MatrixXd central_difference_eps(BaProblem* problem, int camera,
-                                       const std::vector<double*>& blocks) {
-  constexpr double kStep = 1e-6;
-  ceres::Problem& p = problem->problem();
-  const PoseMat T0_inv = inverse(problem->T_world_cam(camera));
-  std::vector<Eigen::MatrixXd> parts;
-  for (double* block : blocks) {
-    const int ambient = p.ParameterBlockSize(block);
-    const int tangent = p.ParameterBlockTangentSize(block);
-    const ceres::Manifold* manifold = p.GetManifold(block);
-    const std::vector<double> x0(block, block + ambient);
-    const auto eps_at = [&](int k, double step) {
-      std::vector<double> delta(tangent, 0.0);
-      delta[k] = step;
-      if (manifold != nullptr) {
-        EXPECT_TRUE(manifold->Plus(x0.data(), delta.data(), block));
-      } else {
-        for (int i = 0; i < ambient; ++i) block[i] = x0[i] + delta[i];
-      }
-      const Vec6 eps = se3_log(compose(problem->T_world_cam(camera), T0_inv));
-      std::copy(x0.begin(), x0.end(), block);
-      return eps;
-    };
-    Eigen::MatrixXd J(6, tangent);
-    for (int k = 0; k < tangent; ++k)
-      J.col(k) = (eps_at(k, kStep) - eps_at(k, -kStep)) / (2 * kStep);
-    parts.push_back(J);
-  }
-  Eigen::MatrixXd J(6, 0);
-  for (const Eigen::MatrixXd& part : parts) {
-    Eigen::MatrixXd joined(6, J.cols() + part.cols());
-    joined << J, part;
-    J = joined;
-  }
-  return J;
-}
-
 // Off the storages' special points: se3_chart away from ξ = 0, quat off unit norm.
 void move_off_special_points(Parameterization p, double* block, double shift) {
   if (p == Parameterization::kSE3Chart) {
@@ -124,7 +87,7 @@ TEST(RigCovariance, TangentToEpsOfARigCamerasImageMatchesCentralDifferences) {
         }
         const Eigen::MatrixXd J = pose_tangent_to_eps(problem, camera);
         ASSERT_EQ(J.cols(), static_cast<int>(blocks.size()) * problem.pose_tangent_size());
-        const Eigen::MatrixXd oracle = central_difference_eps(&problem, camera, blocks);
+        const Eigen::MatrixXd oracle = testing::central_difference_eps(&problem, camera, blocks);
         EXPECT_LT(testing::relative_error(J, oracle), 1e-7) << "analytic\n"
                                                             << J << "\ncentral diff\n"
                                                             << oracle;
@@ -134,15 +97,7 @@ TEST(RigCovariance, TangentToEpsOfARigCamerasImageMatchesCentralDifferences) {
 }
 
 ::testing::AssertionResult IsSymmetricPsd(const Eigen::MatrixXd& m) {
-  if (!m.allFinite()) return ::testing::AssertionFailure() << "not finite:\n" << m;
-  if ((m - m.transpose()).norm() > 1e-12 * (1 + m.norm())) {
-    return ::testing::AssertionFailure() << "not symmetric:\n" << m;
-  }
-  const double min_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues().minCoeff();
-  if (min_eig < -1e-12 * (1 + m.norm())) {
-    return ::testing::AssertionFailure() << "eigenvalue " << min_eig << " < 0:\n" << m;
-  }
-  return ::testing::AssertionSuccess();
+  return testing::is_symmetric_psd(m, 1e-12);
 }
 
 TEST(RigCovariance, EveryParameterizationGivesTheSamePoseCovariancesWithTheFixedGauge) {
