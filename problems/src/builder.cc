@@ -102,9 +102,9 @@ std::vector<Vec3> chart_pivots_world(const BaScene& scene, ChartPivot pivot) {
 }
 
 // With rigs: every pose block's chart pivot in its input frame (frames: the world; rig cameras:
-// the rig). Frames as images are (their rig's centre, the origin, the centroid of the points
-// their images see); a rig camera turns about its own centre, or the rig's origin for
-// kWorldOrigin.
+// the rig). A frame's is an image's: its rig's centre (kCameraCentre), the world origin, or the
+// centroid of the points its images see; a rig camera's is its own centre in the rig, or the
+// rig's origin for kWorldOrigin.
 std::vector<Vec3> rig_chart_pivots(const BaScene& scene, ChartPivot pivot) {
   const BaRigs& rigs = scene.rigs;
   const int num_frames = static_cast<int>(rigs.T_rig_world.size());
