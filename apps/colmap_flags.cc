@@ -33,6 +33,9 @@ DEFINE_bool(refine_extra_params, true,
 DEFINE_bool(refine_sensor_from_rig, true,
             "COLMAP input with multi-camera rigs: refine each rig camera's pose in its rig "
             "(sensor_from_rig; COLMAP's default true). false holds them as read.");
+DEFINE_bool(refine_rig_from_world, true,
+            "COLMAP input: refine each frame's pose (rig_from_world; without rigs each image's; "
+            "COLMAP's default true). false holds them: rig cameras, intrinsics and points move.");
 DEFINE_string(fix_images, "",
               "COLMAP input: comma-separated image ids or names whose pose is held constant.");
 DEFINE_string(gauge, "colmap", se3ba::kGaugeHelp);
@@ -71,6 +74,11 @@ void apply_colmap_flags_to_bal(BuildOptions* build) {
   if (flag_given("fix_images")) {
     throw UsageError("--fix_images applies to COLMAP input (a model folder), not to a BAL file");
   }
+  if (flag_given("refine_rig_from_world")) {
+    throw UsageError(
+        "--refine_rig_from_world applies to COLMAP input (a model folder), not to a "
+        "BAL file");
+  }
   if (flag_given("refine_sensor_from_rig")) {
     throw UsageError(
         "--refine_sensor_from_rig applies to COLMAP input with rigs (a model folder), not to a BAL "
@@ -96,6 +104,7 @@ void apply_colmap_flags(const ColmapModel& model, const BaScene& scene, BuildOpt
   build->fix_principal_point = !FLAGS_refine_principal_point;
   build->fix_extra_params = !FLAGS_refine_extra_params;
   build->fix_sensor_from_rig = !FLAGS_refine_sensor_from_rig;
+  build->fix_rig_from_world = !FLAGS_refine_rig_from_world;
   try {
     build->fixed_cameras = colmap_image_indices(model, split_list(FLAGS_fix_images));
   } catch (const InputError& e) {
@@ -140,6 +149,9 @@ nlohmann::json colmap_options_json(const ColmapModel& model, const BuildOptions&
       {"held_translation_x_images", image_ids(build.fixed_translation_x_cameras)},
       {"camera_block_used", to_string(camera_block_used)}};
   if (model.has_rigs) options["refine_sensor_from_rig"] = !build.fix_sensor_from_rig;
+  if (model.has_rigs || build.fix_rig_from_world) {
+    options["refine_rig_from_world"] = !build.fix_rig_from_world;
+  }
   return options;
 }
 

@@ -5,6 +5,8 @@
 //   --fix_images=ID|NAME,...      images whose pose is held constant (with rigs: the image's
 //                                 frame and its camera's pose in the rig)
 //   --refine_sensor_from_rig=true rigs: refine each rig camera's pose in its rig (COLMAP 3.12)
+//   --refine_rig_from_world=true  refine each frame's pose (without rigs each image's); false
+//                                 holds them and the gauge with them (COLMAP 3.12)
 //   --gauge=colmap|none           colmap: the first image's pose fixed and the second image's
 //                                 translation x held (COLMAP's bundle_adjuster gauge)
 // For BAL input they keep today's behaviour: every intrinsic refined unless --fix_intrinsics; an
@@ -46,7 +48,8 @@ std::optional<ColmapFormat> colmap_input_format_from_flags();
 void apply_colmap_flags_to_bal(BuildOptions* build);
 
 // For COLMAP input (`model` and the scene built from it): fix_* = !--refine_* (and
-// fix_sensor_from_rig = !--refine_sensor_from_rig); fixed_cameras =
+// fix_sensor_from_rig = !--refine_sensor_from_rig, fix_rig_from_world = !--refine_rig_from_world);
+// fixed_cameras =
 // --fix_images (colmap_image_indices) and, with --gauge=colmap, set_colmap_gauge. Throws
 // UsageError for --camera_model (a COLMAP model brings its own) and for an unknown image.
 void apply_colmap_flags(const ColmapModel& model, const BaScene& scene, BuildOptions* build);

@@ -504,6 +504,9 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   if (options_.fix_sensor_from_rig) {
     for (int b = num_frames_; b < num_pose_blocks && has_rigs_; ++b) held_x[b] = 2;
   }
+  if (options_.fix_rig_from_world) {
+    for (int b = 0; b < (has_rigs_ ? num_frames_ : num_images); ++b) held_x[b] = 2;
+  }
   for (int i : options_.fixed_cameras) {
     const auto [frame, sensor] = image_blocks(i);
     fixed[frame] = 1;

@@ -271,6 +271,7 @@ void update_colmap_model(const BaProblem& problem, ColmapModel* model) {
 }
 
 void set_colmap_gauge(const BaScene& scene, BuildOptions* options) {
+  if (options->fix_rig_from_world) return;  // the held frames fix the gauge
   const int num_images = scene.num_images();
   if (scene.rigs.empty()) {
     if (num_images >= 1) options->fixed_poses.push_back(0);

@@ -267,6 +267,31 @@ TEST_F(ColmapRigsToolsTest, GenerateWritesARigThatBaCompareSolvesInEveryParamete
   }
 }
 
+// --refine_rig_from_world=false keeps every frame where it is and reports the option.
+TEST_F(ColmapRigsToolsTest, BaSolveHoldsTheFramesWhenAsked) {
+  GeneratorOptions g;
+  g.num_cameras = 6;
+  g.num_points = 80;
+  const ColmapModel model = generate_colmap_rig_model(g, CameraModel::kSimpleRadial, 2);
+  const std::string in = write_model("rig", model, ColmapFormat::kBinary);
+  const ProcessResult r = testing::run_tool_process(
+      SE3BA_BA_SOLVE, {"--input=" + in, "--output=" + path("out"), "--progress=false",
+                       "--report=" + path("r.json"), "--refine_rig_from_world=false"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const ColmapModel solved = read_colmap_model(path("out"));
+  for (std::size_t f = 0; f < model.frames.size(); ++f) {
+    const ColmapRigidPose& a = solved.frames[f].rig_from_world;
+    const ColmapRigidPose& b = model.frames[f].rig_from_world;
+    EXPECT_LT((a.tvec - b.tvec).cwiseAbs().maxCoeff(), 1e-14) << f;
+    EXPECT_LT((a.qvec - b.qvec).cwiseAbs().maxCoeff(), 1e-15) << f;
+  }
+  EXPECT_NE(solved.rigs[0].sensors[1].sensor_from_rig->tvec,
+            model.rigs[0].sensors[1].sensor_from_rig->tvec);
+  const nlohmann::json report = read_json(path("r.json"));
+  EXPECT_EQ(report["colmap"]["options"]["refine_rig_from_world"], false);
+  EXPECT_TRUE(report["colmap"]["options"]["held_translation_x_images"].empty());
+}
+
 TEST_F(ColmapRigsToolsTest, BaSolveRefusesARigWhoseImagesAreOffItAndWritesNothing) {
   ColmapModel model = two_camera_rig_model();
   model.images[1].qvec[1] += 1e-3;

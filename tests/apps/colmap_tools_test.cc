@@ -398,7 +398,7 @@ TEST_F(ColmapToolsTest, ColmapFlagsAreRefusedOrKeptForBalInput) {
   write_bal(path("s.txt"), scene);
   for (const std::string flag :
        {"--input_format=bin", "--fix_images=1", "--gauge=colmap", "--output_format=txt",
-        "--refine_sensor_from_rig=false"}) {
+        "--refine_sensor_from_rig=false", "--refine_rig_from_world=false"}) {
     const ProcessResult r = solve({"--input=" + path("s.txt"), flag});
     EXPECT_EQ(r.exit_code, kExitBadInput) << flag << r.output;
     EXPECT_THAT(r.output, HasSubstr(flag.substr(0, flag.find('=')))) << r.output;

@@ -198,6 +198,44 @@ TEST(RigProblem, HeldRigCamerasAndFixedImagesStayPut) {
   EXPECT_NE(problem.T_rig_world(1), start.rigs.T_rig_world[1]);
 }
 
+// fix_rig_from_world: the frames stay, the rig cameras move (a rig calibration on a known
+// trajectory), and the gauge adds nothing; without rigs every image's pose stays.
+TEST(RigProblem, HeldFramesCalibrateTheRigCameras) {
+  const BaScene truth = ba_scene_from_colmap(rig_model(CameraModel::kSimpleRadial, 3, 0.0));
+  BaScene start = truth;
+  for (PoseMat& T : start.rigs.T_cam_rig) T = turned(T, 0.01, Vec3(0.02, -0.01, 0.03));
+  BuildOptions options;
+  options.parameterization = Parameterization::kSE3Decoupled;
+  options.fix_rig_from_world = true;
+  options.fix_intrinsics = true;
+  set_colmap_gauge(start, &options);
+  EXPECT_TRUE(options.fixed_poses.empty());
+  EXPECT_TRUE(options.fixed_translation_x_cameras.empty());
+  BaProblem problem(start, options);
+  ceres::Solver::Options solver;
+  solver.max_num_iterations = 50;
+  solver.function_tolerance = solver.gradient_tolerance = solver.parameter_tolerance = 1e-16;
+  problem.set_ordering(&solver);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem.problem(), &summary);
+  for (int f = 0; f < problem.num_frames(); ++f) {
+    EXPECT_EQ(problem.T_rig_world(f), start.rigs.T_rig_world[f]);
+  }
+  // Noise-free, with the frames at their truth: the rig cameras come back exactly.
+  for (int s = 0; s < problem.num_rig_sensors(); ++s) {
+    EXPECT_LT((problem.T_cam_rig(s) - truth.rigs.T_cam_rig[s]).cwiseAbs().maxCoeff(), 1e-7);
+  }
+  EXPECT_LT(problem.cost(), 1e-12);
+
+  BaScene alone = start;
+  alone.rigs = BaRigs();
+  BaProblem held(alone, options);
+  ceres::Solve(solver, &held.problem(), &summary);
+  for (int i = 0; i < held.num_cameras(); ++i) {
+    EXPECT_EQ(held.camera_world_to_camera(i), alone.images[i].T_cam_world);
+  }
+}
+
 TEST(RigProblem, GaugeHoldsTheFirstReferenceFrameAndTheScale) {
   BaScene scene = ba_scene_from_colmap(rig_model(CameraModel::kSimplePinhole, 2));
   // Images listed rig camera first: the gauge still takes a reference camera's image.

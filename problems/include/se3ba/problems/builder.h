@@ -70,6 +70,10 @@ struct BuildOptions {
   // frame and its camera's pose in the rig; fixed_translation_x_cameras its frame's
   // translation x.
   bool fix_sensor_from_rig = false;
+  // Every frame's pose (T_rig_world; without rigs, every image's) held constant (COLMAP's
+  // refine_rig_from_world negated): the rig cameras' poses in the rig, the intrinsics and the
+  // points move, and set_colmap_gauge holds nothing more.
+  bool fix_rig_from_world = false;
   // The Solver::Options::num_threads the problem will be solved with. It only sets the points'
   // storage order (strided_point_slot): any value gives the same problem, the right one the
   // fastest multithreaded Schur elimination.
