@@ -75,6 +75,22 @@ std::vector<int> constant_intrinsics(const BuildOptions& options, CameraModel mo
   return constant;
 }
 
+// centres[g] ← the centroid of the points the images of group g see (group_of_image[i]; the
+// image's own index when empty), where group g sees any.
+void set_point_centroids(const BaScene& scene, const std::vector<int>& group_of_image,
+                         std::vector<Vec3>* centres) {
+  std::vector<Vec3> sums(centres->size(), Vec3::Zero());
+  std::vector<int> counts(centres->size(), 0);
+  for (const BalObservation& o : scene.observations) {
+    const int g = group_of_image.empty() ? o.camera : group_of_image[o.camera];
+    sums[g] += scene.points[o.point];
+    ++counts[g];
+  }
+  for (std::size_t g = 0; g < centres->size(); ++g) {
+    if (counts[g] > 0) (*centres)[g] = sums[g] / counts[g];
+  }
+}
+
 // Every image's chart pivot, in the world frame.
 std::vector<Vec3> chart_pivots_world(const BaScene& scene, ChartPivot pivot) {
   const int num_images = static_cast<int>(scene.images.size());
@@ -85,18 +101,9 @@ std::vector<Vec3> chart_pivots_world(const BaScene& scene, ChartPivot pivot) {
       return centres;
     case ChartPivot::kWorldOrigin:
       return std::vector<Vec3>(num_images, Vec3::Zero());
-    case ChartPivot::kPointCentroid: {
-      std::vector<Vec3> sums(num_images, Vec3::Zero());
-      std::vector<int> counts(num_images, 0);
-      for (const BalObservation& o : scene.observations) {
-        sums[o.camera] += scene.points[o.point];
-        ++counts[o.camera];
-      }
-      for (int i = 0; i < num_images; ++i) {
-        if (counts[i] > 0) centres[i] = sums[i] / counts[i];
-      }
+    case ChartPivot::kPointCentroid:
+      set_point_centroids(scene, {}, &centres);
       return centres;
-    }
   }
   throw InvalidValueError("unknown chart pivot");
 }
@@ -116,15 +123,9 @@ std::vector<Vec3> rig_chart_pivots(const BaScene& scene, ChartPivot pivot) {
     pivots[num_frames + s] = inverse(rigs.T_cam_rig[s]).col(3);
   }
   if (pivot == ChartPivot::kPointCentroid) {
-    std::vector<Vec3> sums(num_frames, Vec3::Zero());
-    std::vector<int> counts(num_frames, 0);
-    for (const BalObservation& o : scene.observations) {
-      sums[rigs.image_frame[o.camera]] += scene.points[o.point];
-      ++counts[rigs.image_frame[o.camera]];
-    }
-    for (int f = 0; f < num_frames; ++f) {
-      if (counts[f] > 0) pivots[f] = sums[f] / counts[f];
-    }
+    std::vector<Vec3> frame_pivots(pivots.begin(), pivots.begin() + num_frames);
+    set_point_centroids(scene, rigs.image_frame, &frame_pivots);
+    std::copy(frame_pivots.begin(), frame_pivots.end(), pivots.begin());
   }
   return pivots;
 }
@@ -365,7 +366,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     num_sensors_ = static_cast<int>(scene.rigs.T_cam_rig.size());
   }
   // Pose blocks: the images' or, with rigs, the frames' and then the rig cameras'.
-  const int num_pose_blocks = has_rigs_ ? num_frames_ + num_sensors_ : num_images;
+  const int pose_blocks = has_rigs_ ? num_frames_ + num_sensors_ : num_images;
   auto image_blocks = [&](int i) {  // (frame block, sensor block or −1)
     if (!has_rigs_) return std::make_pair(i, -1);
     const int s = scene.rigs.image_sensor[i];
@@ -405,7 +406,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
       size += scene.intrinsics[k].params.size();
     }
   }
-  if (has_rigs_) size = static_cast<std::size_t>(num_pose_blocks) * pose_size;
+  if (has_rigs_) size = static_cast<std::size_t>(pose_blocks) * pose_size;
   cameras_.resize(size);
   if (!own) {
     std::size_t k_size = 0;
@@ -430,11 +431,11 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     pivots_in = has_rigs_ ? rig_chart_pivots(scene, options_.chart_pivot)
                           : chart_pivots_world(scene, options_.chart_pivot);
   }
-  for (int b = 0; b < num_pose_blocks; ++b) {
+  for (int b = 0; b < pose_blocks; ++b) {
     const PoseMat& T_out_in = !has_rigs_        ? scene.images[b].T_cam_world
                               : b < num_frames_ ? scene.rigs.T_rig_world[b]
                                                 : scene.rigs.T_cam_rig[b - num_frames_];
-    double* block = has_rigs_ ? &cameras_[static_cast<std::size_t>(b) * pose_size] : pose_block(b);
+    double* block = pose_block_at(b);
     if (info.chart) {
       // c in D's output frame: the camera frame for world-to-camera, the world for camera pose.
       const Vec3 pivot = options_.convention == Convention::kWorldToCamera
@@ -494,7 +495,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   // pose (held or not) and each model's partly constant intrinsics for split ones.
   // held_x: 0 free, 1 translation x held, 2 the whole pose held (fixed_poses).
   // Both per pose block (the image's, or its frame's and rig camera's).
-  std::vector<char> held_x(num_pose_blocks, 0), fixed(num_pose_blocks, 0);
+  std::vector<char> held_x(pose_blocks, 0), fixed(pose_blocks, 0);
   for (int i : options_.fixed_translation_x_cameras) held_x[image_blocks(i).first] = 1;
   for (int i : options_.fixed_poses) {
     const auto [frame, sensor] = image_blocks(i);
@@ -502,7 +503,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     if (sensor >= 0) held_x[sensor] = 2;
   }
   if (options_.fix_sensor_from_rig) {
-    for (int b = num_frames_; b < num_pose_blocks && has_rigs_; ++b) held_x[b] = 2;
+    for (int b = num_frames_; b < pose_blocks && has_rigs_; ++b) held_x[b] = 2;
   }
   if (options_.fix_rig_from_world) {
     for (int b = 0; b < (has_rigs_ ? num_frames_ : num_images); ++b) held_x[b] = 2;
@@ -561,7 +562,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   // order), the residual blocks grouped by point (stable), and every cost is built
   // before the first residual block: then Ceres' blocks, and our costs, each lie contiguously in
   // the order they are visited.
-  std::vector<char> camera_observed(num_images, 0), block_observed(num_pose_blocks, 0);
+  std::vector<char> camera_observed(num_images, 0), block_observed(pose_blocks, 0);
   for (const BalObservation& o : observations_) camera_observed[o.camera] = 1;
   for (int i = 0; i < num_images; ++i) {
     if (!camera_observed[i]) continue;
@@ -569,7 +570,6 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     block_observed[frame] = 1;
     if (sensor >= 0) block_observed[sensor] = 1;
   }
-  auto block_storage = [&](int b) { return &cameras_[static_cast<std::size_t>(b) * pose_size]; };
   for (const int j : slot_points) {
     if (first_camera[j] < num_images) problem_->AddParameterBlock(point_block(j), 3);  // observed
   }
@@ -592,13 +592,13 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
       problem_->SetManifold(intrinsics_parameters(k), m);
     }
   };
-  for (int b = 0; has_rigs_ && b < num_pose_blocks; ++b) {
+  for (int b = 0; has_rigs_ && b < pose_blocks; ++b) {
     if (!block_observed[b]) continue;
-    problem_->AddParameterBlock(block_storage(b), pose_size);
+    problem_->AddParameterBlock(pose_block_at(b), pose_size);
     if (held_x[b] == 2) {
-      problem_->SetParameterBlockConstant(block_storage(b));
+      problem_->SetParameterBlockConstant(pose_block_at(b));
     } else if (ceres::Manifold* m = pose_manifold(b)) {
-      problem_->SetManifold(block_storage(b), m);
+      problem_->SetManifold(pose_block_at(b), m);
     }
   }
   for (int i = 0; !has_rigs_ && i < num_images; ++i) {
@@ -651,7 +651,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     const BalObservation& o = observations_[residual_observations_[r]];
     const int sensor = image_blocks(o.camera).second;
     if (sensor >= 0) {
-      problem_->AddResidualBlock(costs_[r].get(), loss_.get(), block_storage(sensor),
+      problem_->AddResidualBlock(costs_[r].get(), loss_.get(), pose_block_at(sensor),
                                  pose_block(o.camera), intrinsics_block(o.camera),
                                  point_block(o.point));
     } else if (joint) {
@@ -662,9 +662,9 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
                                  intrinsics_block(o.camera), point_block(o.point));
     }
   }
-  for (int b = 0; b < num_pose_blocks; ++b) {
+  for (int b = 0; b < pose_blocks; ++b) {
     if (fixed[b] && block_observed[b]) {
-      problem_->SetParameterBlockConstant(has_rigs_ ? block_storage(b) : pose_block(b));
+      problem_->SetParameterBlockConstant(pose_block_at(b));
     }
   }
   for (int i : options_.fixed_cameras) {
@@ -687,36 +687,35 @@ void BaProblem::set_ordering(ceres::Solver::Options* options) const {
     double* point = const_cast<double*>(point_block(j));
     if (problem_->HasParameterBlock(point)) ordering->AddElementToGroup(point, 0);
   }
-  for (int b = 0; has_rigs_ && b < num_frames_ + num_sensors_; ++b) {
-    double* pose =
-        const_cast<double*>(&cameras_[static_cast<std::size_t>(b) * pose_ambient_size()]);
+  for (int b = 0; b < num_pose_blocks(); ++b) {
+    double* pose = const_cast<double*>(pose_block_at(b));
     if (problem_->HasParameterBlock(pose)) ordering->AddElementToGroup(pose, 1);
   }
-  for (int i = 0; i < num_cameras(); ++i) {
-    double* pose = const_cast<double*>(pose_block(i));
-    if (!problem_->HasParameterBlock(pose)) continue;
-    if (!has_rigs_) ordering->AddElementToGroup(pose, 1);
-    if (camera_block_ == CameraBlock::kSplit) {
+  for (int i = 0; camera_block_ == CameraBlock::kSplit && i < num_cameras(); ++i) {
+    if (problem_->HasParameterBlock(const_cast<double*>(pose_block(i)))) {
       ordering->AddElementToGroup(const_cast<double*>(intrinsics_block(i)), 1);
     }
   }
   options->linear_solver_ordering = ordering;
 }
 
-PoseMat BaProblem::load_block(const double* block, int b) const {
-  return load_world_to_camera(block, options_.parameterization, options_.convention,
+PoseMat BaProblem::load_block(int b) const {
+  return load_world_to_camera(pose_block_at(b), options_.parameterization, options_.convention,
                               chart_cache_ ? chart_cache_->anchor(b) : ChartAnchor());
 }
 
-PoseMat BaProblem::T_rig_world(int frame) const { return load_block(frame_block(frame), frame); }
+PoseMat BaProblem::T_rig_world(int frame) const { return load_block(frame); }
 
-PoseMat BaProblem::T_cam_rig(int sensor) const {
-  return load_block(sensor_block(sensor), num_frames_ + sensor);
+PoseMat BaProblem::T_cam_rig(int sensor) const { return load_block(num_frames_ + sensor); }
+
+PoseMat BaProblem::model_T_cam_world(int camera) const {
+  const PoseMat T = load_block(image_frame(camera));
+  return has_rigs_ && images_[camera].sensor >= 0 ? compose(T_cam_rig(images_[camera].sensor), T)
+                                                  : T;
 }
 
 PoseMat BaProblem::camera_world_to_camera(int camera) const {
-  PoseMat T = load_block(pose_block(camera), image_frame(camera));
-  if (has_rigs_ && images_[camera].sensor >= 0) T = compose(T_cam_rig(images_[camera].sensor), T);
+  const PoseMat T = model_T_cam_world(camera);
   return from_bal_ && intrinsics_model(intrinsics_index(camera)) == CameraModel::kPinhole
              ? flip_bal_pinhole_frame(T)
              : T;
@@ -738,9 +737,7 @@ BaScene BaProblem::to_ba_scene() const {
   }
   scene.images.resize(images_.size());
   for (int i = 0; i < num_cameras(); ++i) {
-    PoseMat T = load_block(pose_block(i), image_frame(i));
-    if (has_rigs_ && images_[i].sensor >= 0) T = compose(T_cam_rig(images_[i].sensor), T);
-    scene.images[i].T_cam_world = T;
+    scene.images[i].T_cam_world = model_T_cam_world(i);
     scene.images[i].intrinsics = images_[i].intrinsics;
   }
   if (has_rigs_) {

@@ -152,8 +152,7 @@ BaScene ba_scene_from_colmap(const ColmapModel& model) {
       throw InvalidValueError("image " + std::to_string(image.image_id) + ": camera " +
                               std::to_string(image.camera_id) + " does not exist");
     }
-    const Quat q = quat_normalize(Quat(image.qvec));
-    scene.images[i].T_cam_world << quat_to_rotation(q), image.tvec;
+    scene.images[i].T_cam_world = pose_matrix(image.qvec, image.tvec);
     scene.images[i].intrinsics = k;
     for (const ColmapPoint2D& p : image.points2D) {
       if (!p.has_point3D()) continue;

@@ -190,10 +190,10 @@ class BaProblem {
   int num_rig_sensors() const { return num_sensors_; }
   int image_frame(int camera) const { return has_rigs_ ? images_[camera].frame : camera; }
   int image_sensor(int camera) const { return images_[camera].sensor; }  // −1: none
-  double* frame_block(int frame) { return &cameras_[frame_offset(frame)]; }
-  const double* frame_block(int frame) const { return &cameras_[frame_offset(frame)]; }
-  double* sensor_block(int sensor) { return &cameras_[sensor_offset(sensor)]; }
-  const double* sensor_block(int sensor) const { return &cameras_[sensor_offset(sensor)]; }
+  double* frame_block(int frame) { return pose_block_at(frame); }
+  const double* frame_block(int frame) const { return pose_block_at(frame); }
+  double* sensor_block(int sensor) { return pose_block_at(num_frames_ + sensor); }
+  const double* sensor_block(int sensor) const { return pose_block_at(num_frames_ + sensor); }
   // The current T_rig_world of a frame and T_cam_rig of a rig camera.
   PoseMat T_rig_world(int frame) const;
   PoseMat T_cam_rig(int sensor) const;
@@ -241,16 +241,21 @@ class BaProblem {
     int frame = 0;    // rigs: its frame
     int sensor = -1;  // rigs: its rig camera, −1 for a rig's reference camera
   };
-  std::size_t frame_offset(int frame) const {
-    return has_rigs_ ? static_cast<std::size_t>(frame) * pose_ambient_size()
-                     : images_[frame].offset;
+  // Pose block b: the images' without rigs; with rigs the frames', then the rig cameras', each
+  // pose_ambient_size() apart.
+  int num_pose_blocks() const { return num_frames() + num_sensors_; }
+  const double* pose_block_at(int b) const {
+    return &cameras_[has_rigs_ ? static_cast<std::size_t>(b) * pose_ambient_size()
+                               : images_[b].offset];
   }
-  std::size_t sensor_offset(int sensor) const {
-    return static_cast<std::size_t>(num_frames_ + sensor) * pose_ambient_size();
+  double* pose_block_at(int b) {
+    return const_cast<double*>(static_cast<const BaProblem*>(this)->pose_block_at(b));
   }
-  // The convention's pose block b (frames, then rig cameras; the images without rigs) as
-  // T_out_in (load_world_to_camera around its chart anchor).
-  PoseMat load_block(const double* block, int b) const;
+  // Pose block b as the convention's T_out_in (load_world_to_camera around its chart anchor).
+  PoseMat load_block(int b) const;
+  // The image's T_cam_world in its model's camera frame (its frame's pose, composed with its rig
+  // camera's).
+  PoseMat model_T_cam_world(int camera) const;
   struct Intrinsics {
     CameraModel model = CameraModel::kBal;
     int storage = 0;  // 0: in cameras_ (beside its image's pose), 1: in intrinsics_storage_
