@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "se3ba/core/matrix_ops.h"
 #include "common/camera_intrinsics.h"
+#include "se3ba/core/matrix_ops.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/costs.h"
 

@@ -29,6 +29,21 @@ ColmapModel rig_model(CameraModel camera_model, int num_rig_cameras, double pixe
   return generate_colmap_rig_model(g, camera_model, num_rig_cameras);
 }
 
+// Solves `problem` with dense Schur for at most `max_iterations`; to_convergence: with every
+// tolerance at 1e-16.
+ceres::Solver::Summary solve(BaProblem* problem, int max_iterations, bool to_convergence = false) {
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_SCHUR;
+  solver.max_num_iterations = max_iterations;
+  if (to_convergence) {
+    solver.function_tolerance = solver.gradient_tolerance = solver.parameter_tolerance = 1e-16;
+  }
+  problem->set_ordering(&solver);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem->problem(), &summary);
+  return summary;
+}
+
 std::string error_of(const ColmapModel& model) {
   try {
     ba_scene_from_colmap(model);
@@ -126,13 +141,7 @@ TEST(RigProblem, SolvesANoiseFreeRigBackToItsTruth) {
       ASSERT_EQ(options.fixed_translation_x_cameras, std::vector<int>{1});
       BaProblem problem(start, options);
       const double initial = problem.cost();
-      ceres::Solver::Options solver;
-      solver.linear_solver_type = ceres::DENSE_SCHUR;
-      solver.max_num_iterations = 50;
-      solver.function_tolerance = solver.gradient_tolerance = solver.parameter_tolerance = 1e-16;
-      problem.set_ordering(&solver);
-      ceres::Solver::Summary summary;
-      ceres::Solve(solver, &problem.problem(), &summary);
+      const ceres::Solver::Summary summary = solve(&problem, 50, true);
       EXPECT_GT(initial, 1e3);
       EXPECT_LT(problem.cost(), 1e-12) << summary.BriefReport();
       // The truth up to the scale about frame 0 (held exactly): the held coordinate of the
@@ -175,11 +184,7 @@ TEST(RigProblem, HeldRigCamerasAndFixedImagesStayPut) {
     options.fix_sensor_from_rig = fix_sensor;
     options.fixed_poses = {9};  // rig camera 0's image of frame 1: frame 1 and the rig camera
     BaProblem problem(start, options);
-    ceres::Solver::Options solver;
-    solver.max_num_iterations = 5;
-    problem.set_ordering(&solver);
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver, &problem.problem(), &summary);
+    const ceres::Solver::Summary summary = solve(&problem, 5);
     EXPECT_EQ(problem.T_rig_world(1), start.rigs.T_rig_world[1]);
     EXPECT_EQ(problem.T_cam_rig(0), start.rigs.T_cam_rig[0]);
     EXPECT_NE(problem.T_rig_world(2), start.rigs.T_rig_world[2]);
@@ -189,11 +194,7 @@ TEST(RigProblem, HeldRigCamerasAndFixedImagesStayPut) {
   BuildOptions options;
   options.fix_sensor_from_rig = true;
   BaProblem problem(start, options);
-  ceres::Solver::Options solver;
-  solver.max_num_iterations = 3;
-  problem.set_ordering(&solver);
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem.problem(), &summary);
+  solve(&problem, 3);
   EXPECT_EQ(problem.T_cam_rig(0), start.rigs.T_cam_rig[0]);
   EXPECT_NE(problem.T_rig_world(1), start.rigs.T_rig_world[1]);
 }
@@ -212,12 +213,7 @@ TEST(RigProblem, HeldFramesCalibrateTheRigCameras) {
   EXPECT_TRUE(options.fixed_poses.empty());
   EXPECT_TRUE(options.fixed_translation_x_cameras.empty());
   BaProblem problem(start, options);
-  ceres::Solver::Options solver;
-  solver.max_num_iterations = 50;
-  solver.function_tolerance = solver.gradient_tolerance = solver.parameter_tolerance = 1e-16;
-  problem.set_ordering(&solver);
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem.problem(), &summary);
+  solve(&problem, 50, true);
   for (int f = 0; f < problem.num_frames(); ++f) {
     EXPECT_EQ(problem.T_rig_world(f), start.rigs.T_rig_world[f]);
   }
@@ -230,7 +226,7 @@ TEST(RigProblem, HeldFramesCalibrateTheRigCameras) {
   BaScene alone = start;
   alone.rigs = BaRigs();
   BaProblem held(alone, options);
-  ceres::Solve(solver, &held.problem(), &summary);
+  solve(&held, 50, true);
   for (int i = 0; i < held.num_cameras(); ++i) {
     EXPECT_EQ(held.camera_world_to_camera(i), alone.images[i].T_cam_world);
   }
@@ -260,11 +256,7 @@ TEST(RigModel, UpdateWritesFramesRigCamerasAndImagesThatAgree) {
   options.parameterization = Parameterization::kSE3Decoupled;
   set_colmap_gauge(start, &options);
   BaProblem problem(start, options);
-  ceres::Solver::Options solver;
-  solver.max_num_iterations = 10;
-  problem.set_ordering(&solver);
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem.problem(), &summary);
+  const ceres::Solver::Summary summary = solve(&problem, 10);
   update_colmap_model(problem, &model);
   // Read back: every image's pose is its frame's, through its rig camera; the same cost.
   ASSERT_EQ(error_of(model), "");
