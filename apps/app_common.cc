@@ -408,9 +408,12 @@ std::function<void(double)> make_read_progress(const std::string& path, long lon
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (ec || static_cast<long long>(size) < min_bytes) return {};
-  auto next = std::make_shared<int>(1);
+  auto next = std::make_shared<int>(0);  // 0: nothing printed yet; k: k·10 % is next
   return [path, next](double fraction) {
-    if (*next == 1) std::cerr << "reading " << path << ":";
+    if (*next == 0) {
+      std::cerr << "reading " << path << ":";
+      *next = 1;
+    }
     while (*next <= 10 && fraction >= 0.1 * *next - 1e-12) {
       std::cerr << " " << 10 * *next << "%";
       ++*next;

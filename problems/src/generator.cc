@@ -3,7 +3,9 @@
 
 #include <ceres/rotation.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -137,6 +139,43 @@ BalCamera to_bal_camera(const CameraPose& pose, const GeneratorOptions& o) {
 
 }  // namespace
 
+double max_visible_image_radius(double focal, double image_half_size, double k1, double k2) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // fold(s) = 1 + 3·k1·s + 5·k2·s², s = r²: (r·d(r))' = fold(r²), d(r) = 1 + k1·r² + k2·r⁴.
+  double s_fold = kInf;  // the first positive root of fold, beyond which fold < 0
+  if (k2 == 0) {
+    if (k1 < 0) s_fold = -1.0 / (3.0 * k1);
+  } else {
+    const double disc = 9.0 * k1 * k1 - 20.0 * k2;
+    if (disc >= 0) {
+      const double q = std::sqrt(disc);
+      const double a = (-3.0 * k1 - q) / (10.0 * k2), b = (-3.0 * k1 + q) / (10.0 * k2);
+      const double lo = std::min(a, b), hi = std::max(a, b);
+      const double first = lo > 0 ? lo : hi;
+      if (first > 0) {
+        if (k2 > 0) return kInf;  // fold > 0 again beyond its roots: no bound
+        s_fold = first;           // k2 < 0: one positive root, fold < 0 beyond it
+      }
+    }
+  }
+  // On [0, √s_fold) r·d(r) increases from 0; a visible point has r·d(r) <= √2·h/f (the image
+  // corner). Bisect for where it reaches that, keeping the upper end of the bracket.
+  const double target = std::sqrt(2.0) * image_half_size / focal;
+  auto g = [&](double r) { return r * (1.0 + k1 * r * r + k2 * r * r * r * r); };
+  double hi = std::isfinite(s_fold) ? std::sqrt(s_fold) : 1.0;
+  if (std::isfinite(s_fold)) {
+    if (g(hi) <= target) return hi * (1 + 1e-9);
+  } else {
+    while (g(hi) < target) hi *= 2.0;
+  }
+  double lo = 0.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (g(mid) < target ? lo : hi) = mid;
+  }
+  return hi * (1 + 1e-9);
+}
+
 BalScene generate_scene(const GeneratorOptions& options) {
   validate(options);
   std::mt19937 rng(options.seed);
@@ -159,6 +198,11 @@ BalScene generate_scene(const GeneratorOptions& options) {
   const long long max_attempts =
       static_cast<long long>(options.max_attempts_per_point) * std::max(options.num_points, 1);
   long long attempts = 0;
+  // A camera sees p only at a depth in [min_depth, max_depth] and an image radius |(x, y)/z| <=
+  // tau. Cameras that a cheap projection (the pose's rotation matrix, not the stored angle-axis)
+  // puts clearly outside are skipped; the margin is far above the two projections' rounding
+  // difference, so the scene is the same as with every camera projected exactly.
+  const double tau = max_visible_image_radius(options.focal, half, options.k1, options.k2);
   while (scene.num_points() < options.num_points) {
     if (++attempts > max_attempts) {
       bad_option("placed only " + std::to_string(scene.num_points()) + " of " +
@@ -169,6 +213,14 @@ BalScene generate_scene(const GeneratorOptions& options) {
     const Vec3 p_world = W * sample_point(options, poses, &rng);
     seen.clear();
     for (int j = 0; j < scene.num_cameras(); ++j) {
+      const CameraPose& pose = poses[static_cast<std::size_t>(j)];
+      const Vec3 p_approx = pose.R_cam_world * (p_world - pose.center);
+      const double depth = -p_approx.z();  // BAL cameras look down −z
+      const double margin = 1e-9 * (p_world.norm() + pose.center.norm() + max_depth);
+      if (depth < min_depth - margin || depth > max_depth + margin ||
+          p_approx.head<2>().norm() - margin > tau * (depth + margin) * (1 + 1e-9)) {
+        continue;
+      }
       const BalCamera& c = scene.cameras[static_cast<std::size_t>(j)];
       const double extrinsics[6] = {c.angle_axis[0], c.angle_axis[1], c.angle_axis[2],
                                     c.t[0],          c.t[1],          c.t[2]};

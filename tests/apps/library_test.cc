@@ -236,6 +236,17 @@ TEST(AppCommonTest, ReadProgressOnlyForLargeFiles) {
   EXPECT_TRUE(make_read_progress(dir.path("f.txt"), 10));
 }
 
+TEST(AppCommonTest, ReadProgressPrintsThePathOnceAndEachTenthOnce) {
+  const testing::ScratchDir dir(kScratchPrefix);
+  { std::ofstream(dir.path("f.txt")) << std::string(100, 'x'); }
+  const auto progress = make_read_progress(dir.path("f.txt"), 10);
+  ::testing::internal::CaptureStderr();
+  for (const double fraction : {0.01, 0.02, 0.05, 0.25, 0.25, 0.6, 1.0}) progress(fraction);
+  const std::string printed = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(printed,
+            "reading " + dir.path("f.txt") + ": 10% 20% 30% 40% 50% 60% 70% 80% 90% 100%\n");
+}
+
 TEST(AppCommonTest, WriteJsonFileWritesNullForNonFinite) {
   const testing::ScratchDir dir(kScratchPrefix);
   write_json_file(dir.path("a.json"), {{"x", 1.5}, {"y", finite_or_null(std::nan(""))}});

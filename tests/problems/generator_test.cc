@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -148,6 +149,68 @@ TEST(GenerateScene, ObservationsAreInFrontAndInsideTheImage) {
       ASSERT_LE(o.uv.cwiseAbs().maxCoeff(), half) << layout;
       ASSERT_LT((project(c, p) - o.uv).norm(), 1e-9) << layout;  // noise-free: exact projection
     }
+  }
+}
+
+// Every normalized image point (x, y) that passes the generator's visibility test (inside the
+// image, where the distortion does not fold) lies within max_visible_image_radius.
+TEST(MaxVisibleImageRadius, BoundsEveryVisibleImagePointAndIsTightWithoutDistortion) {
+  const double f = 500, h = 400;
+  struct Case {
+    double k1, k2;
+  };
+  for (const Case c : {Case{0, 0}, Case{-0.1, 0}, Case{0.2, 0}, Case{-0.1, 0.01}, Case{0, -0.05},
+                       Case{0.1, -0.02}, Case{0.05, 0.3}, Case{-0.3, 0.5}}) {
+    const double tau = max_visible_image_radius(f, h, c.k1, c.k2);
+    ASSERT_GT(tau, 0.0);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> coord(-6.0, 6.0);
+    int visible = 0;
+    for (int n = 0; n < 200000; ++n) {
+      const double x = coord(rng) * coord(rng) / 6, y = coord(rng) * coord(rng) / 6;
+      const double r2 = x * x + y * y;
+      if (1.0 + 3.0 * c.k1 * r2 + 5.0 * c.k2 * r2 * r2 <= 0.0) continue;
+      const double d = 1.0 + c.k1 * r2 + c.k2 * r2 * r2;
+      if (std::abs(f * d * x) > h || std::abs(f * d * y) > h) continue;
+      ++visible;
+      ASSERT_LE(std::sqrt(r2), tau) << "k1 " << c.k1 << " k2 " << c.k2;
+    }
+    EXPECT_GT(visible, 1000);
+  }
+  EXPECT_NEAR(max_visible_image_radius(f, h, 0, 0), std::sqrt(2.0) * h / f, 1e-8);
+  // k1 < 0, k2 > 0 with a fold between two roots: the distortion unfolds again, no bound.
+  EXPECT_TRUE(std::isinf(max_visible_image_radius(f, h, -0.3, 0.01)));
+}
+
+// The cameras the generator skips after a cheap projection (depth, and image radius against
+// max_visible_image_radius) are ones the exact test would reject: a brute-force visibility count
+// over every camera agrees with the scene.
+TEST(GenerateScene, SkippingFarCamerasKeepsEveryObservation) {
+  for (const char* layout : kLayouts) {
+    GeneratorOptions options;
+    options.layout = layout;
+    options.num_cameras = 40;
+    options.num_points = 400;
+    options.pixel_noise = 0;
+    options.k1 = -0.05;
+    options.k2 = 0.01;
+    options.max_depth = 12;
+    const BalScene s = generate_scene(options);
+    const double half = 0.8 * options.focal;
+    std::vector<int> seen(s.points.size(), 0);
+    for (std::size_t j = 0; j < s.points.size(); ++j) {
+      for (const BalCamera& c : s.cameras) {
+        const Vec3 p_cam = to_camera(c, s.points[j]);
+        if (-p_cam.z() < 0.05 * options.scale || -p_cam.z() > options.max_depth) continue;
+        const double r2 = p_cam.head<2>().squaredNorm() / (p_cam.z() * p_cam.z());
+        if (1.0 + 3.0 * c.k1 * r2 + 5.0 * c.k2 * r2 * r2 <= 0.0) continue;
+        if (project(c, s.points[j]).cwiseAbs().maxCoeff() > half) continue;
+        ++seen[j];
+      }
+    }
+    std::vector<int> observed(s.points.size(), 0);
+    for (const BalObservation& o : s.observations) ++observed[o.point];
+    EXPECT_EQ(observed, seen) << layout;
   }
 }
 

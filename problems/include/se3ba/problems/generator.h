@@ -45,6 +45,13 @@ struct GeneratorOptions {
 // Throws InvalidValueError for bad options or when the points cannot be placed.
 BalScene generate_scene(const GeneratorOptions& options);
 
+// The largest normalized image radius r = |(x, y)/z| at which generate_scene can observe a point
+// of a camera with focal length f, BAL distortion k1, k2 and image half size h: inside the image
+// r·d(r) <= √2·h/f, d(r) = 1 + k1·r² + k2·r⁴, and where the distortion does not fold
+// (1 + 3·k1·r² + 5·k2·r⁴ > 0) r·d(r) increases with r. Rounded up; infinity when k2 > 0 and the
+// distortion unfolds again beyond a fold.
+double max_visible_image_radius(double focal, double image_half_size, double k1, double k2);
+
 struct PerturbOptions {
   double rotation_sigma = 0;     // degrees: R ← Exp(δ)·R, δ ~ N(0, σ²·I₃) (camera frame)
   double translation_sigma = 0;  // world units: camera centre C ← C + N(0, σ²·I₃)
