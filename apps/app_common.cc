@@ -18,6 +18,8 @@
 #include <iostream>
 #include <memory>
 #include <new>
+#include <string>
+#include <string_view>
 #include <system_error>
 #include <thread>
 
@@ -132,6 +134,9 @@ std::string transparent_huge_page_mode() {
 }
 
 constexpr const char* kHugetlbTunable = "glibc.malloc.hugetlb=1";
+// Allocations up to 32 MiB (the most glibc's dynamic threshold would reach) come from the heap,
+// whose freed memory malloc reuses, on huge pages, without new page faults.
+constexpr const char* kMmapThresholdTunable = "glibc.malloc.mmap_threshold=33554432";
 
 }  // namespace
 
@@ -155,8 +160,12 @@ void use_huge_pages_for_the_heap(char** argv) {
   // A copy: setenv may free the string getenv pointed to.
   const bool had_tunables = tunables != nullptr;
   const std::string before = had_tunables ? tunables : "";
-  const std::string value =
-      before.empty() ? std::string(kHugetlbTunable) : before + ":" + kHugetlbTunable;
+  std::string value = before;
+  for (const std::string_view tunable : {kHugetlbTunable, kMmapThresholdTunable}) {
+    const std::string_view name_and_equals = tunable.substr(0, tunable.find('=') + 1);
+    if (value.find(name_and_equals) != std::string::npos) continue;  // the user's value stays
+    value += (value.empty() ? "" : ":") + std::string(tunable);
+  }
   if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
   ::execv("/proc/self/exe", argv);
   // The exec failed (no /proc): run on as we are, without the tunable in the environment.
@@ -290,6 +299,7 @@ nlohmann::json machine_json() {
           {"num_cores", num_cores()},
           {"transparent_huge_pages", transparent_huge_page_mode()},
           {"malloc_huge_pages", malloc_uses_huge_pages()},
+          {"glibc_tunables", std::getenv("GLIBC_TUNABLES") ? std::getenv("GLIBC_TUNABLES") : ""},
           {"se3ba_version", version()},
           {"se3ba_commit", git_commit()}};
 }

@@ -37,7 +37,9 @@ class UsageError : public InputError {
 // them on Ladybug-49, a quarter of a 5-iteration command (bench/RESULTS.md). With the kernel's
 // transparent huge pages in "madvise" mode glibc's malloc asks for 2 MiB pages only under the
 // tunable glibc.malloc.hugetlb=1, which it reads at start-up; so if the mode is "madvise" and
-// GLIBC_TUNABLES does not mention glibc.malloc.hugetlb, this adds it and re-executes the program
+// GLIBC_TUNABLES does not mention glibc.malloc.hugetlb, this adds it, and
+// glibc.malloc.mmap_threshold=33554432 unless named (blocks up to 32 MiB then come from the heap,
+// whose freed memory is reused without page faults), and re-executes the program
 // (/proc/self/exe, same argv and pid) before anything else has run. Nothing is done under
 // SE3BA_HUGE_PAGES=0, with LD_PRELOAD set (valgrind, a preloaded allocator), or in modes
 // "always" and "never"; if the exec fails the program runs on unchanged.

@@ -88,8 +88,9 @@ std::string thp_mode() {
              : line.substr(open + 1, close - open - 1);
 }
 
-// Under THP "madvise" the tool re-executes itself with glibc.malloc.hugetlb=1 (and says so in
-// the report); SE3BA_HUGE_PAGES=0 keeps it from doing so; either way the solve is the same.
+// Under THP "madvise" the tool re-executes itself with glibc.malloc.hugetlb=1 and a 32 MiB
+// mmap_threshold (and says so in the report); SE3BA_HUGE_PAGES=0 keeps it from doing so; either way
+// the solve is the same.
 TEST_F(BaSolveTest, UsesHugePagesForTheHeapUnlessToldNotTo) {
   const std::string scene = small_scene();
   const char* saved_tunables = std::getenv("GLIBC_TUNABLES");
@@ -108,6 +109,11 @@ TEST_F(BaSolveTest, UsesHugePagesForTheHeapUnlessToldNotTo) {
   EXPECT_EQ(reports[0]["machine"]["transparent_huge_pages"], mode);
   EXPECT_EQ(reports[0]["machine"]["malloc_huge_pages"], mode == "madvise") << mode;
   EXPECT_EQ(reports[1]["machine"]["malloc_huge_pages"], false);
+  const std::string tunables = reports[0]["machine"]["glibc_tunables"];
+  EXPECT_EQ(tunables.find("glibc.malloc.mmap_threshold=33554432") != std::string::npos,
+            mode == "madvise")
+      << tunables;
+  EXPECT_EQ(reports[1]["machine"]["glibc_tunables"], "");
   EXPECT_EQ(reports[0]["final_cost"], reports[1]["final_cost"]);
   EXPECT_EQ(reports[0]["iterations"], reports[1]["iterations"]);
 }
