@@ -295,11 +295,12 @@ int num_cores() {
 }
 
 nlohmann::json machine_json() {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
   return {{"cpu_model", cpu_model()},
           {"num_cores", num_cores()},
           {"transparent_huge_pages", transparent_huge_page_mode()},
           {"malloc_huge_pages", malloc_uses_huge_pages()},
-          {"glibc_tunables", std::getenv("GLIBC_TUNABLES") ? std::getenv("GLIBC_TUNABLES") : ""},
+          {"glibc_tunables", tunables != nullptr ? tunables : ""},
           {"se3ba_version", version()},
           {"se3ba_commit", git_commit()}};
 }

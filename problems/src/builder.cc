@@ -365,8 +365,9 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     num_frames_ = static_cast<int>(scene.rigs.T_rig_world.size());
     num_sensors_ = static_cast<int>(scene.rigs.T_cam_rig.size());
   }
+  images_.resize(num_images);
   // Pose blocks: the images' or, with rigs, the frames' and then the rig cameras'.
-  const int pose_blocks = has_rigs_ ? num_frames_ + num_sensors_ : num_images;
+  const int pose_blocks = num_pose_blocks();
   auto image_blocks = [&](int i) {  // (frame block, sensor block or −1)
     if (!has_rigs_) return std::make_pair(i, -1);
     const int s = scene.rigs.image_sensor[i];
@@ -384,7 +385,6 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
   }
   camera_block_ = own ? options_.camera_block : CameraBlock::kSplit;
   const bool joint = camera_block_ == CameraBlock::kJoint;
-  images_.resize(num_images);
   intrinsics_.resize(num_intrinsics);
   std::size_t size = 0;
   for (int i = 0; i < num_images; ++i) {
@@ -506,7 +506,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
     for (int b = num_frames_; b < pose_blocks && has_rigs_; ++b) held_x[b] = 2;
   }
   if (options_.fix_rig_from_world) {
-    for (int b = 0; b < (has_rigs_ ? num_frames_ : num_images); ++b) held_x[b] = 2;
+    for (int b = 0; b < num_frames(); ++b) held_x[b] = 2;
   }
   for (int i : options_.fixed_cameras) {
     const auto [frame, sensor] = image_blocks(i);

@@ -150,8 +150,7 @@ double max_visible_image_radius(double focal, double image_half_size, double k1,
     if (disc >= 0) {
       const double q = std::sqrt(disc);
       const double a = (-3.0 * k1 - q) / (10.0 * k2), b = (-3.0 * k1 + q) / (10.0 * k2);
-      const double lo = std::min(a, b), hi = std::max(a, b);
-      const double first = lo > 0 ? lo : hi;
+      const double first = std::min(a, b) > 0 ? std::min(a, b) : std::max(a, b);
       if (first > 0) {
         if (k2 > 0) return kInf;  // fold > 0 again beyond its roots: no bound
         s_fold = first;           // k2 < 0: one positive root, fold < 0 beyond it
@@ -212,11 +211,12 @@ BalScene generate_scene(const GeneratorOptions& options) {
     }
     const Vec3 p_world = W * sample_point(options, poses, &rng);
     seen.clear();
+    const double p_world_norm = p_world.norm();
     for (int j = 0; j < scene.num_cameras(); ++j) {
       const CameraPose& pose = poses[static_cast<std::size_t>(j)];
       const Vec3 p_approx = pose.R_cam_world * (p_world - pose.center);
       const double depth = -p_approx.z();  // BAL cameras look down −z
-      const double margin = 1e-9 * (p_world.norm() + pose.center.norm() + max_depth);
+      const double margin = 1e-9 * (p_world_norm + pose.center.norm() + max_depth);
       if (depth < min_depth - margin || depth > max_depth + margin ||
           p_approx.head<2>().norm() - margin > tau * (depth + margin) * (1 + 1e-9)) {
         continue;
