@@ -127,6 +127,60 @@ CovarianceOutput estimate_covariance_output(
   }
 }
 
+// The files a solve writes after it: the solution (`write_model`, --output), --final_ply and the
+// covariance, none of them when the solve is unusable, then --trace whatever the outcome. Returns
+// the report's "outputs" entry.
+nlohmann::json write_solution_outputs(int exit_code, bool solution_usable,
+                                      const SolveResult& result,
+                                      const std::function<void()>& write_model,
+                                      const std::function<void()>& write_final_ply,
+                                      const CovarianceOutput& covariance) {
+  nlohmann::json outputs = nlohmann::json::object();
+  if (exit_code != kExitSolverFailure) {
+    if (!FLAGS_output.empty()) {
+      write_model();
+      outputs["output"] = FLAGS_output;
+    }
+    if (!FLAGS_final_ply.empty()) {
+      write_final_ply();
+      outputs["final_ply"] = FLAGS_final_ply;
+    }
+    if (!covariance.document.is_null()) {
+      write_json_file(FLAGS_covariance, covariance.document);
+      outputs["covariance"] = FLAGS_covariance;
+    }
+  } else if (!solution_usable) {
+    std::cerr << "ba_solve: the solver failed (" << result.summary.message
+              << "); no solution written\n";
+  }
+  if (!FLAGS_initial_ply.empty()) outputs["initial_ply"] = FLAGS_initial_ply;
+  if (!FLAGS_trace.empty()) {
+    write_trace_csv(FLAGS_trace, {{"", &result.trace}});
+    outputs["trace"] = FLAGS_trace;
+  }
+  return outputs;
+}
+
+// The --report document's keys common to BAL and COLMAP input, the solve's figures included.
+nlohmann::json solve_report_json(nlohmann::json input, nlohmann::json model,
+                                 const BuildOptions& build, const PerturbOptions& perturb,
+                                 const ceres::Solver::Options& solver,
+                                 const CovarianceOutput& covariance, nlohmann::json outputs,
+                                 int exit_code, const SolveResult& result) {
+  nlohmann::json report = {{"tool", "ba_solve"},
+                           {"machine", machine_json()},
+                           {"input", std::move(input)},
+                           {"model", std::move(model)},
+                           {"parameterization", to_string(build.parameterization)},
+                           {"perturbation", perturb_options_json(perturb)},
+                           {"solver_options", solver_options_json(solver)},
+                           {"covariance", covariance.status},
+                           {"outputs", std::move(outputs)},
+                           {"exit_code", exit_code}};
+  report.update(solve_result_json(result));
+  return report;
+}
+
 // ba_solve on a COLMAP model folder.
 int run_colmap();
 
@@ -203,48 +257,20 @@ int run() {
     }
   }
 
-  nlohmann::json outputs = nlohmann::json::object();
   CovarianceOutput covariance;
   const bool solution_usable = exit_code != kExitSolverFailure;
   if (exit_code == kExitOk && !FLAGS_covariance.empty()) {
     covariance =
         estimate_covariance_output(solved, build, cov_options, kBalCameraFrame, {}, &exit_code);
   }
-  if (exit_code != kExitSolverFailure) {
-    if (!FLAGS_output.empty()) {
-      write_bal(FLAGS_output, solved);
-      outputs["output"] = FLAGS_output;
-    }
-    if (!FLAGS_final_ply.empty()) {
-      write_ply(FLAGS_final_ply, solved);
-      outputs["final_ply"] = FLAGS_final_ply;
-    }
-    if (!covariance.document.is_null()) {
-      write_json_file(FLAGS_covariance, covariance.document);
-      outputs["covariance"] = FLAGS_covariance;
-    }
-  } else if (!solution_usable) {
-    std::cerr << "ba_solve: the solver failed (" << result.summary.message
-              << "); no solution written\n";
-  }
-  if (!FLAGS_initial_ply.empty()) outputs["initial_ply"] = FLAGS_initial_ply;
-  if (!FLAGS_trace.empty()) {
-    write_trace_csv(FLAGS_trace, {{"", &result.trace}});
-    outputs["trace"] = FLAGS_trace;
-  }
+  nlohmann::json outputs = write_solution_outputs(
+      exit_code, solution_usable, result, [&] { write_bal(FLAGS_output, solved); },
+      [&] { write_ply(FLAGS_final_ply, solved); }, covariance);
   if (!FLAGS_report.empty()) {
-    nlohmann::json report = {{"tool", "ba_solve"},
-                             {"machine", machine_json()},
-                             {"input", input_json(FLAGS_input, scene)},
-                             {"model", build_options_json(build)},
-                             {"parameterization", to_string(build.parameterization)},
-                             {"perturbation", perturb_options_json(perturb)},
-                             {"solver_options", solver_options_json(solver)},
-                             {"covariance", covariance.status},
-                             {"outputs", outputs},
-                             {"exit_code", exit_code}};
-    report.update(solve_result_json(result));
-    write_json_file(FLAGS_report, report);
+    write_json_file(
+        FLAGS_report,
+        solve_report_json(input_json(FLAGS_input, scene), build_options_json(build), build, perturb,
+                          solver, covariance, std::move(outputs), exit_code, result));
   }
   return exit_code;
 }
@@ -350,7 +376,6 @@ int run_colmap() {
     }
   }
 
-  nlohmann::json outputs = nlohmann::json::object();
   CovarianceOutput covariance;
   const ColmapFormat written_format = output_format.value_or(input.format);
   const bool solution_usable = exit_code != kExitSolverFailure;
@@ -364,31 +389,18 @@ int run_colmap() {
     covariance = estimate_covariance_output(problem.to_ba_scene(), build, cov_options,
                                             kColmapCameraFrame, name_image, &exit_code);
   }
-  if (exit_code != kExitSolverFailure) {
-    if (!FLAGS_output.empty()) {
-      write_colmap_output(FLAGS_output, solved, written_format);
-      outputs["output"] = FLAGS_output;
-      std::cout << "  written: COLMAP " << describe_colmap_format(written_format, solved.has_rigs)
-                << " model in " << FLAGS_output << "\n";
-    }
-    if (!FLAGS_final_ply.empty()) {
-      const BaScene final_scene = problem.to_ba_scene();
-      write_ply(FLAGS_final_ply, camera_centers(final_scene), final_scene.points);
-      outputs["final_ply"] = FLAGS_final_ply;
-    }
-    if (!covariance.document.is_null()) {
-      write_json_file(FLAGS_covariance, covariance.document);
-      outputs["covariance"] = FLAGS_covariance;
-    }
-  } else if (!solution_usable) {
-    std::cerr << "ba_solve: the solver failed (" << result.summary.message
-              << "); no solution written\n";
-  }
-  if (!FLAGS_initial_ply.empty()) outputs["initial_ply"] = FLAGS_initial_ply;
-  if (!FLAGS_trace.empty()) {
-    write_trace_csv(FLAGS_trace, {{"", &result.trace}});
-    outputs["trace"] = FLAGS_trace;
-  }
+  nlohmann::json outputs = write_solution_outputs(
+      exit_code, solution_usable, result,
+      [&] {
+        write_colmap_output(FLAGS_output, solved, written_format);
+        std::cout << "  written: COLMAP " << describe_colmap_format(written_format, solved.has_rigs)
+                  << " model in " << FLAGS_output << "\n";
+      },
+      [&] {
+        const BaScene final_scene = problem.to_ba_scene();
+        write_ply(FLAGS_final_ply, camera_centers(final_scene), final_scene.points);
+      },
+      covariance);
   if (!FLAGS_report.empty()) {
     nlohmann::json model = build_options_json(build);
     std::string camera_models;
@@ -421,18 +433,10 @@ int run_colmap() {
           {"final", finite_or_null(result.final_rms_px)}}},
         {"mean_reprojection_error_px",
          {{"initial", finite_or_null(initial_mean_px)}, {"final", finite_or_null(final_mean_px)}}}};
-    nlohmann::json report = {{"tool", "ba_solve"},
-                             {"machine", machine_json()},
-                             {"input", colmap_input_json(input)},
-                             {"model", model},
-                             {"parameterization", to_string(build.parameterization)},
-                             {"perturbation", perturb_options_json(perturb)},
-                             {"solver_options", solver_options_json(solver)},
-                             {"covariance", covariance.status},
-                             {"outputs", outputs},
-                             {"exit_code", exit_code},
-                             {"colmap", colmap}};
-    report.update(solve_result_json(result));
+    nlohmann::json report =
+        solve_report_json(colmap_input_json(input), std::move(model), build, perturb, solver,
+                          covariance, std::move(outputs), exit_code, result);
+    report["colmap"] = std::move(colmap);
     write_json_file(FLAGS_report, report);
   }
   return exit_code;
