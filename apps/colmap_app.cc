@@ -253,6 +253,25 @@ double mean_reprojection_error_px(const BaProblem& problem) {
   return sum / static_cast<double>(errors.size());
 }
 
+double mean_point_error_px(const BaProblem& problem, const BaScene& scene) {
+  const std::vector<double> errors = problem.reprojection_errors_px();
+  std::vector<double> sum(scene.points.size(), 0.0);
+  std::vector<int> count(scene.points.size(), 0);
+  for (std::size_t o = 0; o < errors.size(); ++o) {
+    const auto j = static_cast<std::size_t>(scene.observations[o].point);
+    sum[j] += errors[o];
+    ++count[j];
+  }
+  double total = 0;
+  std::size_t with_error = 0;
+  for (std::size_t j = 0; j < sum.size(); ++j) {
+    if (count[j] == 0) continue;
+    total += sum[j] / count[j];
+    ++with_error;
+  }
+  return with_error > 0 ? total / static_cast<double>(with_error) : kNaN;
+}
+
 double colmap_cost_px(double cost, int num_residuals) {
   if (num_residuals <= 0 || !(cost >= 0)) return kNaN;
   return std::sqrt(cost / num_residuals);

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -275,6 +276,44 @@ TEST(ColmapFigures, CostUnitCentresBehindAndMeanError) {
   const std::vector<Vec3> centers = camera_centers(ba_scene_from_colmap(model));
   ASSERT_EQ(centers.size(), 4u);
   EXPECT_NEAR(centers[0].head<2>().norm(), 10.0, 0.5);  // the ring's radius
+}
+
+TEST(ColmapFigures, MeanPointErrorIsTheMeanOfTheWrittenErrors) {
+  const ColmapModel model = generate_colmap_model(ring(5, 40, 8), CameraModel::kOpenCV, true);
+  BaScene scene = ba_scene_from_colmap(model);
+  for (Vec3& p : scene.points) p += Vec3(0.01, -0.02, 0.015);  // errors of a few px
+  // Tracks of different lengths: even points lose their first two observations.
+  std::vector<BalObservation> kept;
+  std::map<int, int> dropped;
+  for (const BalObservation& o : scene.observations) {
+    if (o.point % 2 == 0 && dropped[o.point] < 2) {
+      ++dropped[o.point];
+      continue;
+    }
+    kept.push_back(o);
+  }
+  scene.observations = kept;
+  const BaProblem problem(scene, BuildOptions{});
+  // By hand: each point's mean |r| over its track, then the mean over the points.
+  const std::vector<double> errors = problem.reprojection_errors_px();
+  std::map<int, std::pair<double, int>> per_point;
+  for (std::size_t o = 0; o < errors.size(); ++o) {
+    auto& [sum, count] = per_point[scene.observations[o].point];
+    sum += errors[o];
+    ++count;
+  }
+  double by_hand = 0;
+  for (const auto& [point, sum_count] : per_point) by_hand += sum_count.first / sum_count.second;
+  by_hand /= static_cast<double>(per_point.size());
+  const double mean_point = mean_point_error_px(problem, scene);
+  EXPECT_NEAR(mean_point, by_hand, 1e-12 * by_hand);
+  // The same as model_analyzer's figure for the model ba_solve writes: the mean stored ERROR.
+  ColmapModel written = model;
+  update_colmap_model(problem, &written);
+  const ColmapStats stats = compute_colmap_stats({"dir", written, ColmapFormat::kBinary});
+  EXPECT_NEAR(mean_point, stats.mean_reprojection_error_px, 1e-12 * mean_point);
+  // Tracks of different lengths weigh differently than in the mean over the observations.
+  EXPECT_GT(std::abs(mean_point - mean_reprojection_error_px(problem)), 1e-6 * mean_point);
 }
 
 TEST(ColmapFigures, CamerasJsonAndInputJson) {

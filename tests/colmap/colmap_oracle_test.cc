@@ -203,21 +203,23 @@ ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string
   return run;
 }
 
-std::map<std::string, long> analyzer_counts(const std::string& dir) {
+// model_analyzer's counts and its "Mean reprojection error" (px).
+std::map<std::string, double> analyzer_figures(const std::string& dir) {
   const ProcessResult r =
       run_process({"colmap", "model_analyzer", "--path", dir}, with_timeout(120));
-  std::map<std::string, long> counts;
+  std::map<std::string, double> figures;
   std::istringstream in(r.output);
   std::string text;
   while (std::getline(in, text)) {
-    for (const char* key : {"Cameras", "Images", "Registered images", "Points", "Observations"}) {
+    for (const char* key : {"Cameras", "Images", "Registered images", "Points", "Observations",
+                            "Mean reprojection error"}) {
       const std::string label = std::string(key) + ": ";
       const std::size_t at = text.find(label);
       if (at == std::string::npos || (at > 0 && std::isalpha(text[at - 1]))) continue;
-      counts[key] = std::stol(text.substr(at + label.size()));
+      figures[key] = std::stod(text.substr(at + label.size()));
     }
   }
-  return counts;
+  return figures;
 }
 
 nlohmann::json read_json_file(const std::string& path) {
@@ -276,11 +278,15 @@ class ColmapOracleTest : public ::testing::Test {
     EXPECT_GE(se3ba_iterations, 0);
     EXPECT_LE(se3ba_iterations, colmap_iterations) << "iterations to 1e-5 of " << best;
 
-    const std::map<std::string, long> counts = analyzer_counts(out);
-    EXPECT_EQ(counts.at("Cameras"), static_cast<long>(model.cameras.size()));
-    EXPECT_EQ(counts.at("Images"), static_cast<long>(model.images.size()));
-    EXPECT_EQ(counts.at("Points"), static_cast<long>(model.points3D.size()));
-    EXPECT_EQ(counts.at("Observations"), static_cast<long>(model.num_observations()));
+    const std::map<std::string, double> figures = analyzer_figures(out);
+    EXPECT_EQ(figures.at("Cameras"), static_cast<double>(model.cameras.size()));
+    EXPECT_EQ(figures.at("Images"), static_cast<double>(model.images.size()));
+    EXPECT_EQ(figures.at("Points"), static_cast<double>(model.points3D.size()));
+    EXPECT_EQ(figures.at("Observations"), static_cast<double>(model.num_observations()));
+    // model_analyzer prints %f: 6 decimals.
+    EXPECT_NEAR(figures.at("Mean reprojection error"),
+                report.at("colmap").at("mean_point_error_px").at("final").get<double>(), 1e-6)
+        << "the report's mean point error vs model_analyzer on the written model";
     for (const char* type : {"TXT", "BIN"}) {
       const std::string converted = dir_ + "/converted_" + type;
       fs::create_directories(converted);
