@@ -124,36 +124,54 @@ const ColmapRigidPose& sensor_pose(const ColmapModel& model,
   return *model.rigs[sensor.first].sensors[sensor.second].sensor_from_rig;
 }
 
-}  // namespace
-
-BaScene ba_scene_from_colmap(const ColmapModel& model) {
-  RigLayout layout;
-  if (model.has_rigs) layout = rig_layout(model);
-  BaScene scene;
-  scene.intrinsics.resize(model.cameras.size());
+// Per camera of `model`, its intrinsics block in the scene: the supported cameras in file order,
+// −1 for a camera of an unsupported model that no image uses. Throws InvalidValueError for an
+// image of a missing camera or of an unsupported model.
+std::vector<int> scene_cameras(const ColmapModel& model) {
+  std::vector<char> used(model.cameras.size(), 0);
+  for (const ColmapImage& image : model.images) {
+    const int k = model.camera_index(image.camera_id);
+    if (k < 0) {
+      throw InvalidValueError("image " + std::to_string(image.image_id) + ": camera " +
+                              std::to_string(image.camera_id) + " does not exist");
+    }
+    used[static_cast<std::size_t>(k)] = 1;
+  }
+  std::vector<int> block(model.cameras.size(), -1);
+  int next = 0;
   for (std::size_t k = 0; k < model.cameras.size(); ++k) {
     const ColmapCamera& camera = model.cameras[k];
-    const std::optional<CameraModel> m = camera_model_from_colmap_id(camera.model_id);
-    if (!m) {
+    if (camera_model_from_colmap_id(camera.model_id)) {
+      block[k] = next++;
+    } else if (used[k]) {
       const ColmapCameraModelInfo* info = find_colmap_camera_model(camera.model_id);
       throw InvalidValueError(
           "camera " + std::to_string(camera.camera_id) + ": camera model " +
           (info != nullptr ? std::string(info->name) : "id " + std::to_string(camera.model_id)) +
           " is not supported; supported: " + supported_colmap_camera_models());
     }
-    scene.intrinsics[k].model = *m;
-    scene.intrinsics[k].params = camera.params;
+  }
+  return block;
+}
+
+}  // namespace
+
+BaScene ba_scene_from_colmap(const ColmapModel& model) {
+  RigLayout layout;
+  if (model.has_rigs) layout = rig_layout(model);
+  const std::vector<int> block = scene_cameras(model);
+  BaScene scene;
+  for (std::size_t k = 0; k < model.cameras.size(); ++k) {
+    if (block[k] < 0) continue;
+    const ColmapCamera& camera = model.cameras[k];
+    scene.intrinsics.push_back({*camera_model_from_colmap_id(camera.model_id), camera.params});
   }
   scene.images.resize(model.images.size());
   for (std::size_t i = 0; i < model.images.size(); ++i) {
     const ColmapImage& image = model.images[i];
-    const int k = model.camera_index(image.camera_id);
-    if (k < 0) {
-      throw InvalidValueError("image " + std::to_string(image.image_id) + ": camera " +
-                              std::to_string(image.camera_id) + " does not exist");
-    }
     scene.images[i].T_cam_world = pose_matrix(image.qvec, image.tvec);
-    scene.images[i].intrinsics = k;
+    scene.images[i].intrinsics =
+        block[static_cast<std::size_t>(model.camera_index(image.camera_id))];
     for (const ColmapPoint2D& p : image.points2D) {
       if (!p.has_point3D()) continue;
       const std::int64_t j = model.point3D_index(p.point3D_id);
@@ -218,8 +236,9 @@ BaScene ba_scene_from_colmap(const ColmapModel& model) {
 
 void update_colmap_model(const BaProblem& problem, ColmapModel* model) {
   const BaScene solved = problem.to_ba_scene();
+  const std::vector<int> block = scene_cameras(*model);
   for (std::size_t k = 0; k < model->cameras.size(); ++k) {
-    model->cameras[k].params = solved.intrinsics[k].params;
+    if (block[k] >= 0) model->cameras[k].params = solved.intrinsics[block[k]].params;
   }
   for (std::size_t i = 0; i < model->images.size(); ++i) {
     const PoseQuat pose = to_quat(solved.images[i].T_cam_world);  // [t; qr qx qy qz], qr ≥ 0

@@ -209,7 +209,7 @@ TEST_F(ColmapAppTest, InputSceneNamesTheFileAndAnUnsupportedModel) {
     colmap_input_scene(input);
     FAIL() << "no InvalidValueError";
   } catch (const InvalidValueError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("cameras.txt: camera 1"));
+    EXPECT_THAT(e.what(), HasSubstr("cameras.txt: camera 1 (record 1 of 1)"));
     EXPECT_THAT(e.what(), HasSubstr("OPENCV_FISHEYE"));
     EXPECT_THAT(e.what(), HasSubstr(supported_colmap_camera_models()));
   }
@@ -217,6 +217,42 @@ TEST_F(ColmapAppTest, InputSceneNamesTheFileAndAnUnsupportedModel) {
   model.cameras[0].params[0] = -1;  // fx
   write_colmap_output(path("negative"), model, ColmapFormat::kBinary);
   EXPECT_THROW(colmap_input_scene(read_colmap_input(path("negative"), std::nullopt)),
+               InvalidValueError);
+}
+
+TEST_F(ColmapAppTest, AnUnusedCameraOfAnUnsupportedModelIsLeftOutAndKept) {
+  ColmapModel model = generate_colmap_model(ring(4, 30, 4), CameraModel::kPinhole, false);
+  // Camera 2 becomes a fisheye that no image uses; image 2 moves to camera 3.
+  ColmapCamera& fisheye = model.cameras[1];
+  fisheye.model_id = find_colmap_camera_model("OPENCV_FISHEYE")->id;
+  fisheye.params = {400, 410, 160, 120, 0.1, -0.01, 0.001, 0.0001};
+  model.images[1].camera_id = model.cameras[2].camera_id;
+  write_colmap_output(path("unused_fisheye"), model, ColmapFormat::kText);
+  const ColmapInput input = read_colmap_input(path("unused_fisheye"), std::nullopt);
+  const BaScene scene = colmap_input_scene(input);
+  ASSERT_EQ(scene.intrinsics.size(), 3u);  // cameras 1, 3 and 4
+  const std::vector<int> expected_block = {0, 1, 1, 2};
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(scene.images[i].intrinsics, expected_block[i]) << "image " << i;
+    const ColmapCamera& camera = input.model.cameras[static_cast<std::size_t>(
+        input.model.camera_index(input.model.images[i].camera_id))];
+    EXPECT_EQ(scene.intrinsics[static_cast<std::size_t>(expected_block[i])].params, camera.params);
+  }
+  // The solution goes back to the supported cameras; the fisheye stays as it was.
+  BaProblem problem(scene, BuildOptions{});
+  double* block = problem.intrinsics_parameters(1);
+  block[0] += 5.0;  // camera 3's fx
+  ColmapModel written = input.model;
+  update_colmap_model(problem, &written);
+  EXPECT_EQ(written.cameras[1].params, input.model.cameras[1].params);
+  EXPECT_EQ(written.cameras[1].model_id, input.model.cameras[1].model_id);
+  EXPECT_EQ(written.cameras[2].params[0], input.model.cameras[2].params[0] + 5.0);
+  EXPECT_EQ(written.cameras[0].params, input.model.cameras[0].params);
+
+  // Used by an image, the same camera is refused.
+  model.images[1].camera_id = fisheye.camera_id;
+  write_colmap_output(path("used_fisheye"), model, ColmapFormat::kText);
+  EXPECT_THROW(colmap_input_scene(read_colmap_input(path("used_fisheye"), std::nullopt)),
                InvalidValueError);
 }
 

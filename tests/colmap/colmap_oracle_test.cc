@@ -325,8 +325,9 @@ TEST_P(ColmapOracleModelTest, GeneratedModel) {
   check_against_colmap(input);
 }
 
-// Two cameras shared by four images each and seven that no image uses (six SIMPLE_RADIAL, one
-// OPENCV): se3ba solves it as COLMAP does, and writes the unused cameras back unchanged.
+// Two cameras shared by four images each and eight that no image uses (six SIMPLE_RADIAL, one
+// OPENCV, one OPENCV_FISHEYE, which se3ba does not support): se3ba solves it as COLMAP does, and
+// writes the unused cameras back unchanged.
 TEST_F(ColmapOracleTest, TwoSharedCamerasAndUnusedOnes) {
   GeneratorOptions options;
   options.layout = "ring";
@@ -344,6 +345,11 @@ TEST_F(ColmapOracleTest, TwoSharedCamerasAndUnusedOnes) {
   opencv.model_id = 4;  // OPENCV fx, fy, cx, cy, k1, k2, p1, p2
   opencv.params = {500, 510, 130, 120, 0.01, -0.02, 0.001, 0.002};
   model.cameras.push_back(opencv);
+  ColmapCamera fisheye = opencv;  // a model se3ba does not support, used by no image
+  fisheye.camera_id = 101;
+  fisheye.model_id = find_colmap_camera_model("OPENCV_FISHEYE")->id;
+  fisheye.params = {480, 490, 128, 121, 0.05, -0.01, 0.002, 0.0003};
+  model.cameras.push_back(fisheye);
   const std::string input = dir_ + "/input";
   write_colmap_model(input, model, ColmapFormat::kBinary);
   check_against_colmap(input);

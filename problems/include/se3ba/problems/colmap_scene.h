@@ -13,23 +13,25 @@
 
 namespace se3ba {
 
-// The model as a BaScene: image i is model.images[i], intrinsics block k model.cameras[k] (shared
-// by every image of that camera), point j model.points3D[j], all in file order; one observation
-// per keypoint with a 3D point, image by image in keypoint order. Quaternions are normalized.
-// Throws InvalidValueError naming the camera id and model when the camera model is not one
-// se3ba supports (the message lists them), or when the model does not hold together (an image
-// of a missing camera, a keypoint of a missing 3D point). With rigs and frames (COLMAP ≥ 3.12)
-// every frame must hold at most one image, of its rig's reference sensor, whose pose is the
-// frame's rig_from_world (to 1e-9): COLMAP's standard pipeline writes one rig per camera and one
-// frame per image. A frame of several images (a multi-camera rig) or of another sensor's image
-// throws InvalidValueError: se3ba does not refine sensor_from_rig poses.
+// The model as a BaScene: image i is model.images[i], point j model.points3D[j], and one
+// intrinsics block per camera of a supported model, in file order (shared by every image of that
+// camera); one observation per keypoint with a 3D point, image by image in keypoint order.
+// Quaternions are normalized. A camera that no image uses and whose model se3ba does not support
+// is left out of the scene (update_colmap_model leaves it as it is). Throws InvalidValueError
+// naming the camera id and model when an image's camera model is not one se3ba supports (the
+// message lists them), or when the model does not hold together (an image of a missing camera,
+// a keypoint of a missing 3D point). With rigs and frames (COLMAP ≥ 3.12) each image's pose is
+// its frame's rig_from_world, composed with its camera's sensor_from_rig for a non-reference
+// camera, and must equal the stored image pose (to 1e-9); the scene's BaRigs hold the frames and
+// the rig cameras (none when every frame holds only a reference camera's image). A rig camera
+// with an image but no sensor_from_rig throws InvalidValueError.
 BaScene ba_scene_from_colmap(const ColmapModel& model);
 
 // Writes `problem`'s current poses, intrinsics and points back into `model` (the model it was
-// built from, through ba_scene_from_colmap), and sets every 3D point's ERROR to its mean
-// reprojection error in pixels over its track (what COLMAP stores and model_analyzer reports).
-// Keypoints, names, ids, colours and track order are kept; each frame's rig_from_world becomes
-// its image's new pose.
+// built from, through ba_scene_from_colmap; cameras left out of the scene stay), and sets every 3D
+// point's ERROR to its mean reprojection error in pixels over its track (what COLMAP stores and
+// model_analyzer reports). Keypoints, names, ids, colours and track order are kept; each frame's
+// rig_from_world becomes its image's new pose.
 void update_colmap_model(const BaProblem& problem, ColmapModel* model);
 
 // The gauge of COLMAP's bundle adjuster, as BuildOptions indices: the first image's pose fixed
