@@ -291,20 +291,38 @@ void update_colmap_model(const BaProblem& problem, ColmapModel* model) {
 void set_colmap_gauge(const BaScene& scene, BuildOptions* options) {
   if (options->fix_rig_from_world) return;  // the held frames fix the gauge
   const int num_images = scene.num_images();
+  // An image without observations (or a frame without any) has no pose in the problem: holding
+  // it would hold nothing, so the gauge takes the first ones that have.
+  std::vector<char> observed(static_cast<std::size_t>(num_images), 0);
+  for (const BalObservation& o : scene.observations)
+    observed[static_cast<std::size_t>(o.camera)] = 1;
   if (scene.rigs.empty()) {
-    if (num_images >= 1) options->fixed_poses.push_back(0);
-    if (num_images >= 2) options->fixed_translation_x_cameras.push_back(1);
+    int held = 0;
+    for (int i = 0; i < num_images && held < 2; ++i) {
+      if (!observed[static_cast<std::size_t>(i)]) continue;
+      (held++ == 0 ? options->fixed_poses : options->fixed_translation_x_cameras).push_back(i);
+    }
     return;
   }
-  // Rigs: the frame of the first image of a reference camera (fixed_poses holds an image's
-  // camera in the rig too: only where no image is a reference camera's).
-  int first = 0;
+  std::vector<char> frame_observed(scene.rigs.T_rig_world.size(), 0);
   for (int i = 0; i < num_images; ++i) {
-    if (scene.rigs.image_sensor[i] < 0) {
-      first = i;
-      break;
+    if (observed[static_cast<std::size_t>(i)]) {
+      frame_observed[static_cast<std::size_t>(scene.rigs.image_frame[i])] = 1;
     }
   }
+  const auto in_observed_frame = [&](int i) {
+    return frame_observed[static_cast<std::size_t>(scene.rigs.image_frame[i])] != 0;
+  };
+  // Rigs: the frame of the first image of a reference camera (fixed_poses holds an image's
+  // camera in the rig too: only where no image is a reference camera's).
+  int first = -1;
+  for (int i = 0; i < num_images && first < 0; ++i) {
+    if (scene.rigs.image_sensor[i] < 0 && in_observed_frame(i)) first = i;
+  }
+  for (int i = 0; i < num_images && first < 0; ++i) {
+    if (in_observed_frame(i)) first = i;
+  }
+  if (first < 0) return;  // nothing is observed
   options->fixed_poses.push_back(first);
   // The scale: held rig baselines set it; otherwise the translation x of the next frame.
   if (options->fix_sensor_from_rig) {
@@ -313,7 +331,7 @@ void set_colmap_gauge(const BaScene& scene, BuildOptions* options) {
     }
   }
   for (int i = 0; i < num_images; ++i) {
-    if (scene.rigs.image_frame[i] != scene.rigs.image_frame[first]) {
+    if (scene.rigs.image_frame[i] != scene.rigs.image_frame[first] && in_observed_frame(i)) {
       options->fixed_translation_x_cameras.push_back(i);
       return;
     }

@@ -248,6 +248,58 @@ TEST(RigProblem, GaugeHoldsTheFirstReferenceFrameAndTheScale) {
   EXPECT_TRUE(held.fixed_translation_x_cameras.empty());
 }
 
+// Removes every observation of image i.
+void drop_observations_of(int i, BaScene* scene) {
+  std::vector<BalObservation> kept;
+  for (const BalObservation& o : scene->observations) {
+    if (o.camera != i) kept.push_back(o);
+  }
+  scene->observations = kept;
+}
+
+TEST(ColmapGauge, SkipsImagesAndFramesWithoutObservations) {
+  // Without rigs: images 0 and 2 see nothing, so image 1 is fixed and image 3's x held.
+  GeneratorOptions g;
+  g.layout = "ring";
+  g.num_cameras = 6;
+  g.num_points = 100;
+  g.seed = 3;
+  BaScene plain = ba_scene_from_colmap(generate_colmap_model(g, CameraModel::kPinhole, true));
+  BuildOptions all_observed;
+  set_colmap_gauge(plain, &all_observed);
+  EXPECT_EQ(all_observed.fixed_poses, std::vector<int>{0});
+  EXPECT_EQ(all_observed.fixed_translation_x_cameras, std::vector<int>{1});
+  drop_observations_of(0, &plain);
+  drop_observations_of(2, &plain);
+  BuildOptions options;
+  set_colmap_gauge(plain, &options);
+  EXPECT_EQ(options.fixed_poses, std::vector<int>{1});
+  EXPECT_EQ(options.fixed_translation_x_cameras, std::vector<int>{3});
+  // The held image does not move in a solve (an image without observations would have held
+  // nothing).
+  BaProblem problem(plain, options);
+  const PoseMat before = problem.camera_world_to_camera(1);
+  solve(&problem, 20);
+  EXPECT_LT((problem.camera_world_to_camera(1) - before).cwiseAbs().maxCoeff(), 1e-12);
+
+  // With rigs: the first frame's images see nothing, so the next frame holds the gauge.
+  BaScene rig = ba_scene_from_colmap(rig_model(CameraModel::kSimplePinhole, 2));
+  const int first_frame = rig.rigs.image_frame[0];
+  for (int i = 0; i < rig.num_images(); ++i) {
+    if (rig.rigs.image_frame[i] == first_frame) drop_observations_of(i, &rig);
+  }
+  BuildOptions rig_options;
+  set_colmap_gauge(rig, &rig_options);
+  ASSERT_EQ(rig_options.fixed_poses.size(), 1u);
+  const int fixed = rig_options.fixed_poses[0];
+  EXPECT_NE(rig.rigs.image_frame[fixed], first_frame);
+  EXPECT_LT(rig.rigs.image_sensor[fixed], 0) << "a reference camera's image";
+  ASSERT_EQ(rig_options.fixed_translation_x_cameras.size(), 1u);
+  const int scale = rig_options.fixed_translation_x_cameras[0];
+  EXPECT_NE(rig.rigs.image_frame[scale], first_frame);
+  EXPECT_NE(rig.rigs.image_frame[scale], rig.rigs.image_frame[fixed]);
+}
+
 TEST(RigModel, UpdateWritesFramesRigCamerasAndImagesThatAgree) {
   ColmapModel model = rig_model(CameraModel::kRadial, 3);
   BaScene start = ba_scene_from_colmap(model);

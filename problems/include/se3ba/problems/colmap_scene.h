@@ -36,9 +36,11 @@ void update_colmap_model(const BaProblem& problem, ColmapModel* model);
 
 // The gauge of COLMAP's bundle adjuster, as BuildOptions indices: the first image's pose fixed
 // (fixed_poses: its intrinsics stay free) and the second image's translation x
-// (fixed_translation_x_cameras); none for fewer images. With rigs: the frame of the first image
-// of a reference camera, and the translation x of the next frame (none where held rig cameras
-// with a baseline set the scale). Nothing with options->fix_rig_from_world (every frame held).
+// (fixed_translation_x_cameras); none for fewer images. Images without observations are skipped
+// (COLMAP would hold such an image, which holds nothing). With rigs: the frame of the first image
+// of a reference camera, and the translation x of the next frame, among the frames with
+// observations (none where held rig cameras with a baseline set the scale). Nothing with
+// options->fix_rig_from_world (every frame held).
 void set_colmap_gauge(const BaScene& scene, BuildOptions* options);
 
 // The indices (into model.images) of the images named in `list`: each item an image id or an
