@@ -294,8 +294,9 @@ void set_colmap_gauge(const BaScene& scene, BuildOptions* options) {
   // An image without observations (or a frame without any) has no pose in the problem: holding
   // it would hold nothing, so the gauge takes the first ones that have.
   std::vector<char> observed(static_cast<std::size_t>(num_images), 0);
-  for (const BalObservation& o : scene.observations)
-    observed[static_cast<std::size_t>(o.camera)] = 1;
+  for (const BalObservation& o : scene.observations) {
+    if (o.camera >= 0 && o.camera < num_images) observed[static_cast<std::size_t>(o.camera)] = 1;
+  }
   if (scene.rigs.empty()) {
     int held = 0;
     for (int i = 0; i < num_images && held < 2; ++i) {
