@@ -218,6 +218,10 @@ int run() {
   validate_scene(scene, FLAGS_input);
   // --linear_solver=auto and --sparse_linear_algebra_library=auto need the shape.
   solver = solver_options_from_flags(scene.num_cameras(), &scene.observations);
+  if (scene.num_observations() == 0) {
+    std::cerr << "ba_solve: warning: " << FLAGS_input
+              << ": no observations: nothing to solve; the scene is written as read\n";
+  }
   if (const int behind = compute_stats(scene).num_behind_camera; behind > 0) {
     std::cerr << "ba_solve: warning: " << FLAGS_input << ": " << behind << " of "
               << scene.num_observations()
@@ -307,6 +311,10 @@ int run_colmap() {
   const PoseBlockShape shape = pose_block_shape(scene);
   solver = solver_options_from_flags(shape.num_pose_blocks, &shape.observations);
   apply_colmap_solver_defaults(&solver);
+  if (scene.num_observations() == 0) {
+    std::cerr << "ba_solve: warning: " << FLAGS_input
+              << ": no keypoint has a 3D point: nothing to solve; the model is written as read\n";
+  }
   if (const int behind = count_behind_camera(scene); behind > 0) {
     std::cerr << "ba_solve: warning: " << FLAGS_input << ": " << behind << " of "
               << scene.num_observations()

@@ -1,5 +1,6 @@
 // ba_solve end to end: the shipped scenes, every parameterization, the report, trace and
 // outputs, and each bad-input case with its exit code and message.
+#include <ceres/rotation.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <stdlib.h>
@@ -324,6 +325,37 @@ TEST_F(BaSolveTest, IterationLimitWithUsableSolutionExitsZero) {
       solve({"--input=" + small_scene(), "--num_iterations=1", "--report=" + path("r.json")});
   ASSERT_EQ(r.exit_code, kExitOk) << r.output;
   EXPECT_EQ(read_json(path("r.json"))["termination"]["type"], "NO_CONVERGENCE");
+}
+
+TEST_F(BaSolveTest, WarnsOfNoObservationsAndOfPointsBehindTheirCamera) {
+  BalScene empty = testing::ring_scene(3, 10, 2);
+  empty.points.clear();
+  empty.observations.clear();
+  write_bal(path("empty.txt"), empty);
+  const ProcessResult none =
+      solve({"--input=" + path("empty.txt"), "--output=" + path("empty_out.txt")});
+  EXPECT_EQ(none.exit_code, 0) << none.output;
+  EXPECT_THAT(none.output, HasSubstr("no observations: nothing to solve"));
+  EXPECT_EQ(read_bal(path("empty_out.txt")).num_cameras(), 3);
+
+  BalScene behind = testing::ring_scene(4, 40, 3);
+  // Point 0 moved to −P in its first camera's frame (P = R·X + t): behind that camera.
+  const BalObservation& o = behind.observations[0];
+  ASSERT_EQ(o.point, 0);
+  const BalCamera& camera = behind.cameras[static_cast<std::size_t>(o.camera)];
+  Vec3 p_cam;
+  ceres::AngleAxisRotatePoint(camera.angle_axis.data(), behind.points[0].data(), p_cam.data());
+  p_cam += camera.t;
+  const Vec3 target = -p_cam - camera.t;
+  const Vec3 minus_angle_axis = -camera.angle_axis;
+  ceres::AngleAxisRotatePoint(minus_angle_axis.data(), target.data(), behind.points[0].data());
+  write_bal(path("behind.txt"), behind);
+  const ProcessResult r = solve({"--input=" + path("behind.txt"), "--num_iterations=1"});
+  EXPECT_THAT(r.output, HasSubstr("1 of " + std::to_string(behind.num_observations()) +
+                                  " observations are behind their camera"));
+  const ProcessResult front = solve({"--input=" + small_scene(), "--num_iterations=1"});
+  EXPECT_THAT(front.output, ::testing::Not(HasSubstr("behind their camera")));
+  EXPECT_THAT(front.output, ::testing::Not(HasSubstr("no observations")));
 }
 
 TEST_F(BaSolveTest, CompressedOutputReadsBack) {

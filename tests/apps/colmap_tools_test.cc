@@ -328,6 +328,26 @@ TEST_F(ColmapToolsTest, PerturbationFlagsPerturbTheStart) {
 
 // Bad input: exit 2, a message naming the problem, and nothing written (no output folder, no
 // report).
+TEST_F(ColmapToolsTest, AModelWithoutObservationsIsWrittenAsReadWithAWarning) {
+  ColmapModel model = small_colmap_model(CameraModel::kSimpleRadial, true);
+  model.points3D.clear();
+  for (ColmapImage& image : model.images) {
+    for (ColmapPoint2D& p : image.points2D) p.point3D_id = kColmapInvalidPoint3DId;
+  }
+  model.build_index();
+  const std::string input = write_model("no_observations", model);
+  const ProcessResult r = solve({"--input=" + input, "--output=" + path("out")});
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("no keypoint has a 3D point: nothing to solve"));
+  const ColmapModel back = read_colmap_model(path("out"));
+  EXPECT_EQ(back.images.size(), model.images.size());
+  EXPECT_EQ(back.num_points2D(), model.num_points2D());
+  EXPECT_EQ(back.cameras[0].params, model.cameras[0].params);
+  const ProcessResult usual =
+      solve({"--input=" + write_model("usual", small_colmap_model(CameraModel::kPinhole, true))});
+  EXPECT_THAT(usual.output, ::testing::Not(HasSubstr("nothing to solve")));
+}
+
 TEST_F(ColmapToolsTest, BadInputExitsTwoAndWritesNothing) {
   const ColmapModel model = small_colmap_model(CameraModel::kOpenCV, true);
   const std::string in = write_model("in", model, ColmapFormat::kText);
