@@ -1,6 +1,7 @@
 # Robustness suite, ctest label `robustness`: the bad-input table through read_bal and
 # ba_solve, numerical stress, results never lost (SIGINT, --output onto the input), bounded
-# memory on absurd headers, and the replay of the fuzz corpus (tests/fuzz) without libFuzzer.
+# memory on absurd headers, COLMAP models mutated in structure through scene, problem and back,
+# and the replay of the fuzz corpus (tests/fuzz) without libFuzzer.
 # Tests that run ba_solve get its path as SE3BA_BA_SOLVE and skip when the apps are not built.
 se3ba_tests(LABEL robustness LIBS se3ba::problems)
 
