@@ -336,8 +336,7 @@ int run_colmap() {
   BaProblem problem(scene, build);
   throw_if_allocation_failed();  // the reserve was spent reading or building: stop here
   if (!FLAGS_covariance.empty()) check_covariance_flags_feasible(&problem, cov_options);
-  const double initial_mean_px = mean_reprojection_error_px(problem);
-  const double initial_point_px = mean_point_error_px(problem, scene);
+  const ReprojectionErrorMeans initial_means = reprojection_error_means_px(problem, scene);
   if (!FLAGS_initial_ply.empty()) write_ply(FLAGS_initial_ply, camera_centers(scene), scene.points);
 
   std::cout << "ba_solve: " << FLAGS_input << ": " << input.model.cameras.size() << " cameras, "
@@ -356,8 +355,7 @@ int run_colmap() {
   const SolveResult result = solve_problem(&problem, solver, FLAGS_debug_raise_sigint_at_iteration);
   if (FLAGS_full_report) std::cout << result.summary.FullReport() << "\n";
   std::cout << human_summary(result);
-  const double final_mean_px = mean_reprojection_error_px(problem);
-  const double final_point_px = mean_point_error_px(problem, scene);
+  const ReprojectionErrorMeans final_means = reprojection_error_means_px(problem, scene);
   const int num_residuals = result.summary.num_residuals_reduced;
   const double initial_cost_px = colmap_cost_px(result.summary.initial_cost, num_residuals);
   const double final_cost_px = colmap_cost_px(result.summary.final_cost, num_residuals);
@@ -365,8 +363,9 @@ int run_colmap() {
   std::snprintf(line, sizeof(line),
                 "  COLMAP cost %.6g px -> %.6g px (sqrt(cost / %d residuals))   mean reprojection "
                 "error %.4g px -> %.4g px (per point, as model_analyzer: %.4g px -> %.4g px)\n",
-                initial_cost_px, final_cost_px, num_residuals, initial_mean_px, final_mean_px,
-                initial_point_px, final_point_px);
+                initial_cost_px, final_cost_px, num_residuals, initial_means.per_observation_px,
+                final_means.per_observation_px, initial_means.per_point_px,
+                final_means.per_point_px);
   std::cout << line;
   int exit_code = solve_exit_code(result);
   ColmapModel solved = input.model;
@@ -444,10 +443,11 @@ int run_colmap() {
          {{"initial", finite_or_null(result.initial_rms_px)},
           {"final", finite_or_null(result.final_rms_px)}}},
         {"mean_reprojection_error_px",
-         {{"initial", finite_or_null(initial_mean_px)}, {"final", finite_or_null(final_mean_px)}}},
+         {{"initial", finite_or_null(initial_means.per_observation_px)},
+          {"final", finite_or_null(final_means.per_observation_px)}}},
         {"mean_point_error_px",
-         {{"initial", finite_or_null(initial_point_px)},
-          {"final", finite_or_null(final_point_px)}}}};
+         {{"initial", finite_or_null(initial_means.per_point_px)},
+          {"final", finite_or_null(final_means.per_point_px)}}}};
     nlohmann::json report =
         solve_report_json(colmap_input_json(input), std::move(model), build, perturb, solver,
                           covariance, std::move(outputs), exit_code, result);

@@ -250,31 +250,28 @@ nlohmann::json colmap_input_json(const ColmapInput& input) {
   return json;
 }
 
-double mean_reprojection_error_px(const BaProblem& problem) {
-  const std::vector<double> errors = problem.reprojection_errors_px();
-  if (errors.empty()) return kNaN;
+namespace {
+
+double mean_or_nan(const std::vector<double>& values) {
+  if (values.empty()) return kNaN;
   double sum = 0;
-  for (double e : errors) sum += e;
-  return sum / static_cast<double>(errors.size());
+  for (double v : values) sum += v;
+  return sum / static_cast<double>(values.size());
 }
 
-double mean_point_error_px(const BaProblem& problem, const BaScene& scene) {
+}  // namespace
+
+double mean_reprojection_error_px(const BaProblem& problem) {
+  return mean_or_nan(problem.reprojection_errors_px());
+}
+
+ReprojectionErrorMeans reprojection_error_means_px(const BaProblem& problem, const BaScene& scene) {
   const std::vector<double> errors = problem.reprojection_errors_px();
-  std::vector<double> sum(scene.points.size(), 0.0);
-  std::vector<int> count(scene.points.size(), 0);
-  for (std::size_t o = 0; o < errors.size(); ++o) {
-    const auto j = static_cast<std::size_t>(scene.observations[o].point);
-    sum[j] += errors[o];
-    ++count[j];
+  std::vector<double> point_errors;
+  for (const std::optional<double>& e : mean_point_errors_px(scene, errors)) {
+    if (e) point_errors.push_back(*e);
   }
-  double total = 0;
-  std::size_t with_error = 0;
-  for (std::size_t j = 0; j < sum.size(); ++j) {
-    if (count[j] == 0) continue;
-    total += sum[j] / count[j];
-    ++with_error;
-  }
-  return with_error > 0 ? total / static_cast<double>(with_error) : kNaN;
+  return {mean_or_nan(errors), mean_or_nan(point_errors)};
 }
 
 double colmap_cost_px(double cost, int num_residuals) {

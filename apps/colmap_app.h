@@ -87,11 +87,16 @@ nlohmann::json colmap_input_json(const ColmapInput& input);
 // residual cannot be evaluated).
 double mean_reprojection_error_px(const BaProblem& problem);
 
-// The mean over the points of each point's mean |r| over its track, at the problem's current
-// values: what `colmap model_analyzer` reports as "Mean reprojection error" for a model written
-// now (the mean of the points' ERROR). `scene` is the one the problem was built from. NaN without
+// Two means of |r| at the problem's current values, from one evaluation of its residuals: over
+// the observations (mean_reprojection_error_px), and over the points of each point's mean over its
+// track (what `colmap model_analyzer` reports as "Mean reprojection error" for a model written
+// now: the mean of the points' ERROR). `scene` is the one the problem was built from. NaN without
 // observations, or where a residual cannot be evaluated.
-double mean_point_error_px(const BaProblem& problem, const BaScene& scene);
+struct ReprojectionErrorMeans {
+  double per_observation_px;
+  double per_point_px;
+};
+ReprojectionErrorMeans reprojection_error_means_px(const BaProblem& problem, const BaScene& scene);
 
 // COLMAP's cost unit √(cost / num_residuals) (PrintSolverSummary, src/optim/bundle_adjustment.cc;
 // Ceres' num_residuals_reduced); NaN for no residuals or a negative ("not computed") cost.

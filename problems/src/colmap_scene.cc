@@ -273,19 +273,28 @@ void update_colmap_model(const BaProblem& problem, ColmapModel* model) {
       }
     }
   }
-  // Mean |r| over each point's track (observations are per keypoint, in scene order).
-  const std::vector<double> errors = problem.reprojection_errors_px();
-  std::vector<double> sum(model->points3D.size(), 0.0);
-  std::vector<int> count(model->points3D.size(), 0);
-  for (std::size_t o = 0; o < solved.observations.size(); ++o) {
-    const std::size_t j = static_cast<std::size_t>(solved.observations[o].point);
-    sum[j] += errors[o];
-    ++count[j];
-  }
+  const std::vector<std::optional<double>> errors =
+      mean_point_errors_px(solved, problem.reprojection_errors_px());
   for (std::size_t j = 0; j < model->points3D.size(); ++j) {
     model->points3D[j].xyz = solved.points[j];
-    if (count[j] > 0) model->points3D[j].error = sum[j] / count[j];
+    if (errors[j]) model->points3D[j].error = *errors[j];
   }
+}
+
+std::vector<std::optional<double>> mean_point_errors_px(const BaScene& scene,
+                                                        const std::vector<double>& errors_px) {
+  std::vector<double> sum(scene.points.size(), 0.0);
+  std::vector<int> count(scene.points.size(), 0);
+  for (std::size_t o = 0; o < errors_px.size(); ++o) {
+    const auto j = static_cast<std::size_t>(scene.observations[o].point);
+    sum[j] += errors_px[o];
+    ++count[j];
+  }
+  std::vector<std::optional<double>> mean(scene.points.size());
+  for (std::size_t j = 0; j < mean.size(); ++j) {
+    if (count[j] > 0) mean[j] = sum[j] / count[j];
+  }
+  return mean;
 }
 
 void set_colmap_gauge(const BaScene& scene, BuildOptions* options) {

@@ -341,7 +341,9 @@ TEST(ColmapFigures, MeanPointErrorIsTheMeanOfTheWrittenErrors) {
   double by_hand = 0;
   for (const auto& [point, sum_count] : per_point) by_hand += sum_count.first / sum_count.second;
   by_hand /= static_cast<double>(per_point.size());
-  const double mean_point = mean_point_error_px(problem, scene);
+  const ReprojectionErrorMeans means = reprojection_error_means_px(problem, scene);
+  const double mean_point = means.per_point_px;
+  EXPECT_DOUBLE_EQ(means.per_observation_px, mean_reprojection_error_px(problem));
   EXPECT_NEAR(mean_point, by_hand, 1e-12 * by_hand);
   // The same as model_analyzer's figure for the model ba_solve writes: the mean stored ERROR.
   ColmapModel written = model;
@@ -350,6 +352,17 @@ TEST(ColmapFigures, MeanPointErrorIsTheMeanOfTheWrittenErrors) {
   EXPECT_NEAR(mean_point, stats.mean_reprojection_error_px, 1e-12 * mean_point);
   // Tracks of different lengths weigh differently than in the mean over the observations.
   EXPECT_GT(std::abs(mean_point - mean_reprojection_error_px(problem)), 1e-6 * mean_point);
+  // The per-point means themselves; a point without observations has none.
+  const std::vector<std::optional<double>> point_means = mean_point_errors_px(scene, errors);
+  ASSERT_EQ(point_means.size(), scene.points.size());
+  for (const auto& [point, sum_count] : per_point) {
+    ASSERT_TRUE(point_means[static_cast<std::size_t>(point)].has_value());
+    EXPECT_DOUBLE_EQ(*point_means[static_cast<std::size_t>(point)],
+                     sum_count.first / sum_count.second);
+  }
+  BaScene lone = scene;
+  lone.points.push_back(Vec3(0, 0, 0));  // a point no observation refers to
+  EXPECT_FALSE(mean_point_errors_px(lone, errors).back().has_value());
 }
 
 TEST(ColmapFigures, CamerasJsonAndInputJson) {

@@ -4,6 +4,7 @@
 // camera_models.h's SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL and OPENCV.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,12 @@ BaScene ba_scene_from_colmap(const ColmapModel& model);
 // model_analyzer reports). Keypoints, names, ids, colours and track order are kept; each frame's
 // rig_from_world becomes its image's new pose.
 void update_colmap_model(const BaProblem& problem, ColmapModel* model);
+
+// Per point of `scene`, the mean of `errors_px` (one per observation, in scene order, as
+// BaProblem::reprojection_errors_px gives them) over its track: the ERROR COLMAP stores; none for
+// a point without observations.
+std::vector<std::optional<double>> mean_point_errors_px(const BaScene& scene,
+                                                        const std::vector<double>& errors_px);
 
 // The gauge of COLMAP's bundle adjuster, as BuildOptions indices: the first image's pose fixed
 // (fixed_poses: its intrinsics stay free) and the second image's translation x
