@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <limits>
 #include <sstream>
-#include <unordered_set>
 
 #include "apps/app_common.h"
 #include "se3ba/core/errors.h"
@@ -72,31 +71,8 @@ std::string describe_colmap_format(ColmapFormat format, bool with_rigs) {
 }
 
 BaScene colmap_input_scene(const ColmapInput& input) {
-  const std::string file = (fs::path(input.dir) / colmap_file_names(input.format)[0]).string();
-  std::unordered_set<std::uint32_t> used;
-  for (const ColmapImage& image : input.model.images) used.insert(image.camera_id);
-  for (std::size_t k = 0; k < input.model.cameras.size(); ++k) {
-    const ColmapCamera& camera = input.model.cameras[k];
-    const std::string what = file + ": camera " + std::to_string(camera.camera_id) + " (record " +
-                             std::to_string(k + 1) + " of " +
-                             std::to_string(input.model.cameras.size()) + ")";
-    const std::optional<CameraModel> model = camera_model_from_colmap_id(camera.model_id);
-    if (!model && used.count(camera.camera_id) == 0) continue;  // kept as it is
-    if (!model) {
-      const ColmapCameraModelInfo* info = find_colmap_camera_model(camera.model_id);
-      throw InvalidValueError(
-          what + ": camera model " +
-          (info != nullptr ? std::string(info->name) : "id " + std::to_string(camera.model_id)) +
-          " is not supported; supported: " + supported_colmap_camera_models());
-    }
-    check_camera_params(*model, camera.params.data(), static_cast<int>(camera.params.size()),
-                        what + " (" + camera_model_info(*model).colmap_name + ")");
-  }
-  try {
-    return ba_scene_from_colmap(input.model);
-  } catch (const InvalidValueError& e) {
-    throw InvalidValueError(input.dir + ": " + e.what());
-  }
+  const ColmapOrigin origin{input.dir, input.format};
+  return ba_scene_from_colmap(input.model, &origin);
 }
 
 void check_colmap_output_dir(const std::string& dir, const std::string& flag) {

@@ -38,11 +38,9 @@ ColmapInput read_colmap_input(const std::string& dir, std::optional<ColmapFormat
 // the rigs and frames files.
 std::string describe_colmap_format(ColmapFormat format, bool with_rigs = false);
 
-// The model as a BaScene (ba_scene_from_colmap) after checking every camera: a camera model
-// se3ba does not support that an image uses, or parameters check_camera_params rejects (a focal
-// length <= 0), throw InvalidValueError "<dir>/cameras.<ext>: camera <id> (record r of n): ..."
-// naming the model and, for an unsupported one, the supported list. A camera of an unsupported
-// model that no image uses is left out, and written back as it is.
+// ba_scene_from_colmap on the model read, its messages naming the folder and the cameras file:
+// "<dir>/cameras.<ext>: camera <id> (record r of n): ..." for a camera of a model se3ba does not
+// support that an image uses, or whose parameters check_camera_params rejects.
 BaScene colmap_input_scene(const ColmapInput& input);
 
 // --<flag>=dir for a COLMAP model: an existing empty directory, or a new one whose parent exists.

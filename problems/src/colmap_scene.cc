@@ -13,6 +13,7 @@
 #include "se3ba/core/errors.h"
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/core/quaternion.h"
+#include "se3ba/problems/camera_models.h"
 
 namespace se3ba {
 
@@ -124,15 +125,25 @@ const ColmapRigidPose& sensor_pose(const ColmapModel& model,
   return *model.rigs[sensor.first].sensors[sensor.second].sensor_from_rig;
 }
 
+// "camera <id> (record k+1 of n)", the way the readers name a record; with `origin`, after the
+// cameras file's path.
+std::string camera_record(const ColmapModel& model, std::size_t k, const ColmapOrigin* origin) {
+  std::string what = "camera " + std::to_string(model.cameras[k].camera_id) + " (record " +
+                     std::to_string(k + 1) + " of " + std::to_string(model.cameras.size()) + ")";
+  if (origin == nullptr) return what;
+  return origin->dir + "/" + colmap_file_names(origin->format)[0] + ": " + what;
+}
+
 // Per camera of `model`, its intrinsics block in the scene: the supported cameras in file order,
 // −1 for a camera of an unsupported model that no image uses. Throws InvalidValueError for an
-// image of a missing camera or of an unsupported model.
-std::vector<int> scene_cameras(const ColmapModel& model) {
+// image of a missing camera or of an unsupported model, naming the camera's record.
+std::vector<int> scene_cameras(const ColmapModel& model, const ColmapOrigin* origin = nullptr) {
   std::vector<char> used(model.cameras.size(), 0);
   for (const ColmapImage& image : model.images) {
     const int k = model.camera_index(image.camera_id);
     if (k < 0) {
-      throw InvalidValueError("image " + std::to_string(image.image_id) + ": camera " +
+      throw InvalidValueError((origin != nullptr ? origin->dir + ": " : std::string()) + "image " +
+                              std::to_string(image.image_id) + ": camera " +
                               std::to_string(image.camera_id) + " does not exist");
     }
     used[static_cast<std::size_t>(k)] = 1;
@@ -146,7 +157,7 @@ std::vector<int> scene_cameras(const ColmapModel& model) {
     } else if (used[k]) {
       const ColmapCameraModelInfo* info = find_colmap_camera_model(camera.model_id);
       throw InvalidValueError(
-          "camera " + std::to_string(camera.camera_id) + ": camera model " +
+          camera_record(model, k, origin) + ": camera model " +
           (info != nullptr ? std::string(info->name) : "id " + std::to_string(camera.model_id)) +
           " is not supported; supported: " + supported_colmap_camera_models());
     }
@@ -154,12 +165,10 @@ std::vector<int> scene_cameras(const ColmapModel& model) {
   return block;
 }
 
-}  // namespace
-
-BaScene ba_scene_from_colmap(const ColmapModel& model) {
+// ba_scene_from_colmap once the cameras are checked; `block` is scene_cameras(model).
+BaScene scene_from_checked_cameras(const ColmapModel& model, const std::vector<int>& block) {
   RigLayout layout;
   if (model.has_rigs) layout = rig_layout(model);
-  const std::vector<int> block = scene_cameras(model);
   BaScene scene;
   for (std::size_t k = 0; k < model.cameras.size(); ++k) {
     if (block[k] < 0) continue;
@@ -232,6 +241,26 @@ BaScene ba_scene_from_colmap(const ColmapModel& model) {
     rigs.image_sensor = layout.image_sensor;
   }
   return scene;
+}
+
+}  // namespace
+
+BaScene ba_scene_from_colmap(const ColmapModel& model, const ColmapOrigin* origin) {
+  const std::vector<int> block = scene_cameras(model, origin);
+  for (std::size_t k = 0; k < model.cameras.size(); ++k) {
+    if (block[k] < 0) continue;
+    const ColmapCamera& camera = model.cameras[k];
+    const CameraModel camera_model = *camera_model_from_colmap_id(camera.model_id);
+    check_camera_params(
+        camera_model, camera.params.data(), static_cast<int>(camera.params.size()),
+        camera_record(model, k, origin) + " (" + camera_model_info(camera_model).colmap_name + ")");
+  }
+  if (origin == nullptr) return scene_from_checked_cameras(model, block);
+  try {
+    return scene_from_checked_cameras(model, block);
+  } catch (const InvalidValueError& e) {
+    throw InvalidValueError(origin->dir + ": " + e.what());
+  }
 }
 
 void update_colmap_model(const BaProblem& problem, ColmapModel* model) {

@@ -216,8 +216,13 @@ TEST_F(ColmapAppTest, InputSceneNamesTheFileAndAnUnsupportedModel) {
   model.cameras[0].model_id = find_colmap_camera_model("OPENCV")->id;
   model.cameras[0].params[0] = -1;  // fx
   write_colmap_output(path("negative"), model, ColmapFormat::kBinary);
-  EXPECT_THROW(colmap_input_scene(read_colmap_input(path("negative"), std::nullopt)),
-               InvalidValueError);
+  try {
+    colmap_input_scene(read_colmap_input(path("negative"), std::nullopt));
+    FAIL() << "no InvalidValueError";
+  } catch (const InvalidValueError& e) {
+    EXPECT_THAT(e.what(), ::testing::StartsWith(path("negative") +
+                                                "/cameras.bin: camera 1 (record 1 of 1) (OPENCV)"));
+  }
 }
 
 TEST_F(ColmapAppTest, AnUnusedCameraOfAnUnsupportedModelIsLeftOutAndKept) {
@@ -254,6 +259,71 @@ TEST_F(ColmapAppTest, AnUnusedCameraOfAnUnsupportedModelIsLeftOutAndKept) {
   write_colmap_output(path("used_fisheye"), model, ColmapFormat::kText);
   EXPECT_THROW(colmap_input_scene(read_colmap_input(path("used_fisheye"), std::nullopt)),
                InvalidValueError);
+}
+
+// ba_scene_from_colmap's checks, without and with the origin that names the folder and file.
+TEST(ColmapScene, ChecksEveryCameraAndNamesItsRecordAndOrigin) {
+  const ColmapModel good = generate_colmap_model(ring(3, 20, 5), CameraModel::kRadial, false);
+  const ColmapOrigin origin{"some/model", ColmapFormat::kText};
+  const auto message = [](const ColmapModel& m, const ColmapOrigin* o) -> std::string {
+    try {
+      ba_scene_from_colmap(m, o);
+    } catch (const InvalidValueError& e) {
+      return e.what();
+    }
+    return "no InvalidValueError";
+  };
+  ASSERT_EQ(good.cameras.size(), 3u);
+  EXPECT_NO_THROW(ba_scene_from_colmap(good, &origin));
+
+  ColmapModel unsupported = good;  // image 2's camera becomes FULL_OPENCV
+  unsupported.cameras[1].model_id = find_colmap_camera_model("FULL_OPENCV")->id;
+  unsupported.cameras[1].params.assign(12, 0.0);
+  unsupported.cameras[1].params[0] = unsupported.cameras[1].params[1] = 300;
+  const std::string id = std::to_string(unsupported.cameras[1].camera_id);
+  EXPECT_THAT(message(unsupported, nullptr),
+              ::testing::StartsWith("camera " + id +
+                                    " (record 2 of 3): camera model FULL_OPENCV "
+                                    "is not supported; supported: " +
+                                    supported_colmap_camera_models()));
+  EXPECT_THAT(message(unsupported, &origin),
+              ::testing::StartsWith("some/model/cameras.txt: camera " + id + " (record 2 of 3)"));
+
+  // A focal length <= 0 is refused, also in a camera no image uses.
+  ColmapModel zero_focal = good;
+  zero_focal.cameras[2].params[0] = 0.0;
+  zero_focal.images[2].camera_id = zero_focal.cameras[0].camera_id;
+  const std::string zero_id = std::to_string(zero_focal.cameras[2].camera_id);
+  EXPECT_THAT(message(zero_focal, nullptr),
+              ::testing::StartsWith("camera " + zero_id + " (record 3 of 3) (RADIAL): "));
+  EXPECT_THAT(message(zero_focal, &origin),
+              ::testing::StartsWith("some/model/cameras.txt: camera " + zero_id));
+  ColmapModel negative = good;
+  negative.cameras[0].params[0] = -1.0;
+  EXPECT_THAT(message(negative, &origin),
+              HasSubstr("cameras.txt: camera " + std::to_string(negative.cameras[0].camera_id) +
+                        " (record 1 of 3) (RADIAL)"));
+
+  // The model's other faults name the folder.
+  ColmapModel missing_camera = good;
+  missing_camera.images[0].camera_id = 77;
+  missing_camera.build_index();
+  EXPECT_THAT(message(missing_camera, &origin),
+              ::testing::StartsWith("some/model: image " +
+                                    std::to_string(missing_camera.images[0].image_id) +
+                                    ": camera 77 does not exist"));
+  ColmapModel missing_point = good;
+  for (ColmapPoint2D& p : missing_point.images[1].points2D) {
+    if (p.has_point3D()) {
+      p.point3D_id = 123456;
+      break;
+    }
+  }
+  EXPECT_THAT(message(missing_point, &origin),
+              ::testing::StartsWith("some/model: image " +
+                                    std::to_string(missing_point.images[1].image_id) +
+                                    ": a keypoint claims 3D point 123456"));
+  EXPECT_THAT(message(missing_point, nullptr), ::testing::StartsWith("image "));
 }
 
 TEST(PerturbBaScene, ZeroSigmaIsIdentityAndMatchesPerturbScene) {

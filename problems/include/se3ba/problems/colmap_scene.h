@@ -14,19 +14,29 @@
 
 namespace se3ba {
 
+// Where a model was read from, for messages: its folder and the format read.
+struct ColmapOrigin {
+  std::string dir;
+  ColmapFormat format = ColmapFormat::kBinary;
+};
+
 // The model as a BaScene: image i is model.images[i], point j model.points3D[j], and one
 // intrinsics block per camera of a supported model, in file order (shared by every image of that
 // camera); one observation per keypoint with a 3D point, image by image in keypoint order.
 // Quaternions are normalized. A camera that no image uses and whose model se3ba does not support
-// is left out of the scene (update_colmap_model leaves it as it is). Throws InvalidValueError
-// naming the camera id and model when an image's camera model is not one se3ba supports (the
-// message lists them), or when the model does not hold together (an image of a missing camera,
-// a keypoint of a missing 3D point). With rigs and frames (COLMAP ≥ 3.12) each image's pose is
-// its frame's rig_from_world, composed with its camera's sensor_from_rig for a non-reference
-// camera, and must equal the stored image pose (to 1e-9); the scene's BaRigs hold the frames and
-// the rig cameras (none when every frame holds only a reference camera's image). A rig camera
-// with an image but no sensor_from_rig throws InvalidValueError.
-BaScene ba_scene_from_colmap(const ColmapModel& model);
+// is left out of the scene (update_colmap_model leaves it as it is).
+// Throws InvalidValueError when an image's camera model is not one se3ba supports (the message
+// names the model and lists the supported ones), when a supported camera's parameters fail
+// check_camera_params (a focal length <= 0), or when the model does not hold together (an image
+// of a missing camera, a keypoint of a missing 3D point). A camera's message starts
+// "camera <id> (record r of n)"; with `origin`, camera messages start with the cameras file's
+// path ("<dir>/cameras.bin: camera 1 (record 1 of 2): ...") and the others with "<dir>: ".
+// With rigs and frames (COLMAP ≥ 3.12) each image's pose is its frame's rig_from_world, composed
+// with its camera's sensor_from_rig for a non-reference camera, and must equal the stored image
+// pose (to 1e-9); the scene's BaRigs hold the frames and the rig cameras (none when every frame
+// holds only a reference camera's image). A rig camera with an image but no sensor_from_rig
+// throws InvalidValueError.
+BaScene ba_scene_from_colmap(const ColmapModel& model, const ColmapOrigin* origin = nullptr);
 
 // Writes `problem`'s current poses, intrinsics and points back into `model` (the model it was
 // built from, through ba_scene_from_colmap; cameras left out of the scene stay), and sets every 3D
