@@ -6,7 +6,10 @@ three-file model in the container of colmap_fuzz_common.h:
 Seeds: a small valid model (COLMAP 3.8 layout), an empty one, and broken variants of it. The
 rigs seeds are the rigs and frames files (COLMAP 3.12 layout) of that model, as
   [u16 LE len(rigs)][rigs][frames]
-one rig per camera, a stereo rig with an IMU, and broken variants."""
+one rig per camera, a stereo rig with an IMU, and broken variants. The colmap_scene seeds are
+text models that solve: small scenes of every supported camera model, shared and per image, and
+variants (an unsupported camera used and unused, a focal length of zero, an image that sees
+nothing, a point at a camera's centre, one behind a camera)."""
 import os
 import struct
 
@@ -194,6 +197,68 @@ def rig_seeds():
     write_rigs("read_colmap_rigs_txt", "bad_has_pose", [r.replace(b"IMU 2 0", b"IMU 2 2"), f])
 
 
+# Supported COLMAP camera models: (name, model_id, params for focal f and principal point c).
+SCENE_CAMERAS = [
+    ("SIMPLE_PINHOLE", 0, lambda f, c: [f, c, c]),
+    ("PINHOLE", 1, lambda f, c: [f, f * 1.01, c, c * 0.75]),
+    ("SIMPLE_RADIAL", 2, lambda f, c: [f, c, c, -0.02]),
+    ("RADIAL", 3, lambda f, c: [f, c, c, -0.02, 0.003]),
+    ("OPENCV", 4, lambda f, c: [f, f * 0.99, c, c * 0.75, -0.02, 0.003, 1e-4, -2e-4]),
+]
+
+
+def small_scene(model, shared, num_images=3, num_points=8):
+    """A ring of images around points near the origin, looking at them; observations are the
+    pinhole projections (the distortion is left out, so the solve has something to do)."""
+    import math
+    name, mid, params = model
+    f, c = 400.0, 320.0
+    cameras = [(1 if shared else k + 1, mid, name, 640, 480, params(f + 10 * k, c))
+               for k in range(1 if shared else num_images)]
+    points = [[0.3 * math.cos(2.4 * j), 0.3 * math.sin(2.4 * j), 0.1 * (j % 3)]
+              for j in range(num_points)]
+    images, tracks = [], [[] for _ in points]
+    for i in range(num_images):
+        a = 0.25 * (i - 1)  # rotation about y, camera 4 units from the origin
+        q = [math.cos(a / 2), 0.0, math.sin(a / 2), 0.0]
+        ca, sa = math.cos(a), math.sin(a)
+        t = [0.05 * i, -0.02 * i, 4.0]
+        keypoints = []
+        for j, X in enumerate(points):
+            P = [ca * X[0] + sa * X[2] + t[0], X[1] + t[1], -sa * X[0] + ca * X[2] + t[2]]
+            keypoints.append((f * P[0] / P[2] + c + 0.3 * ((i + j) % 3 - 1),
+                              f * P[1] / P[2] + c * 0.75, 100 + j))
+            tracks[j].append((10 + i, j))
+        images.append((10 + i, q, t, cameras[0 if shared else i][0], "im%d.jpg" % i, keypoints))
+    pts = [(100 + j, X, [j, 2 * j, 3 * j], 0.5, tracks[j]) for j, X in enumerate(points)]
+    return cameras, images, pts
+
+
+def scene_seeds():
+    for model in SCENE_CAMERAS:
+        for shared in (True, False):
+            write("colmap_scene", "%s_%s" % (model[0].lower(), "shared" if shared else "per_image"),
+                  text(*small_scene(model, shared)))
+    cams, ims, pts = small_scene(SCENE_CAMERAS[2], False)
+    fisheye = lambda cid: (cid, 5, "OPENCV_FISHEYE", 640, 480, [400, 400, 320, 240, 0.1, 0, 0, 0])
+    write("colmap_scene", "unsupported_used", text([fisheye(1)] + cams[1:], ims, pts))
+    write("colmap_scene", "unsupported_unused", text(cams + [fisheye(9)], ims, pts))
+    write("colmap_scene", "zero_focal_unused",
+          text(cams + [(9, 2, "SIMPLE_RADIAL", 640, 480, [0.0, 320, 240, 0])], ims, pts))
+    blind = [list(r) for r in ims]
+    blind[0][5] = [(x, y, NONE) for x, y, _ in blind[0][5]]
+    write("colmap_scene", "first_image_sees_nothing",
+          text(cams, blind, [(p[0], p[1], p[2], p[3], [e for e in p[4] if e[0] != 10]) for p in pts]))
+    at_centre = [list(r) for r in pts]
+    at_centre[0][1] = [-0.05, 0.02, -4.0]  # image 11's centre (R = I): R·X + t = 0
+    write("colmap_scene", "point_at_a_centre", text(cams, ims, at_centre))
+    behind = [list(r) for r in pts]
+    behind[1][1] = [0.0, 0.0, -9.0]
+    write("colmap_scene", "point_behind", text(cams, ims, behind))
+    write("colmap_scene", "small_model", text(CAMERAS, IMAGES, POINTS))
+    write("colmap_scene", "empty_model", text([], [], []))
+
+
 def main():
     valid_bin = binary(CAMERAS, IMAGES, POINTS)
     valid_txt = text(CAMERAS, IMAGES, POINTS)
@@ -244,6 +309,7 @@ def main():
     write("read_colmap_txt", "trailing_garbage", [c + b"garbage\n", i, p])
     write("read_colmap_txt", "rgb_out_of_range", [c, i, p.replace(b"255 0 17", b"256 0 17")])
     rig_seeds()
+    scene_seeds()
 
 
 if __name__ == "__main__":
