@@ -310,6 +310,36 @@ int strided_point_slot(int rank, int count, int num_threads) {
   return thread + (rank - run_start) * num_threads;
 }
 
+namespace {
+
+// Ceres aborts on a manifold block whose PlusJacobian is not finite, and a non-finite value
+// anywhere makes every cost NaN: refused up front.
+void check_finite(const BaScene& scene) {
+  const auto check = [](bool finite, const std::string& what) {
+    if (!finite) throw InvalidValueError(what + " is not finite (NaN/Inf)");
+  };
+  for (std::size_t k = 0; k < scene.intrinsics.size(); ++k) {
+    const std::vector<double>& p = scene.intrinsics[k].params;
+    check(std::all_of(p.begin(), p.end(), [](double v) { return std::isfinite(v); }),
+          "intrinsics " + std::to_string(k) + ": a parameter");
+  }
+  for (std::size_t i = 0; i < scene.images.size(); ++i) {
+    check(scene.images[i].T_cam_world.allFinite(), "image " + std::to_string(i) + ": T_cam_world");
+  }
+  for (std::size_t f = 0; f < scene.rigs.T_rig_world.size(); ++f) {
+    check(scene.rigs.T_rig_world[f].allFinite(),
+          "rigs: frame " + std::to_string(f) + ": T_rig_world");
+  }
+  for (std::size_t s = 0; s < scene.rigs.T_cam_rig.size(); ++s) {
+    check(scene.rigs.T_cam_rig[s].allFinite(), "rigs: camera " + std::to_string(s) + ": T_cam_rig");
+  }
+  for (std::size_t j = 0; j < scene.points.size(); ++j) {
+    check(scene.points[j].allFinite(), "point " + std::to_string(j));
+  }
+}
+
+}  // namespace
+
 BaProblem::BaProblem(const BalScene& scene, const BuildOptions& options)
     : BaProblem(ba_scene_from_bal(scene, options.camera_model), options) {
   from_bal_ = true;
@@ -339,6 +369,7 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
                               " parameters, got " + std::to_string(in.params.size()));
     }
   }
+  check_finite(scene);
   std::vector<int> users(num_intrinsics, 0);
   for (int i = 0; i < num_images; ++i) {
     const int k = scene.images[i].intrinsics;

@@ -70,12 +70,12 @@ inline bool same_scene(const BalScene& a, const BalScene& b) {
   return true;
 }
 
-// What validate_scene documents (bal_io.h): every value finite, f != 0, observation indices in
-// range. Returns 1 for valid, 0 for invalid, -1 for a valid scene with a camera whose f < 0
-// (validate_scene and write_bal accept it, a solve can produce it; read_bal rejects it in a
-// file, so it cannot round-trip). An earlier oracle rejected every f <= 0, so its −1
-// branch was dead and the fuzzer reported validate_scene accepting f < 0 as a finding
-// (corpus/validate_scene/finding-negative-focal).
+// What validate_scene documents (bal_io.h): every value finite, every angle-axis vector's squared
+// norm finite, f != 0, observation indices in range. Returns 1 for valid, 0 for invalid, -1 for a
+// valid scene with a camera whose f < 0 (validate_scene and write_bal accept it, a solve can
+// produce it; read_bal rejects it in a file, so it cannot round-trip). An earlier oracle rejected
+// every f <= 0, so its −1 branch was dead and the fuzzer reported validate_scene accepting f < 0 as
+// a finding (corpus/validate_scene/finding-negative-focal).
 inline int oracle_valid(const BalScene& scene) {
   bool negative_focal = false;
   for (const BalObservation& o : scene.observations) {
@@ -85,6 +85,9 @@ inline int oracle_valid(const BalScene& scene) {
   }
   for (const BalCamera& c : scene.cameras) {
     if (!c.angle_axis.allFinite() || !c.t.allFinite()) return 0;
+    const double w2 = c.angle_axis[0] * c.angle_axis[0] + c.angle_axis[1] * c.angle_axis[1] +
+                      c.angle_axis[2] * c.angle_axis[2];
+    if (!std::isfinite(w2)) return 0;  // no rotation
     if (!std::isfinite(c.f) || !std::isfinite(c.k1) || !std::isfinite(c.k2)) return 0;
     if (c.f == 0.0) return 0;  // also −0
     if (c.f < 0.0) negative_focal = true;

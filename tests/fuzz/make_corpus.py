@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes the seed corpus of the fuzz targets (tests/fuzz/corpus/<target>/). Run once by hand
 when the seeds change; the files are committed. Seeds: a tiny valid BAL scene and small broken
-variants of it (each a class of error the reader must report), plain and bzip2-compressed."""
+variants of it (each a class of error the reader must report), plain and bzip2-compressed; for
+bal_solve, scenes that solve: the tiny one and a small ring of cameras around a point cloud."""
 import bz2
 import os
 
@@ -74,8 +75,49 @@ BROKEN = {
 }
 
 
+def rotate(w, x):
+    """Rodrigues: the rotation by angle-axis w applied to x."""
+    import math
+    theta = math.sqrt(sum(v * v for v in w))
+    if theta == 0.0:
+        return list(x)
+    k = [v / theta for v in w]
+    c, s = math.cos(theta), math.sin(theta)
+    kx = [k[1] * x[2] - k[2] * x[1], k[2] * x[0] - k[0] * x[2], k[0] * x[1] - k[1] * x[0]]
+    kd = sum(a * b for a, b in zip(k, x))
+    return [x[i] * c + kx[i] * s + k[i] * kd * (1 - c) for i in range(3)]
+
+
+def ring_scene(num_cameras=4, num_points=10, k1=-0.05, k2=0.002):
+    """BAL cameras (looking down −z) on an arc around points near the origin; observations are
+    the BAL projections, rounded to 0.01 px and offset by ±0.3 px so the solve has work to do."""
+    import math
+    cameras = []
+    for i in range(num_cameras):
+        a = 0.2 * (i - num_cameras / 2)
+        cameras.append(([0.0, a, 0.0], [0.1 * i, -0.05 * i, -5.0], 500.0 + 5 * i))
+    points = [[0.4 * math.cos(2.4 * j), 0.4 * math.sin(2.4 * j), 0.15 * (j % 3)]
+              for j in range(num_points)]
+    obs = []
+    for i, (w, t, f) in enumerate(cameras):
+        for j, X in enumerate(points):
+            P = [a + b for a, b in zip(rotate(w, X), t)]
+            p = [-P[0] / P[2], -P[1] / P[2]]
+            r2 = p[0] ** 2 + p[1] ** 2
+            d = f * (1 + k1 * r2 + k2 * r2 * r2)
+            obs.append((i, j, round(d * p[0] + 0.3 * ((i + j) % 3 - 1), 2), round(d * p[1], 2)))
+    lines = ["%d %d %d" % (num_cameras, num_points, len(obs))]
+    lines += ["%d %d %r %r" % o for o in obs]
+    for w, t, f in cameras:
+        lines += [repr(v) for v in w + t + [f, k1, k2]]
+    for X in points:
+        lines += [repr(v) for v in X]
+    return "\n".join(lines) + "\n"
+
+
 def write(target, name, data):
     path = os.path.join(HERE, "corpus", target, name)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "wb") as f:
         f.write(data)
 
@@ -102,6 +144,10 @@ def main():
     write("validate_scene", "ones", b"\xff" * 64)
     write("validate_scene", "ramp", bytes(range(256)))
     write("validate_scene", "text", valid)
+    # bal_solve: scenes that solve (its size picks the parameterization; the ring in two sizes).
+    write("bal_solve", "valid.txt", valid)
+    write("bal_solve", "ring.txt", ring_scene().encode())
+    write("bal_solve", "ring_undistorted.txt", ring_scene(5, 8, 0.0, 0.0).encode())
 
 
 if __name__ == "__main__":

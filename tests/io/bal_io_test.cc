@@ -576,6 +576,8 @@ TEST(ValidateScene, NamesEveryKindOfProblem) {
       {[&](BalScene* s) { s->cameras[1].angle_axis.z() = inf; }, {"camera 1", "angle_axis[2]"}},
       {[&](BalScene* s) { s->cameras[0].k2 = nan; }, {"camera 0", "k2"}},
       {[](BalScene* s) { s->cameras[1].f = 0.0; }, {"camera 1", "focal length f is 0"}},
+      {[](BalScene* s) { s->cameras[0].angle_axis.y() = 2e154; },  // finite, |ω|² = inf
+       {"camera 0", "angle_axis", "squared norm is a finite double"}},
       {[&](BalScene* s) { s->points[2].x() = -inf; }, {"point 2", "coordinate 0"}},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {

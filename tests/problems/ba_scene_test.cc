@@ -3,9 +3,14 @@
 #include "se3ba/problems/ba_scene.h"
 
 #include <ceres/solver.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/generator.h"
@@ -153,6 +158,41 @@ TEST(BaProblem, ToBaSceneKeepsStructureAndReadsThePoses) {
   EXPECT_EQ(back.observations.size(), scene.observations.size());
   EXPECT_THROW(BaProblem(BaScene{{{CameraModel::kPinhole, {1.0, 2.0}}}, {}, {}, {}, {}}, options),
                InvalidValueError);
+}
+
+// A non-finite value is refused with its place named, for every parameterization (with a
+// manifold, Ceres would abort on it: its PlusJacobian is not finite).
+TEST(BaProblem, RefusesNonFiniteValuesNamingThem) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const BaScene good = shared_pinhole(small_scene());
+  struct Case {
+    std::function<void(BaScene*)> edit;
+    std::string what;
+  };
+  const std::vector<Case> cases = {
+      {[&](BaScene* s) { s->images[1].T_cam_world(0, 2) = nan; }, "image 1: T_cam_world"},
+      {[&](BaScene* s) { s->intrinsics[0].params[1] = -nan; }, "intrinsics 0: a parameter"},
+      {[&](BaScene* s) { s->points[2].z() = HUGE_VAL; }, "point 2"},
+  };
+  for (const Parameterization p : {Parameterization::kSE3, Parameterization::kSE3Chart,
+                                   Parameterization::kQuatManifold, Parameterization::kYPR}) {
+    BuildOptions options;
+    options.parameterization = p;
+    for (const Case& c : cases) {
+      BaScene scene = good;
+      c.edit(&scene);
+      try {
+        BaProblem problem(scene, options);
+        ADD_FAILURE() << to_string(p) << ": no InvalidValueError for " << c.what;
+      } catch (const InvalidValueError& e) {
+        EXPECT_THAT(e.what(), ::testing::StartsWith(c.what + " is not finite")) << to_string(p);
+      }
+    }
+  }
+  // A BAL camera whose angle-axis vector has an overflowing squared norm gives no rotation.
+  BalScene bal = small_scene();
+  bal.cameras[0].angle_axis = Vec3(-1.1e308, 0.0, 0.2);
+  EXPECT_THROW(BaProblem(bal, BuildOptions{}), InvalidValueError);
 }
 
 }  // namespace

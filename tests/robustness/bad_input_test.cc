@@ -338,6 +338,14 @@ std::vector<BadInput> table() {
        Outcome::kFormatError,
        {"radial distortion k2 of camera 0", "double range"},
        tokens_file("overflow.txt", [b] { return BalTokens(b).set(b.cam(0, 8), "1e400"); })},
+      // Finite, but its squared norm overflows: no rotation (ba_solve aborted in Ceres before).
+      {"AngleAxisWithoutRotation",
+       Outcome::kFormatError,
+       {"angle-axis x, y, z of camera 2", "rotation vector whose squared norm is a finite double",
+        "got '0.5'"},
+       tokens_file(
+           "huge_angle_axis.txt",
+           [b] { return BalTokens(b).set(b.cam(2, 0), "-1.1e308").set(b.cam(2, 2), "0.5"); })},
       {"ZeroFocalLength",
        Outcome::kFormatError,
        {"focal length f of camera 2", "got '0'"},

@@ -18,11 +18,11 @@
 namespace se3ba {
 
 // Reads a BAL file, plain or bzip2-compressed, in one streaming pass. Every value is checked:
-// a truncated file, a non-numeric token, an index out of range, NaN/Inf, a zero or negative focal
-// length, trailing data, or header counts the file cannot hold throw FileFormatError naming file,
-// line and what was expected; a missing, unreadable or directory path throws FileIoError.
-// `progress`, when set, is called with the fraction of the (compressed) file consumed so far,
-// non-decreasing, ending with 1.0.
+// a truncated file, a non-numeric token, an index out of range, NaN/Inf, an angle-axis vector
+// whose squared norm overflows (no rotation), a zero or negative focal length, trailing data, or
+// header counts the file cannot hold throw FileFormatError naming file, line and what was expected;
+// a missing, unreadable or directory path throws FileIoError. `progress`, when set, is called with
+// the fraction of the (compressed) file consumed so far, non-decreasing, ending with 1.0.
 // "-" reads standard input (messages then name "standard input").
 BalScene read_bal(const std::string& path,
                   const std::function<void(double fraction)>& progress = {});
@@ -36,9 +36,9 @@ void write_bal(const std::string& path, const BalScene& scene);
 // Writes `scene` as plain BAL text to `out` (what write_bal writes before compression).
 void write_bal(std::ostream& out, const BalScene& scene);
 
-// Checks an in-memory scene: finite values, f != 0 (read_bal also rejects f < 0 in input files),
-// observation indices in range. Throws FileFormatError whose message starts with `name` and names
-// the offending element.
+// Checks an in-memory scene: finite values, angle-axis vectors with a finite squared norm, f != 0
+// (read_bal also rejects f < 0 in input files), observation indices in range. Throws
+// FileFormatError whose message starts with `name` and names the offending element.
 void validate_scene(const BalScene& scene, const std::string& name);
 
 }  // namespace se3ba

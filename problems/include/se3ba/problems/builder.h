@@ -128,8 +128,9 @@ PoseMat load_world_to_camera(const double* block, Parameterization parameterizat
 class BaProblem {
  public:
   // Throws InvalidValueError on bad options (unknown loss, loss_scale <= 0, fixed index out of
-  // range, a camera model the parameterization does not support), bad intrinsics or an
-  // observation index out of range.
+  // range, a camera model the parameterization does not support), bad intrinsics, a value of
+  // the scene that is not finite (a pose, e.g. from an angle-axis vector whose squared norm
+  // overflows, an intrinsic parameter, a point) or an observation index out of range.
   BaProblem(const BalScene& scene, const BuildOptions& options);
   BaProblem(const BaScene& scene, const BuildOptions& options);
   BaProblem(const BaProblem&) = delete;

@@ -1,0 +1,85 @@
+// libFuzzer target: the BAL path that ba_solve runs, on arbitrary bytes as a BAL file: read_bal,
+// validate_scene, BaProblem, a two-iteration solve, and the solution written and read back. A
+// file read_bal refuses is the reader targets' business; an accepted scene must build (with
+// every parameterization: the input's size picks it, the convention, the update side and the
+// loss) and solve without a crash or sanitizer report, and, unless the solve failed or drove a
+// focal length to <= 0 (ba_solve writes nothing then), the solution validates, and write_bal and
+// read_bal give it back bit for bit.
+#include <ceres/solver.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+#include "fuzz_common.h"
+#include "se3ba/core/errors.h"
+#include "se3ba/problems/builder.h"
+
+namespace se3ba {
+namespace fuzz {
+namespace {
+
+BuildOptions build_options(std::size_t size) {
+  const Parameterization parameterizations[] = {
+      Parameterization::kSE3,          Parameterization::kSE3Quat,
+      Parameterization::kSE3Decoupled, Parameterization::kSE3Chart,
+      Parameterization::kQuat,         Parameterization::kQuatManifold,
+      Parameterization::kYPR,          Parameterization::kAngleAxisAutodiff};
+  BuildOptions options;
+  options.parameterization = parameterizations[size % 8];
+  options.convention = (size / 8) % 2 == 0 ? Convention::kWorldToCamera : Convention::kCameraPose;
+  options.update = (size / 16) % 2 == 0 ? UpdateSide::kLeft : UpdateSide::kRight;
+  options.loss = (size / 32) % 2 == 0 ? "none" : "huber";
+  return options;
+}
+
+void solve_and_write_back(const std::string& path, std::size_t size) {
+  BalScene scene;
+  try {
+    scene = read_bal(path);
+    validate_scene(scene, path);
+  } catch (const InputError&) {
+    return;
+  }
+  BaProblem problem(scene, build_options(size));
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_SCHUR;
+  solver.max_num_iterations = 2;
+  solver.logging_type = ceres::SILENT;
+  problem.set_ordering(&solver);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem.problem(), &summary);
+  if (summary.termination_type == ceres::FAILURE) return;
+  const BalScene solved = problem.to_scene();
+  for (const BalCamera& camera : solved.cameras) {
+    if (!(camera.f > 0.0)) return;
+  }
+  try {
+    validate_scene(solved, "solved");
+  } catch (const InputError& e) {
+    finding(std::string("a solve that did not fail gave an invalid scene: ") + e.what());
+  }
+  const std::string out = scratch_path("bal_solve_out.txt");
+  BalScene back;
+  try {
+    write_bal(out, solved);
+    back = read_bal(out);
+  } catch (const InputError& e) {
+    finding(std::string("the solution does not write and read back: ") + e.what());
+  }
+  std::remove(out.c_str());
+  if (!same_scene(solved, back)) finding("the solution read back differs from the one written");
+}
+
+}  // namespace
+}  // namespace fuzz
+}  // namespace se3ba
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string path = se3ba::fuzz::scratch_path("bal_solve.txt");
+  se3ba::fuzz::write_bytes(path, data, size);
+  se3ba::fuzz::solve_and_write_back(path, size);
+  std::remove(path.c_str());
+  return 0;
+}
