@@ -5,8 +5,6 @@
 // loss) and solve without a crash or sanitizer report, and, unless the solve failed or drove a
 // focal length to <= 0 (ba_solve writes nothing then), the solution validates, and write_bal and
 // read_bal give it back bit for bit.
-#include <ceres/solver.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -15,6 +13,7 @@
 #include "fuzz_common.h"
 #include "se3ba/core/errors.h"
 #include "se3ba/problems/builder.h"
+#include "solve_fuzz_common.h"
 
 namespace se3ba {
 namespace fuzz {
@@ -43,13 +42,7 @@ void solve_and_write_back(const std::string& path, std::size_t size) {
     return;
   }
   BaProblem problem(scene, build_options(size));
-  ceres::Solver::Options solver;
-  solver.linear_solver_type = ceres::DENSE_SCHUR;
-  solver.max_num_iterations = 2;
-  solver.logging_type = ceres::SILENT;
-  problem.set_ordering(&solver);
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem.problem(), &summary);
+  const ceres::Solver::Summary summary = short_solve(&problem);
   if (summary.termination_type == ceres::FAILURE) return;
   const BalScene solved = problem.to_scene();
   for (const BalCamera& camera : solved.cameras) {

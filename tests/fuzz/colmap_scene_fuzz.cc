@@ -7,8 +7,6 @@
 // (ba_solve writes nothing then), update_colmap_model gives a model that validates and survives
 // a text write and read. The input's size picks the parameterization, the convention and whether
 // the principal point is held, so every cost family is reached.
-#include <ceres/solver.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -21,6 +19,7 @@
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/camera_models.h"
 #include "se3ba/problems/colmap_scene.h"
+#include "solve_fuzz_common.h"
 
 namespace se3ba {
 namespace fuzz {
@@ -94,13 +93,7 @@ void solve_and_write_back(const std::uint8_t* data, std::size_t size) {
   const BuildOptions options = build_options(size, scene);
   BaProblem problem(scene, options);
 
-  ceres::Solver::Options solver;
-  solver.linear_solver_type = ceres::DENSE_SCHUR;
-  solver.max_num_iterations = 2;
-  solver.logging_type = ceres::SILENT;
-  problem.set_ordering(&solver);
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem.problem(), &summary);
+  const ceres::Solver::Summary summary = short_solve(&problem);
 
   ColmapModel solved = model;
   update_colmap_model(problem, &solved);
