@@ -25,6 +25,8 @@ probe_input="$BUILD_DIR/lsan_probe_input"
 leaks=$(bash "$ROOT/scripts/lsan_works.sh" "$BUILD_DIR/fuzz_validate_scene" "$probe_input")
 export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=$leaks:allocator_may_return_null=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
+# Ceres logs every failed evaluation at ERROR; only FATAL (a failed CHECK) is of interest here.
+export GLOG_minloglevel="${GLOG_minloglevel:-3}"
 ARTIFACTS="$BUILD_DIR/artifacts"
 mkdir -p "$ARTIFACTS"
 status=0
