@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <unordered_map>
@@ -131,7 +132,8 @@ std::string camera_record(const ColmapModel& model, std::size_t k, const ColmapO
   std::string what = "camera " + std::to_string(model.cameras[k].camera_id) + " (record " +
                      std::to_string(k + 1) + " of " + std::to_string(model.cameras.size()) + ")";
   if (origin == nullptr) return what;
-  return origin->dir + "/" + colmap_file_names(origin->format)[0] + ": " + what;
+  return (std::filesystem::path(origin->dir) / colmap_file_names(origin->format)[0]).string() +
+         ": " + what;
 }
 
 // Per camera of `model`, its intrinsics block in the scene: the supported cameras in file order,

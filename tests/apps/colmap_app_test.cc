@@ -288,6 +288,9 @@ TEST(ColmapScene, ChecksEveryCameraAndNamesItsRecordAndOrigin) {
                                     supported_colmap_camera_models()));
   EXPECT_THAT(message(unsupported, &origin),
               ::testing::StartsWith("some/model/cameras.txt: camera " + id + " (record 2 of 3)"));
+  const ColmapOrigin slash{"some/model/", ColmapFormat::kBinary};
+  EXPECT_THAT(message(unsupported, &slash),
+              ::testing::StartsWith("some/model/cameras.bin: camera " + id + " (record 2 of 3)"));
 
   // A focal length <= 0 is refused, also in a camera no image uses.
   ColmapModel zero_focal = good;
