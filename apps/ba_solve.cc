@@ -372,18 +372,12 @@ int run_colmap() {
   update_colmap_model(problem, &solved);
   if (exit_code != kExitSolverFailure) {
     // A focal length driven to <= 0 is no usable camera (and not a valid COLMAP one).
-    for (const ColmapCamera& camera : solved.cameras) {
-      const std::optional<CameraModel> model = camera_model_from_colmap_id(camera.model_id);
-      if (!model) continue;  // unused, written back as it was read
-      try {
-        check_camera_params(*model, camera.params.data(), static_cast<int>(camera.params.size()),
-                            "camera " + std::to_string(camera.camera_id));
-      } catch (const InputError& e) {
-        std::cerr << "ba_solve: " << FLAGS_input << ": the solve left " << e.what()
-                  << ": no usable solution; nothing written\n";
-        exit_code = kExitSolverFailure;
-        break;
-      }
+    try {
+      check_colmap_camera_params(solved);
+    } catch (const InputError& e) {
+      std::cerr << "ba_solve: " << FLAGS_input << ": the solve left " << e.what()
+                << ": no usable solution; nothing written\n";
+      exit_code = kExitSolverFailure;
     }
   }
 

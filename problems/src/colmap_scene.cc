@@ -247,16 +247,20 @@ BaScene scene_from_checked_cameras(const ColmapModel& model, const std::vector<i
 
 }  // namespace
 
+void check_colmap_camera_params(const ColmapModel& model, const ColmapOrigin* origin) {
+  for (std::size_t k = 0; k < model.cameras.size(); ++k) {
+    const ColmapCamera& camera = model.cameras[k];
+    const std::optional<CameraModel> camera_model = camera_model_from_colmap_id(camera.model_id);
+    if (!camera_model) continue;
+    check_camera_params(*camera_model, camera.params.data(), static_cast<int>(camera.params.size()),
+                        camera_record(model, k, origin) + " (" +
+                            camera_model_info(*camera_model).colmap_name + ")");
+  }
+}
+
 BaScene ba_scene_from_colmap(const ColmapModel& model, const ColmapOrigin* origin) {
   const std::vector<int> block = scene_cameras(model, origin);
-  for (std::size_t k = 0; k < model.cameras.size(); ++k) {
-    if (block[k] < 0) continue;
-    const ColmapCamera& camera = model.cameras[k];
-    const CameraModel camera_model = *camera_model_from_colmap_id(camera.model_id);
-    check_camera_params(
-        camera_model, camera.params.data(), static_cast<int>(camera.params.size()),
-        camera_record(model, k, origin) + " (" + camera_model_info(camera_model).colmap_name + ")");
-  }
+  check_colmap_camera_params(model, origin);
   if (origin == nullptr) return scene_from_checked_cameras(model, block);
   try {
     return scene_from_checked_cameras(model, block);

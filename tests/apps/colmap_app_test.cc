@@ -307,6 +307,21 @@ TEST(ColmapScene, ChecksEveryCameraAndNamesItsRecordAndOrigin) {
               HasSubstr("cameras.txt: camera " + std::to_string(negative.cameras[0].camera_id) +
                         " (record 1 of 3) (RADIAL)"));
 
+  // check_colmap_camera_params alone (ba_solve's check of the solved model) skips the cameras of
+  // models se3ba does not support and names the record of the first bad one.
+  EXPECT_NO_THROW(check_colmap_camera_params(good));
+  ColmapModel solved = unsupported;  // its FULL_OPENCV camera is skipped
+  EXPECT_NO_THROW(check_colmap_camera_params(solved));
+  solved.cameras[2].params[0] = -3.0;
+  EXPECT_THROW(check_colmap_camera_params(solved), InvalidValueError);
+  try {
+    check_colmap_camera_params(solved);
+  } catch (const InvalidValueError& e) {
+    EXPECT_THAT(e.what(),
+                ::testing::StartsWith("camera " + std::to_string(solved.cameras[2].camera_id) +
+                                      " (record 3 of 3) (RADIAL): "));
+  }
+
   // The model's other faults name the folder.
   ColmapModel missing_camera = good;
   missing_camera.images[0].camera_id = 77;

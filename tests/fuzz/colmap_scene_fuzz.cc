@@ -10,14 +10,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "colmap_fuzz_common.h"
 #include "se3ba/core/errors.h"
 #include "se3ba/problems/builder.h"
-#include "se3ba/problems/camera_models.h"
 #include "se3ba/problems/colmap_scene.h"
 #include "solve_fuzz_common.h"
 
@@ -59,15 +57,10 @@ BuildOptions build_options(std::size_t size, const BaScene& scene) {
 
 // What ba_solve checks before writing: every supported camera's focal length > 0.
 bool usable(const ColmapModel& solved) {
-  for (const ColmapCamera& camera : solved.cameras) {
-    const std::optional<CameraModel> model = camera_model_from_colmap_id(camera.model_id);
-    if (!model) continue;
-    try {
-      check_camera_params(*model, camera.params.data(), static_cast<int>(camera.params.size()),
-                          "camera");
-    } catch (const InvalidValueError&) {
-      return false;
-    }
+  try {
+    check_colmap_camera_params(solved);
+  } catch (const InvalidValueError&) {
+    return false;
   }
   return true;
 }

@@ -38,6 +38,12 @@ struct ColmapOrigin {
 // throws InvalidValueError.
 BaScene ba_scene_from_colmap(const ColmapModel& model, const ColmapOrigin* origin = nullptr);
 
+// check_camera_params on every camera of a model se3ba supports (the others are skipped): throws
+// InvalidValueError "camera <id> (record r of n) (<MODEL>): ..." for a parameter count, a
+// non-finite value or a focal length <= 0, after the cameras file's path with `origin`.
+// ba_scene_from_colmap runs it on the model read; ba_solve on the model a solve left.
+void check_colmap_camera_params(const ColmapModel& model, const ColmapOrigin* origin = nullptr);
+
 // Writes `problem`'s current poses, intrinsics and points back into `model` (the model it was
 // built from, through ba_scene_from_colmap; cameras left out of the scene stay), and sets every 3D
 // point's ERROR to its mean reprojection error in pixels over its track (what COLMAP stores and
