@@ -60,6 +60,9 @@ struct Field {
 constexpr const char* kRotationVectorExpected =
     "a rotation vector whose squared norm is a finite double (each component below 1e154 in "
     "magnitude)";
+bool is_rotation_vector(double x, double y, double z) {
+  return std::isfinite(x * x + y * y + z * z);
+}
 
 // Typed values from the token stream; every failure names file, line and what was expected.
 class BalParser {
@@ -324,7 +327,7 @@ BalScene read_bal_from(std::FILE* file, const std::string& name, std::uint64_t f
       if (k == 6 && v[k] == 0.0) {
         parser.fail({kCameraFields[k], "camera", j}, "a positive focal length");
       }
-      if (k == 2 && !std::isfinite(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])) {
+      if (k == 2 && !is_rotation_vector(v[0], v[1], v[2])) {
         parser.fail({"angle-axis x, y, z", "camera", j}, kRotationVectorExpected);
       }
       if (k == 6 && v[k] < 0.0 && !negative_focal) {
@@ -410,7 +413,7 @@ void validate_scene(const BalScene& scene, const std::string& name) {
         "angle_axis[0]", "angle_axis[1]", "angle_axis[2]", "t[0]", "t[1]", "t[2]", "f", "k1", "k2"};
     int bad = 0;
     if (!all_finite(v, 9, &bad)) invalid(name, id + kFields[bad] + " is not finite (NaN/Inf)");
-    if (!std::isfinite(c.angle_axis.squaredNorm())) {
+    if (!is_rotation_vector(c.angle_axis[0], c.angle_axis[1], c.angle_axis[2])) {
       invalid(name, id + "angle_axis: expected " + kRotationVectorExpected);
     }
     if (c.f == 0.0) invalid(name, id + "focal length f is 0, expected non-zero");

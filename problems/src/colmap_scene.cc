@@ -136,6 +136,11 @@ std::string camera_record(const ColmapModel& model, std::size_t k, const ColmapO
          ": " + what;
 }
 
+// A fault of the model as a whole: with `origin`, after its folder.
+std::string model_fault(const ColmapOrigin* origin, const std::string& what) {
+  return origin == nullptr ? what : origin->dir + ": " + what;
+}
+
 // Per camera of `model`, its intrinsics block in the scene: the supported cameras in file order,
 // −1 for a camera of an unsupported model that no image uses. Throws InvalidValueError for an
 // image of a missing camera or of an unsupported model, naming the camera's record.
@@ -144,9 +149,9 @@ std::vector<int> scene_cameras(const ColmapModel& model, const ColmapOrigin* ori
   for (const ColmapImage& image : model.images) {
     const int k = model.camera_index(image.camera_id);
     if (k < 0) {
-      throw InvalidValueError((origin != nullptr ? origin->dir + ": " : std::string()) + "image " +
-                              std::to_string(image.image_id) + ": camera " +
-                              std::to_string(image.camera_id) + " does not exist");
+      throw InvalidValueError(
+          model_fault(origin, "image " + std::to_string(image.image_id) + ": camera " +
+                                  std::to_string(image.camera_id) + " does not exist"));
     }
     used[static_cast<std::size_t>(k)] = 1;
   }
@@ -265,7 +270,7 @@ BaScene ba_scene_from_colmap(const ColmapModel& model, const ColmapOrigin* origi
   try {
     return scene_from_checked_cameras(model, block);
   } catch (const InvalidValueError& e) {
-    throw InvalidValueError(origin->dir + ": " + e.what());
+    throw InvalidValueError(model_fault(origin, e.what()));
   }
 }
 
