@@ -305,6 +305,22 @@ std::string native_tangent_description(const BuildOptions& build) {
 
 namespace {
 
+// A variance below −1e-9 of the largest one in magnitude: rounding dominates the propagation
+// (at a scene's extreme scale or conditioning, J·Σ·Jᵀ cancels to noise).
+void check_variances(const Eigen::MatrixXd& cov, int camera, const char* which) {
+  if (cov.size() == 0) return;
+  const double largest = cov.diagonal().cwiseAbs().maxCoeff();
+  Eigen::Index k = 0;
+  const double smallest = cov.diagonal().minCoeff(&k);
+  if (smallest < -1e-9 * largest) {
+    std::ostringstream out;
+    out << "covariance: camera " << camera << "'s " << which << " covariance has a negative "
+        << "variance (" << smallest << " at [" << k << "][" << k << "], the largest in magnitude "
+        << largest << "): rounding dominates the estimate at this scene's scale or conditioning";
+    throw CovarianceError(CovarianceError::Reason::kIndefinite, out.str(), camera);
+  }
+}
+
 int num_scene_cameras(const BalScene& scene) { return scene.num_cameras(); }
 int num_scene_cameras(const BaScene& scene) { return scene.num_images(); }
 
@@ -367,12 +383,19 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
     result.algorithm = "DENSE_SVD";
   }
 
+  // Ceres' Covariance::Compute ignores a failed evaluation of the Jacobian.
+  const double cost = problem.cost();
+  if (!std::isfinite(cost)) {
+    throw CovarianceError(CovarianceError::Reason::kNotEvaluable,
+                          "covariance: the residuals cannot be evaluated at this scene (a residual "
+                          "is not finite: a point in a camera's focal plane, or a projection that "
+                          "overflows); expected every observation to project to a finite point");
+  }
   const int free_dof = free_tangent_parameters(&problem);
   const int num_residuals = 2 * static_cast<int>(scene.observations.size());
   const int redundancy = num_residuals - free_dof +
                          (options.gauge == CovarianceGauge::kNullSpace ? kCovarianceGaugeDof : 0);
-  result.a_posteriori_sigma_px =
-      redundancy > 0 ? std::sqrt(2.0 * problem.cost() / redundancy) : 0.0;
+  result.a_posteriori_sigma_px = redundancy > 0 ? std::sqrt(2.0 * cost / redundancy) : 0.0;
 
   const auto unobserved = [&](int c) { return !p.HasParameterBlock(problem.pose_block(c)); };
   result.num_cameras_unobserved =
@@ -448,6 +471,10 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
       throw CovarianceError(CovarianceError::Reason::kNonFinite,
                             "covariance: non-finite covariance for camera " + std::to_string(c), c);
     }
+    check_variances(cam.tangent_cov, c, "tangent");
+    check_variances(cam.se3_cov, c, "se(3)");
+    check_variances(cam.ypr.cov, c, "YPR");
+    check_variances(cam.quat.cov, c, "quaternion");
     result.cameras.push_back(std::move(cam));
   }
   return result;

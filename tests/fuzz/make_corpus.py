@@ -2,7 +2,8 @@
 """Writes the seed corpus of the fuzz targets (tests/fuzz/corpus/<target>/). Run once by hand
 when the seeds change; the files are committed. Seeds: a tiny valid BAL scene and small broken
 variants of it (each a class of error the reader must report), plain and bzip2-compressed; for
-bal_solve, scenes that solve: the tiny one and a small ring of cameras around a point cloud."""
+bal_solve and bal_covariance, scenes that solve: the tiny one and small rings of cameras around a
+point cloud."""
 import bz2
 import os
 
@@ -148,6 +149,11 @@ def main():
     write("bal_solve", "valid.txt", valid)
     write("bal_solve", "ring.txt", ring_scene().encode())
     write("bal_solve", "ring_undistorted.txt", ring_scene(5, 8, 0.0, 0.0).encode())
+    # bal_covariance: the same scenes (its size picks the gauge too) and a three-camera ring.
+    write("bal_covariance", "valid.txt", valid)
+    write("bal_covariance", "ring.txt", ring_scene().encode())
+    write("bal_covariance", "ring_undistorted.txt", ring_scene(5, 8, 0.0, 0.0).encode())
+    write("bal_covariance", "ring_3x6.txt", ring_scene(3, 6).encode())
 
 
 if __name__ == "__main__":

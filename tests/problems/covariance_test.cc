@@ -550,6 +550,86 @@ TEST(CovarianceTest, RankDeficientGaugeFixedProblemIsACovarianceError) {
   }
 }
 
+TEST(CovarianceTest, SceneWithoutAJacobianIsACovarianceErrorWithEitherGauge) {
+  // Camera 0 unrotated, one of its points in its focal plane (p_cam.z = X.z + t.z = 0): that
+  // residual cannot be evaluated, and ceres::Covariance would run on no Jacobian.
+  BalScene scene = solved_scene();
+  scene.cameras[0].angle_axis = Vec3::Zero();
+  const auto seen = std::find_if(scene.observations.begin(), scene.observations.end(),
+                                 [](const BalObservation& o) { return o.camera == 0; });
+  ASSERT_NE(seen, scene.observations.end());
+  scene.points[seen->point].z() = -scene.cameras[0].t.z();
+  for (const CovarianceGauge gauge :
+       {CovarianceGauge::kFixFirstCamera, CovarianceGauge::kNullSpace}) {
+    for (const Parameterization p : {Parameterization::kSE3, Parameterization::kSE3Chart}) {
+      CovarianceOptions options;
+      options.gauge = gauge;
+      try {
+        estimate_camera_covariances(scene, build(p), options);
+        ADD_FAILURE() << "no CovarianceError with " << to_string(gauge);
+      } catch (const CovarianceError& e) {
+        EXPECT_EQ(e.reason(), CovarianceError::Reason::kNotEvaluable);
+        EXPECT_THAT(e.what(), HasSubstr("cannot be evaluated at this scene"));
+      }
+    }
+  }
+}
+
+TEST(CovarianceTest, NeverReturnsANegativeVariance) {
+  // Found by the bal_covariance fuzz target (corpus/bal_covariance/finding-negative-variance.txt):
+  // camera 0 at 9.2e19 from the origin, 4 observations. With the quat parameterization and the
+  // null_space gauge the YPR covariance's x variance came out −9e-226, J·Σ·Jᵀ cancelling to noise
+  // (|t|²·Σ_ωω against Σ_tt). Rounding decides the sign, so the test asks for the property: every
+  // estimate either refuses (kIndefinite, or another CovarianceError) or has no variance below
+  // −1e-9 of its largest.
+  BalScene scene;
+  scene.cameras.resize(2);
+  scene.cameras[0].angle_axis = Vec3(5.0, 0.0, 0.0);
+  scene.cameras[0].t = Vec3(0.0, 92233720368547758080.0, 0.0);
+  scene.cameras[0].f = 500.0;
+  scene.cameras[1].angle_axis = Vec3(0.01, -0.02, 0.0);
+  scene.cameras[1].t = Vec3(-1.0, 0.0, 0.0);
+  scene.cameras[1].f = 520.0;
+  scene.cameras[1].k1 = 1e-3;
+  scene.cameras[1].k2 = -1e-6;
+  scene.points = {Vec3(0.111111111111111111, -0.0625, -10.0), Vec3(-0.8, 214746.718345, -100.0),
+                  Vec3(0.2, -0.05, -9.75)};
+  scene.observations = {{0, 0, Vec2(-12.5, 3.25)},
+                        {0, 1, Vec2(40.125, -7.5)},
+                        {1, 1, Vec2(38.0, -92233720368547758086.0)},
+                        {1, 2, Vec2(1e21, 2.5)}};
+  const auto check = [](const Eigen::MatrixXd& cov, const std::string& what) {
+    const double largest = cov.diagonal().cwiseAbs().maxCoeff();
+    EXPECT_GE(cov.diagonal().minCoeff(), -1e-9 * largest) << what;
+  };
+  int estimates = 0;
+  for (const Parameterization p : kAllParameterizations) {
+    for (const CovarianceGauge gauge :
+         {CovarianceGauge::kFixFirstCamera, CovarianceGauge::kNullSpace}) {
+      CovarianceOptions options;
+      options.gauge = gauge;
+      try {
+        const CovarianceResult result =
+            estimate_camera_covariances(scene, build(p, Convention::kCameraPose), options);
+        ++estimates;
+        for (const CameraCovariance& camera : result.cameras) {
+          const std::string what =
+              to_string(p) + ", " + to_string(gauge) + ", camera " + std::to_string(camera.camera);
+          check(camera.tangent_cov, what + ", tangent");
+          check(camera.se3_cov, what + ", se(3)");
+          check(camera.ypr.cov, what + ", YPR");
+          check(camera.quat.cov, what + ", quaternion");
+        }
+      } catch (const CovarianceError& e) {
+        if (e.reason() == CovarianceError::Reason::kIndefinite) {
+          EXPECT_THAT(e.what(), HasSubstr("has a negative variance"));
+        }
+      }
+    }
+  }
+  RecordProperty("estimates", estimates);
+}
+
 TEST(CovarianceTest, ChooseGaugeFixingHoldsTheLongestTrackAlongItsLargestOffset) {
   const BalScene& scene = solved_scene();
   const GaugeFixing gauge = choose_gauge_fixing(scene);
