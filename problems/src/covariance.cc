@@ -1,6 +1,7 @@
 #include "se3ba/problems/covariance.h"
 
 #include <ceres/covariance.h>
+#include <ceres/crs_matrix.h>
 #include <ceres/manifold.h>
 #include <ceres/product_manifold.h>
 
@@ -383,13 +384,17 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
     result.algorithm = "DENSE_SVD";
   }
 
-  // Ceres' Covariance::Compute ignores a failed evaluation of the Jacobian.
-  const double cost = problem.cost();
-  if (!std::isfinite(cost)) {
-    throw CovarianceError(CovarianceError::Reason::kNotEvaluable,
-                          "covariance: the residuals cannot be evaluated at this scene (a residual "
-                          "is not finite: a point in a camera's focal plane, or a projection that "
-                          "overflows); expected every observation to project to a finite point");
+  // Ceres' Covariance::Compute ignores a failed evaluation of its Jacobian: evaluate it first.
+  double cost = 0.0;
+  ceres::CRSMatrix jacobian;
+  if (!p.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, &jacobian) ||
+      !std::isfinite(cost)) {
+    throw CovarianceError(
+        CovarianceError::Reason::kNotEvaluable,
+        "covariance: the residuals or their Jacobian cannot be evaluated at this "
+        "scene (a point in a camera's focal plane, or a projection or derivative "
+        "that overflows); expected every observation to project to a finite point "
+        "with a finite Jacobian");
   }
   const int free_dof = free_tangent_parameters(&problem);
   const int num_residuals = 2 * static_cast<int>(scene.observations.size());

@@ -12,6 +12,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <tuple>
@@ -552,7 +553,10 @@ TEST(CovarianceTest, RankDeficientGaugeFixedProblemIsACovarianceError) {
 
 TEST(CovarianceTest, SceneWithoutAJacobianIsACovarianceErrorWithEitherGauge) {
   // Camera 0 unrotated, one of its points in its focal plane (p_cam.z = X.z + t.z = 0): that
-  // residual cannot be evaluated, and ceres::Covariance would run on no Jacobian.
+  // residual cannot be evaluated, and ceres::Covariance would run on no Jacobian (found by the
+  // bal_covariance fuzz target). A finite residual whose Jacobian is not (a point at 1.5e308 and
+  // autodiff's angle-axis rotation) is the corpus' finding-jacobian-overflow.txt, which the
+  // robustness replay runs.
   BalScene scene = solved_scene();
   scene.cameras[0].angle_axis = Vec3::Zero();
   const auto seen = std::find_if(scene.observations.begin(), scene.observations.end(),

@@ -87,14 +87,15 @@ class CovarianceRequestError : public InvalidValueError {
   long long limit_;
 };
 
-// The failure of the numerical estimate. kNotEvaluable: a residual of the scene cannot be
-// evaluated or is not finite (a point in a camera's focal plane, a projection that overflows),
-// so there is no Jacobian (ceres::Covariance does not check its own evaluation, and its DENSE_SVD
-// then reads past an empty matrix); kRankDeficient: ceres::Covariance::Compute failed (the
-// gauge-fixed Jacobian is rank deficient, or has more than 7 null directions with kNullSpace);
-// kNoBlock / kNonFinite: camera() has no covariance block, or a non-finite one; kIndefinite: one
-// of camera()'s covariances (tangent, se(3), YPR, quaternion) has a variance below −1e-9 of its
-// largest in magnitude, which only rounding gives (at an extreme scale or conditioning).
+// The failure of the numerical estimate. kNotEvaluable: a residual of the scene or its Jacobian
+// cannot be evaluated or is not finite (a point in a camera's focal plane, a projection or a
+// derivative that overflows), so there is no Jacobian (ceres::Covariance does not check its own
+// evaluation, and its DENSE_SVD then reads past an empty matrix); kRankDeficient:
+// ceres::Covariance::Compute failed (the gauge-fixed Jacobian is rank deficient, or has more than 7
+// null directions with kNullSpace); kNoBlock / kNonFinite: camera() has no covariance block, or a
+// non-finite one; kIndefinite: one of camera()'s covariances (tangent, se(3), YPR, quaternion) has
+// a variance below −1e-9 of its largest in magnitude, which only rounding gives (at an extreme
+// scale or conditioning).
 class CovarianceError : public std::runtime_error {
  public:
   enum class Reason { kNotEvaluable, kRankDeficient, kNoBlock, kNonFinite, kIndefinite };
