@@ -6,7 +6,8 @@
 // builds, a two-iteration solve runs, and, unless the solve failed or left a focal length <= 0
 // (ba_solve writes nothing then), update_colmap_model gives a model that validates and survives
 // a text write and read. The input's size picks the parameterization, the convention and whether
-// the principal point is held, so every cost family is reached.
+// the principal point is held, so every cost family is reached; for one input in four it also
+// runs the covariance estimate at the scene as read, checked as bal_covariance checks it.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "colmap_fuzz_common.h"
+#include "covariance_fuzz_common.h"
 #include "se3ba/core/errors.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/colmap_scene.h"
@@ -84,6 +86,12 @@ void solve_and_write_back(const std::uint8_t* data, std::size_t size) {
   }
   check_scene(model, scene);
   const BuildOptions options = build_options(size, scene);
+  // One input in four: the covariance estimate at the scene as read (the BaScene path: shared
+  // intrinsics blocks, every camera model).
+  if ((size / 16) % 4 == 0) {
+    estimate_and_check_covariances(scene, scene.num_images(), options,
+                                   covariance_options(size / 64));
+  }
   BaProblem problem(scene, options);
 
   const ceres::Solver::Summary summary = short_solve(&problem);

@@ -1,0 +1,82 @@
+// Shared by the fuzz targets that estimate covariances (bal_covariance, colmap_scene): the
+// estimate on a scene, and what covariance.h promises of its result.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+
+#include "fuzz_common.h"
+#include "se3ba/problems/covariance.h"
+
+namespace se3ba {
+namespace fuzz {
+
+// The gauge from bit 0 of `bits`, max_cameras from bits 2–4 (bit 1 is the caller's).
+inline CovarianceOptions covariance_options(std::size_t bits) {
+  CovarianceOptions options;
+  options.gauge = bits % 2 == 0 ? CovarianceGauge::kFixFirstCamera : CovarianceGauge::kNullSpace;
+  options.max_cameras = 1 + static_cast<int>((bits / 4) % 8);
+  options.max_dense_parameters = 600;  // the dense SVD stays fast
+  options.pixel_sigma = 0.5;
+  return options;
+}
+
+// A non-finite entry, an asymmetric one or a variance below −1e-9 of the largest entry.
+inline void check_covariance(const Eigen::MatrixXd& cov, const std::string& what) {
+  if (!cov.allFinite()) finding(what + " is not finite");
+  if (cov.size() == 0) return;
+  const double tolerance = 1e-9 * cov.cwiseAbs().maxCoeff();
+  if ((cov - cov.transpose()).cwiseAbs().maxCoeff() > tolerance)
+    finding(what + " is not symmetric");
+  if (cov.diagonal().minCoeff() < -tolerance) finding(what + " has a negative variance");
+}
+
+// The requested (all) cameras in order, at most max_cameras, the gauge camera held and zero,
+// every covariance checked as above.
+inline void check_covariance_result(const CovarianceResult& result,
+                                    const CovarianceOptions& options, int num_cameras) {
+  if (result.num_cameras_total != num_cameras) finding("wrong num_cameras_total");
+  if (result.num_cameras_requested != num_cameras) finding("wrong num_cameras_requested");
+  if (static_cast<int>(result.cameras.size()) > options.max_cameras) {
+    finding("more cameras than max_cameras");
+  }
+  for (std::size_t k = 0; k < result.cameras.size(); ++k) {
+    const CameraCovariance& camera = result.cameras[k];
+    const std::string name = "camera " + std::to_string(camera.camera);
+    if (camera.camera < 0 || camera.camera >= num_cameras ||
+        (k > 0 && camera.camera <= result.cameras[k - 1].camera)) {
+      finding("cameras out of order or out of range");
+    }
+    const bool gauge_camera =
+        options.gauge == CovarianceGauge::kFixFirstCamera && camera.camera == result.gauge.camera;
+    if (camera.held_by_gauge != gauge_camera) finding(name + ": held_by_gauge is wrong");
+    if (gauge_camera && !camera.se3_cov.isZero(0.0)) finding(name + ": held, but not zero");
+    check_covariance(camera.tangent_cov, name + "'s tangent_cov");
+    check_covariance(camera.se3_cov, name + "'s se3_cov");
+    check_covariance(camera.ypr.cov, name + "'s YPR covariance");
+    check_covariance(camera.quat.cov, name + "'s quaternion covariance");
+  }
+  if (!std::isfinite(result.a_posteriori_sigma_px) || result.a_posteriori_sigma_px < 0) {
+    finding("a_posteriori_sigma_px is not a finite value >= 0");
+  }
+}
+
+// estimate_camera_covariances on `scene` (a BalScene or a BaScene with `num_cameras` cameras):
+// a refusal (CovarianceRequestError, CovarianceError) is fine, a result must pass the checks.
+template <typename Scene>
+void estimate_and_check_covariances(const Scene& scene, int num_cameras, const BuildOptions& build,
+                                    const CovarianceOptions& options) {
+  CovarianceResult result;
+  try {
+    result = estimate_camera_covariances(scene, build, options);
+  } catch (const CovarianceRequestError&) {
+    return;
+  } catch (const CovarianceError&) {
+    return;
+  }
+  check_covariance_result(result, options, num_cameras);
+}
+
+}  // namespace fuzz
+}  // namespace se3ba
