@@ -13,33 +13,21 @@
 #include "covariance_fuzz_common.h"
 #include "fuzz_common.h"
 #include "se3ba/problems/covariance.h"
+#include "solve_fuzz_common.h"
 
 namespace se3ba {
 namespace fuzz {
 namespace {
 
 BuildOptions build_options(std::size_t size) {
-  const Parameterization parameterizations[] = {
-      Parameterization::kSE3,          Parameterization::kSE3Quat,
-      Parameterization::kSE3Decoupled, Parameterization::kSE3Chart,
-      Parameterization::kQuat,         Parameterization::kQuatManifold,
-      Parameterization::kYPR,          Parameterization::kAngleAxisAutodiff};
-  BuildOptions options;
-  options.parameterization = parameterizations[size % 8];
-  options.convention = (size / 8) % 2 == 0 ? Convention::kWorldToCamera : Convention::kCameraPose;
-  options.update = (size / 16) % 2 == 0 ? UpdateSide::kLeft : UpdateSide::kRight;
+  BuildOptions options = bal_build_options(size);
   options.fix_intrinsics = (size / 64) % 2 == 1;
   return options;
 }
 
 void estimate_and_check(const std::string& path, std::size_t size) {
   BalScene scene;
-  try {
-    scene = read_bal(path);
-    validate_scene(scene, path);
-  } catch (const InputError&) {
-    return;
-  }
+  if (!read_valid_bal(path, &scene)) return;
   estimate_and_check_covariances(scene, scene.num_cameras(), build_options(size),
                                  covariance_options(size / 32));
 }

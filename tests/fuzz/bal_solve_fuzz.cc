@@ -20,27 +20,14 @@ namespace fuzz {
 namespace {
 
 BuildOptions build_options(std::size_t size) {
-  const Parameterization parameterizations[] = {
-      Parameterization::kSE3,          Parameterization::kSE3Quat,
-      Parameterization::kSE3Decoupled, Parameterization::kSE3Chart,
-      Parameterization::kQuat,         Parameterization::kQuatManifold,
-      Parameterization::kYPR,          Parameterization::kAngleAxisAutodiff};
-  BuildOptions options;
-  options.parameterization = parameterizations[size % 8];
-  options.convention = (size / 8) % 2 == 0 ? Convention::kWorldToCamera : Convention::kCameraPose;
-  options.update = (size / 16) % 2 == 0 ? UpdateSide::kLeft : UpdateSide::kRight;
+  BuildOptions options = bal_build_options(size);
   options.loss = (size / 32) % 2 == 0 ? "none" : "huber";
   return options;
 }
 
 void solve_and_write_back(const std::string& path, std::size_t size) {
   BalScene scene;
-  try {
-    scene = read_bal(path);
-    validate_scene(scene, path);
-  } catch (const InputError&) {
-    return;
-  }
+  if (!read_valid_bal(path, &scene)) return;
   BaProblem problem(scene, build_options(size));
   const ceres::Solver::Summary summary = short_solve(&problem);
   if (summary.termination_type == ceres::FAILURE) return;

@@ -1,12 +1,44 @@
-// Shared by the fuzz targets that solve (bal_solve, colmap_scene): the short solve they run.
+// Shared by the fuzz targets that build problems (bal_solve, bal_covariance, colmap_scene): the
+// BAL targets' reading and the build options they pick from the input's size, and the short
+// solve.
 #pragma once
 
 #include <ceres/solver.h>
 
+#include <cstddef>
+#include <string>
+
+#include "se3ba/core/errors.h"
+#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/builder.h"
 
 namespace se3ba {
 namespace fuzz {
+
+// Bits 0–4 of `size`: one of the eight parameterizations, the convention and the update side.
+inline BuildOptions bal_build_options(std::size_t size) {
+  const Parameterization parameterizations[] = {
+      Parameterization::kSE3,          Parameterization::kSE3Quat,
+      Parameterization::kSE3Decoupled, Parameterization::kSE3Chart,
+      Parameterization::kQuat,         Parameterization::kQuatManifold,
+      Parameterization::kYPR,          Parameterization::kAngleAxisAutodiff};
+  BuildOptions options;
+  options.parameterization = parameterizations[size % 8];
+  options.convention = (size / 8) % 2 == 0 ? Convention::kWorldToCamera : Convention::kCameraPose;
+  options.update = (size / 16) % 2 == 0 ? UpdateSide::kLeft : UpdateSide::kRight;
+  return options;
+}
+
+// read_bal and validate_scene; false for a file either refuses (the reader targets' business).
+inline bool read_valid_bal(const std::string& path, BalScene* scene) {
+  try {
+    *scene = read_bal(path);
+    validate_scene(*scene, path);
+  } catch (const InputError&) {
+    return false;
+  }
+  return true;
+}
 
 // Two LM iterations with dense_schur and the problem's elimination order, silent.
 inline ceres::Solver::Summary short_solve(BaProblem* problem) {
