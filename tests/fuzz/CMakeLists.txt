@@ -1,5 +1,6 @@
 # libFuzzer targets for the BAL and COLMAP readers, the scene validator, and the paths from a BAL
-# file or a COLMAP model through a solve and back, and the covariance estimate.
+# file or a COLMAP model through a solve and back, the covariance estimate, and the BAL ↔ COLMAP
+# conversion.
 # A standalone project, built by tests/fuzz/run_fuzzers.sh with clang and
 # -fsanitize=fuzzer,address,undefined:
 #   cmake -S tests/fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ && cmake --build build-fuzz
@@ -55,7 +56,7 @@ target_link_libraries(se3ba_fuzz_solve PUBLIC se3ba_fuzz_problems)
 target_compile_options(se3ba_fuzz_solve PRIVATE -fsanitize=fuzzer-no-link)
 
 foreach(_target read_bal_txt read_bal_bz2 validate_scene read_colmap_bin read_colmap_txt
-    read_colmap_rigs_bin read_colmap_rigs_txt colmap_scene bal_solve bal_covariance)
+    read_colmap_rigs_bin read_colmap_rigs_txt colmap_scene bal_solve bal_covariance bal_colmap)
   add_executable(fuzz_${_target} ${_target}_fuzz.cc)
   target_compile_options(fuzz_${_target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${_target} PRIVATE -fsanitize=fuzzer)

@@ -1,6 +1,6 @@
-// Shared by the fuzz targets: a per-process scratch file for read_bal (which takes a path), a
-// bit-exact scene comparison, an independent oracle for validate_scene, and the "this must never
-// happen" abort that libFuzzer reports as a finding.
+// Shared by the fuzz targets: a per-process scratch file for read_bal (which takes a path), the
+// BAL targets' reading (read_valid_bal), a bit-exact scene comparison, an independent oracle for
+// validate_scene, and the "this must never happen" abort that libFuzzer reports as a finding.
 #pragma once
 
 #include <unistd.h>
@@ -14,6 +14,7 @@
 #include <string>
 #include <typeinfo>
 
+#include "se3ba/core/errors.h"
 #include "se3ba/io/bal_io.h"
 #include "se3ba/io/scene.h"
 
@@ -38,6 +39,17 @@ inline void write_bytes(const std::string& path, const void* data, std::size_t s
   if (f == nullptr) finding("cannot create scratch file " + path);
   if (size > 0 && std::fwrite(data, 1, size, f) != size) finding("cannot write " + path);
   if (std::fclose(f) != 0) finding("cannot close " + path);
+}
+
+// read_bal and validate_scene; false for a file either refuses (the reader targets' business).
+inline bool read_valid_bal(const std::string& path, BalScene* scene) {
+  try {
+    *scene = read_bal(path);
+    validate_scene(*scene, path);
+  } catch (const InputError&) {
+    return false;
+  }
+  return true;
 }
 
 inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }

@@ -2,8 +2,8 @@
 """Writes the seed corpus of the fuzz targets (tests/fuzz/corpus/<target>/). Run once by hand
 when the seeds change; the files are committed. Seeds: a tiny valid BAL scene and small broken
 variants of it (each a class of error the reader must report), plain and bzip2-compressed; for
-bal_solve and bal_covariance, scenes that solve: the tiny one and small rings of cameras around a
-point cloud."""
+bal_solve, bal_covariance and bal_colmap, scenes that solve: the tiny one and small rings of
+cameras around a point cloud."""
 import bz2
 import os
 
@@ -154,6 +154,9 @@ def main():
     write("bal_covariance", "ring.txt", ring_scene().encode())
     write("bal_covariance", "ring_undistorted.txt", ring_scene(5, 8, 0.0, 0.0).encode())
     write("bal_covariance", "ring_3x6.txt", ring_scene(3, 6).encode())
+    # bal_colmap: scenes to convert to COLMAP and back.
+    write("bal_colmap", "valid.txt", valid)
+    write("bal_colmap", "ring.txt", ring_scene().encode())
 
 
 if __name__ == "__main__":

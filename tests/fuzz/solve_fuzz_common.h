@@ -1,15 +1,11 @@
 // Shared by the fuzz targets that build problems (bal_solve, bal_covariance, colmap_scene): the
-// BAL targets' reading and the build options they pick from the input's size, and the short
-// solve.
+// build options the BAL targets pick from the input's size, and the short solve.
 #pragma once
 
 #include <ceres/solver.h>
 
 #include <cstddef>
-#include <string>
 
-#include "se3ba/core/errors.h"
-#include "se3ba/io/bal_io.h"
 #include "se3ba/problems/builder.h"
 
 namespace se3ba {
@@ -27,17 +23,6 @@ inline BuildOptions bal_build_options(std::size_t size) {
   options.convention = (size / 8) % 2 == 0 ? Convention::kWorldToCamera : Convention::kCameraPose;
   options.update = (size / 16) % 2 == 0 ? UpdateSide::kLeft : UpdateSide::kRight;
   return options;
-}
-
-// read_bal and validate_scene; false for a file either refuses (the reader targets' business).
-inline bool read_valid_bal(const std::string& path, BalScene* scene) {
-  try {
-    *scene = read_bal(path);
-    validate_scene(*scene, path);
-  } catch (const InputError&) {
-    return false;
-  }
-  return true;
 }
 
 // Two LM iterations with dense_schur and the problem's elimination order, silent.
