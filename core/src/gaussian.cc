@@ -11,6 +11,12 @@
 #include "se3ba/core/errors.h"
 
 namespace se3ba {
+
+bool has_negative_variance(const Eigen::Ref<const Eigen::MatrixXd>& cov) {
+  if (cov.size() == 0) return false;
+  return cov.diagonal().minCoeff() < -1e-12 * cov.cwiseAbs().maxCoeff();
+}
+
 namespace {
 
 template <typename Derived>
@@ -22,7 +28,7 @@ void check_finite(const Eigen::MatrixBase<Derived>& m, const char* what, const c
   }
 }
 
-// Light validation of a covariance: finite, symmetric (relative 1e-9), diagonal ≥ 0.
+// Light validation of a covariance: finite, symmetric (relative 1e-9), no negative variance.
 template <int N>
 void check_cov(const Mat<N, N>& cov, const char* what, const char* where) {
   check_finite(cov.reshaped(), what, where);
@@ -34,7 +40,7 @@ void check_cov(const Mat<N, N>& cov, const char* what, const char* where) {
        << ", max |C| = " << scale << ")";
     throw InvalidValueError(os.str());
   }
-  if (cov.diagonal().minCoeff() < -1e-12 * scale) {
+  if (has_negative_variance(cov)) {
     std::ostringstream os;
     os << where << ": " << what << " has a negative variance: " << cov.diagonal().transpose();
     throw InvalidValueError(os.str());

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "se3ba/core/conversions.h"
+#include "se3ba/core/gaussian.h"
 #include "se3ba/core/lie.h"
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/core/quaternion.h"
@@ -306,20 +307,18 @@ std::string native_tangent_description(const BuildOptions& build) {
 
 namespace {
 
-// A variance below −1e-9 of the largest one in magnitude: rounding dominates the propagation
-// (at a scene's extreme scale or conditioning, J·Σ·Jᵀ cancels to noise).
+// has_negative_variance (gaussian.h): rounding dominates the propagation (at a scene's extreme
+// scale or conditioning, J·Σ·Jᵀ cancels to noise).
 void check_variances(const Eigen::MatrixXd& cov, int camera, const char* which) {
-  if (cov.size() == 0) return;
-  const double largest = cov.diagonal().cwiseAbs().maxCoeff();
+  if (!has_negative_variance(cov)) return;
   Eigen::Index k = 0;
   const double smallest = cov.diagonal().minCoeff(&k);
-  if (smallest < -1e-9 * largest) {
-    std::ostringstream out;
-    out << "covariance: camera " << camera << "'s " << which << " covariance has a negative "
-        << "variance (" << smallest << " at [" << k << "][" << k << "], the largest in magnitude "
-        << largest << "): rounding dominates the estimate at this scene's scale or conditioning";
-    throw CovarianceError(CovarianceError::Reason::kIndefinite, out.str(), camera);
-  }
+  std::ostringstream out;
+  out << "covariance: camera " << camera << "'s " << which << " covariance has a negative "
+      << "variance (" << smallest << " at [" << k << "][" << k << "], the largest entry in "
+      << "magnitude " << cov.cwiseAbs().maxCoeff()
+      << "): rounding dominates the estimate at this scene's scale or conditioning";
+  throw CovarianceError(CovarianceError::Reason::kIndefinite, out.str(), camera);
 }
 
 int num_scene_cameras(const BalScene& scene) { return scene.num_cameras(); }
@@ -469,15 +468,20 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
     const Mat6X J_eps_tangent = tangent_to_eps(problem, c, tangent);
     cam.se3_cov = J_eps_tangent * cam.tangent_cov * J_eps_tangent.transpose();
     cam.se3_cov = 0.5 * (cam.se3_cov + cam.se3_cov.transpose()).eval();
-    cam.ypr = tangent_to_ypr(cam.T_world_cam, cam.se3_cov);
-    cam.quat = tangent_to_quat(cam.T_world_cam, cam.se3_cov);
-    if (!cam.tangent_cov.allFinite() || !cam.se3_cov.allFinite() || !cam.ypr.cov.allFinite() ||
-        !cam.quat.cov.allFinite() || !cam.ypr.mean.allFinite() || !cam.quat.mean.allFinite()) {
+    if (!cam.tangent_cov.allFinite() || !cam.se3_cov.allFinite()) {
       throw CovarianceError(CovarianceError::Reason::kNonFinite,
                             "covariance: non-finite covariance for camera " + std::to_string(c), c);
     }
+    // Before the propagation to YPR and quaternion, which refuses a negative variance itself.
     check_variances(cam.tangent_cov, c, "tangent");
     check_variances(cam.se3_cov, c, "se(3)");
+    cam.ypr = tangent_to_ypr(cam.T_world_cam, cam.se3_cov);
+    cam.quat = tangent_to_quat(cam.T_world_cam, cam.se3_cov);
+    if (!cam.ypr.cov.allFinite() || !cam.quat.cov.allFinite() || !cam.ypr.mean.allFinite() ||
+        !cam.quat.mean.allFinite()) {
+      throw CovarianceError(CovarianceError::Reason::kNonFinite,
+                            "covariance: non-finite covariance for camera " + std::to_string(c), c);
+    }
     check_variances(cam.ypr.cov, c, "YPR");
     check_variances(cam.quat.cov, c, "quaternion");
     result.cameras.push_back(std::move(cam));

@@ -664,5 +664,24 @@ TEST(GaussianTest, RejectsNonFiniteAsymmetricOrNegativeInputs) {
   EXPECT_THROW(tangent_to_quat(to_matrix(good.mean), asymmetric.cov), InvalidValueError);
 }
 
+TEST(GaussianTest, HasNegativeVarianceBelowMinusOneInATrillionOfTheLargestEntry) {
+  Eigen::MatrixXd cov = Eigen::Vector3d(4.0, 1e-6, 2.0).asDiagonal();
+  cov(0, 2) = cov(2, 0) = 9.0;  // the largest entry in magnitude, off the diagonal
+  EXPECT_FALSE(has_negative_variance(cov));
+  cov(1, 1) = -8.9e-12;  // above −1e-12 · 9: rounding
+  EXPECT_FALSE(has_negative_variance(cov));
+  cov(1, 1) = -9.1e-12;
+  EXPECT_TRUE(has_negative_variance(cov));
+  cov(1, 1) = -1e-300;  // relative to the largest entry, not absolute
+  EXPECT_FALSE(has_negative_variance(cov));
+  EXPECT_FALSE(has_negative_variance(Eigen::MatrixXd(0, 0)));
+  // The rule of every function here: tangent_to_ypr refuses what it flags.
+  Mat6 tangent = Mat6::Identity();
+  EXPECT_NO_THROW(tangent_to_ypr(PoseMat::Identity(), tangent));
+  tangent(4, 4) = -1e-11;
+  ASSERT_TRUE(has_negative_variance(tangent));
+  EXPECT_THROW(tangent_to_ypr(PoseMat::Identity(), tangent), InvalidValueError);
+}
+
 }  // namespace
 }  // namespace se3ba

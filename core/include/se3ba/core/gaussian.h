@@ -13,7 +13,8 @@
 // semi-definite, inputs are independent (no cross-covariance), and small enough for a
 // linearization to hold. Every function throws InvalidValueError (errors.h) if a mean or
 // covariance entry is not finite, a covariance is not symmetric (relative tolerance 1e-9) or
-// has a negative diagonal entry, or a quaternion mean has zero norm. PSD-ness is not checked.
+// has a negative diagonal entry (has_negative_variance), or a quaternion mean has zero norm.
+// PSD-ness is not checked.
 //
 // Quaternion form: the mean quaternion need not be unit; every function normalizes it through
 // (1.6) and its Jacobian (1.7) is part of the propagation, so a covariance with a radial
@@ -23,9 +24,16 @@
 // quaternion meaningless; near pitch = ±90° (gimbal lock, (2.10)) the YPR covariance is.
 #pragma once
 
+#include <Eigen/Core>
+
 #include "se3ba/core/types.h"
 
 namespace se3ba {
+
+// The negative-variance rule of every function here: a diagonal entry of `cov` below −1e-12 of
+// its largest entry in magnitude (rounding cannot give more in a propagation J·Σ·Jᵀ of a valid
+// Σ, short of cancellation at extreme scales).
+bool has_negative_variance(const Eigen::Ref<const Eigen::MatrixXd>& cov);
 
 // N(mean, cov) over a 3D+YPR pose [x y z yaw pitch roll]; cov is 6×6 in that order.
 struct GaussianPoseYPR {

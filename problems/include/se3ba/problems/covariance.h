@@ -94,8 +94,8 @@ class CovarianceRequestError : public InvalidValueError {
 // ceres::Covariance::Compute failed (the gauge-fixed Jacobian is rank deficient, or has more than 7
 // null directions with kNullSpace); kNoBlock / kNonFinite: camera() has no covariance block, or a
 // non-finite one; kIndefinite: one of camera()'s covariances (tangent, se(3), YPR, quaternion) has
-// a variance below −1e-9 of its largest in magnitude, which only rounding gives (at an extreme
-// scale or conditioning).
+// a negative variance (has_negative_variance, gaussian.h), which only rounding gives (at an
+// extreme scale or conditioning).
 class CovarianceError : public std::runtime_error {
  public:
   enum class Reason { kNotEvaluable, kRankDeficient, kNoBlock, kNonFinite, kIndefinite };
