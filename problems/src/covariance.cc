@@ -383,10 +383,11 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
     result.algorithm = "DENSE_SVD";
   }
 
-  // Ceres' Covariance::Compute ignores a failed evaluation of its Jacobian: evaluate it first.
+  // Ceres' Covariance::Compute ignores a failed evaluation of its Jacobian: evaluate it first
+  // (and free it before Compute builds its own).
   double cost = 0.0;
-  ceres::CRSMatrix jacobian;
-  if (!p.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, &jacobian) ||
+  if (ceres::CRSMatrix jacobian;
+      !p.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, &jacobian) ||
       !std::isfinite(cost)) {
     throw CovarianceError(
         CovarianceError::Reason::kNotEvaluable,
@@ -468,10 +469,12 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
     const Mat6X J_eps_tangent = tangent_to_eps(problem, c, tangent);
     cam.se3_cov = J_eps_tangent * cam.tangent_cov * J_eps_tangent.transpose();
     cam.se3_cov = 0.5 * (cam.se3_cov + cam.se3_cov.transpose()).eval();
-    if (!cam.tangent_cov.allFinite() || !cam.se3_cov.allFinite()) {
-      throw CovarianceError(CovarianceError::Reason::kNonFinite,
-                            "covariance: non-finite covariance for camera " + std::to_string(c), c);
-    }
+    const auto non_finite = [c] {
+      return CovarianceError(CovarianceError::Reason::kNonFinite,
+                             "covariance: non-finite covariance for camera " + std::to_string(c),
+                             c);
+    };
+    if (!cam.tangent_cov.allFinite() || !cam.se3_cov.allFinite()) throw non_finite();
     // Before the propagation to YPR and quaternion, which refuses a negative variance itself.
     check_variances(cam.tangent_cov, c, "tangent");
     check_variances(cam.se3_cov, c, "se(3)");
@@ -479,8 +482,7 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
     cam.quat = tangent_to_quat(cam.T_world_cam, cam.se3_cov);
     if (!cam.ypr.cov.allFinite() || !cam.quat.cov.allFinite() || !cam.ypr.mean.allFinite() ||
         !cam.quat.mean.allFinite()) {
-      throw CovarianceError(CovarianceError::Reason::kNonFinite,
-                            "covariance: non-finite covariance for camera " + std::to_string(c), c);
+      throw non_finite();
     }
     check_variances(cam.ypr.cov, c, "YPR");
     check_variances(cam.quat.cov, c, "quaternion");
