@@ -1,7 +1,6 @@
 #include "se3ba/problems/covariance.h"
 
 #include <ceres/covariance.h>
-#include <ceres/crs_matrix.h>
 #include <ceres/manifold.h>
 #include <ceres/product_manifold.h>
 
@@ -383,11 +382,12 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
     result.algorithm = "DENSE_SVD";
   }
 
-  // Ceres' Covariance::Compute ignores a failed evaluation of its Jacobian: evaluate it first
-  // (and free it before Compute builds its own).
+  // Ceres' Covariance::Compute ignores a failed evaluation of its Jacobian: evaluate it first.
+  // The gradient needs every residual block's Jacobian, which Ceres checks for non-finite
+  // entries, without the whole sparse Jacobian that Compute builds.
   double cost = 0.0;
-  if (ceres::CRSMatrix jacobian;
-      !p.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, &jacobian) ||
+  if (std::vector<double> gradient;
+      !p.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, &gradient, nullptr) ||
       !std::isfinite(cost)) {
     throw CovarianceError(
         CovarianceError::Reason::kNotEvaluable,

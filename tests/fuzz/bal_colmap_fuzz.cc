@@ -68,9 +68,9 @@ void check_back(const BalScene& scene, const ColmapModel& model, const BalScene&
   }
 }
 
-void convert_and_back(const std::string& path) {
+void convert_and_back(const std::uint8_t* data, std::size_t size) {
   BalScene scene;
-  if (!read_valid_bal(path, &scene)) return;
+  if (!read_valid_bal(data, size, "bal_colmap.txt", &scene)) return;
   ColmapModel model;
   try {
     model = bal_to_colmap(scene);
@@ -113,10 +113,7 @@ void convert_and_back(const std::string& path) {
 }  // namespace se3ba
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string path = se3ba::fuzz::scratch_path("bal_colmap.txt");
-  se3ba::fuzz::write_bytes(path, data, size);
-  se3ba::fuzz::convert_and_back(path);
-  std::remove(path.c_str());
+  se3ba::fuzz::convert_and_back(data, size);
   std::error_code ec;
   std::filesystem::remove_all(se3ba::fuzz::scratch_path("bal_colmap"), ec);
   return 0;

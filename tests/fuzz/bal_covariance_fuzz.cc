@@ -7,7 +7,6 @@
 // gauge camera held and zero, every matrix finite and symmetric, and no negative variance.
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
 #include <string>
 
 #include "covariance_fuzz_common.h"
@@ -25,9 +24,9 @@ BuildOptions build_options(std::size_t size) {
   return options;
 }
 
-void estimate_and_check(const std::string& path, std::size_t size) {
+void estimate_and_check(const std::uint8_t* data, std::size_t size) {
   BalScene scene;
-  if (!read_valid_bal(path, &scene)) return;
+  if (!read_valid_bal(data, size, "bal_covariance.txt", &scene)) return;
   estimate_and_check_covariances(scene, scene.num_cameras(), build_options(size),
                                  covariance_options(size / 32));
 }
@@ -37,9 +36,6 @@ void estimate_and_check(const std::string& path, std::size_t size) {
 }  // namespace se3ba
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string path = se3ba::fuzz::scratch_path("bal_covariance.txt");
-  se3ba::fuzz::write_bytes(path, data, size);
-  se3ba::fuzz::estimate_and_check(path, size);
-  std::remove(path.c_str());
+  se3ba::fuzz::estimate_and_check(data, size);
   return 0;
 }

@@ -25,9 +25,9 @@ BuildOptions build_options(std::size_t size) {
   return options;
 }
 
-void solve_and_write_back(const std::string& path, std::size_t size) {
+void solve_and_write_back(const std::uint8_t* data, std::size_t size) {
   BalScene scene;
-  if (!read_valid_bal(path, &scene)) return;
+  if (!read_valid_bal(data, size, "bal_solve.txt", &scene)) return;
   BaProblem problem(scene, build_options(size));
   const ceres::Solver::Summary summary = short_solve(&problem);
   if (summary.termination_type == ceres::FAILURE) return;
@@ -57,9 +57,6 @@ void solve_and_write_back(const std::string& path, std::size_t size) {
 }  // namespace se3ba
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string path = se3ba::fuzz::scratch_path("bal_solve.txt");
-  se3ba::fuzz::write_bytes(path, data, size);
-  se3ba::fuzz::solve_and_write_back(path, size);
-  std::remove(path.c_str());
+  se3ba::fuzz::solve_and_write_back(data, size);
   return 0;
 }

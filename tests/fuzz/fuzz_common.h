@@ -41,15 +41,21 @@ inline void write_bytes(const std::string& path, const void* data, std::size_t s
   if (std::fclose(f) != 0) finding("cannot close " + path);
 }
 
-// read_bal and validate_scene; false for a file either refuses (the reader targets' business).
-inline bool read_valid_bal(const std::string& path, BalScene* scene) {
+// The fuzz input as a BAL file (a scratch file named after `name`, removed again) through read_bal
+// and validate_scene; false for a file either refuses (the reader targets' business).
+inline bool read_valid_bal(const std::uint8_t* data, std::size_t size, const char* name,
+                           BalScene* scene) {
+  const std::string path = scratch_path(name);
+  write_bytes(path, data, size);
+  bool valid = true;
   try {
     *scene = read_bal(path);
     validate_scene(*scene, path);
   } catch (const InputError&) {
-    return false;
+    valid = false;
   }
-  return true;
+  std::remove(path.c_str());
+  return valid;
 }
 
 inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
