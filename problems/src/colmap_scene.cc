@@ -241,8 +241,11 @@ BaScene scene_from_checked_cameras(const ColmapModel& model, const std::vector<i
     }
     scene.images[i].T_cam_world = T;
   }
-  if (layout.sensors.empty()) {
-    scene.rigs = BaRigs();  // one rig per camera (or only reference cameras): images on their own
+  // Images on their own when each frame holds one image, of a reference camera (one rig per
+  // camera, as COLMAP < 3.12 models read); a frame with two images of its reference camera keeps
+  // them on one pose.
+  if (layout.sensors.empty() && layout.frames.size() == model.images.size()) {
+    scene.rigs = BaRigs();
   } else {
     rigs.image_frame = layout.image_frame;
     rigs.image_sensor = layout.image_sensor;

@@ -321,6 +321,37 @@ TEST(RigModel, UpdateWritesFramesRigCamerasAndImagesThatAgree) {
   EXPECT_LT((written.tvec - S.col(3)).cwiseAbs().maxCoeff(), 1e-15);
 }
 
+// A frame may hold two images of one camera (COLMAP's frames hold a set of sensor data): with
+// only reference cameras the two still share their frame's pose, so a solve moves them together
+// and the model written back loads again.
+TEST(RigModel, TwoImagesOfTheReferenceCameraInOneFrameShareItsPose) {
+  ColmapModel model = rig_model(CameraModel::kSimpleRadial, 1);
+  ColmapFrame& first = model.frames[0];
+  const ColmapFrame second = model.frames[1];
+  first.data.push_back(second.data[0]);
+  model.frames.erase(model.frames.begin() + 1);
+  const int moved = model.image_index(static_cast<std::uint32_t>(second.data[0].data_id));
+  model.images[moved].qvec = first.rig_from_world.qvec;
+  model.images[moved].tvec = first.rig_from_world.tvec;
+  const BaScene scene = ba_scene_from_colmap(model);
+  ASSERT_FALSE(scene.rigs.empty());
+  EXPECT_EQ(scene.rigs.T_rig_world.size(), model.frames.size());
+  EXPECT_TRUE(scene.rigs.T_cam_rig.empty());
+  EXPECT_EQ(
+      scene.rigs.image_frame[moved],
+      scene.rigs.image_frame[model.image_index(static_cast<std::uint32_t>(first.data[0].data_id))]);
+  BuildOptions options;
+  set_colmap_gauge(scene, &options);
+  BaProblem problem(scene, options);
+  EXPECT_EQ(problem.num_frames(), static_cast<int>(model.frames.size()));
+  const ceres::Solver::Summary summary = solve(&problem, 5);
+  EXPECT_LT(problem.cost(), summary.initial_cost);
+  update_colmap_model(problem, &model);
+  ASSERT_EQ(error_of(model), "");
+  const BaProblem back(ba_scene_from_colmap(model), options);
+  EXPECT_NEAR(back.cost(), problem.cost(), 1e-9 * problem.cost());
+}
+
 TEST(RigModel, RefusesRigCamerasWithoutAPoseAndImagesOffTheirRig) {
   ColmapModel unknown = rig_model(CameraModel::kSimpleRadial, 2);
   unknown.rigs[0].sensors[1].sensor_from_rig.reset();

@@ -34,8 +34,8 @@ struct ColmapOrigin {
 // With rigs and frames (COLMAP ≥ 3.12) each image's pose is its frame's rig_from_world, composed
 // with its camera's sensor_from_rig for a non-reference camera, and must equal the stored image
 // pose (to 1e-9); the scene's BaRigs hold the frames and the rig cameras (none when every frame
-// holds only a reference camera's image). A rig camera with an image but no sensor_from_rig
-// throws InvalidValueError.
+// holds one image, of its rig's reference camera). A rig camera with an image but no
+// sensor_from_rig throws InvalidValueError.
 BaScene ba_scene_from_colmap(const ColmapModel& model, const ColmapOrigin* origin = nullptr);
 
 // check_camera_params on every camera of a model se3ba supports (the others are skipped): throws
