@@ -5,8 +5,8 @@
 # -fsanitize=fuzzer,address,undefined:
 #   cmake -S tests/fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ && cmake --build build-fuzz
 # It compiles only the sources the targets need (the readers, atomic output, PLY, stats; for
-# colmap_scene, bal_solve and bal_covariance the core, manifolds and problems), instrumented for
-# coverage and with ASan + UBSan.
+# colmap_scene, colmap_rig_scene, bal_solve and bal_covariance the core, manifolds and
+# problems), instrumented for coverage and with ASan + UBSan.
 # The same targets are also built without libFuzzer by tests/robustness/CMakeLists.txt
 # (replay_main.cc) to replay the corpus in ctest.
 cmake_minimum_required(VERSION 3.16)
@@ -45,8 +45,8 @@ target_link_libraries(se3ba_fuzz_problems PUBLIC Eigen3::Eigen Ceres::ceres BZip
 target_compile_options(se3ba_fuzz_problems PUBLIC ${_flags} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(se3ba_fuzz_problems PUBLIC -fsanitize=${SE3BA_FUZZ_SANITIZERS})
 
-# The colmap_scene, bal_solve and bal_covariance targets run the scene, problem and solve: the core, manifold and
-# problems sources, instrumented the same way.
+# The colmap_scene, colmap_rig_scene, bal_solve and bal_covariance targets run the scene,
+# problem and solve: the core, manifold and problems sources, instrumented the same way.
 file(GLOB _solve_sources ${SE3BA_ROOT}/core/src/*.cc ${SE3BA_ROOT}/ceres_manifolds/src/*.cc
   ${SE3BA_ROOT}/problems/src/*.cc)
 list(REMOVE_ITEM _solve_sources ${SE3BA_ROOT}/problems/src/stats.cc ${SE3BA_ROOT}/core/src/version.cc)
@@ -56,12 +56,13 @@ target_link_libraries(se3ba_fuzz_solve PUBLIC se3ba_fuzz_problems)
 target_compile_options(se3ba_fuzz_solve PRIVATE -fsanitize=fuzzer-no-link)
 
 foreach(_target read_bal_txt read_bal_bz2 validate_scene read_colmap_bin read_colmap_txt
-    read_colmap_rigs_bin read_colmap_rigs_txt colmap_scene bal_solve bal_covariance bal_colmap)
+    read_colmap_rigs_bin read_colmap_rigs_txt colmap_scene colmap_rig_scene bal_solve bal_covariance bal_colmap)
   add_executable(fuzz_${_target} ${_target}_fuzz.cc)
   target_compile_options(fuzz_${_target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${_target} PRIVATE -fsanitize=fuzzer)
   target_link_libraries(fuzz_${_target} PRIVATE se3ba_fuzz_problems)
 endforeach()
 target_link_libraries(fuzz_colmap_scene PRIVATE se3ba_fuzz_solve)
+target_link_libraries(fuzz_colmap_rig_scene PRIVATE se3ba_fuzz_solve)
 target_link_libraries(fuzz_bal_solve PRIVATE se3ba_fuzz_solve)
 target_link_libraries(fuzz_bal_covariance PRIVATE se3ba_fuzz_solve)

@@ -2,10 +2,11 @@
 //   [u16 LE n_cameras][u16 LE n_images][n_cameras bytes][n_images bytes][the rest: points3D]
 // (lengths clamped to what is there; a short input gives empty files); for the rigs targets, the
 // rigs and frames files of the fixed model colmap_small_model(), split as
-//   [u16 LE n_rigs][n_rigs bytes][the rest: frames]. The files are written to a
-// per-process scratch directory and read with read_colmap_model; only se3ba::InputError is
-// caught, and only FileFormatError (naming the file) is an expected answer. An accepted model
-// must survive the writers and readers of both formats bit for bit.
+//   [u16 LE n_rigs][n_rigs bytes][the rest: frames]
+// (split_files<3> and split_files<2>; colmap_rig_scene's five files: split_files<5>). The files are
+// written to a per-process scratch directory and read with read_colmap_model; only
+// se3ba::InputError is caught, and only FileFormatError (naming the file) is an expected answer. An
+// accepted model must survive the writers and readers of both formats bit for bit.
 #pragma once
 
 #include <algorithm>
@@ -25,23 +26,27 @@
 namespace se3ba {
 namespace fuzz {
 
-inline std::array<std::string, 3> split_model_input(const std::uint8_t* data, std::size_t size) {
-  auto u16 = [&](std::size_t at) -> std::size_t {
-    return at + 1 < size ? static_cast<std::size_t>(data[at] | (data[at + 1] << 8)) : 0;
-  };
-  const std::size_t n_cameras = u16(0);
-  const std::size_t n_images = u16(2);
-  std::size_t pos = std::min<std::size_t>(size, 4);
-  std::array<std::string, 3> files;
+// The input as N files: N − 1 u16 LE lengths, then the files in turn, the last one the rest
+// (each length clamped to what is there; a short input gives empty files).
+template <std::size_t N>
+std::array<std::string, N> split_files(const std::uint8_t* data, std::size_t size) {
+  std::size_t pos = std::min<std::size_t>(size, 2 * (N - 1));
+  std::array<std::string, N> files;
   const char* bytes = reinterpret_cast<const char*>(data);
-  const std::size_t a = std::min(n_cameras, size - pos);
-  files[0].assign(bytes + pos, a);
-  pos += a;
-  const std::size_t b = std::min(n_images, size - pos);
-  files[1].assign(bytes + pos, b);
-  pos += b;
-  files[2].assign(bytes + pos, size - pos);
+  for (std::size_t k = 0; k + 1 < N; ++k) {
+    const std::size_t at = 2 * k;
+    const std::size_t length =
+        at + 1 < size ? static_cast<std::size_t>(data[at] | (data[at + 1] << 8)) : 0;
+    const std::size_t n = std::min(length, size - pos);
+    files[k].assign(bytes + pos, n);
+    pos += n;
+  }
+  files[N - 1].assign(bytes + pos, size - pos);
   return files;
+}
+
+inline std::array<std::string, 3> split_model_input(const std::uint8_t* data, std::size_t size) {
+  return split_files<3>(data, size);
 }
 
 inline std::string scratch_dir(const char* name) {
@@ -273,13 +278,8 @@ inline void read_and_check_rigs(const std::uint8_t* data, std::size_t size, Colm
   } catch (const InputError& e) {
     finding(std::string("the rigs targets' base model is rejected: ") + e.what());
   }
-  const std::size_t n_rigs =
-      size >= 2 ? std::min<std::size_t>(data[0] | (data[1] << 8), size - 2) : 0;
-  const std::size_t start = std::min<std::size_t>(size, 2);
-  const char* bytes = reinterpret_cast<const char*>(data);
+  const auto [rigs, frames] = split_files<2>(data, size);
   const std::array<std::string, 2> names = colmap_rig_file_names(format);
-  const std::string rigs(bytes + start, n_rigs);
-  const std::string frames(bytes + start + n_rigs, size - start - n_rigs);
   write_bytes(in + "/" + names[0], rigs.data(), rigs.size());
   write_bytes(in + "/" + names[1], frames.data(), frames.size());
   ColmapModel model;

@@ -1,10 +1,11 @@
-// Shared by the fuzz targets that estimate covariances (bal_covariance, colmap_scene): the
-// estimate on a scene, and what covariance.h promises of its result.
+// Shared by the fuzz targets that estimate covariances (bal_covariance, colmap_scene,
+// colmap_rig_scene): the estimate on a scene, and what covariance.h promises of its result.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "fuzz_common.h"
 #include "se3ba/problems/covariance.h"
@@ -32,10 +33,11 @@ inline void check_covariance(const Eigen::MatrixXd& cov, const std::string& what
   if (cov.diagonal().minCoeff() < -tolerance) finding(what + " has a negative variance");
 }
 
-// The requested (all) cameras in order, at most max_cameras, the gauge camera held and zero,
-// every covariance checked as above.
+// The requested (all) cameras in order, at most max_cameras, the held cameras (`held`, one per
+// camera; without it the gauge camera) held and zero, every covariance checked as above.
 inline void check_covariance_result(const CovarianceResult& result,
-                                    const CovarianceOptions& options, int num_cameras) {
+                                    const CovarianceOptions& options, int num_cameras,
+                                    const std::vector<char>* held = nullptr) {
   if (result.num_cameras_total != num_cameras) finding("wrong num_cameras_total");
   if (result.num_cameras_requested != num_cameras) finding("wrong num_cameras_requested");
   if (static_cast<int>(result.cameras.size()) > options.max_cameras) {
@@ -48,10 +50,11 @@ inline void check_covariance_result(const CovarianceResult& result,
         (k > 0 && camera.camera <= result.cameras[k - 1].camera)) {
       finding("cameras out of order or out of range");
     }
-    const bool gauge_camera =
-        options.gauge == CovarianceGauge::kFixFirstCamera && camera.camera == result.gauge.camera;
-    if (camera.held_by_gauge != gauge_camera) finding(name + ": held_by_gauge is wrong");
-    if (gauge_camera && !camera.se3_cov.isZero(0.0)) finding(name + ": held, but not zero");
+    const bool held_camera = held != nullptr ? (*held)[camera.camera] != 0
+                                             : options.gauge == CovarianceGauge::kFixFirstCamera &&
+                                                   camera.camera == result.gauge.camera;
+    if (camera.held_by_gauge != held_camera) finding(name + ": held_by_gauge is wrong");
+    if (held_camera && !camera.se3_cov.isZero(0.0)) finding(name + ": held, but not zero");
     check_covariance(camera.tangent_cov, name + "'s tangent_cov");
     check_covariance(camera.se3_cov, name + "'s se3_cov");
     check_covariance(camera.ypr.cov, name + "'s YPR covariance");
@@ -66,7 +69,8 @@ inline void check_covariance_result(const CovarianceResult& result,
 // a refusal (CovarianceRequestError, CovarianceError) is fine, a result must pass the checks.
 template <typename Scene>
 void estimate_and_check_covariances(const Scene& scene, int num_cameras, const BuildOptions& build,
-                                    const CovarianceOptions& options) {
+                                    const CovarianceOptions& options,
+                                    const std::vector<char>* held = nullptr) {
   CovarianceResult result;
   try {
     result = estimate_camera_covariances(scene, build, options);
@@ -75,7 +79,7 @@ void estimate_and_check_covariances(const Scene& scene, int num_cameras, const B
   } catch (const CovarianceError&) {
     return;
   }
-  check_covariance_result(result, options, num_cameras);
+  check_covariance_result(result, options, num_cameras, held);
 }
 
 }  // namespace fuzz

@@ -12,6 +12,7 @@ variants (an unsupported camera used and unused, a focal length of zero, an imag
 nothing, a point at a camera's centre, one behind a camera)."""
 import os
 import struct
+import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -259,6 +260,67 @@ def scene_seeds():
     write("colmap_scene", "empty_model", text([], [], []))
 
 
+def rig_scene_seeds(bal_tool):
+    """colmap_rig_scene's seeds: five-file text models (split_files<5>) that bal_tool generates
+    with rigs of 1-3 cameras, and variants: two images of the reference camera in one frame, a
+    rig camera without a pose in the rig, an image off its frame's pose, an image in no frame."""
+    import subprocess
+    import tempfile
+    names = ["cameras.txt", "images.txt", "points3D.txt", "rigs.txt", "frames.txt"]
+
+    def five(files):
+        return struct.pack("<4H", *(len(f) for f in files[:4])) + b"".join(files)
+
+    def put(name, files):
+        path = os.path.join(HERE, "corpus", "colmap_rig_scene", name)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        with open(path, "wb") as out:
+            out.write(five(files))
+
+    def generate(model, rig_cameras):
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "m")
+            subprocess.run([bal_tool, "generate", "--format=colmap", "--camera_model=" + model,
+                            "--rig_cameras=%d" % rig_cameras, "--num_cameras=3",
+                            "--num_points=12", "--output_format=txt", "--output=" + out],
+                           check=True, stdout=subprocess.DEVNULL)
+            return [open(os.path.join(out, n), "rb").read() for n in names]
+
+    for model in ("simple_pinhole", "pinhole", "simple_radial", "radial", "opencv"):
+        for rig_cameras in (1, 2, 3):
+            put("%s_rig%d" % (model, rig_cameras), generate(model, rig_cameras))
+    c, i, p, r, f = generate("simple_radial", 1)
+    data = lambda lines: [l for l in lines if not l.startswith(b"#")]
+    head = lambda lines: [l for l in lines if l.startswith(b"#")]
+    frames = f.split(b"\n")
+    rows = data(frames)[:-1] if frames[-1] == b"" else data(frames)
+    # Frame 2's image joins frame 1 at frame 1's pose.
+    first, second = rows[0].split(b" "), rows[1].split(b" ")
+    merged = first[:9] + [b"2"] + first[10:] + second[10:]
+    joined = b"\n".join(head(frames) + [b" ".join(merged)] + rows[2:]) + b"\n"
+    image_lines = i.split(b"\n")
+    at = [k for k, l in enumerate(image_lines) if l.startswith(b"2 ")][0]
+    pose = first[2:9]
+    image_lines[at] = b" ".join([b"2"] + pose + image_lines[at].split(b" ")[8:])
+    put("two_images_one_frame", [c, i.replace(i, b"\n".join(image_lines)), p, r, joined])
+    c, i, p, r, f = generate("simple_radial", 2)
+    rig = data(r.split(b"\n"))[0].split(b" ")
+    unposed = b" ".join(rig[:6] + [b"0"]) + b"\n"
+    put("rig_camera_without_pose", [c, i, p, b"\n".join(head(r.split(b"\n"))) + b"\n" + unposed, f])
+    lines = i.split(b"\n")
+    at = [k for k, l in enumerate(lines) if l.startswith(b"4 ")][0]
+    fields = lines[at].split(b" ")
+    fields[5] = g17(float(fields[5]) + 1e-6).encode()
+    lines[at] = b" ".join(fields)
+    put("image_off_its_frame", [c, b"\n".join(lines), p, r, f])
+    frames = f.split(b"\n")
+    rows = data(frames)
+    last = rows[-2 if rows[-1] == b"" else -1].split(b" ")
+    last = last[:9] + [b"1"] + last[10:13]
+    put("image_in_no_frame",
+        [c, i, p, r, b"\n".join(head(frames) + rows[:2] + [b" ".join(last)]) + b"\n"])
+
+
 def main():
     valid_bin = binary(CAMERAS, IMAGES, POINTS)
     valid_txt = text(CAMERAS, IMAGES, POINTS)
@@ -310,6 +372,8 @@ def main():
     write("read_colmap_txt", "rgb_out_of_range", [c, i, p.replace(b"255 0 17", b"256 0 17")])
     rig_seeds()
     scene_seeds()
+    if len(sys.argv) > 1:
+        rig_scene_seeds(sys.argv[1])
 
 
 if __name__ == "__main__":

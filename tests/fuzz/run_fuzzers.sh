@@ -10,7 +10,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 SECONDS_PER_TARGET="${1:-${FUZZ_SECONDS:-60}}"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build-fuzz}"
-TARGETS="${FUZZ_TARGETS:-read_bal_txt read_bal_bz2 validate_scene read_colmap_bin read_colmap_txt read_colmap_rigs_bin read_colmap_rigs_txt colmap_scene bal_solve bal_covariance bal_colmap}"
+TARGETS="${FUZZ_TARGETS:-read_bal_txt read_bal_bz2 validate_scene read_colmap_bin read_colmap_txt read_colmap_rigs_bin read_colmap_rigs_txt colmap_scene colmap_rig_scene bal_solve bal_covariance bal_colmap}"
 JOBS="${JOBS:-2}"
 
 if ! command -v clang++ > /dev/null; then

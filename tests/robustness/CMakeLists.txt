@@ -25,7 +25,7 @@ set(_fuzz_dir ${PROJECT_SOURCE_DIR}/tests/fuzz)
 find_package(BZip2 REQUIRED)
 file(GLOB _fdp_candidates /usr/lib/llvm-*/lib/clang/*/include/fuzzer/FuzzedDataProvider.h)
 set(_fuzz_targets read_bal_txt read_bal_bz2 read_colmap_bin read_colmap_txt
-  read_colmap_rigs_bin read_colmap_rigs_txt colmap_scene bal_solve bal_covariance bal_colmap)
+  read_colmap_rigs_bin read_colmap_rigs_txt colmap_scene colmap_rig_scene bal_solve bal_covariance bal_colmap)
 if(_fdp_candidates)
   list(GET _fdp_candidates 0 _fdp)
   configure_file(${_fdp} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_include/fuzzer/FuzzedDataProvider.h
