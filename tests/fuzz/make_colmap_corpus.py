@@ -9,7 +9,9 @@ rigs seeds are the rigs and frames files (COLMAP 3.12 layout) of that model, as
 one rig per camera, a stereo rig with an IMU, and broken variants. The colmap_scene seeds are
 text models that solve: small scenes of every supported camera model, shared and per image, and
 variants (an unsupported camera used and unused, a focal length of zero, an image that sees
-nothing, a point at a camera's centre, one behind a camera)."""
+nothing, a point at a camera's centre, one behind a camera). Given the path of a built bal_tool
+(`make_colmap_corpus.py build/apps/bal_tool`) it also writes the colmap_rig_scene seeds: models
+with rigs that bal_tool generates, and variants (rig_scene_seeds)."""
 import os
 import struct
 import sys
@@ -281,44 +283,54 @@ def rig_scene_seeds(bal_tool):
         with tempfile.TemporaryDirectory() as tmp:
             out = os.path.join(tmp, "m")
             subprocess.run([bal_tool, "generate", "--format=colmap", "--camera_model=" + model,
-                            "--rig_cameras=%d" % rig_cameras, "--num_cameras=3",
-                            "--num_points=12", "--output_format=txt", "--output=" + out],
+                            "--rig_cameras=%d" % rig_cameras,
+                            "--num_cameras=%d" % (3 if rig_cameras < 3 else 2),
+                            "--num_points=8", "--output_format=txt", "--output=" + out],
                            check=True, stdout=subprocess.DEVNULL)
-            return [open(os.path.join(out, n), "rb").read() for n in names]
+            return compact([open(os.path.join(out, n), "rb").read() for n in names])
+
+    def compact(files):
+        """Under run_fuzzers.sh's -max_len=4096: no comment lines, keypoints and points rounded
+        (the poses, which must compose to 1e-9, keep every digit)."""
+        lines = [[l for l in f.split(b"\n") if l and not l.startswith(b"#")] for f in files]
+        short = lambda v: b"%.6g" % float(v)
+        for k in range(1, len(lines[1]), 2):  # images.txt: POINTS2D lines
+            fields = lines[1][k].split(b" ")
+            lines[1][k] = b" ".join(short(v) if n % 3 != 2 else v for n, v in enumerate(fields))
+        for k, l in enumerate(lines[2]):  # points3D.txt: X Y Z and ERROR
+            fields = l.split(b" ")
+            for n in (1, 2, 3, 7):
+                fields[n] = short(fields[n])
+            lines[2][k] = b" ".join(fields)
+        return [b"\n".join(l) + b"\n" for l in lines]
 
     for model in ("simple_pinhole", "pinhole", "simple_radial", "radial", "opencv"):
         for rig_cameras in (1, 2, 3):
             put("%s_rig%d" % (model, rig_cameras), generate(model, rig_cameras))
     c, i, p, r, f = generate("simple_radial", 1)
-    data = lambda lines: [l for l in lines if not l.startswith(b"#")]
-    head = lambda lines: [l for l in lines if l.startswith(b"#")]
-    frames = f.split(b"\n")
-    rows = data(frames)[:-1] if frames[-1] == b"" else data(frames)
+    rows = f.split(b"\n")[:-1]  # compact: no comments, one line per record
     # Frame 2's image joins frame 1 at frame 1's pose.
     first, second = rows[0].split(b" "), rows[1].split(b" ")
     merged = first[:9] + [b"2"] + first[10:] + second[10:]
-    joined = b"\n".join(head(frames) + [b" ".join(merged)] + rows[2:]) + b"\n"
+    joined = b"\n".join([b" ".join(merged)] + rows[2:]) + b"\n"
     image_lines = i.split(b"\n")
-    at = [k for k, l in enumerate(image_lines) if l.startswith(b"2 ")][0]
+    at = [k for k, l in enumerate(image_lines) if k % 2 == 0 and l.startswith(b"2 ")][0]
     pose = first[2:9]
     image_lines[at] = b" ".join([b"2"] + pose + image_lines[at].split(b" ")[8:])
-    put("two_images_one_frame", [c, i.replace(i, b"\n".join(image_lines)), p, r, joined])
+    put("two_images_one_frame", [c, b"\n".join(image_lines), p, r, joined])
     c, i, p, r, f = generate("simple_radial", 2)
-    rig = data(r.split(b"\n"))[0].split(b" ")
-    unposed = b" ".join(rig[:6] + [b"0"]) + b"\n"
-    put("rig_camera_without_pose", [c, i, p, b"\n".join(head(r.split(b"\n"))) + b"\n" + unposed, f])
+    rig = r.split(b"\n")[0].split(b" ")
+    put("rig_camera_without_pose", [c, i, p, b" ".join(rig[:6] + [b"0"]) + b"\n", f])
     lines = i.split(b"\n")
-    at = [k for k, l in enumerate(lines) if l.startswith(b"4 ")][0]
+    at = [k for k, l in enumerate(lines) if k % 2 == 0 and l.startswith(b"4 ")][0]
     fields = lines[at].split(b" ")
     fields[5] = g17(float(fields[5]) + 1e-6).encode()
     lines[at] = b" ".join(fields)
     put("image_off_its_frame", [c, b"\n".join(lines), p, r, f])
-    frames = f.split(b"\n")
-    rows = data(frames)
-    last = rows[-2 if rows[-1] == b"" else -1].split(b" ")
+    rows = f.split(b"\n")[:-1]
+    last = rows[-1].split(b" ")
     last = last[:9] + [b"1"] + last[10:13]
-    put("image_in_no_frame",
-        [c, i, p, r, b"\n".join(head(frames) + rows[:2] + [b" ".join(last)]) + b"\n"])
+    put("image_in_no_frame", [c, i, p, r, b"\n".join(rows[:-1] + [b" ".join(last)]) + b"\n"])
 
 
 def main():
