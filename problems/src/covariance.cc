@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include "se3ba/core/conversions.h"
 #include "se3ba/core/gaussian.h"
@@ -438,17 +439,24 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
                    "hold the intrinsics constant)"));
   }
   const double variance = options.pixel_sigma * options.pixel_sigma;
+  const int tangent_size = pose_tangent_size(tangent);
   for (int c : cameras) {
     CameraCovariance cam;
     cam.camera = c;
     // The joint covariance of the pose blocks (a rig camera's image: [frame; rig camera]).
+    // Each block's tangent size is the update's, as in tangent_to_eps: a block BaProblem holds
+    // (fix_sensor_from_rig, fix_rig_from_world) is constant without a manifold, so Ceres would
+    // give its ambient size.
     const std::vector<double*> own = camera_pose_blocks(&problem, c);
     std::vector<int> offset = {0};
-    for (double* b : own) offset.push_back(offset.back() + p.ParameterBlockTangentSize(b));
+    for (std::size_t b = 0; b < own.size(); ++b) offset.push_back(offset.back() + tangent_size);
     cam.tangent_cov = Eigen::MatrixXd::Zero(offset.back(), offset.back());
     cam.held_by_gauge = true;
     for (std::size_t i = 0; i < own.size(); ++i) {
       if (p.IsParameterBlockConstant(own[i])) continue;
+      if (p.ParameterBlockTangentSize(own[i]) != tangent_size) {
+        throw std::logic_error("covariance: a free pose block's tangent size is not the update's");
+      }
       cam.held_by_gauge = false;
       for (std::size_t j = i; j < own.size(); ++j) {
         if (p.IsParameterBlockConstant(own[j])) continue;

@@ -138,5 +138,54 @@ TEST(RigCovariance, EveryParameterizationGivesTheSamePoseCovariancesWithTheFixed
   }
 }
 
+// Rig cameras held (COLMAP's refine_sensor_from_rig off): T_world_cam = T_world_rig·T_rig_cam
+// with T_rig_cam constant, so a rig camera's image has its frame's left perturbation and the
+// se(3) covariance of its frame's reference image; its tangent_cov keeps both blocks' tangent
+// sizes, the held one zero. Frames held too (with rigs or without): every image held, every
+// covariance zero.
+TEST(RigCovariance, HeldRigCamerasGiveTheirImagesTheFramesCovariance) {
+  const BaScene& scene = solved_rig_scene();
+  std::vector<int> reference_of_frame(scene.rigs.T_rig_world.size(), -1);
+  for (int i = 0; i < scene.num_images(); ++i) {
+    if (scene.rigs.image_sensor[i] < 0) reference_of_frame[scene.rigs.image_frame[i]] = i;
+  }
+  CovarianceOptions options;
+  for (Parameterization p : kAllParameterizations) {
+    for (Convention c : kAllConventions) {
+      SCOPED_TRACE(to_string(p) + " " + to_string(c));
+      BuildOptions held = build(p, c);
+      held.fix_sensor_from_rig = true;
+      const CovarianceResult result = estimate_camera_covariances(scene, held, options);
+      ASSERT_EQ(result.cameras.size(), 18u);
+      const int tangent = p == Parameterization::kQuat ? 6 : pose_tangent_size(p);
+      for (const CameraCovariance& cam : result.cameras) {
+        const int i = cam.camera;
+        const bool rig_camera = scene.rigs.image_sensor[i] >= 0;
+        ASSERT_EQ(cam.tangent_cov.rows(), rig_camera ? 2 * tangent : tangent) << i;
+        if (!rig_camera) continue;
+        EXPECT_EQ(cam.tangent_cov.rightCols(tangent).norm(), 0.0) << i;
+        const Mat6& frame_cov =
+            result.cameras[reference_of_frame[scene.rigs.image_frame[i]]].se3_cov;
+        EXPECT_LE((cam.se3_cov - frame_cov).norm(), 1e-9 * (1e-30 + frame_cov.norm())) << i;
+        EXPECT_EQ(cam.held_by_gauge, frame_cov.norm() == 0.0) << i;
+      }
+      // Every frame held too; and the same images on their own, every image held.
+      held.fix_rig_from_world = true;
+      BaScene on_their_own = scene;
+      on_their_own.rigs = BaRigs();
+      for (const BaScene* s : {&scene, static_cast<const BaScene*>(&on_their_own)}) {
+        for (const CameraCovariance& cam : estimate_camera_covariances(*s, held, options).cameras) {
+          EXPECT_TRUE(cam.held_by_gauge) << cam.camera;
+          EXPECT_EQ(cam.tangent_cov.rows(), s->rigs.empty() || s->rigs.image_sensor[cam.camera] < 0
+                                                ? tangent
+                                                : 2 * tangent);
+          EXPECT_EQ(cam.tangent_cov.norm(), 0.0) << cam.camera;
+          EXPECT_EQ(cam.se3_cov.norm(), 0.0) << cam.camera;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace se3ba
