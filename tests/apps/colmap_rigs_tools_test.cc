@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -185,7 +186,8 @@ TEST_F(ColmapRigsToolsTest, BaSolveKeepsRigsAndFramesInEitherFormat) {
 }
 
 // A three-camera rig: ba_solve refines the frames and the rig cameras' poses in the rig (held
-// with --refine_sensor_from_rig=false), and writes a model whose images, frames and rigs agree.
+// with --refine_sensor_from_rig=false, here with se3, whose held blocks Ceres sizes by their 12
+// stored parameters), and writes a model whose images, frames and rigs agree.
 TEST_F(ColmapRigsToolsTest, BaSolveSolvesAMultiCameraRig) {
   GeneratorOptions g;
   g.num_cameras = 8;
@@ -200,7 +202,8 @@ TEST_F(ColmapRigsToolsTest, BaSolveSolvesAMultiCameraRig) {
         SE3BA_BA_SOLVE, {"--input=" + in, "--output=" + path(tag), "--progress=false",
                          "--report=" + path(tag + ".json"), "--rotation_sigma=0.5",
                          "--covariance=" + path(tag + "_cov.json"),
-                         std::string("--refine_sensor_from_rig=") + (refine ? "true" : "false")});
+                         std::string("--refine_sensor_from_rig=") + (refine ? "true" : "false"),
+                         std::string("--parameterization=") + (refine ? "se3_chart" : "se3")});
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_THAT(r.output, HasSubstr("24 images in 8 rig frames (2 rig cameras posed in their rig" +
                                     std::string(refine ? ")" : ", held)")));
@@ -208,7 +211,16 @@ TEST_F(ColmapRigsToolsTest, BaSolveSolvesAMultiCameraRig) {
     // rig camera's part zero where held).
     const nlohmann::json cov = read_json(path(tag + "_cov.json"));
     ASSERT_EQ(cov["cameras"].size(), 24u);
-    EXPECT_EQ(cov["cameras"][20]["tangent"]["covariance"].size(), 12u);
+    const nlohmann::json& tangent = cov["cameras"][20]["tangent"]["covariance"];
+    ASSERT_EQ(tangent.size(), 12u);
+    double rig_camera_part = 0;
+    for (std::size_t row = 0; row < 12; ++row) {
+      ASSERT_EQ(tangent[row].size(), 12u);
+      for (std::size_t col = 6; col < 12; ++col) {
+        rig_camera_part += std::abs(tangent[row][col].get<double>());
+      }
+    }
+    EXPECT_EQ(rig_camera_part == 0.0, !refine);
     const ColmapModel solved = read_colmap_model(path(tag));
     ASSERT_TRUE(solved.has_rigs);
     EXPECT_EQ(error_of(solved), "");  // every image's pose is its frame's through its camera
