@@ -25,7 +25,8 @@ set(_fuzz_dir ${PROJECT_SOURCE_DIR}/tests/fuzz)
 find_package(BZip2 REQUIRED)
 file(GLOB _fdp_candidates /usr/lib/llvm-*/lib/clang/*/include/fuzzer/FuzzedDataProvider.h)
 set(_fuzz_targets read_bal_txt read_bal_bz2 read_colmap_bin read_colmap_txt
-  read_colmap_rigs_bin read_colmap_rigs_txt colmap_scene colmap_rig_scene bal_solve bal_covariance bal_colmap)
+  read_colmap_rigs_bin read_colmap_rigs_txt colmap_scene colmap_rig_scene bal_solve
+  bal_covariance bal_colmap)
 if(_fdp_candidates)
   list(GET _fdp_candidates 0 _fdp)
   configure_file(${_fdp} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_include/fuzzer/FuzzedDataProvider.h
@@ -38,5 +39,7 @@ foreach(_f ${_fuzz_targets})
   target_include_directories(${_exe} PRIVATE ${_fuzz_dir} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_include)
   target_link_libraries(${_exe} PRIVATE se3ba::problems BZip2::BZip2 se3ba_warnings)
   add_test(NAME robustness_fuzz_replay_${_f} COMMAND ${_exe} ${_fuzz_dir}/corpus/${_f})
-  set_tests_properties(robustness_fuzz_replay_${_f} PROPERTIES LABELS robustness TIMEOUT 120)
+  # As run_fuzzers.sh: Ceres logs every failed evaluation of a bad input; only FATAL matters.
+  set_tests_properties(robustness_fuzz_replay_${_f} PROPERTIES LABELS robustness TIMEOUT 120
+    ENVIRONMENT GLOG_minloglevel=3)
 endforeach()
