@@ -98,21 +98,32 @@ inline BuildOptions colmap_build_options(std::size_t size, const BaScene& scene,
   return options;
 }
 
-// Which images the covariance estimate reports as held: every pose block of the image constant.
-// The gauge (fix_first_camera) holds the gauge image's own block, with rigs its frame's.
-inline std::vector<char> expected_held(const BaScene& scene, const BuildOptions& build,
-                                       const CovarianceOptions& options) {
-  std::vector<char> held(scene.images.size(), 0);
+// Which images the covariance estimate reports as held (every pose block of the image constant;
+// the gauge, fix_first_camera, holds the gauge image's own block, with rigs its frame's), and
+// their tangent_cov's size: the update's tangent (quat's: that of R³ × S³), twice for a rig
+// camera's image ([frame; rig camera]).
+inline ExpectedCovariances expected_covariances(const BaScene& scene, const BuildOptions& build,
+                                                const CovarianceOptions& options) {
+  ExpectedCovariances expected;
+  std::vector<char>& held = expected.held;
+  held.assign(scene.images.size(), 0);
+  const int tangent = build.parameterization == Parameterization::kQuat
+                          ? 6
+                          : pose_tangent_size(build.parameterization);
+  const bool rigs = !scene.rigs.empty();
+  for (int i = 0; i < scene.num_images(); ++i) {
+    expected.tangent_size.push_back(rigs && scene.rigs.image_sensor[i] >= 0 ? 2 * tangent
+                                                                            : tangent);
+  }
   int gauge = -1;
   if (options.gauge == CovarianceGauge::kFixFirstCamera) {
     try {
       gauge = choose_gauge_fixing(scene).camera;
     } catch (const CovarianceRequestError&) {
-      return held;
+      return expected;
     }
   }
   for (int i = 0; i < scene.num_images(); ++i) {
-    const bool rigs = !scene.rigs.empty();
     const bool frame_held =
         build.fix_rig_from_world ||
         (gauge >= 0 &&
@@ -120,7 +131,7 @@ inline std::vector<char> expected_held(const BaScene& scene, const BuildOptions&
     const bool sensor_held = !rigs || scene.rigs.image_sensor[i] < 0 || build.fix_sensor_from_rig;
     held[i] = frame_held && sensor_held;
   }
-  return held;
+  return expected;
 }
 
 // What ba_solve checks before writing: every supported camera's focal length > 0.
@@ -154,8 +165,8 @@ inline void solve_colmap_model(const std::string& work, const std::string& in, s
   // every camera model, rigs).
   if ((size / 16) % choices.covariance_every == 0) {
     const CovarianceOptions covariance = covariance_options(size / 64);
-    const std::vector<char> held = expected_held(scene, options, covariance);
-    estimate_and_check_covariances(scene, scene.num_images(), options, covariance, &held);
+    const ExpectedCovariances expected = expected_covariances(scene, options, covariance);
+    estimate_and_check_covariances(scene, scene.num_images(), options, covariance, &expected);
   }
   BaProblem problem(scene, options);
 

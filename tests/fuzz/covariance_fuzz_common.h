@@ -33,11 +33,18 @@ inline void check_covariance(const Eigen::MatrixXd& cov, const std::string& what
   if (cov.diagonal().minCoeff() < -tolerance) finding(what + " has a negative variance");
 }
 
-// The requested (all) cameras in order, at most max_cameras, the held cameras (`held`, one per
-// camera; without it the gauge camera) held and zero, every covariance checked as above.
+// What a caller knows of each camera's covariance: whether it is held, and tangent_cov's size.
+struct ExpectedCovariances {
+  std::vector<char> held;
+  std::vector<int> tangent_size;
+};
+
+// The requested (all) cameras in order, at most max_cameras, the held cameras (`expected`;
+// without it the gauge camera) held and zero, tangent_cov of the expected size, every covariance
+// checked as above.
 inline void check_covariance_result(const CovarianceResult& result,
                                     const CovarianceOptions& options, int num_cameras,
-                                    const std::vector<char>* held = nullptr) {
+                                    const ExpectedCovariances* expected = nullptr) {
   if (result.num_cameras_total != num_cameras) finding("wrong num_cameras_total");
   if (result.num_cameras_requested != num_cameras) finding("wrong num_cameras_requested");
   if (static_cast<int>(result.cameras.size()) > options.max_cameras) {
@@ -50,9 +57,17 @@ inline void check_covariance_result(const CovarianceResult& result,
         (k > 0 && camera.camera <= result.cameras[k - 1].camera)) {
       finding("cameras out of order or out of range");
     }
-    const bool held_camera = held != nullptr ? (*held)[camera.camera] != 0
-                                             : options.gauge == CovarianceGauge::kFixFirstCamera &&
-                                                   camera.camera == result.gauge.camera;
+    const bool held_camera = expected != nullptr
+                                 ? expected->held[camera.camera] != 0
+                                 : options.gauge == CovarianceGauge::kFixFirstCamera &&
+                                       camera.camera == result.gauge.camera;
+    if (expected != nullptr &&
+        (camera.tangent_cov.rows() != expected->tangent_size[camera.camera] ||
+         camera.tangent_cov.cols() != expected->tangent_size[camera.camera])) {
+      finding(name + ": tangent_cov is " + std::to_string(camera.tangent_cov.rows()) + " x " +
+              std::to_string(camera.tangent_cov.cols()) + ", expected " +
+              std::to_string(expected->tangent_size[camera.camera]) + " square");
+    }
     if (camera.held_by_gauge != held_camera) finding(name + ": held_by_gauge is wrong");
     if (held_camera && !camera.se3_cov.isZero(0.0)) finding(name + ": held, but not zero");
     check_covariance(camera.tangent_cov, name + "'s tangent_cov");
@@ -70,7 +85,7 @@ inline void check_covariance_result(const CovarianceResult& result,
 template <typename Scene>
 void estimate_and_check_covariances(const Scene& scene, int num_cameras, const BuildOptions& build,
                                     const CovarianceOptions& options,
-                                    const std::vector<char>* held = nullptr) {
+                                    const ExpectedCovariances* expected = nullptr) {
   CovarianceResult result;
   try {
     result = estimate_camera_covariances(scene, build, options);
@@ -79,7 +94,7 @@ void estimate_and_check_covariances(const Scene& scene, int num_cameras, const B
   } catch (const CovarianceError&) {
     return;
   }
-  check_covariance_result(result, options, num_cameras, held);
+  check_covariance_result(result, options, num_cameras, expected);
 }
 
 }  // namespace fuzz
