@@ -439,38 +439,32 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
                    "hold the intrinsics constant)"));
   }
   const double variance = options.pixel_sigma * options.pixel_sigma;
-  const int tangent_size = pose_tangent_size(tangent);
+  const int n = pose_tangent_size(tangent);  // every pose block's, as in tangent_to_eps
   for (int c : cameras) {
     CameraCovariance cam;
     cam.camera = c;
     // The joint covariance of the pose blocks (a rig camera's image: [frame; rig camera]).
-    // Each block's tangent size is the update's, as in tangent_to_eps: a block BaProblem holds
-    // (fix_sensor_from_rig, fix_rig_from_world) is constant without a manifold, so Ceres would
-    // give its ambient size.
+    // Each block n × n: a block BaProblem holds (fix_sensor_from_rig, fix_rig_from_world) is
+    // constant without a manifold, so Ceres would give its ambient size.
     const std::vector<double*> own = camera_pose_blocks(&problem, c);
-    std::vector<int> offset = {0};
-    for (std::size_t b = 0; b < own.size(); ++b) offset.push_back(offset.back() + tangent_size);
-    cam.tangent_cov = Eigen::MatrixXd::Zero(offset.back(), offset.back());
+    cam.tangent_cov = Eigen::MatrixXd::Zero(own.size() * n, own.size() * n);
     cam.held_by_gauge = true;
     for (std::size_t i = 0; i < own.size(); ++i) {
       if (p.IsParameterBlockConstant(own[i])) continue;
-      if (p.ParameterBlockTangentSize(own[i]) != tangent_size) {
+      if (p.ParameterBlockTangentSize(own[i]) != n) {
         throw std::logic_error("covariance: a free pose block's tangent size is not the update's");
       }
       cam.held_by_gauge = false;
       for (std::size_t j = i; j < own.size(); ++j) {
         if (p.IsParameterBlockConstant(own[j])) continue;
-        const int rows = offset[i + 1] - offset[i], cols = offset[j + 1] - offset[j];
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov(rows, cols);
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov(n, n);
         if (!covariance.GetCovarianceBlockInTangentSpace(own[i], own[j], cov.data())) {
           throw CovarianceError(CovarianceError::Reason::kNoBlock,
                                 "covariance: no covariance block for camera " + std::to_string(c),
                                 c);
         }
-        cam.tangent_cov.block(offset[i], offset[j], rows, cols) = variance * cov;
-        if (j != i) {
-          cam.tangent_cov.block(offset[j], offset[i], cols, rows) = variance * cov.transpose();
-        }
+        cam.tangent_cov.block(i * n, j * n, n, n) = variance * cov;
+        if (j != i) cam.tangent_cov.block(j * n, i * n, n, n) = variance * cov.transpose();
       }
     }
     cam.T_world_cam = problem.T_world_cam(c);
