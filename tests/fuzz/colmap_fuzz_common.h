@@ -66,6 +66,13 @@ inline void put_model_files(const std::string& dir, ColmapFormat f,
   }
 }
 
+inline void put_rig_files(const std::string& dir, ColmapFormat f, const std::string& rigs,
+                          const std::string& frames) {
+  const std::array<std::string, 2> names = colmap_rig_file_names(f);
+  write_bytes(dir + "/" + names[0], rigs.data(), rigs.size());
+  write_bytes(dir + "/" + names[1], frames.data(), frames.size());
+}
+
 inline std::array<std::string, 3> get_model_files(const std::string& dir, ColmapFormat f) {
   const std::array<std::string, 3> names = colmap_file_names(f);
   std::array<std::string, 3> files;
@@ -279,9 +286,7 @@ inline void read_and_check_rigs(const std::uint8_t* data, std::size_t size, Colm
     finding(std::string("the rigs targets' base model is rejected: ") + e.what());
   }
   const auto [rigs, frames] = split_files<2>(data, size);
-  const std::array<std::string, 2> names = colmap_rig_file_names(format);
-  write_bytes(in + "/" + names[0], rigs.data(), rigs.size());
-  write_bytes(in + "/" + names[1], frames.data(), frames.size());
+  put_rig_files(in, format, rigs, frames);
   ColmapModel model;
   if (read_model(in, format, &model)) {
     if (!model.has_rigs) finding("a model with rigs and frames files was read without them");

@@ -19,10 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::filesystem::create_directory(in);
   const std::array<std::string, 5> files = split_files<5>(data, size);
   put_model_files(in, se3ba::ColmapFormat::kText, {files[0], files[1], files[2]});
-  const std::array<std::string, 2> rig_names =
-      se3ba::colmap_rig_file_names(se3ba::ColmapFormat::kText);
-  write_bytes(in + "/" + rig_names[0], files[3].data(), files[3].size());
-  write_bytes(in + "/" + rig_names[1], files[4].data(), files[4].size());
+  put_rig_files(in, se3ba::ColmapFormat::kText, files[3], files[4]);
   const std::uint64_t hash = static_cast<std::uint64_t>(size) * 0x9E3779B97F4A7C15ull;
   ColmapSolveChoices choices;
   choices.fix_sensor_from_rig = (hash >> 63) != 0;
