@@ -4,7 +4,8 @@
 // the gauge and whether the intrinsics are held). A file read_bal refuses is the reader targets'
 // business. The estimate either refuses with CovarianceRequestError or CovarianceError, or gives
 // what covariance.h promises: the requested cameras in order, at most max_cameras of them, the
-// gauge camera held and zero, every matrix finite and symmetric, and no negative variance.
+// gauge camera held and zero, tangent_cov of the update's tangent size, every matrix finite and
+// symmetric, and no negative variance.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -27,8 +28,10 @@ BuildOptions build_options(std::size_t size) {
 void estimate_and_check(const std::uint8_t* data, std::size_t size) {
   BalScene scene;
   if (!read_valid_bal(data, size, "bal_covariance.txt", &scene)) return;
-  estimate_and_check_covariances(scene, scene.num_cameras(), build_options(size),
-                                 covariance_options(size / 32));
+  const BuildOptions build = build_options(size);
+  const CovarianceOptions options = covariance_options(size / 32);
+  const ExpectedCovariances expected = bal_expected_covariances(scene, build, options);
+  estimate_and_check_covariances(scene, scene.num_cameras(), build, options, &expected);
 }
 
 }  // namespace

@@ -100,16 +100,14 @@ inline BuildOptions colmap_build_options(std::size_t size, const BaScene& scene,
 
 // Which images the covariance estimate reports as held (every pose block of the image constant;
 // the gauge, fix_first_camera, holds the gauge image's own block, with rigs its frame's), and
-// their tangent_cov's size: the update's tangent (quat's: that of R³ × S³), twice for a rig
-// camera's image ([frame; rig camera]).
+// their tangent_cov's size: expected_tangent_size, twice for a rig camera's image ([frame; rig
+// camera]).
 inline ExpectedCovariances expected_covariances(const BaScene& scene, const BuildOptions& build,
                                                 const CovarianceOptions& options) {
   ExpectedCovariances expected;
   std::vector<char>& held = expected.held;
   held.assign(scene.images.size(), 0);
-  const int tangent = build.parameterization == Parameterization::kQuat
-                          ? 6
-                          : pose_tangent_size(build.parameterization);
+  const int tangent = expected_tangent_size(build.parameterization);
   const bool rigs = !scene.rigs.empty();
   for (int i = 0; i < scene.num_images(); ++i) {
     expected.tangent_size.push_back(rigs && scene.rigs.image_sensor[i] >= 0 ? 2 * tangent

@@ -39,6 +39,28 @@ struct ExpectedCovariances {
   std::vector<int> tangent_size;
 };
 
+// tangent_cov's size for a camera of one pose block: the update's tangent; quat's, which has no
+// manifold, is that of R³ × S³ (covariance.h).
+inline int expected_tangent_size(Parameterization parameterization) {
+  return parameterization == Parameterization::kQuat ? 6 : pose_tangent_size(parameterization);
+}
+
+// A BAL scene's: the gauge camera held (kFixFirstCamera) and every camera of one pose block.
+inline ExpectedCovariances bal_expected_covariances(const BalScene& scene,
+                                                    const BuildOptions& build,
+                                                    const CovarianceOptions& options) {
+  ExpectedCovariances expected;
+  expected.held.assign(scene.num_cameras(), 0);
+  expected.tangent_size.assign(scene.num_cameras(), expected_tangent_size(build.parameterization));
+  if (options.gauge == CovarianceGauge::kFixFirstCamera) {
+    try {
+      expected.held[choose_gauge_fixing(scene).camera] = 1;
+    } catch (const CovarianceRequestError&) {
+    }
+  }
+  return expected;
+}
+
 // The requested (all) cameras in order, at most max_cameras, the held cameras (`expected`;
 // without it the gauge camera) held and zero, tangent_cov of the expected size, every covariance
 // checked as above.
