@@ -33,8 +33,9 @@ DEFINE_string(format, "",
               "bal a BAL (or .ply) file; default: colmap when --output is an existing folder, "
               "ends in '/' or --output_format is given, else bal.");
 DEFINE_string(camera_model, "simple_radial",
-              "generate --format=colmap: simple_pinhole, pinhole, simple_radial, radial or "
-              "opencv (COLMAP's models; principal point at the image centre, mild distortion).");
+              "generate --format=colmap: simple_pinhole, pinhole, simple_radial, radial, opencv, "
+              "opencv_fisheye or full_opencv (COLMAP's models; principal point at the image "
+              "centre, mild distortion).");
 DEFINE_bool(shared_camera, true,
             "generate --format=colmap: one camera shared by every image (true) or one camera per "
             "image (false).");
@@ -73,7 +74,8 @@ constexpr char kUsage[] =
     "  bal_tool generate --layout=ring|trajectory|nadir [--num_cameras=10 --num_points=500 ...]\n"
     "                    --output=scene.txt[.bz2]\n"
     "  bal_tool generate --format=colmap --camera_model=simple_pinhole|pinhole|simple_radial|\n"
-    "                    radial|opencv [--shared_camera=true|false | --rig_cameras=N]\n"
+    "                    radial|opencv|opencv_fisheye|full_opencv\n"
+    "                    [--shared_camera=true|false | --rig_cameras=N]\n"
     "                    [--output_format=bin|txt]\n"
     "                    --output=DIR\n"
     "  bal_tool perturb  --input=a.txt|DIR --output=b.txt|DIR [--rotation_sigma=deg "
@@ -210,7 +212,7 @@ int generate() {
     if (camera_model_info(model).colmap_id < 0) {
       throw UsageError("--camera_model=" + FLAGS_camera_model +
                        " is not a COLMAP model; expected simple_pinhole, pinhole, simple_radial, "
-                       "radial or opencv");
+                       "radial, opencv, opencv_fisheye or full_opencv");
     }
     const std::optional<ColmapFormat> format =
         parse_colmap_format_flag(FLAGS_output_format, "output_format");

@@ -24,6 +24,10 @@ std::vector<double> mild_distortion(CameraModel model) {
       return {-0.04, 0.005};
     case CameraModel::kOpenCV:
       return {-0.04, 0.005, 0.0005, -0.0003};
+    case CameraModel::kOpenCVFisheye:
+      return {0.02, -0.005, 0.001, -0.0002};
+    case CameraModel::kFullOpenCV:
+      return {-0.04, 0.005, 0.0005, -0.0003, 0.0005, 0.01, -0.001, 0.0002};
     default:
       return {};
   }

@@ -13,4 +13,8 @@ template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<Radi
     const CostArgs&);
 template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<OpenCVCameraModel>(
     const CostArgs&);
+template std::unique_ptr<ceres::CostFunction>
+make_angle_axis_autodiff_cost<OpenCVFisheyeCameraModel>(const CostArgs&);
+template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<FullOpenCVCameraModel>(
+    const CostArgs&);
 }  // namespace se3ba

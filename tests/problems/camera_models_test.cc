@@ -47,6 +47,10 @@ Params<M> random_params(std::mt19937& rng, double distortion) {
   for (int i : M::kFocal) k[i] = f(rng);
   for (int i : M::kPrincipalPoint) k[i] = c(rng);
   for (int i : M::kExtra) k[i] = d(rng);
+  // FULL_OPENCV's denominator 1 + k4·r² + k5·r⁴ + k6·r⁶ stays ≥ 1 (a pole is no real lens).
+  if constexpr (M::kModel == CameraModel::kFullOpenCV) {
+    for (int i : {9, 10, 11}) k[i] = std::abs(k[i]);
+  }
   return k;
 }
 
@@ -103,7 +107,8 @@ template <class M>
 class CameraModelTest : public ::testing::Test {};
 
 using Models = ::testing::Types<BalCameraModel, PinholeCameraModel, SimplePinholeCameraModel,
-                                SimpleRadialCameraModel, RadialCameraModel, OpenCVCameraModel>;
+                                SimpleRadialCameraModel, RadialCameraModel, OpenCVCameraModel,
+                                OpenCVFisheyeCameraModel, FullOpenCVCameraModel>;
 
 class ModelNames {
  public:
@@ -278,7 +283,7 @@ Vec2 colmap_cam_to_img(int colmap_id, const std::vector<double>& params, const V
     const double radial = params[3] * r2 + params[4] * r2 * r2;
     du = u * radial;
     dv = v * radial;
-  } else {  // OPENCV: fx, fy, cx, cy, k1, k2, p1, p2
+  } else if (colmap_id == 4) {  // OPENCV: fx, fy, cx, cy, k1, k2, p1, p2
     f2 = params[1];
     c1 = params[2];
     c2 = params[3];
@@ -287,6 +292,34 @@ Vec2 colmap_cam_to_img(int colmap_id, const std::vector<double>& params, const V
     const double radial = k1 * r2 + k2 * r2 * r2;
     du = u * radial + 2.0 * p1 * uv + p2 * (r2 + 2.0 * u2);
     dv = v * radial + 2.0 * p2 * uv + p1 * (r2 + 2.0 * v2);
+  } else if (colmap_id == 5) {  // OPENCV_FISHEYE: fx, fy, cx, cy, k1, k2, k3, k4
+    f2 = params[1];
+    c1 = params[2];
+    c2 = params[3];
+    const double k1 = params[4], k2 = params[5], k3 = params[6], k4 = params[7];
+    const double r = std::sqrt(u * u + v * v);
+    if (r > std::numeric_limits<double>::epsilon()) {
+      const double theta = std::atan(r);
+      const double theta2 = theta * theta;
+      const double theta4 = theta2 * theta2;
+      const double theta6 = theta4 * theta2;
+      const double theta8 = theta4 * theta4;
+      const double thetad = theta * (1.0 + k1 * theta2 + k2 * theta4 + k3 * theta6 + k4 * theta8);
+      du = u * thetad / r - u;
+      dv = v * thetad / r - v;
+    }
+  } else {  // FULL_OPENCV: fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6
+    f2 = params[1];
+    c1 = params[2];
+    c2 = params[3];
+    const double k1 = params[4], k2 = params[5], p1 = params[6], p2 = params[7];
+    const double k3 = params[8], k4 = params[9], k5 = params[10], k6 = params[11];
+    const double uv = u * v;
+    const double r4 = r2 * r2;
+    const double r6 = r4 * r2;
+    const double radial = (1.0 + k1 * r2 + k2 * r4 + k3 * r6) / (1.0 + k4 * r2 + k5 * r4 + k6 * r6);
+    du = u * radial + 2.0 * p1 * uv + p2 * (r2 + 2.0 * u2) - u;
+    dv = v * radial + 2.0 * p2 * uv + p1 * (r2 + 2.0 * v2) - v;
   }
   return Vec2(f1 * (u + du) + c1, f2 * (v + dv) + c2);
 }
@@ -313,6 +346,8 @@ TEST(ColmapCameraModels, MatchColmapsCamToImg) {
   expect_matches_colmap<SimpleRadialCameraModel>(rng);
   expect_matches_colmap<RadialCameraModel>(rng);
   expect_matches_colmap<OpenCVCameraModel>(rng);
+  expect_matches_colmap<OpenCVFisheyeCameraModel>(rng);
+  expect_matches_colmap<FullOpenCVCameraModel>(rng);
 }
 
 // A hand-computed OPENCV point: u = 0.2, v = −0.1, r² = 0.05, k1 = 0.1, k2 = 0.01, p1 = 0.001,
@@ -324,6 +359,69 @@ TEST(ColmapCameraModels, OpenCVMatchesAHandComputedPoint) {
   ASSERT_TRUE(OpenCVCameraModel::project(Vec3(0.4, -0.2, 2.0), k, &uv, nullptr, nullptr));
   EXPECT_NEAR(uv.x(), 500.0 * (0.2 + 0.001225) + 320.0, 1e-10);
   EXPECT_NEAR(uv.y(), 600.0 * (-0.1 - 0.0005125) + 240.0, 1e-10);
+}
+
+// A hand-computed OPENCV_FISHEYE point: u = 0.3, v = 0.4, r = 0.5, θ = atan(0.5) = 0.4636476090,
+// θ² = 0.2149691, with k1 = 0.1, k2..k4 = 0: θ_d = θ·(1 + 0.02149691) = 0.4736146, s = θ_d / r =
+// 0.9472292, so (u, v)·s = (0.2841688, 0.3788917).
+TEST(ColmapCameraModels, OpenCVFisheyeMatchesAHandComputedPoint) {
+  const double k[8] = {400.0, 410.0, 320.0, 240.0, 0.1, 0.0, 0.0, 0.0};
+  Vec2 uv;
+  ASSERT_TRUE(OpenCVFisheyeCameraModel::project(Vec3(0.6, 0.8, 2.0), k, &uv, nullptr, nullptr));
+  EXPECT_NEAR(uv.x(), 400.0 * 0.2841688 + 320.0, 1e-4);
+  EXPECT_NEAR(uv.y(), 410.0 * 0.3788917 + 240.0, 1e-4);
+}
+
+// On the optical axis (r ≤ ε, COLMAP's branch) OPENCV_FISHEYE is the pinhole: uv = (cx, cy),
+// J_uv_q = diag(fx, fy), no distortion column; just off it (r = 1e-9) the analytic Jacobians stay
+// those of the Jet twin, and continuous with the axis.
+TEST(ColmapCameraModels, OpenCVFisheyeOnAndNearTheOpticalAxis) {
+  using M = OpenCVFisheyeCameraModel;
+  const Params<M> k =
+      (Params<M>() << 400.0, 410.0, 320.0, 240.0, 0.1, -0.02, 0.003, -4e-4).finished();
+  const Analytic<M> on = analytic<M>(Vec3(0.0, 0.0, 2.0), k);
+  ASSERT_TRUE(on.ok);
+  EXPECT_EQ(on.uv, Vec2(320.0, 240.0));
+  Mat<2, 3> J_pinhole;
+  J_pinhole << 200.0, 0.0, 0.0, 0.0, 205.0, 0.0;
+  EXPECT_LT(relative_error(on.J_uv_pcam, J_pinhole), 1e-15);
+  EXPECT_TRUE(on.J_uv_params.template rightCols<4>().isZero(0.0));
+  for (const Vec3& p : {Vec3(2e-9, -1e-9, 2.0), Vec3(1e-5, 3e-5, 1.5)}) {
+    const Analytic<M> a = analytic<M>(p, k);
+    ASSERT_TRUE(a.ok);
+    const Vec<3 + 8> x = stacked<M>(p, k);
+    const Eigen::Matrix<double, 2, 11> J_jet = testing::jet_jacobian<2, 11>(TemplatedUv<M>{}, x);
+    EXPECT_LT(relative_error(a.J_uv_pcam, J_jet.leftCols<3>()), 1e-12) << p.transpose();
+    EXPECT_LT(relative_error(a.J_uv_params, J_jet.rightCols<8>()), 1e-12) << p.transpose();
+    EXPECT_LT(relative_error(a.J_uv_pcam, on.J_uv_pcam * (2.0 / p.z())), 1e-4) << p.transpose();
+  }
+}
+
+// A hand-computed FULL_OPENCV point: u = 0.2, v = −0.1, r² = 0.05, k1 = 0.1, k4 = 0.2, the rest 0:
+// ρ = (1 + 0.005) / (1 + 0.01) = 0.995049505, so (u, v)·ρ = (0.199009901, −0.0995049505).
+TEST(ColmapCameraModels, FullOpenCVMatchesAHandComputedPoint) {
+  const double k[12] = {500.0, 600.0, 320.0, 240.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0};
+  Vec2 uv;
+  ASSERT_TRUE(FullOpenCVCameraModel::project(Vec3(0.4, -0.2, 2.0), k, &uv, nullptr, nullptr));
+  EXPECT_NEAR(uv.x(), 500.0 * 0.199009901 + 320.0, 1e-6);
+  EXPECT_NEAR(uv.y(), 600.0 * -0.0995049505 + 240.0, 1e-6);
+}
+
+// FULL_OPENCV with k3..k6 = 0 is OPENCV: same uv, J_uv_pcam and the shared parameters' columns.
+TEST(ColmapCameraModels, FullOpenCVWithoutItsRationalTermsIsOpenCV) {
+  std::mt19937 rng(kSeed + 7);
+  for (int i = 0; i < kTrials; ++i) {
+    const Vec3 p = random_point<OpenCVCameraModel>(rng, i);
+    const Params<OpenCVCameraModel> k = random_params<OpenCVCameraModel>(rng, 0.5);
+    Params<FullOpenCVCameraModel> full = Params<FullOpenCVCameraModel>::Zero();
+    full.head<8>() = k;
+    const Analytic<OpenCVCameraModel> a = analytic<OpenCVCameraModel>(p, k);
+    const Analytic<FullOpenCVCameraModel> b = analytic<FullOpenCVCameraModel>(p, full);
+    ASSERT_TRUE(a.ok && b.ok);
+    ASSERT_LT(relative_error(a.uv, b.uv), 1e-14);
+    ASSERT_LT(relative_error(a.J_uv_pcam, b.J_uv_pcam), 1e-13);
+    ASSERT_LT(relative_error(a.J_uv_params, b.J_uv_params.leftCols<8>()), 1e-13);
+  }
 }
 
 // ---- BAL and the distortion-free models ------------------------------------------------------
@@ -358,8 +456,9 @@ TEST(BalCameraModel, TemplatedIsBalProjectCameraPointBitForBitAndAnalyticAgrees)
   }
 }
 
-// SIMPLE_PINHOLE, SIMPLE_RADIAL and RADIAL with zero distortion, and OPENCV with zero distortion,
-// are the pinhole with fx = fy = f: same uv and J_uv_pcam; J_uv_f = J_uv_fx + J_uv_fy.
+// SIMPLE_PINHOLE, SIMPLE_RADIAL and RADIAL with zero distortion, and OPENCV and FULL_OPENCV with
+// zero distortion, are the pinhole with fx = fy = f: same uv and J_uv_pcam; J_uv_f = J_uv_fx +
+// J_uv_fy.
 template <class M>
 void expect_pinhole_without_distortion(std::mt19937& rng) {
   for (int i = 0; i < kTrials; ++i) {
@@ -397,6 +496,7 @@ TEST(CameraModels, DistortionFreeModelsArePinholeWithEqualFocalLengths) {
   expect_pinhole_without_distortion<SimpleRadialCameraModel>(rng);
   expect_pinhole_without_distortion<RadialCameraModel>(rng);
   expect_pinhole_without_distortion<OpenCVCameraModel>(rng);
+  expect_pinhole_without_distortion<FullOpenCVCameraModel>(rng);
 }
 
 // ---- the runtime table -----------------------------------------------------------------------
@@ -404,7 +504,7 @@ TEST(CameraModels, DistortionFreeModelsArePinholeWithEqualFocalLengths) {
 TEST(CameraModelInfos, ListEveryModelInEnumOrderWithUniqueNames) {
   const std::vector<CameraModelInfo>& infos = camera_model_infos();
   ASSERT_EQ(static_cast<int>(infos.size()), kNumCameraModels);
-  ASSERT_EQ(kNumCameraModels, 6);
+  ASSERT_EQ(kNumCameraModels, 8);
   std::set<std::string> names, colmap_names;
   std::set<int> colmap_ids;
   for (int i = 0; i < kNumCameraModels; ++i) {
@@ -417,10 +517,11 @@ TEST(CameraModelInfos, ListEveryModelInEnumOrderWithUniqueNames) {
     }
   }
   EXPECT_EQ(names, (std::set<std::string>{"bal", "pinhole", "simple_pinhole", "simple_radial",
-                                          "radial", "opencv"}));
-  EXPECT_EQ(colmap_names, (std::set<std::string>{"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL",
-                                                 "RADIAL", "OPENCV"}));
-  EXPECT_EQ(colmap_ids, (std::set<int>{0, 1, 2, 3, 4}));
+                                          "radial", "opencv", "opencv_fisheye", "full_opencv"}));
+  EXPECT_EQ(colmap_names,
+            (std::set<std::string>{"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV",
+                                   "OPENCV_FISHEYE", "FULL_OPENCV"}));
+  EXPECT_EQ(colmap_ids, (std::set<int>{0, 1, 2, 3, 4, 5, 6}));
   EXPECT_EQ(camera_model_info(CameraModel::kBal).param_names,
             (std::vector<std::string>{"f", "k1", "k2"}));
   EXPECT_EQ(camera_model_info(CameraModel::kOpenCV).param_names,
@@ -430,7 +531,7 @@ TEST(CameraModelInfos, ListEveryModelInEnumOrderWithUniqueNames) {
   EXPECT_THROW(camera_model_info(static_cast<CameraModel>(-1)), std::invalid_argument);
 }
 
-// COLMAP's ids and names (camera_models.h): 0..4 are supported, 5..10 are not.
+// COLMAP's ids and names (camera_models.h): 0..6 are supported, 7..10 are not.
 TEST(CameraModelInfos, ColmapIdsAndNamesMapToModels) {
   const std::vector<std::pair<const char*, std::optional<CameraModel>>> colmap = {
       {"SIMPLE_PINHOLE", CameraModel::kSimplePinhole},
@@ -438,8 +539,8 @@ TEST(CameraModelInfos, ColmapIdsAndNamesMapToModels) {
       {"SIMPLE_RADIAL", CameraModel::kSimpleRadial},
       {"RADIAL", CameraModel::kRadial},
       {"OPENCV", CameraModel::kOpenCV},
-      {"OPENCV_FISHEYE", std::nullopt},
-      {"FULL_OPENCV", std::nullopt},
+      {"OPENCV_FISHEYE", CameraModel::kOpenCVFisheye},
+      {"FULL_OPENCV", CameraModel::kFullOpenCV},
       {"FOV", std::nullopt},
       {"SIMPLE_RADIAL_FISHEYE", std::nullopt},
       {"RADIAL_FISHEYE", std::nullopt},
@@ -458,7 +559,7 @@ TEST(CameraModelInfos, ColmapIdsAndNamesMapToModels) {
     EXPECT_EQ(camera_model_from_colmap_name(name), std::nullopt) << name;
   }
   EXPECT_EQ(supported_colmap_camera_models(),
-            "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV");
+            "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE, FULL_OPENCV");
 }
 
 // ---- check_camera_params ---------------------------------------------------------------------

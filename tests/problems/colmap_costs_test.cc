@@ -1,8 +1,9 @@
 // The reprojection costs with COLMAP's camera models (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL,
-// RADIAL, OPENCV), in the pose parameterizations that matter for COLMAP models (se3_chart, se3,
-// se3_quat, se3_decoupled), both conventions and both layouts: two oracles each,
-// ceres::GradientChecker (central differences of the cost) and a Jet-autodiff twin written here
-// (the pose transform with Ceres' rotations, then the camera model's templated projection).
+// RADIAL, OPENCV, OPENCV_FISHEYE, FULL_OPENCV), in the pose parameterizations that matter for
+// COLMAP models (se3_chart, se3, se3_quat, se3_decoupled), both conventions and both layouts: two
+// oracles each, ceres::GradientChecker (central differences of the cost) and a Jet-autodiff twin
+// written here (the pose transform with Ceres' rotations, then the camera model's templated
+// projection).
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/gradient_checker.h>
 #include <ceres/rotation.h>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "common/camera_intrinsics.h"
+#include "common/gradient_check.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/costs.h"
 
@@ -85,10 +87,9 @@ void check_costs(std::mt19937& rng) {
     numeric.ridders_relative_initial_step_size = 1e-4;  // GradientChecker uses Ridders' method
     ceres::GradientChecker checker(
         &cost, static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), numeric);
-    ceres::GradientChecker::ProbeResults results;
     // 1e-5: Ridders on the OPENCV model's tangential terms reaches ~5e-6; the Jet twin below is the
     // tight oracle (1e-9).
-    ASSERT_TRUE(checker.Probe(blocks.data(), 1e-5, &results)) << what << "\n" << results.error_log;
+    ASSERT_TRUE(testing::probe_jacobians(checker, blocks.data(), 1e-5)) << what;
 
     // Oracle 2: the Jet twin, values and Jacobians.
     ceres::AutoDiffCostFunction<Twin<P, C, M>, 2, ParameterizationTraits<P>::kAmbientSize,
@@ -150,6 +151,10 @@ TEST(ColmapCameraModelCosts, SimpleRadialMatchesBothOracles) {
 }
 TEST(ColmapCameraModelCosts, RadialMatchesBothOracles) { check_model<RadialCameraModel>(); }
 TEST(ColmapCameraModelCosts, OpenCVMatchesBothOracles) { check_model<OpenCVCameraModel>(); }
+TEST(ColmapCameraModelCosts, OpenCVFisheyeMatchesBothOracles) {
+  check_model<OpenCVFisheyeCameraModel>();
+}
+TEST(ColmapCameraModelCosts, FullOpenCVMatchesBothOracles) { check_model<FullOpenCVCameraModel>(); }
 
 // The autodiff baseline with a COLMAP model is the same model: equal residuals to the analytic
 // cost of the angle-axis pose's matrix.

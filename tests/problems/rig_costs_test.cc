@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/camera_intrinsics.h"
+#include "common/gradient_check.h"
 #include "se3ba/core/matrix_ops.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/costs.h"
@@ -123,8 +124,7 @@ void check_rig_costs(std::mt19937& rng, bool with_twin) {
     numeric.ridders_relative_initial_step_size = 1e-4;
     ceres::GradientChecker checker(
         cost.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), numeric);
-    ceres::GradientChecker::ProbeResults results;
-    ASSERT_TRUE(checker.Probe(blocks.data(), 1e-5, &results)) << what << "\n" << results.error_log;
+    ASSERT_TRUE(testing::probe_jacobians(checker, blocks.data(), 1e-5)) << what;
 
     // The single-image cost at the composed pose: the same residual and intrinsics and point
     // Jacobians.
@@ -194,6 +194,8 @@ TEST(RigCosts, PinholeMatchesTheOracles) { check_model<PinholeCameraModel>(); }
 TEST(RigCosts, SimpleRadialMatchesTheOracles) { check_model<SimpleRadialCameraModel>(); }
 TEST(RigCosts, RadialMatchesTheOracles) { check_model<RadialCameraModel>(); }
 TEST(RigCosts, OpenCVMatchesTheOracles) { check_model<OpenCVCameraModel>(); }
+TEST(RigCosts, OpenCVFisheyeMatchesTheOracles) { check_model<OpenCVFisheyeCameraModel>(); }
+TEST(RigCosts, FullOpenCVMatchesTheOracles) { check_model<FullOpenCVCameraModel>(); }
 
 TEST(RigCosts, RefusesTheBalModel) {
   CostArgs args;

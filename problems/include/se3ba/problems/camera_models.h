@@ -30,6 +30,12 @@
 //   OPENCV         (4) [fx, fy, cx, cy, k1, k2, p1, p2]
 //       du = u·(k1·r² + k2·r⁴) + 2·p1·u·v + p2·(r² + 2u²)
 //       dv = v·(k1·r² + k2·r⁴) + 2·p2·u·v + p1·(r² + 2v²)
+//   OPENCV_FISHEYE (5) [fx, fy, cx, cy, k1, k2, k3, k4]
+//       with r = √(u² + v²) > ε (DBL_EPSILON), θ = atan(r),
+//       θ_d = θ·(1 + k1·θ² + k2·θ⁴ + k3·θ⁶ + k4·θ⁸): (du, dv) = (u, v)·(θ_d / r − 1); else 0
+//   FULL_OPENCV    (6) [fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6]
+//       with ρ = (1 + k1·r² + k2·r⁴ + k3·r⁶) / (1 + k4·r² + k5·r⁴ + k6·r⁶):
+//       du = u·ρ + 2·p1·u·v + p2·(r² + 2u²) − u,  dv = v·ρ + 2·p2·u·v + p1·(r² + 2v²) − v
 // Analytic Jacobians by the chain rule J_uv_pcam = J_uv_q·J_q_pcam, J_q_pcam = (1/Z)·[I₂ | −q]
 // with q = (u, v).
 #pragma once
@@ -37,6 +43,8 @@
 #include <ceres/rotation.h>
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -50,7 +58,16 @@
 namespace se3ba {
 
 // Every camera model se3ba supports, in the order of camera_model_infos().
-enum class CameraModel { kBal, kPinhole, kSimplePinhole, kSimpleRadial, kRadial, kOpenCV };
+enum class CameraModel {
+  kBal,
+  kPinhole,
+  kSimplePinhole,
+  kSimpleRadial,
+  kRadial,
+  kOpenCV,
+  kOpenCVFisheye,
+  kFullOpenCV
+};
 
 // BAL projection of a point already in the camera frame:
 //   q = −P/P_z,  r = 1 + k1·|q|² + k2·|q|⁴,  uv = f·r·q.   [Agarwal10, BAL format]
@@ -79,6 +96,16 @@ namespace detail {
 template <int N, int kStride>
 using CameraJacobianMap =
     Eigen::Map<Eigen::Matrix<double, 2, N, Eigen::RowMajor>, 0, Eigen::OuterStride<kStride>>;
+
+// Adds d t/dq of OPENCV's tangential terms t(q) = (2p1·uv + p2·(r² + 2u²), 2p2·uv + p1·(r² + 2v²)):
+// 2·[p1·v + 3p2·u, p1·u + p2·v; p1·u + p2·v, p2·u + 3p1·v].
+inline void add_tangential_jacobian(double p1, double p2, const Vec2& q, Mat2* J) {
+  const double off = 2.0 * (p1 * q.x() + p2 * q.y());
+  (*J)(0, 0) += 2.0 * (p1 * q.y() + 3.0 * p2 * q.x());
+  (*J)(0, 1) += off;
+  (*J)(1, 0) += off;
+  (*J)(1, 1) += 2.0 * (p2 * q.x() + 3.0 * p1 * q.y());
+}
 
 // J_uv_pcam = J_uv_q·(1/Z)·[I₂ | −q] for q = (X/Z, Y/Z).
 inline void chain_normalized(const Mat2& J_uv_q, const Vec2& q, double inv_z,
@@ -374,14 +401,10 @@ struct OpenCVCameraModel {
     *uv = Vec2(fx * x_d + params[2], fy * y_d + params[3]);
     if (J_uv_pcam != nullptr) {
       const Vec2 q(u, v);
-      const double off = 2.0 * (p1 * u + p2 * v);
       // d(q + d(q))/dq, then its rows scaled by fx, fy
       Mat2 J_uv_q =
           (1.0 + radial) * Mat2::Identity() + (2.0 * (k1 + 2.0 * k2 * r2)) * q * q.transpose();
-      J_uv_q(0, 0) += 2.0 * (p1 * v + 3.0 * p2 * u);
-      J_uv_q(0, 1) += off;
-      J_uv_q(1, 0) += off;
-      J_uv_q(1, 1) += 2.0 * (p2 * u + 3.0 * p1 * v);
+      detail::add_tangential_jacobian(p1, p2, q, &J_uv_q);
       J_uv_q.row(0) *= fx;
       J_uv_q.row(1) *= fy;
       detail::chain_normalized(J_uv_q, q, inv_z, J_uv_pcam);
@@ -395,9 +418,188 @@ struct OpenCVCameraModel {
   }
 };
 
+// COLMAP OPENCV_FISHEYE: params [fx, fy, cx, cy, k1, k2, k3, k4];  the equidistant projection
+// with a polynomial in θ (Kannala–Brandt, as OpenCV's fisheye module): for r = |q| > ε,
+// θ = atan(r), θ_d = θ·(1 + k1·θ² + k2·θ⁴ + k3·θ⁶ + k4·θ⁸), q_d = s·q with s = θ_d / r; for
+// r ≤ ε (COLMAP's branch), q_d = q. uv = diag(fx, fy)·q_d + (cx, cy).
+// J_qd_q = s·I₂ + (ds/dr / r)·q·qᵀ, ds/dr = (θ_d′(θ)·dθ/dr − s) / r, dθ/dr = 1 / (1 + r²),
+// θ_d′ = 1 + 3k1·θ² + 5k2·θ⁴ + 7k3·θ⁶ + 9k4·θ⁸ (r ≤ ε: I₂);
+// J_uv_params = [x_d, 0, 1, 0, fx·u·θ³/r, fx·u·θ⁵/r, fx·u·θ⁷/r, fx·u·θ⁹/r;
+//                0, y_d, 0, 1, fy·v·θ³/r, …] (r ≤ ε: no distortion column).
+struct OpenCVFisheyeCameraModel {
+  static constexpr CameraModel kModel = CameraModel::kOpenCVFisheye;
+  static constexpr int kNumParams = 8;
+  static constexpr const char* kName = "opencv_fisheye";
+  static constexpr int kColmapId = 5;
+  static constexpr const char* kColmapName = "OPENCV_FISHEYE";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fx", "fy", "cx", "cy",
+                                                                      "k1", "k2", "k3", "k4"};
+  static constexpr std::array<int, 2> kFocal = {0, 1};
+  static constexpr std::array<int, 2> kPrincipalPoint = {2, 3};
+  static constexpr std::array<int, 4> kExtra = {4, 5, 6, 7};
+  static constexpr double kAxisRadius = std::numeric_limits<double>::epsilon();  // COLMAP's ε
+
+  template <typename T>
+  static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
+    if (p_cam.z() == T(0.0)) return false;
+    using std::atan;
+    using std::sqrt;
+    const T u = p_cam.x() / p_cam.z();
+    const T v = p_cam.y() / p_cam.z();
+    T x_d = u, y_d = v;
+    const T r2 = u * u + v * v;
+    if (r2 > T(kAxisRadius * kAxisRadius)) {
+      const T r = sqrt(r2);
+      const T theta = atan(r);
+      const T t2 = theta * theta, t4 = t2 * t2, t6 = t4 * t2, t8 = t4 * t4;
+      const T theta_d =
+          theta * (T(1.0) + params[4] * t2 + params[5] * t4 + params[6] * t6 + params[7] * t8);
+      x_d = u * theta_d / r;
+      y_d = v * theta_d / r;
+    }
+    *uv = Vec2T<T>(params[0] * x_d + params[2], params[1] * y_d + params[3]);
+    return true;
+  }
+
+  template <int kStride = kNumParams>
+  [[gnu::always_inline]] inline static bool project(const Vec3& p_cam, const double* params,
+                                                    Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                                                    double* J_uv_params) {
+    static_assert(kStride >= kNumParams);
+    if (p_cam.z() == 0.0) return false;
+    const double inv_z = 1.0 / p_cam.z();
+    const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
+    const double fx = params[0], fy = params[1];
+    const double k1 = params[4], k2 = params[5], k3 = params[6], k4 = params[7];
+    const double r2 = q.squaredNorm();
+    const bool off_axis = r2 > kAxisRadius * kAxisRadius;
+    double r = 1.0, theta = 0.0, t2 = 0.0, s = 1.0;
+    Vec2 q_d = q;
+    if (off_axis) {  // the templated project's operations
+      r = std::sqrt(r2);
+      theta = std::atan(r);
+      t2 = theta * theta;
+      const double t4 = t2 * t2, t6 = t4 * t2, t8 = t4 * t4;
+      const double theta_d = theta * (1.0 + k1 * t2 + k2 * t4 + k3 * t6 + k4 * t8);
+      q_d = Vec2(q.x() * theta_d / r, q.y() * theta_d / r);
+      s = theta_d / r;
+    }
+    *uv = Vec2(fx * q_d.x() + params[2], fy * q_d.y() + params[3]);
+    if (J_uv_pcam != nullptr) {
+      Mat2 J_uv_q = s * Mat2::Identity();
+      if (off_axis) {
+        const double dtheta_d =
+            1.0 + t2 * (3.0 * k1 + t2 * (5.0 * k2 + t2 * (7.0 * k3 + t2 * 9.0 * k4)));
+        const double ds_dr_over_r = (dtheta_d / (1.0 + r2) - s) / r2;
+        J_uv_q += ds_dr_over_r * q * q.transpose();
+      }
+      J_uv_q.row(0) *= fx;
+      J_uv_q.row(1) *= fy;
+      detail::chain_normalized(J_uv_q, q, inv_z, J_uv_pcam);
+    }
+    if (J_uv_params != nullptr) {
+      detail::CameraJacobianMap<8, kStride> J(J_uv_params);
+      J(0, 0) = q_d.x();
+      J(0, 1) = 0.0;
+      J(0, 2) = 1.0;
+      J(0, 3) = 0.0;
+      J(1, 0) = 0.0;
+      J(1, 1) = q_d.y();
+      J(1, 2) = 0.0;
+      J(1, 3) = 1.0;
+      double theta_power = off_axis ? theta * t2 / r : 0.0;  // θ^(2i+1) / r
+      for (int i = 0; i < 4; ++i, theta_power *= t2) {
+        J(0, 4 + i) = fx * q.x() * theta_power;
+        J(1, 4 + i) = fy * q.y() * theta_power;
+      }
+    }
+    return true;
+  }
+};
+
+// COLMAP FULL_OPENCV: params [fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6];  OPENCV's
+// tangential terms with a rational radial factor ρ = a / b, a = 1 + k1·r² + k2·r⁴ + k3·r⁶,
+// b = 1 + k4·r² + k5·r⁴ + k6·r⁶: q_d = ρ·q + t(q), t as OPENCV's, uv = diag(fx, fy)·q_d + (cx, cy).
+// J_qd_q = ρ·I₂ + 2·(dρ/dr²)·q·qᵀ + J_t, dρ/dr² = (a′ − ρ·b′) / b, a′ = k1 + 2k2·r² + 3k3·r⁴,
+// b′ = k4 + 2k5·r² + 3k6·r⁴, J_t as OPENCV's;
+// J_uv_params: fx·u·(r², r⁴, r⁶)/b for k1, k2, k3, −fx·u·ρ·(r², r⁴, r⁶)/b for k4, k5, k6, the
+// tangential columns as OPENCV's (row 1 with fy, v).
+struct FullOpenCVCameraModel {
+  static constexpr CameraModel kModel = CameraModel::kFullOpenCV;
+  static constexpr int kNumParams = 12;
+  static constexpr const char* kName = "full_opencv";
+  static constexpr int kColmapId = 6;
+  static constexpr const char* kColmapName = "FULL_OPENCV";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {
+      "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
+  static constexpr std::array<int, 2> kFocal = {0, 1};
+  static constexpr std::array<int, 2> kPrincipalPoint = {2, 3};
+  static constexpr std::array<int, 8> kExtra = {4, 5, 6, 7, 8, 9, 10, 11};
+
+  // COLMAP's operations: x_d = u + du with du = u·ρ + t_u − u.
+  template <typename T>
+  static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
+    if (p_cam.z() == T(0.0)) return false;
+    const T u = p_cam.x() / p_cam.z();
+    const T v = p_cam.y() / p_cam.z();
+    const T k1 = params[4], k2 = params[5], p1 = params[6], p2 = params[7];
+    const T k3 = params[8], k4 = params[9], k5 = params[10], k6 = params[11];
+    const T u2 = u * u, u_v = u * v, v2 = v * v;
+    const T r2 = u2 + v2, r4 = r2 * r2, r6 = r4 * r2;
+    const T radial =
+        (T(1.0) + k1 * r2 + k2 * r4 + k3 * r6) / (T(1.0) + k4 * r2 + k5 * r4 + k6 * r6);
+    const T du = u * radial + T(2.0) * p1 * u_v + p2 * (r2 + T(2.0) * u2) - u;
+    const T dv = v * radial + T(2.0) * p2 * u_v + p1 * (r2 + T(2.0) * v2) - v;
+    *uv = Vec2T<T>(params[0] * (u + du) + params[2], params[1] * (v + dv) + params[3]);
+    return true;
+  }
+
+  template <int kStride = kNumParams>
+  [[gnu::always_inline]] inline static bool project(const Vec3& p_cam, const double* params,
+                                                    Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                                                    double* J_uv_params) {
+    static_assert(kStride >= kNumParams);
+    if (p_cam.z() == 0.0) return false;
+    const double inv_z = 1.0 / p_cam.z();
+    const double u = p_cam.x() * inv_z, v = p_cam.y() * inv_z;
+    const double fx = params[0], fy = params[1];
+    const double k1 = params[4], k2 = params[5], p1 = params[6], p2 = params[7];
+    const double k3 = params[8], k4 = params[9], k5 = params[10], k6 = params[11];
+    const double u2 = u * u, u_v = u * v, v2 = v * v;
+    const double r2 = u2 + v2, r4 = r2 * r2, r6 = r4 * r2;
+    const double inv_b = 1.0 / (1.0 + k4 * r2 + k5 * r4 + k6 * r6);
+    const double radial = (1.0 + k1 * r2 + k2 * r4 + k3 * r6) * inv_b;
+    const double x_d = u + (u * radial + 2.0 * p1 * u_v + p2 * (r2 + 2.0 * u2) - u);
+    const double y_d = v + (v * radial + 2.0 * p2 * u_v + p1 * (r2 + 2.0 * v2) - v);
+    *uv = Vec2(fx * x_d + params[2], fy * y_d + params[3]);
+    if (J_uv_pcam != nullptr) {
+      const Vec2 q(u, v);
+      const double da = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2);
+      const double db = k4 + r2 * (2.0 * k5 + 3.0 * k6 * r2);
+      const double dradial_dr2 = (da - radial * db) * inv_b;
+      Mat2 J_uv_q = radial * Mat2::Identity() + (2.0 * dradial_dr2) * q * q.transpose();
+      detail::add_tangential_jacobian(p1, p2, q, &J_uv_q);
+      J_uv_q.row(0) *= fx;
+      J_uv_q.row(1) *= fy;
+      detail::chain_normalized(J_uv_q, q, inv_z, J_uv_pcam);
+    }
+    if (J_uv_params != nullptr) {
+      detail::CameraJacobianMap<12, kStride> J(J_uv_params);
+      const double a_x = fx * u * inv_b, a_y = fy * v * inv_b;  // d(uv)/d(a), per unit of r^2i
+      const double b_x = -a_x * radial, b_y = -a_y * radial;    // d(uv)/d(b), likewise
+      J << x_d, 0.0, 1.0, 0.0, a_x * r2, a_x * r4, fx * 2.0 * u_v, fx * (r2 + 2.0 * u2), a_x * r6,
+          b_x * r2, b_x * r4, b_x * r6,  //
+          0.0, y_d, 0.0, 1.0, a_y * r2, a_y * r4, fy * (r2 + 2.0 * v2), fy * 2.0 * u_v, a_y * r6,
+          b_y * r2, b_y * r4, b_y * r6;
+    }
+    return true;
+  }
+};
+
 // Every model's struct, in CameraModel order.
 using CameraModelTypes = std::tuple<BalCameraModel, PinholeCameraModel, SimplePinholeCameraModel,
-                                    SimpleRadialCameraModel, RadialCameraModel, OpenCVCameraModel>;
+                                    SimpleRadialCameraModel, RadialCameraModel, OpenCVCameraModel,
+                                    OpenCVFisheyeCameraModel, FullOpenCVCameraModel>;
 constexpr int kNumCameraModels = std::tuple_size_v<CameraModelTypes>;
 
 namespace detail {
@@ -427,6 +629,10 @@ decltype(auto) visit_camera_model(CameraModel model, F&& f) {
       return f(RadialCameraModel{});
     case CameraModel::kOpenCV:
       return f(OpenCVCameraModel{});
+    case CameraModel::kOpenCVFisheye:
+      return f(OpenCVFisheyeCameraModel{});
+    case CameraModel::kFullOpenCV:
+      return f(FullOpenCVCameraModel{});
   }
   throw std::invalid_argument("visit_camera_model: not a CameraModel value " +
                               std::to_string(static_cast<int>(model)));
@@ -452,7 +658,7 @@ const std::vector<CameraModelInfo>& camera_model_infos();
 std::optional<CameraModel> camera_model_from_colmap_id(int id);
 std::optional<CameraModel> camera_model_from_colmap_name(const std::string& name);
 // The COLMAP models se3ba supports, by COLMAP id, for error messages:
-// "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV".
+// "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE, FULL_OPENCV".
 std::string supported_colmap_camera_models();
 // Throws InvalidValueError("<what>: ...") unless params holds the model's num_params finite
 // values and every focal length is > 0.
