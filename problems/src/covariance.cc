@@ -463,6 +463,10 @@ CovarianceResult estimate_covariances(const Scene& scene, const BuildOptions& bu
                                 "covariance: no covariance block for camera " + std::to_string(c),
                                 c);
         }
+        // A diagonal block as Ceres gives it is symmetric only to rounding (DENSE_SVD's V·S⁺·Vᵀ
+        // on an ill-conditioned scene is not, to 1e-9 of its largest entry): symmetrized, as
+        // se3_cov below.
+        if (j == i) cov = (0.5 * (cov + cov.transpose())).eval();
         cam.tangent_cov.block(i * n, j * n, n, n) = variance * cov;
         if (j != i) cam.tangent_cov.block(j * n, i * n, n, n) = variance * cov.transpose();
       }
