@@ -269,8 +269,9 @@ class ColmapOracleTest : public ::testing::Test {
     if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_);
   }
 
-  // Checks the three oracle properties on the model in `input` (a COLMAP folder).
-  void check_against_colmap(const std::string& input) {
+  // Checks the three oracle properties on the model in `input` (a COLMAP folder); se3ba's final
+  // cost may exceed COLMAP's by `final_cost_tolerance` relative.
+  void check_against_colmap(const std::string& input, double final_cost_tolerance = 1e-6) {
     const ColmapModel model = read_colmap_model(input);
     // se3ba's initial cost, built as ba_solve builds it for COLMAP input.
     const BaScene scene = ba_scene_from_colmap(model);
@@ -295,7 +296,7 @@ class ColmapOracleTest : public ::testing::Test {
     const nlohmann::json report = read_json_file(dir_ + "/report.json");
     const double final_cost = report.at("final_cost").get<double>();
     EXPECT_NEAR(report.at("initial_cost").get<double>(), initial, 1e-12 * initial);
-    EXPECT_LE(final_cost, colmap.final_cost * (1 + 1e-6))
+    EXPECT_LE(final_cost, colmap.final_cost * (1 + final_cost_tolerance))
         << "se3ba " << final_cost << " vs COLMAP " << colmap.final_cost;
     // The default (se3_chart about the world origin, COLMAP's own update) takes no more
     // iterations than COLMAP to come within 1e-5 of the better final cost (COLMAP prints 7
@@ -355,7 +356,11 @@ TEST_P(ColmapOracleModelTest, GeneratedModel) {
   const ColmapModel model = generate_colmap_model(options, camera_model, shared);
   const std::string input = dir_ + "/input";
   write_colmap_model(input, model, ColmapFormat::kBinary);
-  check_against_colmap(input);
+  // FULL_OPENCV's eight free distortion terms on 300 points are a valley neither solver leaves in
+  // 100 iterations (its rational factor's numerator and denominator nearly cancel): the two
+  // 100th iterates differ by rounding, either side ahead (se3ba 458.03645 against COLMAP's
+  // 458.0349, 3.4e-6 above, in the sanitized build at ee607cd; below it in Release).
+  check_against_colmap(input, camera_model == CameraModel::kFullOpenCV ? 1e-5 : 1e-6);
 }
 
 // Two cameras shared by four images each and eight that no image uses (six SIMPLE_RADIAL, one
