@@ -31,7 +31,7 @@ void estimate_and_check(const std::uint8_t* data, std::size_t size) {
   const BuildOptions build = build_options(size);
   const CovarianceOptions options = covariance_options(size / 32);
   const ExpectedCovariances expected = bal_expected_covariances(scene, build, options);
-  estimate_and_check_covariances(scene, scene.num_cameras(), build, options, &expected);
+  estimate_and_check_covariances(scene, scene.num_cameras(), build, options, expected);
 }
 
 }  // namespace

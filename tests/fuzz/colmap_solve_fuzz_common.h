@@ -164,7 +164,7 @@ inline void solve_colmap_model(const std::string& work, const std::string& in, s
   if ((size / 16) % choices.covariance_every == 0) {
     const CovarianceOptions covariance = covariance_options(size / 64);
     const ExpectedCovariances expected = expected_covariances(scene, options, covariance);
-    estimate_and_check_covariances(scene, scene.num_images(), options, covariance, &expected);
+    estimate_and_check_covariances(scene, scene.num_images(), options, covariance, expected);
   }
   BaProblem problem(scene, options);
 

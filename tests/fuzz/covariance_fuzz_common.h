@@ -61,12 +61,11 @@ inline ExpectedCovariances bal_expected_covariances(const BalScene& scene,
   return expected;
 }
 
-// The requested (all) cameras in order, at most max_cameras, the held cameras (`expected`;
-// without it the gauge camera) held and zero, tangent_cov of the expected size, every covariance
-// checked as above.
+// The requested (all) cameras in order, at most max_cameras, the expected held cameras held and
+// zero, tangent_cov of the expected size, every covariance checked as above.
 inline void check_covariance_result(const CovarianceResult& result,
                                     const CovarianceOptions& options, int num_cameras,
-                                    const ExpectedCovariances* expected = nullptr) {
+                                    const ExpectedCovariances& expected) {
   if (result.num_cameras_total != num_cameras) finding("wrong num_cameras_total");
   if (result.num_cameras_requested != num_cameras) finding("wrong num_cameras_requested");
   if (static_cast<int>(result.cameras.size()) > options.max_cameras) {
@@ -79,16 +78,12 @@ inline void check_covariance_result(const CovarianceResult& result,
         (k > 0 && camera.camera <= result.cameras[k - 1].camera)) {
       finding("cameras out of order or out of range");
     }
-    const bool held_camera = expected != nullptr
-                                 ? expected->held[camera.camera] != 0
-                                 : options.gauge == CovarianceGauge::kFixFirstCamera &&
-                                       camera.camera == result.gauge.camera;
-    if (expected != nullptr &&
-        (camera.tangent_cov.rows() != expected->tangent_size[camera.camera] ||
-         camera.tangent_cov.cols() != expected->tangent_size[camera.camera])) {
+    const bool held_camera = expected.held[camera.camera] != 0;
+    const int size = expected.tangent_size[camera.camera];
+    if (camera.tangent_cov.rows() != size || camera.tangent_cov.cols() != size) {
       finding(name + ": tangent_cov is " + std::to_string(camera.tangent_cov.rows()) + " x " +
-              std::to_string(camera.tangent_cov.cols()) + ", expected " +
-              std::to_string(expected->tangent_size[camera.camera]) + " square");
+              std::to_string(camera.tangent_cov.cols()) + ", expected " + std::to_string(size) +
+              " square");
     }
     if (camera.held_by_gauge != held_camera) finding(name + ": held_by_gauge is wrong");
     if (held_camera && !camera.se3_cov.isZero(0.0)) finding(name + ": held, but not zero");
@@ -107,7 +102,7 @@ inline void check_covariance_result(const CovarianceResult& result,
 template <typename Scene>
 void estimate_and_check_covariances(const Scene& scene, int num_cameras, const BuildOptions& build,
                                     const CovarianceOptions& options,
-                                    const ExpectedCovariances* expected = nullptr) {
+                                    const ExpectedCovariances& expected) {
   CovarianceResult result;
   try {
     result = estimate_camera_covariances(scene, build, options);
