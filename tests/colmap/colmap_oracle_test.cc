@@ -24,7 +24,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -32,6 +31,7 @@
 #include <vector>
 
 #include "apps/process.h"
+#include "common/colmap_formulas.h"
 #include "se3ba/io/colmap.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/colmap_generator.h"
@@ -44,68 +44,6 @@ namespace fs = std::filesystem;
 
 const std::string kStatue = SE3BA_SOURCE_DIR "/../shared/data/colmap/statue40";
 
-// uv of a camera-frame point as COLMAP's camera_models.h defines it: (u, v) = (X/Z, Y/Z), the
-// distortion added to (u, v), then focal length and principal point.
-template <typename T>
-void colmap_cam_to_img(int model_id, const T* k, const T* P, T* uv) {
-  const T u = P[0] / P[2], v = P[1] / P[2];
-  const T u2 = u * u, v2 = v * v, uv_ = u * v, r2 = u2 + v2;
-  switch (model_id) {
-    case 0:  // SIMPLE_PINHOLE f, cx, cy
-      uv[0] = k[0] * u + k[1];
-      uv[1] = k[0] * v + k[2];
-      return;
-    case 1:  // PINHOLE fx, fy, cx, cy
-      uv[0] = k[0] * u + k[2];
-      uv[1] = k[1] * v + k[3];
-      return;
-    case 2: {  // SIMPLE_RADIAL f, cx, cy, k
-      const T radial = k[3] * r2;
-      uv[0] = k[0] * (u + u * radial) + k[1];
-      uv[1] = k[0] * (v + v * radial) + k[2];
-      return;
-    }
-    case 3: {  // RADIAL f, cx, cy, k1, k2
-      const T radial = k[3] * r2 + k[4] * r2 * r2;
-      uv[0] = k[0] * (u + u * radial) + k[1];
-      uv[1] = k[0] * (v + v * radial) + k[2];
-      return;
-    }
-    case 4: {  // OPENCV fx, fy, cx, cy, k1, k2, p1, p2
-      const T radial = k[4] * r2 + k[5] * r2 * r2;
-      const T du = u * radial + T(2) * k[6] * uv_ + k[7] * (r2 + T(2) * u2);
-      const T dv = v * radial + T(2) * k[7] * uv_ + k[6] * (r2 + T(2) * v2);
-      uv[0] = k[0] * (u + du) + k[2];
-      uv[1] = k[1] * (v + dv) + k[3];
-      return;
-    }
-    case 5: {  // OPENCV_FISHEYE fx, fy, cx, cy, k1, k2, k3, k4
-      const T r = ceres::sqrt(r2);
-      T du = T(0), dv = T(0);
-      if (r > T(std::numeric_limits<double>::epsilon())) {
-        const T theta = ceres::atan(r);
-        const T t2 = theta * theta, t4 = t2 * t2, t6 = t4 * t2, t8 = t4 * t4;
-        const T thetad = theta * (T(1) + k[4] * t2 + k[5] * t4 + k[6] * t6 + k[7] * t8);
-        du = u * thetad / r - u;
-        dv = v * thetad / r - v;
-      }
-      uv[0] = k[0] * (u + du) + k[2];
-      uv[1] = k[1] * (v + dv) + k[3];
-      return;
-    }
-    case 6: {  // FULL_OPENCV fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6
-      const T r4 = r2 * r2, r6 = r4 * r2;
-      const T radial =
-          (T(1) + k[4] * r2 + k[5] * r4 + k[8] * r6) / (T(1) + k[9] * r2 + k[10] * r4 + k[11] * r6);
-      const T du = u * radial + T(2) * k[6] * uv_ + k[7] * (r2 + T(2) * u2) - u;
-      const T dv = v * radial + T(2) * k[7] * uv_ + k[6] * (r2 + T(2) * v2) - v;
-      uv[0] = k[0] * (u + du) + k[2];
-      uv[1] = k[1] * (v + dv) + k[3];
-      return;
-    }
-  }
-}
-
 // COLMAP's BundleAdjustmentCostFunction: P = R(q)·X + t with q = (qw, qx, qy, qz).
 struct ColmapReprojectionError {
   int model_id;
@@ -116,7 +54,7 @@ struct ColmapReprojectionError {
     ceres::UnitQuaternionRotatePoint(q, X, P);
     for (int i = 0; i < 3; ++i) P[i] += t[i];
     T uv[2] = {T(0), T(0)};
-    colmap_cam_to_img(model_id, k, P, uv);
+    testing::colmap_cam_to_img(model_id, k, P, uv);
     r[0] = uv[0] - T(x);
     r[1] = uv[1] - T(y);
     return true;

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/colmap_formulas.h"
 #include "common/numeric_diff.h"
 #include "se3ba/core/errors.h"
 
@@ -258,70 +259,11 @@ TYPED_TEST(CameraModelTest, VisitCallsTheModelsStruct) {
 
 // ---- COLMAP's formulas, written out as COLMAP's camera_models.h does -------------------------
 
-// CamToImg of (u, v, w) = p_cam: u /= w, v /= w; (du, dv) = Distortion(extra, u, v);
-// x = f1·(u + du) + c1, y = f2·(v + dv) + c2 (SIMPLE_PINHOLE and PINHOLE: x = f1·u/w + c1).
+// COLMAP's CamToImg of p_cam (common/colmap_formulas.h).
 Vec2 colmap_cam_to_img(int colmap_id, const std::vector<double>& params, const Vec3& p_cam) {
-  if (colmap_id == 0) {
-    return Vec2(params[0] * p_cam.x() / p_cam.z() + params[1],
-                params[0] * p_cam.y() / p_cam.z() + params[2]);
-  }
-  if (colmap_id == 1) {
-    return Vec2(params[0] * p_cam.x() / p_cam.z() + params[2],
-                params[1] * p_cam.y() / p_cam.z() + params[3]);
-  }
-  const double u = p_cam.x() / p_cam.z();
-  const double v = p_cam.y() / p_cam.z();
-  const double u2 = u * u;
-  const double v2 = v * v;
-  const double r2 = u2 + v2;
-  double du = 0.0, dv = 0.0, f1 = params[0], f2 = params[0], c1 = params[1], c2 = params[2];
-  if (colmap_id == 2) {  // SIMPLE_RADIAL: f, cx, cy, k
-    const double radial = params[3] * r2;
-    du = u * radial;
-    dv = v * radial;
-  } else if (colmap_id == 3) {  // RADIAL: f, cx, cy, k1, k2
-    const double radial = params[3] * r2 + params[4] * r2 * r2;
-    du = u * radial;
-    dv = v * radial;
-  } else if (colmap_id == 4) {  // OPENCV: fx, fy, cx, cy, k1, k2, p1, p2
-    f2 = params[1];
-    c1 = params[2];
-    c2 = params[3];
-    const double k1 = params[4], k2 = params[5], p1 = params[6], p2 = params[7];
-    const double uv = u * v;
-    const double radial = k1 * r2 + k2 * r2 * r2;
-    du = u * radial + 2.0 * p1 * uv + p2 * (r2 + 2.0 * u2);
-    dv = v * radial + 2.0 * p2 * uv + p1 * (r2 + 2.0 * v2);
-  } else if (colmap_id == 5) {  // OPENCV_FISHEYE: fx, fy, cx, cy, k1, k2, k3, k4
-    f2 = params[1];
-    c1 = params[2];
-    c2 = params[3];
-    const double k1 = params[4], k2 = params[5], k3 = params[6], k4 = params[7];
-    const double r = std::sqrt(u * u + v * v);
-    if (r > std::numeric_limits<double>::epsilon()) {
-      const double theta = std::atan(r);
-      const double theta2 = theta * theta;
-      const double theta4 = theta2 * theta2;
-      const double theta6 = theta4 * theta2;
-      const double theta8 = theta4 * theta4;
-      const double thetad = theta * (1.0 + k1 * theta2 + k2 * theta4 + k3 * theta6 + k4 * theta8);
-      du = u * thetad / r - u;
-      dv = v * thetad / r - v;
-    }
-  } else {  // FULL_OPENCV: fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6
-    f2 = params[1];
-    c1 = params[2];
-    c2 = params[3];
-    const double k1 = params[4], k2 = params[5], p1 = params[6], p2 = params[7];
-    const double k3 = params[8], k4 = params[9], k5 = params[10], k6 = params[11];
-    const double uv = u * v;
-    const double r4 = r2 * r2;
-    const double r6 = r4 * r2;
-    const double radial = (1.0 + k1 * r2 + k2 * r4 + k3 * r6) / (1.0 + k4 * r2 + k5 * r4 + k6 * r6);
-    du = u * radial + 2.0 * p1 * uv + p2 * (r2 + 2.0 * u2) - u;
-    dv = v * radial + 2.0 * p2 * uv + p1 * (r2 + 2.0 * v2) - v;
-  }
-  return Vec2(f1 * (u + du) + c1, f2 * (v + dv) + c2);
+  Vec2 uv;
+  testing::colmap_cam_to_img(colmap_id, params.data(), p_cam.data(), uv.data());
+  return uv;
 }
 
 template <class M>
