@@ -34,8 +34,9 @@ DEFINE_string(format, "",
               "ends in '/' or --output_format is given, else bal.");
 DEFINE_string(camera_model, "simple_radial",
               "generate --format=colmap: simple_pinhole, pinhole, simple_radial, radial, opencv, "
-              "opencv_fisheye or full_opencv (COLMAP's models; principal point at the image "
-              "centre, mild distortion).");
+              "opencv_fisheye, full_opencv, fov, simple_radial_fisheye, radial_fisheye or "
+              "thin_prism_fisheye (COLMAP's models; principal point at the image centre, mild "
+              "distortion).");
 DEFINE_bool(shared_camera, true,
             "generate --format=colmap: one camera shared by every image (true) or one camera per "
             "image (false).");
@@ -74,7 +75,8 @@ constexpr char kUsage[] =
     "  bal_tool generate --layout=ring|trajectory|nadir [--num_cameras=10 --num_points=500 ...]\n"
     "                    --output=scene.txt[.bz2]\n"
     "  bal_tool generate --format=colmap --camera_model=simple_pinhole|pinhole|simple_radial|\n"
-    "                    radial|opencv|opencv_fisheye|full_opencv\n"
+    "                    radial|opencv|opencv_fisheye|full_opencv|fov|\n"
+    "                    simple_radial_fisheye|radial_fisheye|thin_prism_fisheye\n"
     "                    [--shared_camera=true|false | --rig_cameras=N]\n"
     "                    [--output_format=bin|txt]\n"
     "                    --output=DIR\n"
@@ -212,7 +214,8 @@ int generate() {
     if (camera_model_info(model).colmap_id < 0) {
       throw UsageError("--camera_model=" + FLAGS_camera_model +
                        " is not a COLMAP model; expected simple_pinhole, pinhole, simple_radial, "
-                       "radial, opencv, opencv_fisheye or full_opencv");
+                       "radial, opencv, opencv_fisheye, full_opencv, fov, simple_radial_fisheye, "
+                       "radial_fisheye or thin_prism_fisheye");
     }
     const std::optional<ColmapFormat> format =
         parse_colmap_format_flag(FLAGS_output_format, "output_format");

@@ -16,7 +16,8 @@ shift || true
 BA_SOLVE="${BA_SOLVE:-$ROOT/build/apps/ba_solve}"
 BAL_TOOL="${BAL_TOOL:-$ROOT/build/apps/bal_tool}"
 LAYOUTS="${LAYOUTS:-ring trajectory nadir}"
-MODELS="${MODELS:-simple_pinhole pinhole simple_radial radial opencv opencv_fisheye full_opencv}"
+MODELS="${MODELS:-simple_pinhole pinhole simple_radial radial opencv opencv_fisheye full_opencv fov
+  simple_radial_fisheye radial_fisheye thin_prism_fisheye}"
 mkdir -p "$OUT/models"
 
 generate() {  # layout camera_model -> path of the generated model

@@ -28,6 +28,14 @@ std::vector<double> mild_distortion(CameraModel model) {
       return {0.02, -0.005, 0.001, -0.0002};
     case CameraModel::kFullOpenCV:
       return {-0.04, 0.005, 0.0005, -0.0003, 0.0005, 0.01, -0.001, 0.0002};
+    case CameraModel::kFov:
+      return {0.5};
+    case CameraModel::kSimpleRadialFisheye:
+      return {0.02};
+    case CameraModel::kRadialFisheye:
+      return {0.02, -0.005};
+    case CameraModel::kThinPrismFisheye:
+      return {0.02, -0.005, 0.0005, -0.0003, 0.001, -0.0002, 0.0004, -0.0002};
     default:
       return {};
   }

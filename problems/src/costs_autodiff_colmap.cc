@@ -17,4 +17,12 @@ template std::unique_ptr<ceres::CostFunction>
 make_angle_axis_autodiff_cost<OpenCVFisheyeCameraModel>(const CostArgs&);
 template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<FullOpenCVCameraModel>(
     const CostArgs&);
+template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<FovCameraModel>(
+    const CostArgs&);
+template std::unique_ptr<ceres::CostFunction>
+make_angle_axis_autodiff_cost<SimpleRadialFisheyeCameraModel>(const CostArgs&);
+template std::unique_ptr<ceres::CostFunction>
+make_angle_axis_autodiff_cost<RadialFisheyeCameraModel>(const CostArgs&);
+template std::unique_ptr<ceres::CostFunction>
+make_angle_axis_autodiff_cost<ThinPrismFisheyeCameraModel>(const CostArgs&);
 }  // namespace se3ba

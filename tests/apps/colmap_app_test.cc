@@ -201,7 +201,8 @@ TEST_F(ColmapAppTest, WriteOutputIntoNewAndEmptyDirectoriesLeavesNoTemporary) {
 
 TEST_F(ColmapAppTest, InputSceneNamesTheFileAndAnUnsupportedModel) {
   ColmapModel model = generate_colmap_model(ring(3, 20, 4), CameraModel::kRadial, true);
-  model.cameras[0].model_id = find_colmap_camera_model("RADIAL_FISHEYE")->id;  // 5 params too
+  model.cameras[0].model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
+  model.cameras[0].params.resize(16, 0.0);
   write_colmap_output(path("fisheye"), model, ColmapFormat::kText);
   const ColmapInput input = read_colmap_input(path("fisheye"), std::nullopt);
   EXPECT_EQ(input.format, ColmapFormat::kText);
@@ -210,10 +211,11 @@ TEST_F(ColmapAppTest, InputSceneNamesTheFileAndAnUnsupportedModel) {
     FAIL() << "no InvalidValueError";
   } catch (const InvalidValueError& e) {
     EXPECT_THAT(e.what(), HasSubstr("cameras.txt: camera 1 (record 1 of 1)"));
-    EXPECT_THAT(e.what(), HasSubstr("RADIAL_FISHEYE"));
+    EXPECT_THAT(e.what(), HasSubstr("RAD_TAN_THIN_PRISM_FISHEYE"));
     EXPECT_THAT(e.what(), HasSubstr(supported_colmap_camera_models()));
   }
   model.cameras[0].model_id = find_colmap_camera_model("RADIAL")->id;
+  model.cameras[0].params.resize(5);
   model.cameras[0].params[0] = -1;  // fx
   write_colmap_output(path("negative"), model, ColmapFormat::kBinary);
   try {
@@ -229,8 +231,8 @@ TEST_F(ColmapAppTest, AnUnusedCameraOfAnUnsupportedModelIsLeftOutAndKept) {
   ColmapModel model = generate_colmap_model(ring(4, 30, 4), CameraModel::kPinhole, false);
   // Camera 2 becomes a fisheye that no image uses; image 2 moves to camera 3.
   ColmapCamera& fisheye = model.cameras[1];
-  fisheye.model_id = find_colmap_camera_model("THIN_PRISM_FISHEYE")->id;
-  fisheye.params = {400, 410, 160, 120, 0.1, -0.01, 0.001, 0.0001, 0, 0, 0, 0};
+  fisheye.model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
+  fisheye.params = {400, 410, 160, 120, 0.1, -0.01, 0.001, 0.0001, 0, 0, 0, 0, 0, 0, 0, 0};
   model.images[1].camera_id = model.cameras[2].camera_id;
   write_colmap_output(path("unused_fisheye"), model, ColmapFormat::kText);
   const ColmapInput input = read_colmap_input(path("unused_fisheye"), std::nullopt);
@@ -276,14 +278,14 @@ TEST(ColmapScene, ChecksEveryCameraAndNamesItsRecordAndOrigin) {
   ASSERT_EQ(good.cameras.size(), 3u);
   EXPECT_NO_THROW(ba_scene_from_colmap(good, &origin));
 
-  ColmapModel unsupported = good;  // image 2's camera becomes THIN_PRISM_FISHEYE
-  unsupported.cameras[1].model_id = find_colmap_camera_model("THIN_PRISM_FISHEYE")->id;
-  unsupported.cameras[1].params.assign(12, 0.0);
+  ColmapModel unsupported = good;  // image 2's camera becomes RAD_TAN_THIN_PRISM_FISHEYE
+  unsupported.cameras[1].model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
+  unsupported.cameras[1].params.assign(16, 0.0);
   unsupported.cameras[1].params[0] = unsupported.cameras[1].params[1] = 300;
   const std::string id = std::to_string(unsupported.cameras[1].camera_id);
   EXPECT_THAT(message(unsupported, nullptr),
               ::testing::StartsWith("camera " + id +
-                                    " (record 2 of 3): camera model THIN_PRISM_FISHEYE "
+                                    " (record 2 of 3): camera model RAD_TAN_THIN_PRISM_FISHEYE "
                                     "is not supported; supported: " +
                                     supported_colmap_camera_models()));
   EXPECT_THAT(message(unsupported, &origin),
@@ -310,7 +312,7 @@ TEST(ColmapScene, ChecksEveryCameraAndNamesItsRecordAndOrigin) {
   // check_colmap_camera_params alone (ba_solve's check of the solved model) skips the cameras of
   // models se3ba does not support and names the record of the first bad one.
   EXPECT_NO_THROW(check_colmap_camera_params(good));
-  ColmapModel solved = unsupported;  // its THIN_PRISM_FISHEYE camera is skipped
+  ColmapModel solved = unsupported;  // its RAD_TAN_THIN_PRISM_FISHEYE camera is skipped
   EXPECT_NO_THROW(check_colmap_camera_params(solved));
   solved.cameras[2].params[0] = -3.0;
   EXPECT_THROW(check_colmap_camera_params(solved), InvalidValueError);
@@ -506,11 +508,11 @@ TEST(ColmapStats, ModelAnalyzerFiguresAndTheRecomputedError) {
   EXPECT_THAT(text, HasSubstr("Mean track length: "));
   EXPECT_EQ(colmap_stats_json(s)["recomputed"]["cost"].get<double>(), s.cost);
 
-  model.cameras[0].model_id = find_colmap_camera_model("THIN_PRISM_FISHEYE")->id;
-  model.cameras[0].params.resize(12, 0.0);
+  model.cameras[0].model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
+  model.cameras[0].params.resize(16, 0.0);
   const ColmapStats unsupported = compute_colmap_stats({"dir", model, ColmapFormat::kBinary});
   EXPECT_FALSE(unsupported.recomputed);
-  EXPECT_THAT(unsupported.not_recomputed_reason, HasSubstr("THIN_PRISM_FISHEYE"));
+  EXPECT_THAT(unsupported.not_recomputed_reason, HasSubstr("RAD_TAN_THIN_PRISM_FISHEYE"));
   EXPECT_EQ(unsupported.num_points, 30);
   EXPECT_THAT(format_colmap_stats(unsupported), HasSubstr("n/a"));
 }

@@ -19,10 +19,17 @@ namespace se3ba::testing {
 
 // The COLMAP models se3ba supports, with their flag names.
 inline const std::vector<CameraModel>& colmap_test_models() {
-  static const std::vector<CameraModel> models = {
-      CameraModel::kSimplePinhole, CameraModel::kPinhole, CameraModel::kSimpleRadial,
-      CameraModel::kRadial,        CameraModel::kOpenCV,  CameraModel::kOpenCVFisheye,
-      CameraModel::kFullOpenCV};
+  static const std::vector<CameraModel> models = {CameraModel::kSimplePinhole,
+                                                  CameraModel::kPinhole,
+                                                  CameraModel::kSimpleRadial,
+                                                  CameraModel::kRadial,
+                                                  CameraModel::kOpenCV,
+                                                  CameraModel::kOpenCVFisheye,
+                                                  CameraModel::kFullOpenCV,
+                                                  CameraModel::kFov,
+                                                  CameraModel::kSimpleRadialFisheye,
+                                                  CameraModel::kRadialFisheye,
+                                                  CameraModel::kThinPrismFisheye};
   return models;
 }
 

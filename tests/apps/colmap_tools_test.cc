@@ -356,7 +356,8 @@ TEST_F(ColmapToolsTest, BadInputExitsTwoAndWritesNothing) {
   testing::write_bytes(path("file"), "mine");
 
   ColmapModel fisheye = model;
-  fisheye.cameras[0].model_id = find_colmap_camera_model("RADIAL_FISHEYE")->id;  // 5 params too
+  fisheye.cameras[0].model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
+  fisheye.cameras[0].params.resize(16, 0.0);
   const std::string fisheye_bin = write_model("fisheye_bin", fisheye, ColmapFormat::kBinary);
   const std::string fisheye_txt = write_model("fisheye_txt", fisheye, ColmapFormat::kText);
   const std::string truncated = write_model("truncated", model, ColmapFormat::kBinary);
@@ -376,9 +377,9 @@ TEST_F(ColmapToolsTest, BadInputExitsTwoAndWritesNothing) {
       {{"--input=" + in, "--output=" + path("full")}, {"--output=", "not empty"}},
       {{"--input=" + in, "--output=" + path("file")}, {"--output=", "not a directory"}},
       {{"--input=" + fisheye_bin, "--output=" + path("o")},
-       {"cameras.bin", "camera 1", "RADIAL_FISHEYE", supported_colmap_camera_models()}},
+       {"cameras.bin", "camera 1", "RAD_TAN_THIN_PRISM_FISHEYE", supported_colmap_camera_models()}},
       {{"--input=" + fisheye_txt, "--output=" + path("o")},
-       {"cameras.txt", "RADIAL_FISHEYE", supported_colmap_camera_models()}},
+       {"cameras.txt", "RAD_TAN_THIN_PRISM_FISHEYE", supported_colmap_camera_models()}},
       {{"--input=" + truncated, "--output=" + path("o")}, {"points3D.bin"}},
       {{"--input=" + truncated_txt, "--output=" + path("o")}, {"images.txt"}},
       {{"--input=" + in, "--covariance=" + path("c.json"), "--covariance_cameras=nope.jpg"},

@@ -301,9 +301,54 @@ TEST_P(ColmapOracleModelTest, GeneratedModel) {
   check_against_colmap(input, camera_model == CameraModel::kFullOpenCV ? 1e-5 : 1e-6);
 }
 
+// ½·Σ|r|² of a FOV model with FOV's closed form F = atan(2r·tan(ω/2)) / (r·ω) at every ω.
+double fov_closed_form_cost(const ColmapModel& model) {
+  double cost = 0.0;
+  for (const ColmapImage& image : model.images) {
+    const std::vector<double>& k =
+        model.cameras[static_cast<std::size_t>(model.camera_index(image.camera_id))].params;
+    const Eigen::Vector4d q = image.qvec.normalized();
+    for (const ColmapPoint2D& p : image.points2D) {
+      if (!p.has_point3D()) continue;
+      const Eigen::Vector3d& X =
+          model.points3D[static_cast<std::size_t>(model.point3D_index(p.point3D_id))].xyz;
+      double P[3];
+      ceres::UnitQuaternionRotatePoint(q.data(), X.data(), P);
+      for (int i = 0; i < 3; ++i) P[i] += image.tvec[i];
+      const double u = P[0] / P[2], v = P[1] / P[2], r = std::hypot(u, v);
+      const double F = std::atan(2.0 * r * std::tan(k[4] / 2.0)) / (r * k[4]);
+      cost += 0.5 * (std::pow(k[0] * u * F + k[2] - p.xy.x(), 2) +
+                     std::pow(k[1] * v * F + k[3] - p.xy.y(), 2));
+    }
+  }
+  return cost;
+}
+
+// Below ω² = 1e-4 COLMAP 3.8's FOV is its series 1 − ω²/12 + ω²·r²/3, not the closed form's: at
+// ω = 0.005 se3ba's initial cost is COLMAP's iteration-0 cost, and the closed form's is not.
+TEST_F(ColmapOracleTest, FovBelowTheSeriesThresholdIsColmapsSeries) {
+  GeneratorOptions options;
+  options.layout = "ring";
+  options.num_cameras = 8;
+  options.num_points = 300;
+  options.seed = 7;
+  ColmapModel model = generate_colmap_model(options, CameraModel::kFov, true);
+  model.cameras[0].params[4] = 0.005;
+  const std::string input = dir_ + "/input";
+  write_colmap_model(input, model, ColmapFormat::kBinary);
+  const BaProblem problem(ba_scene_from_colmap(read_colmap_model(input)), BuildOptions{});
+  const double initial = problem.cost();
+  const ColmapRun colmap = run_colmap_bundle_adjuster(input, dir_ + "/colmap_out");
+  ASSERT_TRUE(colmap.ok) << colmap.log;
+  EXPECT_NEAR(initial, colmap.initial_cost, 1e-6 * colmap.initial_cost);
+  const double closed_form = fov_closed_form_cost(read_colmap_model(input));
+  EXPECT_GT(std::abs(closed_form - colmap.initial_cost), 1e-4 * colmap.initial_cost)
+      << "closed form " << closed_form << ", COLMAP " << colmap.initial_cost;
+}
+
 // Two cameras shared by four images each and eight that no image uses (six SIMPLE_RADIAL, one
-// OPENCV, one THIN_PRISM_FISHEYE, which se3ba does not support): se3ba solves it as COLMAP does,
-// and writes the unused cameras back unchanged.
+// OPENCV, one THIN_PRISM_FISHEYE): se3ba solves it as COLMAP does, and writes the unused cameras
+// back unchanged.
 TEST_F(ColmapOracleTest, TwoSharedCamerasAndUnusedOnes) {
   GeneratorOptions options;
   options.layout = "ring";
@@ -321,7 +366,7 @@ TEST_F(ColmapOracleTest, TwoSharedCamerasAndUnusedOnes) {
   opencv.model_id = 4;  // OPENCV fx, fy, cx, cy, k1, k2, p1, p2
   opencv.params = {500, 510, 130, 120, 0.01, -0.02, 0.001, 0.002};
   model.cameras.push_back(opencv);
-  ColmapCamera fisheye = opencv;  // a model se3ba does not support, used by no image
+  ColmapCamera fisheye = opencv;  // used by no image
   fisheye.camera_id = 101;
   fisheye.model_id = find_colmap_camera_model("THIN_PRISM_FISHEYE")->id;
   fisheye.params = {480, 490, 128, 121, 0.05, -0.01, 0.002, 0.0003, 0.001, 0, 0, 0};
@@ -352,7 +397,10 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::Values(CameraModel::kSimplePinhole, CameraModel::kPinhole,
                                          CameraModel::kSimpleRadial, CameraModel::kRadial,
                                          CameraModel::kOpenCV, CameraModel::kOpenCVFisheye,
-                                         CameraModel::kFullOpenCV),
+                                         CameraModel::kFullOpenCV, CameraModel::kFov,
+                                         CameraModel::kSimpleRadialFisheye,
+                                         CameraModel::kRadialFisheye,
+                                         CameraModel::kThinPrismFisheye),
                        ::testing::Bool()),
     [](const auto& info) {
       return std::string(camera_model_info(std::get<0>(info.param)).name) +

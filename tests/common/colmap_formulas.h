@@ -68,6 +68,54 @@ void colmap_cam_to_img(int model_id, const T* k, const T* P, T* uv) {
       uv[1] = k[1] * (v + dv) + k[3];
       return;
     }
+    case 7: {  // FOV fx, fy, cx, cy, omega: (x, y) = (u, v)·factor, COLMAP's series below 1e-4
+      const T omega = k[4], omega2 = omega * omega;
+      T factor;
+      if (omega2 < T(1e-4)) {
+        factor = (omega2 * r2) / T(3) - omega2 / T(12) + T(1);
+      } else if (r2 < T(1e-4)) {
+        const T tan_half = ceres::tan(omega / T(2));
+        factor = (T(-2) * tan_half * (T(4) * r2 * tan_half * tan_half - T(3))) / (T(3) * omega);
+      } else {
+        const T r = ceres::sqrt(r2);
+        factor = ceres::atan(r * T(2) * ceres::tan(omega / T(2))) / (r * omega);
+      }
+      uv[0] = k[0] * (u * factor) + k[2];
+      uv[1] = k[1] * (v * factor) + k[3];
+      return;
+    }
+    case 8:    // SIMPLE_RADIAL_FISHEYE f, cx, cy, k
+    case 9: {  // RADIAL_FISHEYE f, cx, cy, k1, k2
+      const T r = ceres::sqrt(r2);
+      T du = T(0), dv = T(0);
+      if (r > T(std::numeric_limits<double>::epsilon())) {
+        const T theta = ceres::atan(r);
+        const T t2 = theta * theta;
+        const T k2 = model_id == 9 ? k[4] : T(0);
+        const T thetad = theta * (T(1) + k[3] * t2 + k2 * t2 * t2);
+        du = u * thetad / r - u;
+        dv = v * thetad / r - v;
+      }
+      uv[0] = k[0] * (u + du) + k[1];
+      uv[1] = k[0] * (v + dv) + k[2];
+      return;
+    }
+    case 10: {  // THIN_PRISM_FISHEYE fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, sx1, sy1
+      const T r = ceres::sqrt(r2);
+      T uu = u, vv = v;
+      if (r > T(std::numeric_limits<double>::epsilon())) {
+        const T theta = ceres::atan(r);
+        uu = theta * u / r;
+        vv = theta * v / r;
+      }
+      const T w2 = uu * uu + vv * vv, w4 = w2 * w2, w6 = w4 * w2, w8 = w6 * w2;
+      const T radial = k[4] * w2 + k[5] * w4 + k[8] * w6 + k[9] * w8;
+      const T du = uu * radial + T(2) * k[6] * uu * vv + k[7] * (w2 + T(2) * uu * uu) + k[10] * w2;
+      const T dv = vv * radial + T(2) * k[7] * uu * vv + k[6] * (w2 + T(2) * vv * vv) + k[11] * w2;
+      uv[0] = k[0] * (uu + du) + k[2];
+      uv[1] = k[1] * (vv + dv) + k[3];
+      return;
+    }
   }
 }
 

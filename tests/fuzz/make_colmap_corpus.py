@@ -210,6 +210,11 @@ SCENE_CAMERAS = [
     ("OPENCV_FISHEYE", 5, lambda f, c: [f, f * 0.99, c, c * 0.75, 0.02, -0.005, 1e-3, -2e-4]),
     ("FULL_OPENCV", 6, lambda f, c: [f, f * 0.99, c, c * 0.75, -0.02, 0.003, 1e-4, -2e-4,
                                      5e-4, 0.01, -1e-3, 2e-4]),
+    ("FOV", 7, lambda f, c: [f, f * 0.99, c, c * 0.75, 0.5]),
+    ("SIMPLE_RADIAL_FISHEYE", 8, lambda f, c: [f, c, c, 0.02]),
+    ("RADIAL_FISHEYE", 9, lambda f, c: [f, c, c, 0.02, -0.005]),
+    ("THIN_PRISM_FISHEYE", 10, lambda f, c: [f, f * 0.99, c, c * 0.75, 0.02, -0.005, 1e-4, -2e-4,
+                                            1e-3, -2e-4, 4e-4, -2e-4]),
 ]
 
 
@@ -246,8 +251,8 @@ def scene_seeds():
             write("colmap_scene", "%s_%s" % (model[0].lower(), "shared" if shared else "per_image"),
                   text(*small_scene(model, shared)))
     cams, ims, pts = small_scene(SCENE_CAMERAS[2], False)
-    fisheye = lambda cid: (cid, 10, "THIN_PRISM_FISHEYE", 640, 480,
-                           [400, 400, 320, 240, 0.1, 0, 0, 0, 0, 0, 0, 0])
+    fisheye = lambda cid: (cid, 11, "RAD_TAN_THIN_PRISM_FISHEYE", 640, 480,
+                           [400, 400, 320, 240] + [0.0] * 12)
     write("colmap_scene", "unsupported_used", text([fisheye(1)] + cams[1:], ims, pts))
     write("colmap_scene", "unsupported_unused", text(cams + [fisheye(9)], ims, pts))
     write("colmap_scene", "zero_focal_unused",
@@ -309,7 +314,8 @@ def rig_scene_seeds(bal_tool):
         return [b"\n".join(l) + b"\n" for l in lines]
 
     for model in ("simple_pinhole", "pinhole", "simple_radial", "radial", "opencv",
-                  "opencv_fisheye", "full_opencv"):
+                  "opencv_fisheye", "full_opencv", "fov", "simple_radial_fisheye",
+                  "radial_fisheye", "thin_prism_fisheye"):
         for rig_cameras in (1, 2, 3):
             put("%s_rig%d" % (model, rig_cameras), generate(model, rig_cameras))
     c, i, p, r, f = generate("simple_radial", 1)

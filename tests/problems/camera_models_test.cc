@@ -109,7 +109,9 @@ class CameraModelTest : public ::testing::Test {};
 
 using Models = ::testing::Types<BalCameraModel, PinholeCameraModel, SimplePinholeCameraModel,
                                 SimpleRadialCameraModel, RadialCameraModel, OpenCVCameraModel,
-                                OpenCVFisheyeCameraModel, FullOpenCVCameraModel>;
+                                OpenCVFisheyeCameraModel, FullOpenCVCameraModel, FovCameraModel,
+                                SimpleRadialFisheyeCameraModel, RadialFisheyeCameraModel,
+                                ThinPrismFisheyeCameraModel>;
 
 class ModelNames {
  public:
@@ -146,6 +148,12 @@ TYPED_TEST(CameraModelTest, AnalyticUvMatchesTemplatedWithAnyJacobianSubset) {
   }
 }
 
+// FOV's ∂F/∂ω cancels as ω nears COLMAP's series threshold 0.01 (F − (1 + t²)/(1 + a²) is
+// O(ω²)): at ω = 0.0101, r = 1.27 the analytic form is 1.3e-12 off a 40-digit derivative, and the
+// Jet's chain rule through atan(2r·tan(ω/2)) / (r·ω) about 1e-11.
+template <class M>
+constexpr double kJetParamsTolerance = M::kModel == CameraModel::kFov ? 1e-10 : 1e-12;
+
 TYPED_TEST(CameraModelTest, JacobiansMatchCentralDifferencesAndJetAutodiff) {
   using M = TypeParam;
   constexpr int kN = M::kNumParams;
@@ -165,7 +173,8 @@ TYPED_TEST(CameraModelTest, JacobiansMatchCentralDifferencesAndJetAutodiff) {
     ASSERT_LT(relative_error(a.J_uv_pcam, J_numeric.template leftCols<3>()), 1e-6) << where;
     ASSERT_LT(relative_error(a.J_uv_params, J_numeric.template rightCols<kN>()), 1e-6) << where;
     ASSERT_LT(relative_error(a.J_uv_pcam, J_jet.template leftCols<3>()), 1e-12) << where;
-    ASSERT_LT(relative_error(a.J_uv_params, J_jet.template rightCols<kN>()), 1e-12) << where;
+    ASSERT_LT(relative_error(a.J_uv_params, J_jet.template rightCols<kN>()), kJetParamsTolerance<M>)
+        << where;
   }
 }
 
@@ -290,28 +299,55 @@ TEST(ColmapCameraModels, MatchColmapsCamToImg) {
   expect_matches_colmap<OpenCVCameraModel>(rng);
   expect_matches_colmap<OpenCVFisheyeCameraModel>(rng);
   expect_matches_colmap<FullOpenCVCameraModel>(rng);
+  expect_matches_colmap<FovCameraModel>(rng);
+  expect_matches_colmap<SimpleRadialFisheyeCameraModel>(rng);
+  expect_matches_colmap<RadialFisheyeCameraModel>(rng);
+  expect_matches_colmap<ThinPrismFisheyeCameraModel>(rng);
+}
+
+// uv of a point whose distorted normalized coordinates q_d were computed by hand:
+// uv = diag(f_x, f_y)·q_d + (c_x, c_y).
+template <class M>
+void expect_hand_computed(const Params<M>& k, const Vec3& p_cam, const Vec2& q_d, double tol) {
+  const double fx = k[M::kFocal.front()], fy = k[M::kFocal.back()];
+  Vec2 uv;
+  ASSERT_TRUE(M::project(p_cam, k.data(), &uv, nullptr, nullptr));
+  EXPECT_NEAR(uv.x(), fx * q_d.x() + k[M::kPrincipalPoint[0]], tol) << M::kName;
+  EXPECT_NEAR(uv.y(), fy * q_d.y() + k[M::kPrincipalPoint[1]], tol) << M::kName;
+}
+
+// On the optical axis a fisheye model is the pinhole: uv = (c_x, c_y), J_uv_pcam = diag(f_x,
+// f_y)/Z, and no distortion column (P_z = 2).
+template <class M>
+void expect_pinhole_on_the_axis(const Params<M>& k) {
+  const Analytic<M> on = analytic<M>(Vec3(0.0, 0.0, 2.0), k);
+  ASSERT_TRUE(on.ok);
+  EXPECT_EQ(on.uv, Vec2(k[M::kPrincipalPoint[0]], k[M::kPrincipalPoint[1]]));
+  Mat<2, 3> J_pinhole = Mat<2, 3>::Zero();
+  J_pinhole(0, 0) = k[M::kFocal.front()] / 2.0;
+  J_pinhole(1, 1) = k[M::kFocal.back()] / 2.0;
+  EXPECT_LT(relative_error(on.J_uv_pcam, J_pinhole), 1e-15);
+  for (int i : M::kExtra) EXPECT_TRUE(on.J_uv_params.col(i).isZero(0.0)) << M::kName << " " << i;
 }
 
 // A hand-computed OPENCV point: u = 0.2, v = −0.1, r² = 0.05, k1 = 0.1, k2 = 0.01, p1 = 0.001,
 // p2 = 0.002: radial = 0.005025, du = 0.001005 − 0.00004 + 0.00026 = 0.001225,
 // dv = −0.0005025 − 0.00008 + 0.00007 = −0.0005125.
 TEST(ColmapCameraModels, OpenCVMatchesAHandComputedPoint) {
-  const double k[8] = {500.0, 600.0, 320.0, 240.0, 0.1, 0.01, 0.001, 0.002};
-  Vec2 uv;
-  ASSERT_TRUE(OpenCVCameraModel::project(Vec3(0.4, -0.2, 2.0), k, &uv, nullptr, nullptr));
-  EXPECT_NEAR(uv.x(), 500.0 * (0.2 + 0.001225) + 320.0, 1e-10);
-  EXPECT_NEAR(uv.y(), 600.0 * (-0.1 - 0.0005125) + 240.0, 1e-10);
+  expect_hand_computed<OpenCVCameraModel>(
+      (Params<OpenCVCameraModel>() << 500.0, 600.0, 320.0, 240.0, 0.1, 0.01, 0.001, 0.002)
+          .finished(),
+      Vec3(0.4, -0.2, 2.0), Vec2(0.2 + 0.001225, -0.1 - 0.0005125), 1e-10);
 }
 
 // A hand-computed OPENCV_FISHEYE point: u = 0.3, v = 0.4, r = 0.5, θ = atan(0.5) = 0.4636476090,
 // θ² = 0.2149691, with k1 = 0.1, k2..k4 = 0: θ_d = θ·(1 + 0.02149691) = 0.4736146, s = θ_d / r =
 // 0.9472292, so (u, v)·s = (0.2841688, 0.3788917).
 TEST(ColmapCameraModels, OpenCVFisheyeMatchesAHandComputedPoint) {
-  const double k[8] = {400.0, 410.0, 320.0, 240.0, 0.1, 0.0, 0.0, 0.0};
-  Vec2 uv;
-  ASSERT_TRUE(OpenCVFisheyeCameraModel::project(Vec3(0.6, 0.8, 2.0), k, &uv, nullptr, nullptr));
-  EXPECT_NEAR(uv.x(), 400.0 * 0.2841688 + 320.0, 1e-4);
-  EXPECT_NEAR(uv.y(), 410.0 * 0.3788917 + 240.0, 1e-4);
+  expect_hand_computed<OpenCVFisheyeCameraModel>(
+      (Params<OpenCVFisheyeCameraModel>() << 400.0, 410.0, 320.0, 240.0, 0.1, 0.0, 0.0, 0.0)
+          .finished(),
+      Vec3(0.6, 0.8, 2.0), Vec2(0.2841688, 0.3788917), 1e-4);
 }
 
 // On the optical axis (r ≤ ε, COLMAP's branch) OPENCV_FISHEYE is the pinhole: uv = (cx, cy),
@@ -321,13 +357,8 @@ TEST(ColmapCameraModels, OpenCVFisheyeOnAndNearTheOpticalAxis) {
   using M = OpenCVFisheyeCameraModel;
   const Params<M> k =
       (Params<M>() << 400.0, 410.0, 320.0, 240.0, 0.1, -0.02, 0.003, -4e-4).finished();
+  expect_pinhole_on_the_axis<M>(k);
   const Analytic<M> on = analytic<M>(Vec3(0.0, 0.0, 2.0), k);
-  ASSERT_TRUE(on.ok);
-  EXPECT_EQ(on.uv, Vec2(320.0, 240.0));
-  Mat<2, 3> J_pinhole;
-  J_pinhole << 200.0, 0.0, 0.0, 0.0, 205.0, 0.0;
-  EXPECT_LT(relative_error(on.J_uv_pcam, J_pinhole), 1e-15);
-  EXPECT_TRUE(on.J_uv_params.template rightCols<4>().isZero(0.0));
   for (const Vec3& p : {Vec3(2e-9, -1e-9, 2.0), Vec3(1e-5, 3e-5, 1.5)}) {
     const Analytic<M> a = analytic<M>(p, k);
     ASSERT_TRUE(a.ok);
@@ -342,11 +373,11 @@ TEST(ColmapCameraModels, OpenCVFisheyeOnAndNearTheOpticalAxis) {
 // A hand-computed FULL_OPENCV point: u = 0.2, v = −0.1, r² = 0.05, k1 = 0.1, k4 = 0.2, the rest 0:
 // ρ = (1 + 0.005) / (1 + 0.01) = 0.995049505, so (u, v)·ρ = (0.199009901, −0.0995049505).
 TEST(ColmapCameraModels, FullOpenCVMatchesAHandComputedPoint) {
-  const double k[12] = {500.0, 600.0, 320.0, 240.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0};
-  Vec2 uv;
-  ASSERT_TRUE(FullOpenCVCameraModel::project(Vec3(0.4, -0.2, 2.0), k, &uv, nullptr, nullptr));
-  EXPECT_NEAR(uv.x(), 500.0 * 0.199009901 + 320.0, 1e-6);
-  EXPECT_NEAR(uv.y(), 600.0 * -0.0995049505 + 240.0, 1e-6);
+  Params<FullOpenCVCameraModel> k = Params<FullOpenCVCameraModel>::Zero();
+  k.head<5>() << 500.0, 600.0, 320.0, 240.0, 0.1;
+  k[9] = 0.2;
+  expect_hand_computed<FullOpenCVCameraModel>(k, Vec3(0.4, -0.2, 2.0),
+                                              Vec2(0.199009901, -0.0995049505), 1e-6);
 }
 
 // FULL_OPENCV with k3..k6 = 0 is OPENCV: same uv, J_uv_pcam and the shared parameters' columns.
@@ -364,6 +395,138 @@ TEST(ColmapCameraModels, FullOpenCVWithoutItsRationalTermsIsOpenCV) {
     ASSERT_LT(relative_error(a.J_uv_pcam, b.J_uv_pcam), 1e-13);
     ASSERT_LT(relative_error(a.J_uv_params, b.J_uv_params.leftCols<8>()), 1e-13);
   }
+}
+
+// A hand-computed FOV point: u = 0.6, v = 0.8, r = 1, ω = 0.8: tan(ω/2) = 0.4227932,
+// F = atan(2·0.4227932) / 0.8 = 0.7019262 / 0.8 = 0.8774077, so (u, v)·F = (0.5264446, 0.7019262).
+TEST(ColmapCameraModels, FovMatchesAHandComputedPoint) {
+  expect_hand_computed<FovCameraModel>(
+      (Params<FovCameraModel>() << 400.0, 410.0, 320.0, 240.0, 0.8).finished(), Vec3(1.2, 1.6, 2.0),
+      Vec2(0.5264446, 0.7019262), 1e-4);
+}
+
+// Each of FOV's three branches (ω² < 1e-4, r² < 1e-4, the closed form): the analytic Jacobians
+// are the Jet twin's, and at the branch boundaries the value is continuous to the series' order.
+TEST(ColmapCameraModels, FovBranchesHaveTheirJetJacobiansAndMeetContinuously) {
+  using M = FovCameraModel;
+  struct Case {
+    double omega;
+    Vec3 p;
+  };
+  const std::vector<Case> cases = {{0.005, Vec3(0.5, -0.4, 1.0)},    // ω² < ε, COLMAP's series
+                                   {-0.009, Vec3(0.0, 0.0, 2.0)},    // ω² < ε on the axis
+                                   {0.8, Vec3(0.004, -0.006, 1.0)},  // r² < ε
+                                   {0.8, Vec3(0.0, 0.0, 3.0)},       // r² < ε on the axis
+                                   {-1.1, Vec3(0.007, 0.002, 0.5)},  // r² < ε, ω < 0
+                                   {0.8, Vec3(0.9, 0.3, 1.5)},       // the closed form
+                                   {0.011, Vec3(-0.6, 0.8, 1.0)}};   // closed form, small ω
+  for (const Case& c : cases) {
+    const Params<M> k = (Params<M>() << 400.0, 410.0, 320.0, 240.0, c.omega).finished();
+    const Analytic<M> a = analytic<M>(c.p, k);
+    ASSERT_TRUE(a.ok);
+    const Eigen::Matrix<double, 2, 8> J_jet =
+        testing::jet_jacobian<2, 8>(TemplatedUv<M>{}, stacked<M>(c.p, k));
+    EXPECT_LT(relative_error(a.J_uv_pcam, J_jet.leftCols<3>()), 1e-12) << c.omega;
+    EXPECT_LT(relative_error(a.J_uv_params, J_jet.rightCols<5>()), 1e-12) << c.omega;
+  }
+  // r² = 1e-4 from either side (ω = 0.8): the r² series is exact to O(r⁴·tan⁵(ω/2)) ≈ 1e-9.
+  const double k[5] = {400.0, 400.0, 0.0, 0.0, 0.8};
+  const double r_edge = 1e-2;
+  Vec2 below, above;
+  ASSERT_TRUE(M::project(Vec3(r_edge * (1.0 - 1e-12), 0.0, 1.0), k, &below, nullptr, nullptr));
+  ASSERT_TRUE(M::project(Vec3(r_edge * (1.0 + 1e-12), 0.0, 1.0), k, &above, nullptr, nullptr));
+  EXPECT_NEAR(below.x() / (400.0 * r_edge), above.x() / (400.0 * r_edge), 1e-8);
+}
+
+// Below ω² = 1e-4 FOV uses COLMAP 3.8's series F = 1 − ω²/12 + ω²·r²/3, not the series of its own
+// closed form (1 + ω²/12 − ω²·r²/3): se3ba's cost is COLMAP's, 4e-6 relative off the closed form
+// at ω = 0.005, r = 0.7.
+TEST(ColmapCameraModels, FovKeepsColmapsSeriesForSmallOmega) {
+  const double omega = 0.005, r = 0.7;
+  const double k[5] = {1.0, 1.0, 0.0, 0.0, omega};
+  Vec2 uv;
+  ASSERT_TRUE(FovCameraModel::project(Vec3(r, 0.0, 1.0), k, &uv, nullptr, nullptr));
+  const double colmap_series = 1.0 - omega * omega / 12.0 + omega * omega * r * r / 3.0;
+  const double closed_form = std::atan(2.0 * r * std::tan(omega / 2.0)) / (r * omega);
+  EXPECT_NEAR(uv.x() / r, colmap_series, 1e-15);
+  EXPECT_NEAR(uv.x() / r - closed_form, 2.0 * omega * omega * (r * r / 3.0 - 1.0 / 12.0), 1e-10);
+}
+
+// A hand-computed RADIAL_FISHEYE point: u = 0.3, v = 0.4, θ = 0.4636476, θ² = 0.2149691, with
+// k1 = 0.1, k2 = −0.05: θ_d = θ·(1 + 0.0214969 − 0.0023106) = 0.4725433, s = 0.9450866, so
+// (u, v)·s = (0.2835260, 0.3780346).
+TEST(ColmapCameraModels, RadialFisheyeMatchesAHandComputedPoint) {
+  using M = RadialFisheyeCameraModel;
+  const Params<M> k = (Params<M>() << 400.0, 320.0, 240.0, 0.1, -0.05).finished();
+  expect_hand_computed<M>(k, Vec3(0.6, 0.8, 2.0), Vec2(0.2835260, 0.3780346), 1e-4);
+  expect_pinhole_on_the_axis<M>(k);
+}
+
+// SIMPLE_RADIAL_FISHEYE [f, cx, cy, k] and RADIAL_FISHEYE [f, cx, cy, k1, k2] are OPENCV_FISHEYE
+// [f, f, cx, cy, k1, k2, 0, 0]: same uv and J_uv_pcam; J_uv_f = J_uv_fx + J_uv_fy, and the
+// principal point's and the k's columns are OPENCV_FISHEYE's.
+template <class M>
+void expect_opencv_fisheye_with_one_focal_length(std::mt19937& rng) {
+  using Full = OpenCVFisheyeCameraModel;
+  constexpr int kNumK = M::kNumParams - 3;
+  for (int i = 0; i < kTrials; ++i) {
+    const Vec3 p = random_point<M>(rng, i);
+    const Params<M> k = random_params<M>(rng, 0.5);
+    Params<Full> full = Params<Full>::Zero();
+    full << k[0], k[0], k[1], k[2], 0.0, 0.0, 0.0, 0.0;
+    full.segment<kNumK>(4) = k.template tail<kNumK>();
+    const Analytic<M> a = analytic<M>(p, k);
+    const Analytic<Full> b = analytic<Full>(p, full);
+    ASSERT_TRUE(a.ok && b.ok);
+    ASSERT_LT(relative_error(a.uv, b.uv), 1e-15) << M::kName;
+    ASSERT_LT(relative_error(a.J_uv_pcam, b.J_uv_pcam), 1e-15) << M::kName;
+    ASSERT_LT(relative_error(a.J_uv_params.col(0), b.J_uv_params.col(0) + b.J_uv_params.col(1)),
+              1e-15);
+    ASSERT_EQ(a.J_uv_params.template middleCols<2>(1), b.J_uv_params.template middleCols<2>(2));
+    ASSERT_LT(relative_error(a.J_uv_params.template rightCols<kNumK>(),
+                             b.J_uv_params.template middleCols<kNumK>(4)),
+              1e-15);
+  }
+}
+
+TEST(ColmapCameraModels, RadialFisheyeModelsAreOpenCVFisheyeWithOneFocalLength) {
+  std::mt19937 rng(kSeed + 8);
+  expect_opencv_fisheye_with_one_focal_length<SimpleRadialFisheyeCameraModel>(rng);
+  expect_opencv_fisheye_with_one_focal_length<RadialFisheyeCameraModel>(rng);
+}
+
+// A hand-computed THIN_PRISM_FISHEYE point: u = 0.3, v = 0.4, r = 0.5, θ = 0.4636476, w =
+// (θ/r)·(u, v) = (0.2781886, 0.3709181), ρ² = θ² = 0.2149691; k1 = 0.1, k2 = 0.01, p1 = 0.001,
+// p2 = 0.002, sx1 = 0.003, sy1 = −0.002, k3 = k4 = 0: κ = 0.0219590, du = 0.0076995,
+// dv = 0.0086179, so w + (du, dv) = (0.2858881, 0.3795360).
+TEST(ColmapCameraModels, ThinPrismFisheyeMatchesAHandComputedPoint) {
+  using M = ThinPrismFisheyeCameraModel;
+  const Params<M> k =
+      (Params<M>() << 400.0, 410.0, 320.0, 240.0, 0.1, 0.01, 0.001, 0.002, 0.0, 0.0, 0.003, -0.002)
+          .finished();
+  expect_hand_computed<M>(k, Vec3(0.6, 0.8, 2.0), Vec2(0.2858881, 0.3795360), 1e-4);
+}
+
+// THIN_PRISM_FISHEYE without k3, k4, sx1, sy1 is OPENCV at the warped point w = (θ/r)·(u, v): the
+// same uv; and on the optical axis it is the pinhole, uv = (cx, cy), J_uv_pcam = diag(fx, fy)/Z.
+TEST(ColmapCameraModels, ThinPrismFisheyeIsOpenCVAtTheWarpedPoint) {
+  using M = ThinPrismFisheyeCameraModel;
+  std::mt19937 rng(kSeed + 9);
+  for (int i = 0; i < kTrials; ++i) {
+    const Vec3 p = random_point<M>(rng, i);
+    const Params<OpenCVCameraModel> k = random_params<OpenCVCameraModel>(rng, 0.5);
+    Params<M> thin = Params<M>::Zero();
+    thin.head<8>() = k;
+    const double u = p.x() / p.z(), v = p.y() / p.z(), r = std::hypot(u, v);
+    const Vec3 warped(u * std::atan(r) / r, v * std::atan(r) / r, 1.0);
+    Vec2 uv_thin, uv_opencv;
+    ASSERT_TRUE(M::project(p, thin.data(), &uv_thin, nullptr, nullptr));
+    ASSERT_TRUE(OpenCVCameraModel::project(warped, k.data(), &uv_opencv, nullptr, nullptr));
+    ASSERT_LT(relative_error(uv_thin, uv_opencv), 1e-14);
+  }
+  expect_pinhole_on_the_axis<M>((Params<M>() << 400.0, 410.0, 320.0, 240.0, 0.1, 0.01, 0.001, 0.002,
+                                 0.01, -0.01, 0.003, -0.002)
+                                    .finished());
 }
 
 // ---- BAL and the distortion-free models ------------------------------------------------------
@@ -398,8 +561,8 @@ TEST(BalCameraModel, TemplatedIsBalProjectCameraPointBitForBitAndAnalyticAgrees)
   }
 }
 
-// SIMPLE_PINHOLE, SIMPLE_RADIAL and RADIAL with zero distortion, and OPENCV and FULL_OPENCV with
-// zero distortion, are the pinhole with fx = fy = f: same uv and J_uv_pcam; J_uv_f = J_uv_fx +
+// SIMPLE_PINHOLE, SIMPLE_RADIAL and RADIAL with zero distortion, and OPENCV, FULL_OPENCV and FOV
+// with zero distortion, are the pinhole with fx = fy = f: same uv and J_uv_pcam; J_uv_f = J_uv_fx +
 // J_uv_fy.
 template <class M>
 void expect_pinhole_without_distortion(std::mt19937& rng) {
@@ -439,6 +602,7 @@ TEST(CameraModels, DistortionFreeModelsArePinholeWithEqualFocalLengths) {
   expect_pinhole_without_distortion<RadialCameraModel>(rng);
   expect_pinhole_without_distortion<OpenCVCameraModel>(rng);
   expect_pinhole_without_distortion<FullOpenCVCameraModel>(rng);
+  expect_pinhole_without_distortion<FovCameraModel>(rng);  // ω = 0: COLMAP's series, F = 1
 }
 
 // ---- the runtime table -----------------------------------------------------------------------
@@ -446,7 +610,7 @@ TEST(CameraModels, DistortionFreeModelsArePinholeWithEqualFocalLengths) {
 TEST(CameraModelInfos, ListEveryModelInEnumOrderWithUniqueNames) {
   const std::vector<CameraModelInfo>& infos = camera_model_infos();
   ASSERT_EQ(static_cast<int>(infos.size()), kNumCameraModels);
-  ASSERT_EQ(kNumCameraModels, 8);
+  ASSERT_EQ(kNumCameraModels, 12);
   std::set<std::string> names, colmap_names;
   std::set<int> colmap_ids;
   for (int i = 0; i < kNumCameraModels; ++i) {
@@ -459,11 +623,14 @@ TEST(CameraModelInfos, ListEveryModelInEnumOrderWithUniqueNames) {
     }
   }
   EXPECT_EQ(names, (std::set<std::string>{"bal", "pinhole", "simple_pinhole", "simple_radial",
-                                          "radial", "opencv", "opencv_fisheye", "full_opencv"}));
+                                          "radial", "opencv", "opencv_fisheye", "full_opencv",
+                                          "fov", "simple_radial_fisheye", "radial_fisheye",
+                                          "thin_prism_fisheye"}));
   EXPECT_EQ(colmap_names,
             (std::set<std::string>{"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV",
-                                   "OPENCV_FISHEYE", "FULL_OPENCV"}));
-  EXPECT_EQ(colmap_ids, (std::set<int>{0, 1, 2, 3, 4, 5, 6}));
+                                   "OPENCV_FISHEYE", "FULL_OPENCV", "FOV", "SIMPLE_RADIAL_FISHEYE",
+                                   "RADIAL_FISHEYE", "THIN_PRISM_FISHEYE"}));
+  EXPECT_EQ(colmap_ids, (std::set<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
   EXPECT_EQ(camera_model_info(CameraModel::kBal).param_names,
             (std::vector<std::string>{"f", "k1", "k2"}));
   EXPECT_EQ(camera_model_info(CameraModel::kOpenCV).param_names,
@@ -473,7 +640,8 @@ TEST(CameraModelInfos, ListEveryModelInEnumOrderWithUniqueNames) {
   EXPECT_THROW(camera_model_info(static_cast<CameraModel>(-1)), std::invalid_argument);
 }
 
-// COLMAP's ids and names (camera_models.h): 0..6 are supported, 7..10 are not.
+// COLMAP's ids and names (camera_models.h): every model of COLMAP 3.8, 0..10, is supported; the
+// later RAD_TAN_THIN_PRISM_FISHEYE (11) is not.
 TEST(CameraModelInfos, ColmapIdsAndNamesMapToModels) {
   const std::vector<std::pair<const char*, std::optional<CameraModel>>> colmap = {
       {"SIMPLE_PINHOLE", CameraModel::kSimplePinhole},
@@ -483,10 +651,11 @@ TEST(CameraModelInfos, ColmapIdsAndNamesMapToModels) {
       {"OPENCV", CameraModel::kOpenCV},
       {"OPENCV_FISHEYE", CameraModel::kOpenCVFisheye},
       {"FULL_OPENCV", CameraModel::kFullOpenCV},
-      {"FOV", std::nullopt},
-      {"SIMPLE_RADIAL_FISHEYE", std::nullopt},
-      {"RADIAL_FISHEYE", std::nullopt},
-      {"THIN_PRISM_FISHEYE", std::nullopt}};
+      {"FOV", CameraModel::kFov},
+      {"SIMPLE_RADIAL_FISHEYE", CameraModel::kSimpleRadialFisheye},
+      {"RADIAL_FISHEYE", CameraModel::kRadialFisheye},
+      {"THIN_PRISM_FISHEYE", CameraModel::kThinPrismFisheye},
+      {"RAD_TAN_THIN_PRISM_FISHEYE", std::nullopt}};
   for (int id = 0; id < static_cast<int>(colmap.size()); ++id) {
     EXPECT_EQ(camera_model_from_colmap_id(id), colmap[id].second) << id;
     EXPECT_EQ(camera_model_from_colmap_name(colmap[id].first), colmap[id].second)
@@ -496,12 +665,13 @@ TEST(CameraModelInfos, ColmapIdsAndNamesMapToModels) {
       EXPECT_STREQ(camera_model_info(*colmap[id].second).colmap_name, colmap[id].first);
     }
   }
-  for (int id : {-1, 11, 1000}) EXPECT_EQ(camera_model_from_colmap_id(id), std::nullopt) << id;
+  for (int id : {-1, 12, 1000}) EXPECT_EQ(camera_model_from_colmap_id(id), std::nullopt) << id;
   for (const char* name : {"", "bal", "pinhole", "simple_radial", "Pinhole", "PINHOLE ", "BAL"}) {
     EXPECT_EQ(camera_model_from_colmap_name(name), std::nullopt) << name;
   }
   EXPECT_EQ(supported_colmap_camera_models(),
-            "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE, FULL_OPENCV");
+            "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE, FULL_OPENCV, "
+            "FOV, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE, THIN_PRISM_FISHEYE");
 }
 
 // ---- check_camera_params ---------------------------------------------------------------------

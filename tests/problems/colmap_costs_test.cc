@@ -155,6 +155,16 @@ TEST(ColmapCameraModelCosts, OpenCVFisheyeMatchesBothOracles) {
   check_model<OpenCVFisheyeCameraModel>();
 }
 TEST(ColmapCameraModelCosts, FullOpenCVMatchesBothOracles) { check_model<FullOpenCVCameraModel>(); }
+TEST(ColmapCameraModelCosts, FovMatchesBothOracles) { check_model<FovCameraModel>(); }
+TEST(ColmapCameraModelCosts, SimpleRadialFisheyeMatchesBothOracles) {
+  check_model<SimpleRadialFisheyeCameraModel>();
+}
+TEST(ColmapCameraModelCosts, RadialFisheyeMatchesBothOracles) {
+  check_model<RadialFisheyeCameraModel>();
+}
+TEST(ColmapCameraModelCosts, ThinPrismFisheyeMatchesBothOracles) {
+  check_model<ThinPrismFisheyeCameraModel>();
+}
 
 // The autodiff baseline with a COLMAP model is the same model: equal residuals to the analytic
 // cost of the angle-axis pose's matrix.

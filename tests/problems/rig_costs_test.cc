@@ -196,6 +196,12 @@ TEST(RigCosts, RadialMatchesTheOracles) { check_model<RadialCameraModel>(); }
 TEST(RigCosts, OpenCVMatchesTheOracles) { check_model<OpenCVCameraModel>(); }
 TEST(RigCosts, OpenCVFisheyeMatchesTheOracles) { check_model<OpenCVFisheyeCameraModel>(); }
 TEST(RigCosts, FullOpenCVMatchesTheOracles) { check_model<FullOpenCVCameraModel>(); }
+TEST(RigCosts, FovMatchesTheOracles) { check_model<FovCameraModel>(); }
+TEST(RigCosts, SimpleRadialFisheyeMatchesTheOracles) {
+  check_model<SimpleRadialFisheyeCameraModel>();
+}
+TEST(RigCosts, RadialFisheyeMatchesTheOracles) { check_model<RadialFisheyeCameraModel>(); }
+TEST(RigCosts, ThinPrismFisheyeMatchesTheOracles) { check_model<ThinPrismFisheyeCameraModel>(); }
 
 TEST(RigCosts, RefusesTheBalModel) {
   CostArgs args;

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/colmap_test_util.h"
 #include "se3ba/core/errors.h"
 #include "se3ba/io/colmap.h"
 #include "se3ba/problems/builder.h"
@@ -32,11 +33,8 @@ ColmapModel start_model(std::uint32_t seed, bool shared) {
   g.num_cameras = 6;
   g.num_points = 60;
   g.seed = seed;
-  const CameraModel models[] = {CameraModel::kSimplePinhole, CameraModel::kPinhole,
-                                CameraModel::kSimpleRadial,  CameraModel::kRadial,
-                                CameraModel::kOpenCV,        CameraModel::kOpenCVFisheye,
-                                CameraModel::kFullOpenCV};
-  return generate_colmap_model(g, models[seed % 7], shared);
+  const std::vector<CameraModel>& models = testing::colmap_test_models();
+  return generate_colmap_model(g, models[seed % models.size()], shared);
 }
 
 // Unlinks keypoint k of image i from its 3D point (and the point's track from it).
@@ -96,12 +94,14 @@ std::string mutate(ColmapModel* model, std::mt19937* rng) {
     case 3: {  // a camera no image uses, of a model se3ba does not support
       ColmapCamera fisheye = model->cameras[0];
       fisheye.camera_id = 1000 + static_cast<std::uint32_t>(model->cameras.size());
-      fisheye.model_id = find_colmap_camera_model("THIN_PRISM_FISHEYE")->id;
-      fisheye.params = {300, 300, 100, 100, 0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+      fisheye.model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
+      fisheye.params.assign(16, 0.0);
+      fisheye.params[0] = fisheye.params[1] = 300;
+      fisheye.params[2] = fisheye.params[3] = 100;
       model->cameras.insert(model->cameras.begin() + static_cast<long>(pick(model->cameras.size())),
                             fisheye);
       model->build_index();
-      return "unused THIN_PRISM_FISHEYE camera";
+      return "unused RAD_TAN_THIN_PRISM_FISHEYE camera";
     }
     case 4: {  // a camera no image uses, of a supported model
       ColmapCamera copy = model->cameras[pick(model->cameras.size())];
@@ -123,10 +123,10 @@ std::string mutate(ColmapModel* model, std::mt19937* rng) {
     default: {  // an image's camera becomes unsupported (the scene must refuse it)
       ColmapCamera& camera =
           model->cameras[static_cast<std::size_t>(model->camera_index(model->images[i].camera_id))];
-      camera.model_id = find_colmap_camera_model("THIN_PRISM_FISHEYE")->id;
-      camera.params.assign(12, 0.0);
+      camera.model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
+      camera.params.assign(16, 0.0);
       camera.params[0] = camera.params[1] = 300;
-      return "used THIN_PRISM_FISHEYE camera";
+      return "used RAD_TAN_THIN_PRISM_FISHEYE camera";
     }
   }
 }

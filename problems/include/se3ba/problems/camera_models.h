@@ -36,6 +36,13 @@
 //   FULL_OPENCV    (6) [fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6]
 //       with ρ = (1 + k1·r² + k2·r⁴ + k3·r⁶) / (1 + k4·r² + k5·r⁴ + k6·r⁶):
 //       du = u·ρ + 2·p1·u·v + p2·(r² + 2u²) − u,  dv = v·ρ + 2·p2·u·v + p1·(r² + 2v²) − v
+//   FOV            (7) [fx, fy, cx, cy, omega]
+//       (u + du, v + dv) = (u, v)·atan(2r·tan(ω/2)) / (r·ω), with COLMAP's series near ω = 0, r = 0
+//   SIMPLE_RADIAL_FISHEYE (8) [f, cx, cy, k], RADIAL_FISHEYE (9) [f, cx, cy, k1, k2]
+//       OPENCV_FISHEYE's θ_d with k1 (and k2) only, f_x = f_y = f
+//   THIN_PRISM_FISHEYE (10) [fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, sx1, sy1]
+//       OPENCV's distortion with k1..k4 on r²..r⁸ and a thin prism (sx1, sy1)·r², applied to
+//       (u, v)·θ / r instead of (u, v)
 // Analytic Jacobians by the chain rule J_uv_pcam = J_uv_q·J_q_pcam, J_q_pcam = (1/Z)·[I₂ | −q]
 // with q = (u, v).
 #pragma once
@@ -66,7 +73,11 @@ enum class CameraModel {
   kRadial,
   kOpenCV,
   kOpenCVFisheye,
-  kFullOpenCV
+  kFullOpenCV,
+  kFov,
+  kSimpleRadialFisheye,
+  kRadialFisheye,
+  kThinPrismFisheye
 };
 
 // BAL projection of a point already in the camera frame:
@@ -112,6 +123,64 @@ inline void chain_normalized(const Mat2& J_uv_q, const Vec2& q, double inv_z,
                              Mat<2, 3>* J_uv_pcam) {
   J_uv_pcam->leftCols<2>() = inv_z * J_uv_q;
   J_uv_pcam->col(2) = -inv_z * (J_uv_q * q);
+}
+
+// The θ-polynomial fisheye of COLMAP's SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE and OPENCV_FISHEYE
+// (with N = 0, THIN_PRISM_FISHEYE's equidistant warp): for r = |q| > ε (DBL_EPSILON, COLMAP's
+// branch), θ = atan(r), θ_d = θ·(1 + Σᵢ kᵢ·θ²ⁱ), q_d = s·q with s = θ_d / r; for r ≤ ε, q_d = q.
+constexpr double kFisheyeAxisRadius = std::numeric_limits<double>::epsilon();
+
+template <int N, typename T>
+Vec2T<T> fisheye_distort(const T& u, const T& v, const T* k) {
+  using std::atan;
+  using std::sqrt;
+  const T r2 = u * u + v * v;
+  if (!(r2 > T(kFisheyeAxisRadius * kFisheyeAxisRadius))) return Vec2T<T>(u, v);
+  const T r = sqrt(r2);
+  const T theta = atan(r);
+  const T t2 = theta * theta;
+  T polynomial(1.0), t_power = t2;
+  for (int i = 0; i < N; ++i, t_power *= t2) polynomial += k[i] * t_power;
+  const T theta_d = theta * polynomial;
+  return Vec2T<T>(u * theta_d / r, v * theta_d / r);
+}
+
+// fisheye_distort with its Jacobians: J_qd_q = s·I₂ + (ds/dr / r)·q·qᵀ with
+// ds/dr = (θ_d′·dθ/dr − s) / r, dθ/dr = 1 / (1 + r²), θ_d′ = 1 + Σᵢ (2i + 1)·kᵢ·θ²ⁱ (I₂ on the
+// axis); dq_d/dkᵢ = q·θ²ⁱ⁺¹/r (0 on the axis), stored as dqd_dk_per_q[i] = θ²ⁱ⁺¹/r.
+template <int N>
+struct FisheyeWarp {
+  Vec2 q_d;
+  Mat2 J_qd_q;
+  std::array<double, N> dqd_dk_per_q;
+};
+
+template <int N>
+FisheyeWarp<N> fisheye_warp(const Vec2& q, const double* k) {
+  FisheyeWarp<N> w;
+  const double r2 = q.squaredNorm();
+  if (!(r2 > kFisheyeAxisRadius * kFisheyeAxisRadius)) {
+    w.q_d = q;
+    w.J_qd_q.setIdentity();
+    w.dqd_dk_per_q.fill(0.0);
+    return w;
+  }
+  const double r = std::sqrt(r2);
+  const double theta = std::atan(r);
+  const double t2 = theta * theta;
+  double polynomial = 1.0, dpolynomial = 1.0, t_power = t2;  // θ_d / θ and θ_d′
+  for (int i = 0; i < N; ++i, t_power *= t2) {
+    polynomial += k[i] * t_power;
+    dpolynomial += (2.0 * i + 3.0) * k[i] * t_power;
+  }
+  const double theta_d = theta * polynomial;
+  w.q_d = Vec2(q.x() * theta_d / r, q.y() * theta_d / r);
+  const double s = theta_d / r;
+  const double ds_dr_over_r = (dpolynomial / (1.0 + r2) - s) / r2;
+  w.J_qd_q = s * Mat2::Identity() + ds_dr_over_r * q * q.transpose();
+  double theta_odd = theta * t2 / r;  // θ³ / r
+  for (int i = 0; i < N; ++i, theta_odd *= t2) w.dqd_dk_per_q[i] = theta_odd;
+  return w;
 }
 
 }  // namespace detail
@@ -419,11 +488,9 @@ struct OpenCVCameraModel {
 };
 
 // COLMAP OPENCV_FISHEYE: params [fx, fy, cx, cy, k1, k2, k3, k4];  the equidistant projection
-// with a polynomial in θ (Kannala–Brandt, as OpenCV's fisheye module): for r = |q| > ε,
-// θ = atan(r), θ_d = θ·(1 + k1·θ² + k2·θ⁴ + k3·θ⁶ + k4·θ⁸), q_d = s·q with s = θ_d / r; for
-// r ≤ ε (COLMAP's branch), q_d = q. uv = diag(fx, fy)·q_d + (cx, cy).
-// J_qd_q = s·I₂ + (ds/dr / r)·q·qᵀ, ds/dr = (θ_d′(θ)·dθ/dr − s) / r, dθ/dr = 1 / (1 + r²),
-// θ_d′ = 1 + 3k1·θ² + 5k2·θ⁴ + 7k3·θ⁶ + 9k4·θ⁸ (r ≤ ε: I₂);
+// with a polynomial in θ (Kannala–Brandt, as OpenCV's fisheye module), detail::fisheye_distort
+// with N = 4: q_d = s·q, s = θ_d / r; uv = diag(fx, fy)·q_d + (cx, cy).
+// J_uv_q = diag(fx, fy)·J_qd_q (detail::fisheye_warp);
 // J_uv_params = [x_d, 0, 1, 0, fx·u·θ³/r, fx·u·θ⁵/r, fx·u·θ⁷/r, fx·u·θ⁹/r;
 //                0, y_d, 0, 1, fy·v·θ³/r, …] (r ≤ ε: no distortion column).
 struct OpenCVFisheyeCameraModel {
@@ -437,27 +504,14 @@ struct OpenCVFisheyeCameraModel {
   static constexpr std::array<int, 2> kFocal = {0, 1};
   static constexpr std::array<int, 2> kPrincipalPoint = {2, 3};
   static constexpr std::array<int, 4> kExtra = {4, 5, 6, 7};
-  static constexpr double kAxisRadius = std::numeric_limits<double>::epsilon();  // COLMAP's ε
+  static constexpr double kAxisRadius = detail::kFisheyeAxisRadius;  // COLMAP's ε
 
   template <typename T>
   static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
     if (p_cam.z() == T(0.0)) return false;
-    using std::atan;
-    using std::sqrt;
-    const T u = p_cam.x() / p_cam.z();
-    const T v = p_cam.y() / p_cam.z();
-    T x_d = u, y_d = v;
-    const T r2 = u * u + v * v;
-    if (r2 > T(kAxisRadius * kAxisRadius)) {
-      const T r = sqrt(r2);
-      const T theta = atan(r);
-      const T t2 = theta * theta, t4 = t2 * t2, t6 = t4 * t2, t8 = t4 * t4;
-      const T theta_d =
-          theta * (T(1.0) + params[4] * t2 + params[5] * t4 + params[6] * t6 + params[7] * t8);
-      x_d = u * theta_d / r;
-      y_d = v * theta_d / r;
-    }
-    *uv = Vec2T<T>(params[0] * x_d + params[2], params[1] * y_d + params[3]);
+    const Vec2T<T> q_d =
+        detail::fisheye_distort<4>(T(p_cam.x() / p_cam.z()), T(p_cam.y() / p_cam.z()), params + 4);
+    *uv = Vec2T<T>(params[0] * q_d.x() + params[2], params[1] * q_d.y() + params[3]);
     return true;
   }
 
@@ -470,47 +524,21 @@ struct OpenCVFisheyeCameraModel {
     const double inv_z = 1.0 / p_cam.z();
     const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
     const double fx = params[0], fy = params[1];
-    const double k1 = params[4], k2 = params[5], k3 = params[6], k4 = params[7];
-    const double r2 = q.squaredNorm();
-    const bool off_axis = r2 > kAxisRadius * kAxisRadius;
-    double r = 1.0, theta = 0.0, t2 = 0.0, s = 1.0;
-    Vec2 q_d = q;
-    if (off_axis) {  // the templated project's operations
-      r = std::sqrt(r2);
-      theta = std::atan(r);
-      t2 = theta * theta;
-      const double t4 = t2 * t2, t6 = t4 * t2, t8 = t4 * t4;
-      const double theta_d = theta * (1.0 + k1 * t2 + k2 * t4 + k3 * t6 + k4 * t8);
-      q_d = Vec2(q.x() * theta_d / r, q.y() * theta_d / r);
-      s = theta_d / r;
-    }
-    *uv = Vec2(fx * q_d.x() + params[2], fy * q_d.y() + params[3]);
+    const detail::FisheyeWarp<4> w = detail::fisheye_warp<4>(q, params + 4);
+    *uv = Vec2(fx * w.q_d.x() + params[2], fy * w.q_d.y() + params[3]);
     if (J_uv_pcam != nullptr) {
-      Mat2 J_uv_q = s * Mat2::Identity();
-      if (off_axis) {
-        const double dtheta_d =
-            1.0 + t2 * (3.0 * k1 + t2 * (5.0 * k2 + t2 * (7.0 * k3 + t2 * 9.0 * k4)));
-        const double ds_dr_over_r = (dtheta_d / (1.0 + r2) - s) / r2;
-        J_uv_q += ds_dr_over_r * q * q.transpose();
-      }
+      Mat2 J_uv_q = w.J_qd_q;
       J_uv_q.row(0) *= fx;
       J_uv_q.row(1) *= fy;
       detail::chain_normalized(J_uv_q, q, inv_z, J_uv_pcam);
     }
     if (J_uv_params != nullptr) {
       detail::CameraJacobianMap<8, kStride> J(J_uv_params);
-      J(0, 0) = q_d.x();
-      J(0, 1) = 0.0;
-      J(0, 2) = 1.0;
-      J(0, 3) = 0.0;
-      J(1, 0) = 0.0;
-      J(1, 1) = q_d.y();
-      J(1, 2) = 0.0;
-      J(1, 3) = 1.0;
-      double theta_power = off_axis ? theta * t2 / r : 0.0;  // θ^(2i+1) / r
-      for (int i = 0; i < 4; ++i, theta_power *= t2) {
-        J(0, 4 + i) = fx * q.x() * theta_power;
-        J(1, 4 + i) = fy * q.y() * theta_power;
+      J.template leftCols<4>() << w.q_d.x(), 0.0, 1.0, 0.0,  //
+          0.0, w.q_d.y(), 0.0, 1.0;
+      for (int i = 0; i < 4; ++i) {
+        J(0, 4 + i) = fx * q.x() * w.dqd_dk_per_q[i];
+        J(1, 4 + i) = fy * q.y() * w.dqd_dk_per_q[i];
       }
     }
     return true;
@@ -596,10 +624,257 @@ struct FullOpenCVCameraModel {
   }
 };
 
+// COLMAP FOV: params [fx, fy, cx, cy, omega];  the field-of-view model (Devernay and Faugeras,
+// 2001; Google Tango's): q_d = F·q, F = atan(2r·tan(ω/2)) / (r·ω), uv = diag(fx, fy)·q_d + (cx,
+// cy). Where F is 0/0, COLMAP's two series (ε = 1e-4, COLMAP's choice), first match wins:
+//   ω² < ε:  F = 1 − ω²/12 + ω²·r²/3. COLMAP 3.8 uses this series of its undistortion here; the
+//            series of F itself is 1 + ω²/12 − ω²·r²/3. se3ba keeps COLMAP's, so that its cost is
+//            COLMAP's.
+//   r² < ε:  F = 2t·(3 − 4r²·t²) / (3ω), t = tan(ω/2)
+// J_uv_q = diag(fx, fy)·(F·I₂ + 2·F_r²·q·qᵀ);  J_uv_params = [x_d, 0, 1, 0, fx·u·F_ω;
+// 0, y_d, 0, 1, fy·v·F_ω], with the derivatives (F_r², F_ω) = (∂F/∂r², ∂F/∂ω) of each branch:
+//   ω² < ε:  (ω²/3, 2ω·r²/3 − ω/6)
+//   r² < ε:  (−8t³/(3ω), ((1 − 4r²·t²)·(1 + t²) − F) / ω)
+//   else:    ((2t/((1 + a²)·ω) − F) / (2r²), ((1 + t²)/(1 + a²) − F) / ω), a = 2r·t
+struct FovCameraModel {
+  static constexpr CameraModel kModel = CameraModel::kFov;
+  static constexpr int kNumParams = 5;
+  static constexpr const char* kName = "fov";
+  static constexpr int kColmapId = 7;
+  static constexpr const char* kColmapName = "FOV";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fx", "fy", "cx", "cy",
+                                                                      "omega"};
+  static constexpr std::array<int, 2> kFocal = {0, 1};
+  static constexpr std::array<int, 2> kPrincipalPoint = {2, 3};
+  static constexpr std::array<int, 1> kExtra = {4};
+  static constexpr double kSeriesEpsilon = 1e-4;  // COLMAP's ε, on ω² and on r²
+
+  template <typename T>
+  static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
+    if (p_cam.z() == T(0.0)) return false;
+    using std::atan;
+    using std::sqrt;
+    using std::tan;
+    const T u = p_cam.x() / p_cam.z();
+    const T v = p_cam.y() / p_cam.z();
+    const T omega = params[4];
+    const T r2 = u * u + v * v;
+    const T omega2 = omega * omega;
+    T factor;
+    if (omega2 < T(kSeriesEpsilon)) {
+      factor = T(1.0) - omega2 / T(12.0) + omega2 * r2 / T(3.0);
+    } else if (r2 < T(kSeriesEpsilon)) {
+      const T t = tan(omega / T(2.0));
+      factor = T(2.0) * t * (T(3.0) - T(4.0) * r2 * t * t) / (T(3.0) * omega);
+    } else {
+      const T r = sqrt(r2);
+      factor = atan(T(2.0) * r * tan(omega / T(2.0))) / (r * omega);
+    }
+    *uv = Vec2T<T>(params[0] * (u * factor) + params[2], params[1] * (v * factor) + params[3]);
+    return true;
+  }
+
+  template <int kStride = kNumParams>
+  [[gnu::always_inline]] inline static bool project(const Vec3& p_cam, const double* params,
+                                                    Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                                                    double* J_uv_params) {
+    static_assert(kStride >= kNumParams);
+    if (p_cam.z() == 0.0) return false;
+    const double inv_z = 1.0 / p_cam.z();
+    const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
+    const double fx = params[0], fy = params[1], omega = params[4];
+    const double r2 = q.squaredNorm();
+    const double omega2 = omega * omega;
+    double factor, dfactor_dr2, dfactor_domega;
+    if (omega2 < kSeriesEpsilon) {
+      factor = 1.0 - omega2 / 12.0 + omega2 * r2 / 3.0;
+      dfactor_dr2 = omega2 / 3.0;
+      dfactor_domega = omega * (2.0 * r2 / 3.0 - 1.0 / 6.0);
+    } else if (r2 < kSeriesEpsilon) {
+      const double t = std::tan(0.5 * omega), t2 = t * t;
+      factor = 2.0 * t * (3.0 - 4.0 * r2 * t2) / (3.0 * omega);
+      dfactor_dr2 = -8.0 * t2 * t / (3.0 * omega);
+      dfactor_domega = ((1.0 - 4.0 * r2 * t2) * (1.0 + t2) - factor) / omega;
+    } else {
+      const double r = std::sqrt(r2);
+      const double t = std::tan(0.5 * omega);
+      const double a = 2.0 * r * t;
+      factor = std::atan(a) / (r * omega);
+      const double inv_1_a2 = 1.0 / (1.0 + a * a);
+      dfactor_dr2 = (2.0 * t * inv_1_a2 / omega - factor) / (2.0 * r2);
+      dfactor_domega = ((1.0 + t * t) * inv_1_a2 - factor) / omega;
+    }
+    const Vec2 q_d = factor * q;
+    *uv = Vec2(fx * q_d.x() + params[2], fy * q_d.y() + params[3]);
+    if (J_uv_pcam != nullptr) {
+      Mat2 J_uv_q = factor * Mat2::Identity() + (2.0 * dfactor_dr2) * q * q.transpose();
+      J_uv_q.row(0) *= fx;
+      J_uv_q.row(1) *= fy;
+      detail::chain_normalized(J_uv_q, q, inv_z, J_uv_pcam);
+    }
+    if (J_uv_params != nullptr) {
+      detail::CameraJacobianMap<5, kStride> J(J_uv_params);
+      J << q_d.x(), 0.0, 1.0, 0.0, fx * q.x() * dfactor_domega,  //
+          0.0, q_d.y(), 0.0, 1.0, fy * q.y() * dfactor_domega;
+    }
+    return true;
+  }
+};
+
+// COLMAP SIMPLE_RADIAL_FISHEYE (params [f, cx, cy, k]) and RADIAL_FISHEYE ([f, cx, cy, k1, k2]):
+// OPENCV_FISHEYE's projection with one focal length and the first N of its k:
+// uv = f·q_d + (cx, cy), q_d = detail::fisheye_distort<N>;  J_uv_q = f·J_qd_q;
+// J_uv_params = [x_d, 1, 0, f·u·θ³/r, (f·u·θ⁵/r); y_d, 0, 1, f·v·θ³/r, (f·v·θ⁵/r)].
+template <int N>
+struct RadialFisheyeCameraModelN {
+  static_assert(N == 1 || N == 2);
+  static constexpr CameraModel kModel =
+      N == 1 ? CameraModel::kSimpleRadialFisheye : CameraModel::kRadialFisheye;
+  static constexpr int kNumParams = 3 + N;
+  static constexpr const char* kName = N == 1 ? "simple_radial_fisheye" : "radial_fisheye";
+  static constexpr int kColmapId = N == 1 ? 8 : 9;
+  static constexpr const char* kColmapName = N == 1 ? "SIMPLE_RADIAL_FISHEYE" : "RADIAL_FISHEYE";
+  static constexpr std::array<const char*, kNumParams> param_names() {
+    if constexpr (N == 1) {
+      return {"f", "cx", "cy", "k"};
+    } else {
+      return {"f", "cx", "cy", "k1", "k2"};
+    }
+  }
+  static constexpr std::array<const char*, kNumParams> kParamNames = param_names();
+  static constexpr std::array<int, 1> kFocal = {0};
+  static constexpr std::array<int, 2> kPrincipalPoint = {1, 2};
+  static constexpr std::array<int, N> extra_indices() {
+    if constexpr (N == 1) {
+      return {3};
+    } else {
+      return {3, 4};
+    }
+  }
+  static constexpr std::array<int, N> kExtra = extra_indices();
+
+  template <typename T>
+  static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
+    if (p_cam.z() == T(0.0)) return false;
+    const Vec2T<T> q_d =
+        detail::fisheye_distort<N>(T(p_cam.x() / p_cam.z()), T(p_cam.y() / p_cam.z()), params + 3);
+    *uv = Vec2T<T>(params[0] * q_d.x() + params[1], params[0] * q_d.y() + params[2]);
+    return true;
+  }
+
+  template <int kStride = kNumParams>
+  [[gnu::always_inline]] inline static bool project(const Vec3& p_cam, const double* params,
+                                                    Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                                                    double* J_uv_params) {
+    static_assert(kStride >= kNumParams);
+    if (p_cam.z() == 0.0) return false;
+    const double inv_z = 1.0 / p_cam.z();
+    const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
+    const double f = params[0];
+    const detail::FisheyeWarp<N> w = detail::fisheye_warp<N>(q, params + 3);
+    *uv = Vec2(f * w.q_d.x() + params[1], f * w.q_d.y() + params[2]);
+    if (J_uv_pcam != nullptr) {
+      detail::chain_normalized(Mat2(f * w.J_qd_q), q, inv_z, J_uv_pcam);
+    }
+    if (J_uv_params != nullptr) {
+      detail::CameraJacobianMap<kNumParams, kStride> J(J_uv_params);
+      J.template leftCols<3>() << w.q_d.x(), 1.0, 0.0,  //
+          w.q_d.y(), 0.0, 1.0;
+      for (int i = 0; i < N; ++i) {
+        J(0, 3 + i) = f * q.x() * w.dqd_dk_per_q[i];
+        J(1, 3 + i) = f * q.y() * w.dqd_dk_per_q[i];
+      }
+    }
+    return true;
+  }
+};
+using SimpleRadialFisheyeCameraModel = RadialFisheyeCameraModelN<1>;
+using RadialFisheyeCameraModel = RadialFisheyeCameraModelN<2>;
+
+// COLMAP THIN_PRISM_FISHEYE: params [fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, sx1, sy1];  OPENCV's
+// distortion with four radial terms and a thin prism, applied to the equidistant warp
+// w = detail::fisheye_distort<0>(q) = (θ/r)·q of q:
+// q_d = (1 + κ)·w + t(w) + (sx1, sy1)·ρ², ρ² = |w|², κ = k1·ρ² + k2·ρ⁴ + k3·ρ⁶ + k4·ρ⁸, t as
+// OPENCV's; uv = diag(fx, fy)·q_d + (cx, cy).
+// J_qd_q = ((1 + κ)·I₂ + 2κ′·w·wᵀ + J_t(w) + 2·(sx1, sy1)ᵀ·wᵀ)·J_w_q, κ′ = dκ/dρ²;
+// J_uv_params: fx·w_u·(ρ², ρ⁴, ρ⁶, ρ⁸) for k1, k2, k3, k4, OPENCV's tangential columns at w, and
+// (fx·ρ², 0), (0, fy·ρ²) for sx1, sy1 (row 1 with fy, w_v).
+struct ThinPrismFisheyeCameraModel {
+  static constexpr CameraModel kModel = CameraModel::kThinPrismFisheye;
+  static constexpr int kNumParams = 12;
+  static constexpr const char* kName = "thin_prism_fisheye";
+  static constexpr int kColmapId = 10;
+  static constexpr const char* kColmapName = "THIN_PRISM_FISHEYE";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {
+      "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "sx1", "sy1"};
+  static constexpr std::array<int, 2> kFocal = {0, 1};
+  static constexpr std::array<int, 2> kPrincipalPoint = {2, 3};
+  static constexpr std::array<int, 8> kExtra = {4, 5, 6, 7, 8, 9, 10, 11};
+
+  template <typename T>
+  static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
+    if (p_cam.z() == T(0.0)) return false;
+    const Vec2T<T> w =
+        detail::fisheye_distort<0>(T(p_cam.x() / p_cam.z()), T(p_cam.y() / p_cam.z()), params);
+    const T k1 = params[4], k2 = params[5], p1 = params[6], p2 = params[7];
+    const T k3 = params[8], k4 = params[9], sx1 = params[10], sy1 = params[11];
+    const T u = w.x(), v = w.y();
+    const T u2 = u * u, u_v = u * v, v2 = v * v;
+    const T r2 = u2 + v2, r4 = r2 * r2, r6 = r4 * r2, r8 = r6 * r2;
+    const T radial = k1 * r2 + k2 * r4 + k3 * r6 + k4 * r8;
+    const T du = u * radial + T(2.0) * p1 * u_v + p2 * (r2 + T(2.0) * u2) + sx1 * r2;
+    const T dv = v * radial + T(2.0) * p2 * u_v + p1 * (r2 + T(2.0) * v2) + sy1 * r2;
+    *uv = Vec2T<T>(params[0] * (u + du) + params[2], params[1] * (v + dv) + params[3]);
+    return true;
+  }
+
+  template <int kStride = kNumParams>
+  [[gnu::always_inline]] inline static bool project(const Vec3& p_cam, const double* params,
+                                                    Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                                                    double* J_uv_params) {
+    static_assert(kStride >= kNumParams);
+    if (p_cam.z() == 0.0) return false;
+    const double inv_z = 1.0 / p_cam.z();
+    const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
+    const double fx = params[0], fy = params[1];
+    const double k1 = params[4], k2 = params[5], p1 = params[6], p2 = params[7];
+    const double k3 = params[8], k4 = params[9], sx1 = params[10], sy1 = params[11];
+    const detail::FisheyeWarp<0> warp = detail::fisheye_warp<0>(q, nullptr);
+    const Vec2& w = warp.q_d;
+    const double u = w.x(), v = w.y();
+    const double u2 = u * u, u_v = u * v, v2 = v * v;
+    const double r2 = u2 + v2, r4 = r2 * r2, r6 = r4 * r2, r8 = r6 * r2;
+    const double radial = k1 * r2 + k2 * r4 + k3 * r6 + k4 * r8;
+    const double x_d = u + (u * radial + 2.0 * p1 * u_v + p2 * (r2 + 2.0 * u2) + sx1 * r2);
+    const double y_d = v + (v * radial + 2.0 * p2 * u_v + p1 * (r2 + 2.0 * v2) + sy1 * r2);
+    *uv = Vec2(fx * x_d + params[2], fy * y_d + params[3]);
+    if (J_uv_pcam != nullptr) {
+      const double dradial = k1 + r2 * (2.0 * k2 + r2 * (3.0 * k3 + r2 * 4.0 * k4));
+      Mat2 J_qd_w = (1.0 + radial) * Mat2::Identity() + (2.0 * dradial) * w * w.transpose() +
+                    2.0 * Vec2(sx1, sy1) * w.transpose();
+      detail::add_tangential_jacobian(p1, p2, w, &J_qd_w);
+      Mat2 J_uv_q = J_qd_w * warp.J_qd_q;
+      J_uv_q.row(0) *= fx;
+      J_uv_q.row(1) *= fy;
+      detail::chain_normalized(J_uv_q, q, inv_z, J_uv_pcam);
+    }
+    if (J_uv_params != nullptr) {
+      detail::CameraJacobianMap<12, kStride> J(J_uv_params);
+      J << x_d, 0.0, 1.0, 0.0, fx * u * r2, fx * u * r4, fx * 2.0 * u_v, fx * (r2 + 2.0 * u2),
+          fx * u * r6, fx * u * r8, fx * r2, 0.0,  //
+          0.0, y_d, 0.0, 1.0, fy * v * r2, fy * v * r4, fy * (r2 + 2.0 * v2), fy * 2.0 * u_v,
+          fy * v * r6, fy * v * r8, 0.0, fy * r2;
+    }
+    return true;
+  }
+};
+
 // Every model's struct, in CameraModel order.
 using CameraModelTypes = std::tuple<BalCameraModel, PinholeCameraModel, SimplePinholeCameraModel,
                                     SimpleRadialCameraModel, RadialCameraModel, OpenCVCameraModel,
-                                    OpenCVFisheyeCameraModel, FullOpenCVCameraModel>;
+                                    OpenCVFisheyeCameraModel, FullOpenCVCameraModel, FovCameraModel,
+                                    SimpleRadialFisheyeCameraModel, RadialFisheyeCameraModel,
+                                    ThinPrismFisheyeCameraModel>;
 constexpr int kNumCameraModels = std::tuple_size_v<CameraModelTypes>;
 
 namespace detail {
@@ -633,6 +908,14 @@ decltype(auto) visit_camera_model(CameraModel model, F&& f) {
       return f(OpenCVFisheyeCameraModel{});
     case CameraModel::kFullOpenCV:
       return f(FullOpenCVCameraModel{});
+    case CameraModel::kFov:
+      return f(FovCameraModel{});
+    case CameraModel::kSimpleRadialFisheye:
+      return f(SimpleRadialFisheyeCameraModel{});
+    case CameraModel::kRadialFisheye:
+      return f(RadialFisheyeCameraModel{});
+    case CameraModel::kThinPrismFisheye:
+      return f(ThinPrismFisheyeCameraModel{});
   }
   throw std::invalid_argument("visit_camera_model: not a CameraModel value " +
                               std::to_string(static_cast<int>(model)));
@@ -658,7 +941,8 @@ const std::vector<CameraModelInfo>& camera_model_infos();
 std::optional<CameraModel> camera_model_from_colmap_id(int id);
 std::optional<CameraModel> camera_model_from_colmap_name(const std::string& name);
 // The COLMAP models se3ba supports, by COLMAP id, for error messages:
-// "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE, FULL_OPENCV".
+// "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE, FULL_OPENCV, FOV,
+// SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE, THIN_PRISM_FISHEYE".
 std::string supported_colmap_camera_models();
 // Throws InvalidValueError("<what>: ...") unless params holds the model's num_params finite
 // values and every focal length is > 0.

@@ -1,8 +1,7 @@
 // COLMAP sparse models (se3ba/io/colmap.h) as bundle-adjustment scenes, and the solution back
 // into the model. COLMAP's image pose is cam_from_world: P = R(q)·X + t with q = (qw, qx, qy, qz)
 // (Hamilton, scalar first, as se3ba's), the camera looking along +z; its camera models are
-// camera_models.h's SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE and
-// FULL_OPENCV.
+// camera_models.h's: every model of COLMAP 3.8 (SIMPLE_PINHOLE … THIN_PRISM_FISHEYE).
 #pragma once
 
 #include <optional>
