@@ -22,6 +22,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -280,17 +281,23 @@ TEST_F(ColmapOracleTest, Statue40) {
   check_against_colmap(kStatue);
 }
 
+// The generated models of these tests: a ring of 8 images around 300 points.
+GeneratorOptions small_ring(std::uint32_t seed) {
+  GeneratorOptions options;
+  options.layout = "ring";
+  options.num_cameras = 8;
+  options.num_points = 300;
+  options.seed = seed;
+  return options;
+}
+
 class ColmapOracleModelTest : public ColmapOracleTest,
                               public ::testing::WithParamInterface<std::tuple<CameraModel, bool>> {
 };
 
 TEST_P(ColmapOracleModelTest, GeneratedModel) {
   const auto [camera_model, shared] = GetParam();
-  GeneratorOptions options;
-  options.layout = "ring";
-  options.num_cameras = 8;
-  options.num_points = 300;
-  options.seed = 7;
+  const GeneratorOptions options = small_ring(7);
   const ColmapModel model = generate_colmap_model(options, camera_model, shared);
   const std::string input = dir_ + "/input";
   write_colmap_model(input, model, ColmapFormat::kBinary);
@@ -327,11 +334,7 @@ double fov_closed_form_cost(const ColmapModel& model) {
 // Below ω² = 1e-4 COLMAP 3.8's FOV is its series 1 − ω²/12 + ω²·r²/3, not the closed form's: at
 // ω = 0.005 se3ba's initial cost is COLMAP's iteration-0 cost, and the closed form's is not.
 TEST_F(ColmapOracleTest, FovBelowTheSeriesThresholdIsColmapsSeries) {
-  GeneratorOptions options;
-  options.layout = "ring";
-  options.num_cameras = 8;
-  options.num_points = 300;
-  options.seed = 7;
+  const GeneratorOptions options = small_ring(7);
   ColmapModel model = generate_colmap_model(options, CameraModel::kFov, true);
   model.cameras[0].params[4] = 0.005;
   const std::string input = dir_ + "/input";
@@ -350,11 +353,7 @@ TEST_F(ColmapOracleTest, FovBelowTheSeriesThresholdIsColmapsSeries) {
 // OPENCV, one THIN_PRISM_FISHEYE): se3ba solves it as COLMAP does, and writes the unused cameras
 // back unchanged.
 TEST_F(ColmapOracleTest, TwoSharedCamerasAndUnusedOnes) {
-  GeneratorOptions options;
-  options.layout = "ring";
-  options.num_cameras = 8;
-  options.num_points = 300;
-  options.seed = 9;
+  const GeneratorOptions options = small_ring(9);
   ColmapModel model = generate_colmap_model(options, CameraModel::kSimpleRadial, false);
   ASSERT_EQ(model.images.size(), 8u);
   ASSERT_EQ(model.cameras.size(), 8u);
