@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/colmap_test_util.h"
 #include "apps/process.h"
 #include "common/colmap_formulas.h"
 #include "se3ba/io/colmap.h"
@@ -391,20 +392,13 @@ TEST_F(ColmapOracleTest, TwoSharedCamerasAndUnusedOnes) {
   EXPECT_EQ(changed, 2) << "both shared cameras are refined";
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    EveryCameraModel, ColmapOracleModelTest,
-    ::testing::Combine(::testing::Values(CameraModel::kSimplePinhole, CameraModel::kPinhole,
-                                         CameraModel::kSimpleRadial, CameraModel::kRadial,
-                                         CameraModel::kOpenCV, CameraModel::kOpenCVFisheye,
-                                         CameraModel::kFullOpenCV, CameraModel::kFov,
-                                         CameraModel::kSimpleRadialFisheye,
-                                         CameraModel::kRadialFisheye,
-                                         CameraModel::kThinPrismFisheye),
-                       ::testing::Bool()),
-    [](const auto& info) {
-      return std::string(camera_model_info(std::get<0>(info.param)).name) +
-             (std::get<1>(info.param) ? "_shared" : "_per_image");
-    });
+INSTANTIATE_TEST_SUITE_P(EveryCameraModel, ColmapOracleModelTest,
+                         ::testing::Combine(::testing::ValuesIn(testing::colmap_test_models()),
+                                            ::testing::Bool()),
+                         [](const auto& info) {
+                           return std::string(camera_model_info(std::get<0>(info.param)).name) +
+                                  (std::get<1>(info.param) ? "_shared" : "_per_image");
+                         });
 
 }  // namespace
 }  // namespace se3ba

@@ -20,10 +20,11 @@ std::vector<double> random_intrinsics(std::mt19937& rng) {
   for (int i : M::kPrincipalPoint) k[i] = (n++ == 0 ? 640.0 : 480.0) + 20.0 * u(rng);
   n = 0;
   for (int i : M::kExtra) k[i] = (n++ < 2 ? 0.1 : 0.01) * u(rng);
-  // FOV switches to COLMAP's series, discontinuously, at |ω| = 0.01 (camera_models.h); Ridders'
-  // first steps (3.2e-3 here) must not straddle it, so |ω| stays 0.005 clear of it.
+  // FOV switches to COLMAP's series, discontinuously, at |ω| = √ε = 0.01 (camera_models.h);
+  // Ridders' first steps (3.2e-3 here) must not straddle it, so |ω| stays 0.005 clear of it.
   if constexpr (M::kModel == CameraModel::kFov) {
-    if (std::abs(std::abs(k[4]) - 0.01) < 0.005) k[4] *= 3.0;
+    double& omega = k[M::kExtra[0]];
+    if (std::abs(std::abs(omega) - std::sqrt(M::kSeriesEpsilon)) < 0.005) omega *= 3.0;
   }
   return k;
 }

@@ -9,6 +9,23 @@
 
 namespace se3ba::testing {
 
+// (du, dv) of COLMAP's θ-polynomial fisheyes: off the axis (r > DBL_EPSILON) θ = atan(r),
+// θ_d = θ·(1 + k[0]·θ² + k[1]·θ⁴ + …) with the first n of k, (du, dv) = (u, v)·(θ_d / r − 1);
+// 0 on it.
+template <typename T>
+void colmap_fisheye_distortion(const T& u, const T& v, const T* k, int n, T* du, T* dv) {
+  const T r = ceres::sqrt(u * u + v * v);
+  *du = *dv = T(0);
+  if (!(r > T(std::numeric_limits<double>::epsilon()))) return;
+  const T theta = ceres::atan(r);
+  const T t2 = theta * theta;
+  T polynomial = T(1), t_power = t2;
+  for (int i = 0; i < n; ++i, t_power *= t2) polynomial += k[i] * t_power;
+  const T thetad = theta * polynomial;
+  *du = u * thetad / r - u;
+  *dv = v * thetad / r - v;
+}
+
 // uv of a camera-frame point as COLMAP's camera_models.h defines it: (u, v) = (X/Z, Y/Z), the
 // distortion added to (u, v), then focal length and principal point.
 template <typename T>
@@ -45,15 +62,8 @@ void colmap_cam_to_img(int model_id, const T* k, const T* P, T* uv) {
       return;
     }
     case 5: {  // OPENCV_FISHEYE fx, fy, cx, cy, k1, k2, k3, k4
-      const T r = ceres::sqrt(r2);
-      T du = T(0), dv = T(0);
-      if (r > T(std::numeric_limits<double>::epsilon())) {
-        const T theta = ceres::atan(r);
-        const T t2 = theta * theta, t4 = t2 * t2, t6 = t4 * t2, t8 = t4 * t4;
-        const T thetad = theta * (T(1) + k[4] * t2 + k[5] * t4 + k[6] * t6 + k[7] * t8);
-        du = u * thetad / r - u;
-        dv = v * thetad / r - v;
-      }
+      T du, dv;
+      colmap_fisheye_distortion(u, v, k + 4, 4, &du, &dv);
       uv[0] = k[0] * (u + du) + k[2];
       uv[1] = k[1] * (v + dv) + k[3];
       return;
@@ -86,16 +96,8 @@ void colmap_cam_to_img(int model_id, const T* k, const T* P, T* uv) {
     }
     case 8:    // SIMPLE_RADIAL_FISHEYE f, cx, cy, k
     case 9: {  // RADIAL_FISHEYE f, cx, cy, k1, k2
-      const T r = ceres::sqrt(r2);
-      T du = T(0), dv = T(0);
-      if (r > T(std::numeric_limits<double>::epsilon())) {
-        const T theta = ceres::atan(r);
-        const T t2 = theta * theta;
-        const T k2 = model_id == 9 ? k[4] : T(0);
-        const T thetad = theta * (T(1) + k[3] * t2 + k2 * t2 * t2);
-        du = u * thetad / r - u;
-        dv = v * thetad / r - v;
-      }
+      T du, dv;
+      colmap_fisheye_distortion(u, v, k + 3, model_id == 8 ? 1 : 2, &du, &dv);
       uv[0] = k[0] * (u + du) + k[1];
       uv[1] = k[0] * (v + dv) + k[2];
       return;

@@ -145,9 +145,10 @@ Vec2T<T> fisheye_distort(const T& u, const T& v, const T* k) {
   return Vec2T<T>(u * theta_d / r, v * theta_d / r);
 }
 
-// fisheye_distort with its Jacobians: J_qd_q = s·I₂ + (ds/dr / r)·q·qᵀ with
-// ds/dr = (θ_d′·dθ/dr − s) / r, dθ/dr = 1 / (1 + r²), θ_d′ = 1 + Σᵢ (2i + 1)·kᵢ·θ²ⁱ (I₂ on the
-// axis); dq_d/dkᵢ = q·θ²ⁱ⁺¹/r (0 on the axis), stored as dqd_dk_per_q[i] = θ²ⁱ⁺¹/r.
+// fisheye_distort, and with `jacobians` its Jacobians (left unset without):
+// J_qd_q = s·I₂ + (ds/dr / r)·q·qᵀ with ds/dr = (θ_d′·dθ/dr − s) / r, dθ/dr = 1 / (1 + r²),
+// θ_d′ = 1 + Σᵢ (2i + 1)·kᵢ·θ²ⁱ (I₂ on the axis); dq_d/dkᵢ = q·θ²ⁱ⁺¹/r (0 on the axis), stored as
+// dqd_dk_per_q[i] = θ²ⁱ⁺¹/r.
 template <int N>
 struct FisheyeWarp {
   Vec2 q_d;
@@ -156,7 +157,7 @@ struct FisheyeWarp {
 };
 
 template <int N>
-FisheyeWarp<N> fisheye_warp(const Vec2& q, const double* k) {
+FisheyeWarp<N> fisheye_warp(const Vec2& q, const double* k, bool jacobians) {
   FisheyeWarp<N> w;
   const double r2 = q.squaredNorm();
   if (!(r2 > kFisheyeAxisRadius * kFisheyeAxisRadius)) {
@@ -168,13 +169,14 @@ FisheyeWarp<N> fisheye_warp(const Vec2& q, const double* k) {
   const double r = std::sqrt(r2);
   const double theta = std::atan(r);
   const double t2 = theta * theta;
-  double polynomial = 1.0, dpolynomial = 1.0, t_power = t2;  // θ_d / θ and θ_d′
-  for (int i = 0; i < N; ++i, t_power *= t2) {
-    polynomial += k[i] * t_power;
-    dpolynomial += (2.0 * i + 3.0) * k[i] * t_power;
-  }
+  double polynomial = 1.0, t_power = t2;  // θ_d / θ
+  for (int i = 0; i < N; ++i, t_power *= t2) polynomial += k[i] * t_power;
   const double theta_d = theta * polynomial;
   w.q_d = Vec2(q.x() * theta_d / r, q.y() * theta_d / r);
+  if (!jacobians) return w;
+  double dpolynomial = 1.0;  // θ_d′
+  t_power = t2;
+  for (int i = 0; i < N; ++i, t_power *= t2) dpolynomial += (2.0 * i + 3.0) * k[i] * t_power;
   const double s = theta_d / r;
   const double ds_dr_over_r = (dpolynomial / (1.0 + r2) - s) / r2;
   w.J_qd_q = s * Mat2::Identity() + ds_dr_over_r * q * q.transpose();
@@ -504,7 +506,6 @@ struct OpenCVFisheyeCameraModel {
   static constexpr std::array<int, 2> kFocal = {0, 1};
   static constexpr std::array<int, 2> kPrincipalPoint = {2, 3};
   static constexpr std::array<int, 4> kExtra = {4, 5, 6, 7};
-  static constexpr double kAxisRadius = detail::kFisheyeAxisRadius;  // COLMAP's ε
 
   template <typename T>
   static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
@@ -524,7 +525,8 @@ struct OpenCVFisheyeCameraModel {
     const double inv_z = 1.0 / p_cam.z();
     const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
     const double fx = params[0], fy = params[1];
-    const detail::FisheyeWarp<4> w = detail::fisheye_warp<4>(q, params + 4);
+    const detail::FisheyeWarp<4> w =
+        detail::fisheye_warp<4>(q, params + 4, J_uv_pcam != nullptr || J_uv_params != nullptr);
     *uv = Vec2(fx * w.q_d.x() + params[2], fy * w.q_d.y() + params[3]);
     if (J_uv_pcam != nullptr) {
       Mat2 J_uv_q = w.J_qd_q;
@@ -771,7 +773,8 @@ struct RadialFisheyeCameraModelN {
     const double inv_z = 1.0 / p_cam.z();
     const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
     const double f = params[0];
-    const detail::FisheyeWarp<N> w = detail::fisheye_warp<N>(q, params + 3);
+    const detail::FisheyeWarp<N> w =
+        detail::fisheye_warp<N>(q, params + 3, J_uv_pcam != nullptr || J_uv_params != nullptr);
     *uv = Vec2(f * w.q_d.x() + params[1], f * w.q_d.y() + params[2]);
     if (J_uv_pcam != nullptr) {
       detail::chain_normalized(Mat2(f * w.J_qd_q), q, inv_z, J_uv_pcam);
@@ -839,7 +842,7 @@ struct ThinPrismFisheyeCameraModel {
     const double fx = params[0], fy = params[1];
     const double k1 = params[4], k2 = params[5], p1 = params[6], p2 = params[7];
     const double k3 = params[8], k4 = params[9], sx1 = params[10], sy1 = params[11];
-    const detail::FisheyeWarp<0> warp = detail::fisheye_warp<0>(q, nullptr);
+    const detail::FisheyeWarp<0> warp = detail::fisheye_warp<0>(q, nullptr, J_uv_pcam != nullptr);
     const Vec2& w = warp.q_d;
     const double u = w.x(), v = w.y();
     const double u2 = u * u, u_v = u * v, v2 = v * v;
