@@ -43,7 +43,8 @@ DEFINE_string(bench_parameterizations,
               "se3_chart,se3,se3_quat,se3_decoupled,quat,quat_manifold,ypr",
               "Candidates (ba_solve defaults); the baseline angle_axis_autodiff is always run. "
               "NAME@PIVOT runs se3_chart with that --chart_pivot; a suffix "
-              "/linear_solver=NAME or /preconditioner=NAME (Ceres' names) replaces ba_solve's, "
+              "/linear_solver=NAME or /preconditioner=NAME (Ceres' names) or /eta=X (the iterative "
+              "solvers' forcing sequence) replaces ba_solve's, "
               "/point_threads=N lays the points out for N threads instead of the run's");
 DEFINE_bool(bench_baseline, true,
             "Run the baseline (false: candidates only, ratios nan; one candidate per process "
@@ -222,6 +223,7 @@ struct Candidate {
   BuildOptions build;
   // Ceres' names, any case; empty: ba_solve's
   std::string linear_solver, preconditioner, sparse_library;
+  double eta = 0;         // 0: ba_solve's Solver::Options::eta
   int point_threads = 0;  // 0: the run's thread count
 };
 
@@ -244,6 +246,11 @@ Candidate parse_candidate(const std::string& text) {
       c.preconditioner = value;
     } else if (key == "sparse_linear_algebra_library") {
       c.sparse_library = value;
+    } else if (key == "eta") {
+      c.eta = std::stod(value);
+      if (!(c.eta > 0 && c.eta < 1)) {
+        throw std::invalid_argument("candidate " + text + ": eta outside (0, 1)");
+      }
     } else if (key == "point_threads") {
       c.point_threads = std::stoi(value);
       if (c.point_threads < 1) {
@@ -272,6 +279,7 @@ ceres::Solver::Options candidate_solver_options(const Candidate& c,
                                                      &options.sparse_linear_algebra_library_type)) {
     throw std::invalid_argument("unknown sparse linear algebra library " + c.sparse_library);
   }
+  if (c.eta > 0) options.eta = c.eta;
   return options;
 }
 

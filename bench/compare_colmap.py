@@ -82,6 +82,28 @@ def time_to(rows, target):
     return math.nan, -1
 
 
+def median_never_last(values):
+    """Median of times (or iteration counts) where NaN means "never got there": such a run ranks
+    after every run that did, so the median is NaN only when most runs never got there."""
+    ranked = sorted((math.inf if math.isnan(v) or v < 0 else v) for v in values)
+    m = statistics.median(ranked)
+    return math.nan if math.isinf(m) else m
+
+
+def time_ratio(se3ba_s, colmap_s):
+    """se3ba / COLMAP time to the tolerance; +inf when only COLMAP got there, 0 when only se3ba
+    did (one of them always does: the tolerance is relative to the better final cost)."""
+    se3ba_s = math.inf if math.isnan(se3ba_s) else se3ba_s
+    colmap_s = math.inf if math.isnan(colmap_s) else colmap_s
+    return se3ba_s / colmap_s
+
+
+def fmt_ratio(value):
+    if math.isinf(value):
+        return "se3ba never"
+    return "COLMAP never" if value == 0 else f"{value:.2f}"
+
+
 def quat_to_rotation(w, x, y, z):
     n = math.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z = w / n, x / n, y / n, z / n
@@ -251,7 +273,7 @@ def main():
                 run_figures["core_round_trip_after_ns"] = after
                 run_figures["parallel_compute"] = compute
                 runs.append(run_figures)
-            med = lambda who, key: statistics.median(r[who][key] for r in runs)
+            med = lambda who, key: median_never_last(r[who][key] for r in runs)
             summary = {
                 "model": model, "perturb_depth": args.perturb_depth, "reps": args.reps,
                 "colmap_wall_s": med("colmap", "wall_s"), "se3ba_wall_s": med("se3ba", "wall_s"),
@@ -265,7 +287,8 @@ def main():
                 "colmap_initial_cost": runs[0]["colmap"]["initial_cost"],
                 "wall_ratio": statistics.median(r["se3ba"]["wall_s"] / r["colmap"]["wall_s"] for r in runs),
                 "time_to_tol_ratio": statistics.median(
-                    r["se3ba"]["time_to_tol_s"] / r["colmap"]["time_to_tol_s"] for r in runs),
+                    time_ratio(r["se3ba"]["time_to_tol_s"], r["colmap"]["time_to_tol_s"])
+                    for r in runs),
                 "core_round_trip_ns": [r[k] for r in runs
                                        for k in ("core_round_trip_ns", "core_round_trip_after_ns")
                                        if r[k] is not None],
@@ -286,7 +309,7 @@ def main():
         print(f"| {os.path.basename(os.path.normpath(s['model']))} | {start} | "
               f"{s['se3ba_wall_s']:.3f} / {s['colmap_wall_s']:.3f} | {s['wall_ratio']:.2f} | "
               f"{s['se3ba_time_to_tol_s']:.3f} / {s['colmap_time_to_tol_s']:.3f} | "
-              f"{s['time_to_tol_ratio']:.2f} | {s['se3ba_iterations_to_tol']:g} / "
+              f"{fmt_ratio(s['time_to_tol_ratio'])} | {s['se3ba_iterations_to_tol']:g} / "
               f"{s['colmap_iterations_to_tol']:g} | {s['se3ba_final_cost']:.7g} / "
               f"{s['colmap_final_cost']:.7g} | {value_range(s['core_round_trip_ns'], 0)} | "
               f"{value_range(s['parallel_compute'], 2)} |")
