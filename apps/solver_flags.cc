@@ -17,6 +17,11 @@ DEFINE_string(linear_solver, "auto",
 DEFINE_string(preconditioner, "jacobi",
               "identity, jacobi, schur_jacobi, cluster_jacobi, cluster_tridiagonal "
               "(used by iterative linear solvers)");
+DEFINE_double(eta, 0.1,
+              "Solver::Options::eta, the iterative linear solvers' forcing sequence: "
+              "iterative_schur and cgnr stop once the residual of the linear system is below "
+              "eta times its right-hand side (smaller: a step nearer the exact one, more inner "
+              "iterations)");
 DEFINE_string(trust_region_strategy, "levenberg_marquardt", "levenberg_marquardt or dogleg");
 DEFINE_string(dogleg, "traditional_dogleg", "traditional_dogleg or subspace_dogleg");
 // "auto": choose_sparse_library_for_schur for sparse_schur, else suite_sparse (bench/RESULTS.md).
@@ -129,6 +134,8 @@ ceres::Solver::Options solver_options_from_flags(int num_cameras,
   require(FLAGS_parameter_tolerance >= 0, "parameter_tolerance", "must be >= 0");
   require(std::isfinite(FLAGS_initial_trust_region_radius) && FLAGS_initial_trust_region_radius > 0,
           "initial_trust_region_radius", "must be finite and > 0");
+  require(FLAGS_eta > 0 && FLAGS_eta <= 1, "eta", "must be in (0, 1]");
+  options.eta = FLAGS_eta;
   options.max_num_iterations = FLAGS_num_iterations;
   options.num_threads = FLAGS_num_threads;
   options.max_solver_time_in_seconds = FLAGS_max_solver_time;
@@ -210,6 +217,7 @@ nlohmann::json solver_options_json(const ceres::Solver::Options& options) {
   nlohmann::json json = {
       {"linear_solver", ceres::LinearSolverTypeToString(options.linear_solver_type)},
       {"preconditioner", ceres::PreconditionerTypeToString(options.preconditioner_type)},
+      {"eta", options.eta},
       {"trust_region_strategy",
        ceres::TrustRegionStrategyTypeToString(options.trust_region_strategy_type)},
       {"dogleg", ceres::DoglegTypeToString(options.dogleg_type)},

@@ -289,6 +289,33 @@ TEST_F(BaSolveTest, InitialTrustRegionRadiusReachesCeres) {
   EXPECT_THAT(trace, HasSubstr(",123,")) << trace;
 }
 
+// --eta reaches Ceres: the report names it, and iterative_schur's first step takes more
+// conjugate-gradient iterations when the forcing sequence asks for a smaller linear residual.
+TEST_F(BaSolveTest, EtaReachesTheIterativeLinearSolver) {
+  const std::string scene = small_scene();
+  std::map<std::string, int> first_step_cg_iterations;
+  for (const std::string eta : {"0.5", "1e-6"}) {
+    SCOPED_TRACE(eta);
+    ASSERT_EQ(solve({"--input=" + scene, "--linear_solver=iterative_schur",
+                     "--preconditioner=schur_jacobi", "--eta=" + eta, "--num_iterations=1",
+                     "--trace=" + path("trace.csv"), "--report=" + path("report.json")})
+                  .exit_code,
+              kExitOk);
+    EXPECT_EQ(read_json(path("report.json"))["solver_options"]["eta"], std::stod(eta));
+    // The trace's rows: iteration,cost,…,linear_solver_iterations (the 7th column),…
+    std::istringstream trace(read_bytes(path("trace.csv")));
+    std::string header, row0, row1;
+    ASSERT_TRUE(std::getline(trace, header) && std::getline(trace, row0) &&
+                std::getline(trace, row1));
+    std::istringstream fields(row1);
+    std::string field;
+    for (int column = 0; column < 7; ++column) ASSERT_TRUE(std::getline(fields, field, ','));
+    first_step_cg_iterations[eta] = std::stoi(field);
+  }
+  EXPECT_GT(first_step_cg_iterations["1e-6"], first_step_cg_iterations["0.5"]);
+  EXPECT_GE(first_step_cg_iterations["0.5"], 1);
+}
+
 // Both camera-block layouts solve the same problem: the same cost after the same iterations
 // (up to the rounding of a different Schur elimination order), and the report names the layout.
 TEST_F(BaSolveTest, JointAndSplitCameraBlocksReachTheSameCost) {
@@ -499,6 +526,8 @@ TEST_F(BaSolveTest, UnknownFlagValuesAreBadInputNamingTheFlag) {
       {"--camera_block=merged", "camera_block"},
       {"--dense_linear_algebra_library=mkl", "dense_linear_algebra_library"},
       {"--initial_trust_region_radius=0", "initial_trust_region_radius"},
+      {"--eta=0", "eta"},
+      {"--eta=1.5", "eta"},
       {"--covariance_gauge=free", "covariance_gauge"},
       {"--num_threads=0", "num_threads"},
       {"--num_iterations=many", "num_iterations"},
