@@ -548,22 +548,25 @@ void validate(const ColmapModel& model, const FileNames& names, const RecordLoca
     const ColmapPoint3D& p = model.points3D[i];
     for (std::size_t e = 0; e < p.track.size(); ++e) {
       const ColmapTrackElement& el = p.track[e];
-      const std::string where = point_label(i) + ": TRACK[" + std::to_string(e) + "] (image " +
-                                std::to_string(el.image_id) + ", point2D_idx " +
-                                std::to_string(el.point2D_idx) + "): ";
+      // Built only for a message: a model has millions of track elements.
+      const auto where = [&] {
+        return point_label(i) + ": TRACK[" + std::to_string(e) + "] (image " +
+               std::to_string(el.image_id) + ", point2D_idx " + std::to_string(el.point2D_idx) +
+               "): ";
+      };
       const auto it = image_index.find(el.image_id);
       if (it == image_index.end()) {
-        invalid(names.points3D, where + "IMAGE_ID: image " + std::to_string(el.image_id) +
+        invalid(names.points3D, where() + "IMAGE_ID: image " + std::to_string(el.image_id) +
                                     " does not exist in " + names.images);
       }
       const ColmapImage& im = model.images[it->second];
       if (el.point2D_idx >= im.points2D.size()) {
-        invalid(names.points3D, where + "POINT2D_IDX: expected an index below the image's " +
+        invalid(names.points3D, where() + "POINT2D_IDX: expected an index below the image's " +
                                     std::to_string(im.points2D.size()) + " keypoints");
       }
       const ColmapPoint2D& kp = im.points2D[el.point2D_idx];
       if (kp.point3D_id != p.point3D_id) {
-        invalid(names.points3D, where + "the keypoint refers to " +
+        invalid(names.points3D, where() + "the keypoint refers to " +
                                     (kp.has_point3D() ? "point3D " + std::to_string(kp.point3D_id)
                                                       : std::string("no 3D point (-1)")) +
                                     " in " + names.images + ", expected point3D " +
@@ -571,7 +574,7 @@ void validate(const ColmapModel& model, const FileNames& names, const RecordLoca
       }
       std::uint8_t& mark = listed[first_keypoint[it->second] + el.point2D_idx];
       if (mark != 0) {
-        invalid(names.points3D, where + "duplicate track element: the keypoint is listed twice");
+        invalid(names.points3D, where() + "duplicate track element: the keypoint is listed twice");
       }
       mark = 1;
     }
