@@ -652,11 +652,15 @@ BaProblem::BaProblem(const BaScene& scene, const BuildOptions& options)
       if (camera_observed[i]) add_intrinsics(images_[i].intrinsics);
     }
   }
+  // The residuals grouped by their point's slot, in observation order within a point (a stable
+  // counting sort: the slots are a permutation of the points).
+  std::vector<int> slot_residuals(static_cast<size_t>(num_points_) + 1, 0);
+  for (const BalObservation& o : observations_) ++slot_residuals[point_slots_[o.point] + 1];
+  std::partial_sum(slot_residuals.begin(), slot_residuals.end(), slot_residuals.begin());
   residual_observations_.resize(observations_.size());
-  std::iota(residual_observations_.begin(), residual_observations_.end(), 0);
-  std::stable_sort(residual_observations_.begin(), residual_observations_.end(), [&](int a, int b) {
-    return point_slots_[observations_[a].point] < point_slots_[observations_[b].point];
-  });
+  for (int r = 0; r < static_cast<int>(observations_.size()); ++r) {
+    residual_observations_[slot_residuals[point_slots_[observations_[r].point]]++] = r;
+  }
   // Every cost first, then every residual block, so the costs lie together in memory.
   costs_.reserve(observations_.size());
   for (const int r : residual_observations_) {
