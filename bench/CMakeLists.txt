@@ -4,7 +4,7 @@ add_library(se3ba_bench_common STATIC bench_alloc.cc)
 target_link_libraries(se3ba_bench_common PUBLIC se3ba::problems benchmark::benchmark PRIVATE se3ba_warnings)
 target_compile_definitions(se3ba_bench_common PUBLIC
   SE3BA_SHARED_BAL_DIR="${PROJECT_SOURCE_DIR}/../shared/data/bal")
-foreach(_b bench_costs bench_manifolds bench_core)
+foreach(_b bench_costs bench_manifolds bench_core bench_io)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_b}.cc)
     add_executable(${_b} ${_b}.cc)
     # The allocator lives in an object linked first so it replaces the global operator new.
@@ -43,6 +43,11 @@ if(TARGET bench_solve AND SE3BA_BUILD_TESTS)
   set_tests_properties(bench_solve_candidate_settings PROPERTIES LABELS apps TIMEOUT 120
     PASS_REGULAR_EXPRESSION
     "\\| se3_chart@world_origin/linear_solver=iterative_schur/preconditioner=schur_jacobi/point_threads=2 \\| [0-9.]+ \\| nan \\|")
+  # The I/O benchmarks run (statue40's size only, one short repetition) and report their rates.
+  add_test(NAME bench_io_smoke
+           COMMAND bench_io --benchmark_filter=/40$ --benchmark_min_time=0.01)
+  set_tests_properties(bench_io_smoke PROPERTIES LABELS apps TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "BM_ReadColmap/binary/40 .*bytes_per_second=.*\n(.*\n)*BM_WriteBal/40 .*bytes_per_second=")
   # The probe prints a round trip in ns and the parallel compute fraction, or says why it cannot
   # (one CPU): free, and pinned to one CPU.
   add_test(NAME core_latency_probe COMMAND core_latency)
