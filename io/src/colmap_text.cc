@@ -86,6 +86,29 @@ class LineReader {
 
 // Whitespace-separated fields of one line, parsed with std::from_chars; every failure names
 // file, line, record and field.
+// A field's name in messages, built only for a message (a model has millions of keypoints):
+// `prefix`, then "[index]" for an indexed field, then `suffix`. From a string, it refers to it;
+// a temporary lives through the call it is passed to.
+class FieldName {
+ public:
+  FieldName(const char* name) : prefix_(name) {}
+  FieldName(const std::string& name) : prefix_(name.c_str()) {}
+  FieldName(const char* prefix, std::size_t index, const char* suffix = "")
+      : prefix_(prefix), suffix_(suffix), index_(index), indexed_(true) {}
+
+  std::string str() const {
+    std::string s = prefix_;
+    if (indexed_) s += "[" + std::to_string(index_) + "]";
+    return s + suffix_;
+  }
+
+ private:
+  const char* prefix_;
+  const char* suffix_ = "";
+  std::size_t index_ = 0;
+  bool indexed_ = false;
+};
+
 class Fields {
  public:
   Fields(const LineReader& reader, const std::string& line) : reader_(reader) {
@@ -103,7 +126,7 @@ class Fields {
   void set_record(std::string record) { record_ = std::move(record); }
 
   template <typename T>
-  T integer(std::size_t i, const std::string& field) const {
+  T integer(std::size_t i, const FieldName& field) const {
     const std::string_view t = get(i, field);
     T v = 0;
     const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
@@ -116,7 +139,7 @@ class Fields {
     return v;
   }
 
-  double real(std::size_t i, const std::string& field) const {
+  double real(std::size_t i, const FieldName& field) const {
     std::string_view t = get(i, field);
     std::string_view digits = t;
     if (digits.size() > 1 && digits[0] == '+' && digits[1] != '-' && digits[1] != '+') {
@@ -130,10 +153,10 @@ class Fields {
     return v;
   }
 
-  [[noreturn]] void fail(const std::string& field, const std::string& expected,
+  [[noreturn]] void fail(const FieldName& field, const std::string& expected,
                          std::string_view got) const {
-    throw FileFormatError(prefix() + field + ": expected " + expected + ", got '" + printable(got) +
-                          "'");
+    throw FileFormatError(prefix() + field.str() + ": expected " + expected + ", got '" +
+                          printable(got) + "'");
   }
   [[noreturn]] void fail(const std::string& what) const { throw FileFormatError(prefix() + what); }
 
@@ -142,10 +165,10 @@ class Fields {
     return reader_.path() + ":" + std::to_string(reader_.line_number()) + ": " +
            (record_.empty() ? std::string() : record_ + ": ");
   }
-  std::string_view get(std::size_t i, const std::string& field) const {
+  std::string_view get(std::size_t i, const FieldName& field) const {
     if (i >= tokens_.size()) {
-      fail(field + ": expected field " + std::to_string(i + 1) + ", but the line ends after " +
-           std::to_string(tokens_.size()) + " fields");
+      fail(field.str() + ": expected field " + std::to_string(i + 1) +
+           ", but the line ends after " + std::to_string(tokens_.size()) + " fields");
     }
     return tokens_[i];
   }
@@ -238,15 +261,14 @@ void read_images(const std::string& path, ColmapModel* model, std::vector<std::u
     im.points2D.resize(p.size() / 3);
     for (std::size_t k = 0; k < im.points2D.size(); ++k) {
       ColmapPoint2D& kp = im.points2D[k];
-      const std::string idx = "[" + std::to_string(k) + "]";
-      kp.xy.x() = p.real(3 * k, "X" + idx);
-      kp.xy.y() = p.real(3 * k + 1, "Y" + idx);
+      kp.xy.x() = p.real(3 * k, FieldName("X", k));
+      kp.xy.y() = p.real(3 * k + 1, FieldName("Y", k));
       if (p.token(3 * k + 2) == "-1") {
         kp.point3D_id = kColmapInvalidPoint3DId;
       } else {
-        kp.point3D_id = p.integer<std::uint64_t>(3 * k + 2, "POINT3D_ID" + idx);
+        kp.point3D_id = p.integer<std::uint64_t>(3 * k + 2, FieldName("POINT3D_ID", k));
         if (kp.point3D_id == kColmapInvalidPoint3DId) {
-          p.fail("POINT3D_ID" + idx, "-1 or a point id below 2^64-1", p.token(3 * k + 2));
+          p.fail(FieldName("POINT3D_ID", k), "-1 or a point id below 2^64-1", p.token(3 * k + 2));
         }
       }
     }
@@ -279,9 +301,9 @@ void read_points3D(const std::string& path, ColmapModel* model, std::vector<std:
     }
     p.track.resize(n / 2);
     for (std::size_t k = 0; k < p.track.size(); ++k) {
-      const std::string idx = "[" + std::to_string(k) + "]";
-      p.track[k].image_id = f.integer<std::uint32_t>(8 + 2 * k, "TRACK" + idx + " IMAGE_ID");
-      p.track[k].point2D_idx = f.integer<std::uint32_t>(9 + 2 * k, "TRACK" + idx + " POINT2D_IDX");
+      p.track[k].image_id = f.integer<std::uint32_t>(8 + 2 * k, FieldName("TRACK", k, " IMAGE_ID"));
+      p.track[k].point2D_idx =
+          f.integer<std::uint32_t>(9 + 2 * k, FieldName("TRACK", k, " POINT2D_IDX"));
     }
     model->points3D.push_back(std::move(p));
   }
