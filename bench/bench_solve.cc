@@ -248,8 +248,8 @@ Candidate parse_candidate(const std::string& text) {
       c.sparse_library = value;
     } else if (key == "eta") {
       c.eta = std::stod(value);
-      if (!(c.eta > 0 && c.eta < 1)) {
-        throw std::invalid_argument("candidate " + text + ": eta outside (0, 1)");
+      if (!(c.eta > 0 && c.eta <= 1)) {  // ba_solve's --eta range
+        throw std::invalid_argument("candidate " + text + ": eta outside (0, 1]");
       }
     } else if (key == "point_threads") {
       c.point_threads = std::stoi(value);

@@ -84,8 +84,6 @@ class LineReader {
   long line_number_ = 0;
 };
 
-// Whitespace-separated fields of one line, parsed with std::from_chars; every failure names
-// file, line, record and field.
 // A field's name in messages, built only for a message (a model has millions of keypoints):
 // `prefix`, then "[index]" for an indexed field, then `suffix`. From a string, it refers to it;
 // a temporary lives through the call it is passed to.
@@ -109,6 +107,8 @@ class FieldName {
   bool indexed_ = false;
 };
 
+// Whitespace-separated fields of one line, parsed with std::from_chars; every failure names
+// file, line, record and field.
 class Fields {
  public:
   Fields(const LineReader& reader, const std::string& line) : reader_(reader) {
@@ -221,7 +221,7 @@ void read_cameras(const std::string& path, ColmapModel* model, std::vector<std::
     }
     c.params.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
-      c.params[k] = f.real(4 + k, "PARAMS[" + std::to_string(k) + "]");
+      c.params[k] = f.real(4 + k, FieldName("PARAMS", k));
     }
     model->cameras.push_back(std::move(c));
   }
