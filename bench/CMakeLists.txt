@@ -15,6 +15,9 @@ endforeach()
 if(TARGET se3ba_apps)
   add_executable(bench_solve bench_solve.cc)
   target_link_libraries(bench_solve PRIVATE se3ba_apps se3ba_warnings)
+  # The camera block's layout against Ceres' Schur solvers, on synthetic residuals.
+  add_executable(bench_schur_blocks bench_schur_blocks.cc)
+  target_link_libraries(bench_schur_blocks PRIVATE Ceres::ceres gflags se3ba_warnings)
 endif()
 # The core-to-core latency probe (core_latency.h) that the scripts record beside two-thread runs.
 find_package(Threads REQUIRED)
@@ -43,6 +46,26 @@ if(TARGET bench_solve AND SE3BA_BUILD_TESTS)
   set_tests_properties(bench_solve_candidate_settings PROPERTIES LABELS apps TIMEOUT 120
     PASS_REGULAR_EXPRESSION
     "\\| se3_chart@world_origin/linear_solver=iterative_schur/preconditioner=schur_jacobi/point_threads=2 \\| [0-9.]+ \\| nan \\|")
+  # Three layouts of one tiny problem and the Schur structure Ceres picked for each (the runner
+  # fails if their final costs differ: the padded columns change nothing the residuals see).
+  add_test(NAME bench_schur_blocks_smoke
+           COMMAND bench_schur_blocks --cameras=6 --points=200 --observations=4 --iterations=3
+                   --reps=1)
+  set_tests_properties(bench_schur_blocks_smoke PROPERTIES LABELS apps TIMEOUT 120
+    PASS_REGULAR_EXPRESSION
+    "\\| 16 \\| 2,3,d \\| [0-9.]+ \\| 1\\.000 \\|.*\n\\| 9\\+9 \\| 2,3,9 \\| [0-9.]+ \\| [0-9.]+ \\|.*\n\\| 6\\+6\\+6 \\| 2,3,6 \\| [0-9.]+ \\| [0-9.]+ \\|")
+  # compare_colmap.py against colmap bundle_adjuster on a small FULL_OPENCV model with a camera
+  # per image (many rejected steps): one row of the table. The script itself checks that the
+  # final cost it reads from COLMAP's iteration lines is the one COLMAP's report prints.
+  find_program(SE3BA_COLMAP colmap)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(SE3BA_COLMAP AND Python3_Interpreter_FOUND AND TARGET bal_tool AND TARGET ba_solve)
+    set(_smoke ${CMAKE_CURRENT_BINARY_DIR}/compare_colmap_smoke)
+    add_test(NAME compare_colmap_smoke
+             COMMAND bash -c "rm -rf '${_smoke}' && mkdir -p '${_smoke}' && '$<TARGET_FILE:bal_tool>' generate --format=colmap --camera_model=full_opencv --layout=ring --num_cameras=8 --num_points=300 --seed=7 --shared_camera=false --output='${_smoke}/full_opencv' > /dev/null && '${Python3_EXECUTABLE}' '${CMAKE_CURRENT_SOURCE_DIR}/compare_colmap.py' --ba_solve '$<TARGET_FILE:ba_solve>' --one_core --reps 1 '${_smoke}/full_opencv'")
+    set_tests_properties(compare_colmap_smoke PROPERTIES LABELS colmap TIMEOUT 300
+      PASS_REGULAR_EXPRESSION "\\| full_opencv \\| as given \\| [0-9.]+ / [0-9.]+ \\| [0-9.]+ \\| ")
+  endif()
   # The I/O benchmarks run (statue40's size only, one short repetition) and report their rates.
   add_test(NAME bench_io_smoke
            COMMAND bench_io --benchmark_filter=/40$ --benchmark_min_time=0.01)

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/compare.h"
 #include "apps/solve_run.h"
 #include "apps/solver_flags.h"
 #include "core_latency.h"
@@ -196,15 +197,16 @@ RunFigures figures_of(const SolveResult& r, double best_cost) {
   f.jacobian_evaluations = s.num_jacobian_evaluations;
   f.linear_solver_s = s.linear_solver_time_in_seconds;
   f.final_cost = s.final_cost;
-  for (const TraceRow& row : r.trace) {
-    if (f.iterations_1e4 < 0 && row.cost <= best_cost * (1 + 1e-4)) {
-      f.iterations_1e4 = row.iteration;
-      f.time_1e4 = row.cumulative_time_s;
-    }
-    if (f.iterations_1e6 < 0 && row.cost <= best_cost * (1 + 1e-6)) {
-      f.iterations_1e6 = row.iteration;
-      f.time_1e6 = row.cumulative_time_s;
-    }
+  // A rejected step's row holds its candidate's cost: reach is judged on the current iterate's.
+  const Reach reach_1e4 = first_reach(r.trace, best_cost, 1e-4);
+  const Reach reach_1e6 = first_reach(r.trace, best_cost, 1e-6);
+  if (reach_1e4.reached) {
+    f.iterations_1e4 = reach_1e4.iteration;
+    f.time_1e4 = reach_1e4.time_s;
+  }
+  if (reach_1e6.reached) {
+    f.iterations_1e6 = reach_1e6.iteration;
+    f.time_1e6 = reach_1e6.time_s;
   }
   return f;
 }
@@ -224,6 +226,7 @@ struct Candidate {
   // Ceres' names, any case; empty: ba_solve's
   std::string linear_solver, preconditioner, sparse_library;
   double eta = 0;         // 0: ba_solve's Solver::Options::eta
+  bool use_postordering = false;  // Solver::Options::use_postordering
   int point_threads = 0;  // 0: the run's thread count
 };
 
@@ -251,6 +254,8 @@ Candidate parse_candidate(const std::string& text) {
       if (!(c.eta > 0 && c.eta <= 1)) {  // ba_solve's --eta range
         throw std::invalid_argument("candidate " + text + ": eta outside (0, 1]");
       }
+    } else if (key == "use_postordering") {
+      c.use_postordering = true;
     } else if (key == "point_threads") {
       c.point_threads = std::stoi(value);
       if (c.point_threads < 1) {
@@ -280,6 +285,7 @@ ceres::Solver::Options candidate_solver_options(const Candidate& c,
     throw std::invalid_argument("unknown sparse linear algebra library " + c.sparse_library);
   }
   if (c.eta > 0) options.eta = c.eta;
+  if (c.use_postordering) options.use_postordering = true;
   return options;
 }
 

@@ -36,7 +36,12 @@ import sys
 import tempfile
 import time
 
-ITER = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+\S+\s+\S+\s+\S+\s+\S+\s+\d+\s+\S+\s+([-+0-9.eE]+)\s*$")
+# Ceres' iteration line: iter cost cost_change |gradient| |step| tr_ratio tr_radius ls_iter
+# iter_time total_time.
+ITER = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+\S+\s+\S+\s+([-+0-9.eE]+)\s+\S+\s+\d+\s+\S+\s+([-+0-9.eE]+)\s*$")
+# Ceres' Solver::Options::min_relative_decrease, which COLMAP keeps: a step is accepted when its
+# tr_ratio exceeds it.
+MIN_RELATIVE_DECREASE = 1e-3
 
 
 def run(cmd):
@@ -59,19 +64,44 @@ def probe_machine(probe):
 
 
 def colmap_iterations(log):
+    """(iteration, current iterate's cost, total_time) per iteration line. A rejected step's line
+    holds the cost of the candidate it rejected, so the current cost moves only on iteration 0
+    and on accepted steps (tr_ratio > MIN_RELATIVE_DECREASE)."""
     rows = []
     for line in log.splitlines():
         m = ITER.match(line)
         if m:
-            rows.append((int(m.group(1)), float(m.group(2)), float(m.group(4))))
+            it, cost, ratio = int(m.group(1)), float(m.group(2)), float(m.group(4))
+            if it == 0 or not rows or (ratio > MIN_RELATIVE_DECREASE and math.isfinite(cost)):
+                current = cost
+            rows.append((it, current, float(m.group(5))))
     return rows  # (iteration, cost, total_time)
 
 
+def check_colmap_final_cost(rows, log):
+    """The final cost read from the iteration lines must be the one COLMAP's report prints,
+    "Final cost : X [px]" with X = √(cost / residuals) to 6 digits (or 6 decimals)."""
+    px = re.search(r"Final cost\s*:\s*([0-9.eE+-]+)\s*\[px\]", log)
+    residuals = re.search(r"Residuals\s*:\s*(\d+)", log)
+    if not (px and residuals and rows):
+        sys.exit("compare_colmap: COLMAP's log has no iteration lines or no final report")
+    reported_px = float(px.group(1))
+    read_px = math.sqrt(rows[-1][1] / int(residuals.group(1)))
+    if abs(read_px - reported_px) > 5e-6 * reported_px + 5e-7:
+        sys.exit(f"compare_colmap: the final cost read from COLMAP's iteration lines, "
+                 f"{rows[-1][1]} ({read_px} px), is not its report's {reported_px} px")
+
+
 def se3ba_iterations(trace_path):
+    """(iteration, current iterate's cost, cumulative_time_s) per trace row: as for COLMAP, a
+    rejected step's row (step_is_successful 0) holds its candidate's cost."""
     rows = []
     with open(trace_path) as f:
         for r in csv.DictReader(f):
-            rows.append((int(r["iteration"]), float(r["cost"]), float(r["cumulative_time_s"])))
+            it = int(r["iteration"])
+            if it == 0 or not rows or r["step_is_successful"] == "1":
+                current = float(r["cost"])
+            rows.append((it, current, float(r["cumulative_time_s"])))
     return rows
 
 
@@ -233,6 +263,7 @@ def main():
                         wall, log = run(pin + ["colmap", "bundle_adjuster", "--input_path",
                                                source, "--output_path", out])
                         rows = colmap_iterations(log)
+                        check_colmap_final_cost(rows, log)
                     else:
                         trace = os.path.join(work, "trace.csv")
                         report = os.path.join(work, "report.json")

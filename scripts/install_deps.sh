@@ -9,7 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libbz2-dev bzip2 nlohmann-json3-dev gnuplot-nox
   clang libclang-rt-14-dev
-  colmap
+  colmap python3
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

@@ -120,7 +120,9 @@ ProcessOptions with_timeout(double seconds) {
 struct ColmapRun {
   bool ok = false;
   double initial_cost = NAN, final_cost = NAN;
-  std::vector<double> costs;  // per iteration line (a rejected step repeats the current cost)
+  // The report's "Residuals" and "Final cost [px]", √(final cost / residuals) at 6 digits.
+  double num_residuals = NAN, reported_final_px = NAN;
+  std::vector<double> costs;  // the current iterate's cost after each iteration line
   std::string log;
 };
 
@@ -132,41 +134,69 @@ int iterations_to(const std::vector<double>& costs, double best, double toleranc
   return -1;
 }
 
-// The cost column of a ba_solve --trace file.
+// The current iterate's cost after each row of a ba_solve --trace file. A rejected step's row
+// holds the cost of the candidate it rejected (Ceres' IterationSummary::cost), so the current
+// cost moves only on iteration 0 and on rows whose step_is_successful (the last column) is 1.
 std::vector<double> trace_costs(const std::string& path) {
   std::ifstream in(path);
   std::string line;
-  std::getline(in, line);  // header: iteration,cost,...
+  std::getline(in, line);  // header: iteration,cost,...,step_is_successful
   std::vector<double> costs;
   while (std::getline(in, line)) {
     const std::size_t comma = line.find(',');
-    costs.push_back(std::stod(line.substr(comma + 1, line.find(',', comma + 1) - comma - 1)));
+    const double cost = std::stod(line.substr(comma + 1, line.find(',', comma + 1) - comma - 1));
+    const bool accepted = std::stoi(line.substr(0, comma)) == 0 || line.back() == '1';
+    costs.push_back(accepted || costs.empty() ? cost : costs.back());
   }
   return costs;
 }
 
-ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string& output) {
+// max_iterations 0: COLMAP's 100.
+ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string& output,
+                                     int max_iterations = 0) {
   fs::create_directories(output);
-  const ProcessResult r =
-      run_process({"colmap", "bundle_adjuster", "--input_path", input, "--output_path", output},
-                  with_timeout(600));
+  std::vector<std::string> command = {"colmap", "bundle_adjuster", "--input_path",
+                                      input,    "--output_path",   output};
+  if (max_iterations > 0) {
+    command.insert(command.end(),
+                   {"--BundleAdjustment.max_num_iterations", std::to_string(max_iterations)});
+  }
+  const ProcessResult r = run_process(command, with_timeout(600));
   ColmapRun run;
   run.log = r.output;
   if (r.exit_code != 0) return run;
-  // Ceres' iteration lines: "<iteration> <cost> <cost_change> ...".
+  // Ceres' iteration lines: "<iteration> <cost> <cost_change> <|gradient|> <|step|> <tr_ratio>
+  // ...". A rejected step's line holds the cost of the candidate it rejected; Ceres accepts a
+  // step when tr_ratio (its relative decrease) exceeds min_relative_decrease, 1e-3 (COLMAP keeps
+  // Ceres' default), so the current cost moves only on iteration 0 and on such lines.
+  constexpr double kMinRelativeDecrease = 1e-3;
+  const auto is_number = [](const std::string& field) {
+    return !field.empty() && field.find_first_not_of("-+0123456789.eE") == std::string::npos;
+  };
   std::istringstream in(r.output);
   std::string text;
   while (std::getline(in, text)) {
+    const auto report_value = [&text](const char* label, double* value) {
+      const std::size_t at = text.find(label);
+      const std::size_t colon = text.find(':', at);
+      if (at != std::string::npos && colon != std::string::npos)
+        *value = std::stod(text.substr(colon + 1));
+    };
+    report_value("Residuals :", &run.num_residuals);
+    report_value("Final cost :", &run.reported_final_px);
     std::istringstream fields(text);
-    std::string iteration, cost, cost_change;
-    if (!(fields >> iteration >> cost >> cost_change)) continue;
+    std::string iteration, cost, cost_change, gradient, step, tr_ratio;
+    if (!(fields >> iteration >> cost >> cost_change >> gradient >> step >> tr_ratio)) continue;
     if (iteration.find_first_not_of("0123456789") != std::string::npos) continue;
-    if (cost.find_first_not_of("-+0123456789.eE") != std::string::npos) continue;
-    if (cost_change.find_first_not_of("-+0123456789.eE") != std::string::npos) continue;
+    if (!is_number(cost) || !is_number(cost_change) || !is_number(tr_ratio)) continue;
     const double value = std::stod(cost);
-    if (std::stoi(iteration) == 0) run.initial_cost = value;
-    run.final_cost = value;  // a rejected step's line repeats the current cost
-    run.costs.push_back(value);
+    const bool first = std::stoi(iteration) == 0;
+    if (first) run.initial_cost = value;
+    if (first || (std::stod(tr_ratio) > kMinRelativeDecrease && std::isfinite(value)) ||
+        run.costs.empty()) {
+      run.final_cost = value;
+    }
+    run.costs.push_back(run.final_cost);
   }
   run.ok = std::isfinite(run.initial_cost);
   return run;
@@ -209,9 +239,12 @@ class ColmapOracleTest : public ::testing::Test {
     if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_);
   }
 
-  // Checks the three oracle properties on the model in `input` (a COLMAP folder); se3ba's final
-  // cost may exceed COLMAP's by `final_cost_tolerance` relative.
-  void check_against_colmap(const std::string& input, double final_cost_tolerance = 1e-6) {
+  // Checks the three oracle properties on the model in `input` (a COLMAP folder): se3ba's final
+  // cost may exceed COLMAP's by `final_cost_tolerance` relative. With `to_convergence`, both run
+  // with COLMAP's solver options (every tolerance zero) and up to 1000 iterations instead of
+  // their defaults, and only the final costs compare, not the iterations taken.
+  void check_against_colmap(const std::string& input, double final_cost_tolerance = 1e-6,
+                            bool to_convergence = false) {
     const ColmapModel model = read_colmap_model(input);
     // se3ba's initial cost, built as ba_solve builds it for COLMAP input.
     const BaScene scene = ba_scene_from_colmap(model);
@@ -222,16 +255,31 @@ class ColmapOracleTest : public ::testing::Test {
     const double oracle = autodiff_colmap_cost(model);
     EXPECT_NEAR(initial, oracle, 1e-9 * oracle) << input;
 
-    const ColmapRun colmap = run_colmap_bundle_adjuster(input, dir_ + "/colmap_out");
+    constexpr int kConvergenceIterations = 1000;
+    const ColmapRun colmap = run_colmap_bundle_adjuster(
+        input, dir_ + "/colmap_out", to_convergence ? kConvergenceIterations : 0);
     ASSERT_TRUE(colmap.ok) << colmap.log;
     EXPECT_NEAR(initial, colmap.initial_cost, 1e-6 * colmap.initial_cost)
         << "COLMAP's iteration-0 cost (7 significant digits) vs se3ba's " << initial;
+    // The final cost read from the iteration lines is the one COLMAP's report prints (6
+    // significant digits, or 6 decimals).
+    EXPECT_NEAR(std::sqrt(colmap.final_cost / colmap.num_residuals), colmap.reported_final_px,
+                5e-6 * colmap.reported_final_px + 5e-7)
+        << colmap.log;
 
     const std::string out = dir_ + "/se3ba_out";
-    const ProcessResult solve = run_process(
-        {SE3BA_BA_SOLVE, "--input=" + input, "--output=" + out, "--report=" + dir_ + "/report.json",
-         "--trace=" + dir_ + "/trace.csv", "--progress=false"},
-        with_timeout(600));
+    std::vector<std::string> command = {SE3BA_BA_SOLVE,
+                                        "--input=" + input,
+                                        "--output=" + out,
+                                        "--report=" + dir_ + "/report.json",
+                                        "--trace=" + dir_ + "/trace.csv",
+                                        "--progress=false"};
+    if (to_convergence) {
+      command.insert(command.end(), {"--num_iterations=" + std::to_string(kConvergenceIterations),
+                                     "--function_tolerance=0", "--parameter_tolerance=0",
+                                     "--gradient_tolerance=0"});
+    }
+    const ProcessResult solve = run_process(command, with_timeout(600));
     ASSERT_EQ(solve.exit_code, 0) << solve.output;
     const nlohmann::json report = read_json_file(dir_ + "/report.json");
     const double final_cost = report.at("final_cost").get<double>();
@@ -240,15 +288,14 @@ class ColmapOracleTest : public ::testing::Test {
         << "se3ba " << final_cost << " vs COLMAP " << colmap.final_cost;
     // The default (se3_chart about the world origin, COLMAP's own update) takes no more
     // iterations than COLMAP to come within 1e-5 of the better final cost (COLMAP prints 7
-    // significant digits). Where COLMAP needs more than 90 of its 100 iterations the model has not
-    // converged in either solver (FULL_OPENCV per image: its rational distortion's numerator and
-    // denominator nearly cancel), the two paths part by rounding, and only the final costs compare.
+    // significant digits). Run to convergence, the paths of hundreds of iterations part by
+    // rounding, and only the final costs compare.
     const std::vector<double> se3ba_costs = trace_costs(dir_ + "/trace.csv");
     const double best = std::min(final_cost, colmap.final_cost);
     const int se3ba_iterations = iterations_to(se3ba_costs, best, 1e-5);
     const int colmap_iterations = iterations_to(colmap.costs, best, 1e-5);
     EXPECT_GE(se3ba_iterations, 0);
-    if (colmap_iterations <= 90) {
+    if (!to_convergence) {
       EXPECT_LE(se3ba_iterations, colmap_iterations) << "iterations to 1e-5 of " << best;
     }
 
@@ -304,9 +351,10 @@ TEST_P(ColmapOracleModelTest, GeneratedModel) {
   write_colmap_model(input, model, ColmapFormat::kBinary);
   // FULL_OPENCV's eight free distortion terms on 300 points are a valley neither solver leaves in
   // 100 iterations (its rational factor's numerator and denominator nearly cancel): the two
-  // 100th iterates differ by rounding, either side ahead (se3ba 458.03645 against COLMAP's
-  // 458.0349, 3.4e-6 above, in the sanitized build at ee607cd; below it in Release).
-  check_against_colmap(input, camera_model == CameraModel::kFullOpenCV ? 1e-5 : 1e-6);
+  // 100th iterates lie wherever each path has got to along it (per image, se3ba's 451.386 against
+  // COLMAP's 451.169 at 6beb1db; shared, either side ahead). Run to convergence, both reach the
+  // same minimum (per image 447.9115 after about 650 and 700 iterations).
+  check_against_colmap(input, 1e-6, camera_model == CameraModel::kFullOpenCV);
 }
 
 // ½·Σ|r|² of a FOV model with FOV's closed form F = atan(2r·tan(ω/2)) / (r·ω) at every ω.
