@@ -36,16 +36,16 @@ if(TARGET bench_solve AND SE3BA_BUILD_TESTS)
   set_tests_properties(bench_solve_smoke PROPERTIES LABELS apps TIMEOUT 120
     PASS_REGULAR_EXPRESSION
     "angle_axis_autodiff \\(Ceres example options\\) \\| [0-9.]+ \\| 1\\.000 .*\n\\| se3_chart \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9]+ \\|")
-  # A candidate with a pivot, a linear solver and a point layout of its own, and no baseline
-  # (ratios nan).
+  # A candidate with a pivot, a linear solver, a preconditioner, postordering and a point layout
+  # of its own, and no baseline (ratios nan).
   add_test(NAME bench_solve_candidate_settings
            COMMAND bench_solve --bench_generate_layout=ring --bench_generate_cameras=6
                    --bench_generate_points=200 --bench_reps=1 --bench_threads=1 --bench_best_cost=-1
                    --bench_baseline=false --bench_iterations=5
-                   --bench_parameterizations=se3_chart@world_origin/linear_solver=iterative_schur/preconditioner=schur_jacobi/point_threads=2)
+                   --bench_parameterizations=se3_chart@world_origin/linear_solver=iterative_schur/preconditioner=schur_jacobi/use_postordering/point_threads=2)
   set_tests_properties(bench_solve_candidate_settings PROPERTIES LABELS apps TIMEOUT 120
     PASS_REGULAR_EXPRESSION
-    "\\| se3_chart@world_origin/linear_solver=iterative_schur/preconditioner=schur_jacobi/point_threads=2 \\| [0-9.]+ \\| nan \\|")
+    "\\| se3_chart@world_origin/linear_solver=iterative_schur/preconditioner=schur_jacobi/use_postordering/point_threads=2 \\| [0-9.]+ \\| nan \\|")
   # Three layouts of one tiny problem and the Schur structure Ceres picked for each (the runner
   # fails if their final costs differ: the padded columns change nothing the residuals see).
   add_test(NAME bench_schur_blocks_smoke

@@ -45,7 +45,8 @@ DEFINE_string(bench_parameterizations,
               "Candidates (ba_solve defaults); the baseline angle_axis_autodiff is always run. "
               "NAME@PIVOT runs se3_chart with that --chart_pivot; a suffix "
               "/linear_solver=NAME or /preconditioner=NAME (Ceres' names) or /eta=X (the iterative "
-              "solvers' forcing sequence) replaces ba_solve's, "
+              "solvers' forcing sequence) replaces ba_solve's, /use_postordering sets "
+              "Solver::Options::use_postordering, "
               "/point_threads=N lays the points out for N threads instead of the run's");
 DEFINE_bool(bench_baseline, true,
             "Run the baseline (false: candidates only, ratios nan; one candidate per process "
@@ -218,9 +219,10 @@ ceres::Solver::Options quiet(ceres::Solver::Options options) {
 }
 
 // A candidate: PARAMETERIZATION[@PIVOT][/linear_solver=NAME][/preconditioner=NAME]
-// [/sparse_linear_algebra_library=NAME][/point_threads=N], ba_solve's defaults with the chart
-// pivot, Ceres' linear solver, its preconditioner, its sparse library or the thread count the
-// points are laid out for (BuildOptions::num_threads; default: the run's) replaced.
+// [/sparse_linear_algebra_library=NAME][/eta=X][/use_postordering][/point_threads=N], ba_solve's
+// defaults with the chart pivot, Ceres' linear solver, its preconditioner, its sparse library,
+// its forcing sequence, its postordering or the thread count the points are laid out for
+// (BuildOptions::num_threads; default: the run's) replaced.
 struct Candidate {
   BuildOptions build;
   // Ceres' names, any case; empty: ba_solve's
