@@ -227,9 +227,9 @@ struct Candidate {
   BuildOptions build;
   // Ceres' names, any case; empty: ba_solve's
   std::string linear_solver, preconditioner, sparse_library;
-  double eta = 0;         // 0: ba_solve's Solver::Options::eta
+  double eta = 0;                 // 0: ba_solve's Solver::Options::eta
   bool use_postordering = false;  // Solver::Options::use_postordering
-  int point_threads = 0;  // 0: the run's thread count
+  int point_threads = 0;          // 0: the run's thread count
 };
 
 Candidate parse_candidate(const std::string& text) {
