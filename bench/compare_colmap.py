@@ -247,6 +247,8 @@ def main():
     results = []
     for model in args.models:
         work = tempfile.mkdtemp(prefix="se3ba_compare_colmap_")
+        # COLMAP's glog files (several per run, /tmp by default) go with the scratch folder.
+        os.environ["GLOG_log_dir"] = work
         try:
             source = model
             if args.perturb_depth > 0:

@@ -13,6 +13,7 @@
 #include "apps/app_common.h"
 #include "apps/process.h"
 #include "colmap_test_util.h"
+#include "common/colmap_command.h"
 #include "common/files.h"
 #include "common/json.h"
 #include "se3ba/io/bal_io.h"
@@ -203,7 +204,8 @@ TEST_F(ColmapBalToolTest, StatsPrintsModelAnalyzersFigures) {
   // The same lines as COLMAP's own model_analyzer.
   const std::string colmap = find_executable("colmap");
   if (colmap.empty()) GTEST_SKIP() << "colmap is not installed";
-  const ProcessResult c = run_process({colmap, "model_analyzer", "--path", path("m")});
+  const ProcessResult c = run_process(
+      testing::colmap_command(path("colmap_log"), {"model_analyzer", "--path", path("m")}));
   ASSERT_EQ(c.exit_code, 0) << c.output;
   for (const char* key :
        {"Cameras", "Images", "Registered images", "Points", "Observations", "Mean track length",

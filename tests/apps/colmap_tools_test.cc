@@ -14,6 +14,7 @@
 #include "apps/app_common.h"
 #include "apps/process.h"
 #include "colmap_test_util.h"
+#include "common/colmap_command.h"
 #include "common/files.h"
 #include "common/json.h"
 #include "se3ba/io/bal_io.h"
@@ -476,8 +477,9 @@ TEST_F(ColmapToolsTest, FinalCostMatchesColmapBundleAdjuster) {
     const std::string name = to_string(m);
     const std::string in = write_model("in_" + name, small_colmap_model(m, true));
     fs::create_directories(path("colmap_" + name));
-    const ProcessResult c = run_process(
-        {colmap, "bundle_adjuster", "--input_path", in, "--output_path", path("colmap_" + name)});
+    const ProcessResult c = run_process(testing::colmap_command(
+        path("colmap_log"),
+        {"bundle_adjuster", "--input_path", in, "--output_path", path("colmap_" + name)}));
     ASSERT_EQ(c.exit_code, 0) << c.output;
     const std::size_t at = c.output.find("Final cost : ");
     ASSERT_NE(at, std::string::npos) << c.output;

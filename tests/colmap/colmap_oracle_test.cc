@@ -33,6 +33,7 @@
 
 #include "apps/colmap_test_util.h"
 #include "apps/process.h"
+#include "common/colmap_command.h"
 #include "common/colmap_formulas.h"
 #include "se3ba/io/colmap.h"
 #include "se3ba/problems/builder.h"
@@ -155,13 +156,14 @@ std::vector<double> trace_costs(const std::string& path) {
 ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string& output,
                                      int max_iterations = 0) {
   fs::create_directories(output);
-  std::vector<std::string> command = {"colmap", "bundle_adjuster", "--input_path",
-                                      input,    "--output_path",   output};
+  std::vector<std::string> args = {"bundle_adjuster", "--input_path", input, "--output_path",
+                                   output};
   if (max_iterations > 0) {
-    command.insert(command.end(),
-                   {"--BundleAdjustment.max_num_iterations", std::to_string(max_iterations)});
+    args.insert(args.end(),
+                {"--BundleAdjustment.max_num_iterations", std::to_string(max_iterations)});
   }
-  const ProcessResult r = run_process(command, with_timeout(600));
+  const ProcessResult r =
+      run_process(testing::colmap_command(output + "_log", args), with_timeout(600));
   ColmapRun run;
   run.log = r.output;
   if (r.exit_code != 0) return run;
@@ -204,8 +206,8 @@ ColmapRun run_colmap_bundle_adjuster(const std::string& input, const std::string
 
 // model_analyzer's counts and its "Mean reprojection error" (px).
 std::map<std::string, double> analyzer_figures(const std::string& dir) {
-  const ProcessResult r =
-      run_process({"colmap", "model_analyzer", "--path", dir}, with_timeout(120));
+  const ProcessResult r = run_process(
+      testing::colmap_command(dir + "_log", {"model_analyzer", "--path", dir}), with_timeout(120));
   std::map<std::string, double> figures;
   std::istringstream in(r.output);
   std::string text;
@@ -230,8 +232,12 @@ class ColmapOracleTest : public ::testing::Test {
  protected:
   void SetUp() override {
     if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap is not installed";
-    dir_ = ::testing::TempDir() + "se3ba_colmap_oracle_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    // A parameterized test's name holds '/': one directory per test, not a tree.
+    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    for (char& c : name) {
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    }
+    dir_ = ::testing::TempDir() + "se3ba_colmap_oracle_" + name;
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -311,9 +317,11 @@ class ColmapOracleTest : public ::testing::Test {
     for (const char* type : {"TXT", "BIN"}) {
       const std::string converted = dir_ + "/converted_" + type;
       fs::create_directories(converted);
-      const ProcessResult c = run_process({"colmap", "model_converter", "--input_path", out,
-                                           "--output_path", converted, "--output_type", type},
-                                          with_timeout(120));
+      const ProcessResult c =
+          run_process(testing::colmap_command(converted + "_log",
+                                              {"model_converter", "--input_path", out,
+                                               "--output_path", converted, "--output_type", type}),
+                      with_timeout(120));
       ASSERT_EQ(c.exit_code, 0) << c.output;
       const ColmapModel back = read_colmap_model(converted);
       EXPECT_EQ(back.images.size(), model.images.size());

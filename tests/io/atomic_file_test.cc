@@ -34,9 +34,9 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::read_bytes;
 
-// A fresh empty directory per test.
+// A fresh empty directory per test, inside one the test process removes when it exits.
 std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "se3ba_atomic_file_test/" + name;
+  const std::string dir = testing::process_scratch_dir("se3ba_atomic_file_test_") + "/" + name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

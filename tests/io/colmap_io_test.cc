@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "../fuzz/colmap_small_model.h"
+#include "common/colmap_command.h"
 #include "le_bytes.h"
 #include "se3ba/io/colmap.h"
 
@@ -981,7 +982,8 @@ TEST(ColmapStatue40, TextMatchesColmapModelConverter) {
   if (!have_colmap()) GTEST_SKIP() << "colmap is not installed";
   const std::string colmap_txt = fresh_dir("_colmap");
   std::string log;
-  ASSERT_EQ(run("colmap model_converter --input_path '" + kStatue40 + "' --output_path '" +
+  ASSERT_EQ(run(testing::colmap_shell_command(fresh_dir("_colmap_log")) +
+                    " model_converter --input_path '" + kStatue40 + "' --output_path '" +
                     colmap_txt + "' --output_type TXT",
                 &log),
             0)
@@ -1042,12 +1044,16 @@ TEST(ColmapAnalyzer, ReadsWhatWeWriteWithTheSameCounts) {
   if (!have_colmap()) GTEST_SKIP() << "colmap is not installed";
   std::vector<ColmapModel> models = {small_model()};
   if (have_statue40()) models.push_back(read_colmap_model(kStatue40));
+  const std::string log_dir = fresh_dir("_colmap_log");
   for (const ColmapModel& m : models) {
     for (ColmapFormat f : {ColmapFormat::kBinary, ColmapFormat::kText}) {
       const std::string dir = fresh_dir("_" + std::to_string(m.images.size()) + to_string(f));
       write_colmap_model(dir, m, f);
       std::string out;
-      ASSERT_EQ(run("colmap model_analyzer --path '" + dir + "'", &out), 0) << out;
+      ASSERT_EQ(run(testing::colmap_shell_command(log_dir) + " model_analyzer --path '" + dir + "'",
+                    &out),
+                0)
+          << out;
       out = "\n" + out;
       // glog prefixes lines; look for the bare "Name: N" lines COLMAP prints.
       EXPECT_EQ(analyzer_count(out, "Cameras"), static_cast<long>(m.cameras.size())) << out;
