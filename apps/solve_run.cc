@@ -4,6 +4,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <limits>
 #include <new>
 #include <sstream>
 
@@ -147,6 +148,25 @@ nlohmann::json solve_result_json(const SolveResult& result) {
         {"total", nonnegative_or_null(s.total_time_in_seconds)}}}};
 }
 
+double recent_relative_decrease(const ceres::Solver::Summary& summary, int window) {
+  std::vector<double> current;
+  for (const ceres::IterationSummary& it : summary.iterations) {
+    if (current.empty() || it.step_is_successful) {
+      current.push_back(it.cost);
+    } else {
+      current.push_back(current.back());
+    }
+  }
+  const int n = static_cast<int>(current.size()) - 1;  // iterations after iteration 0
+  const int w = std::min(window, n);
+  if (w < 1) return std::numeric_limits<double>::quiet_NaN();
+  const double last = current.back();
+  const double before = current[static_cast<std::size_t>(n - w)];
+  if (!(last > 0) || !std::isfinite(last) || !std::isfinite(before))
+    return std::numeric_limits<double>::quiet_NaN();
+  return (before - last) / (w * last);
+}
+
 std::string human_summary(const SolveResult& result) {
   const ceres::Solver::Summary& s = result.summary;
   // Ceres leaves −1 sentinels in costs, counts and times it never computed.
@@ -178,6 +198,19 @@ std::string human_summary(const SolveResult& result) {
   out << "  termination: " << ceres::TerminationTypeToString(s.termination_type)
       << (result.interrupted ? " (interrupted by " + stop_signal_name() + ")" : "") << ": "
       << s.message << "\n";
+  if (s.termination_type == ceres::NO_CONVERGENCE && !result.interrupted) {
+    const double rate = recent_relative_decrease(s);
+    if (std::isfinite(rate)) {
+      const int window = std::min(10, static_cast<int>(s.iterations.size()) - 1);
+      const std::string over =
+          window == 1 ? "its last iteration" : "the last " + std::to_string(window) + " iterations";
+      std::snprintf(buffer, sizeof(buffer),
+                    "  not converged: over %s the cost fell by %.2g of itself per iteration "
+                    "(--num_iterations raises the limit; docs/cli.md)\n",
+                    over.c_str(), rate);
+      out << buffer;
+    }
+  }
   return out.str();
 }
 

@@ -79,7 +79,14 @@ void write_trace_csv(const std::string& path, const std::vector<LabelledTrace>& 
 // termination, time split (residual / Jacobian evaluation, linear solver, total), problem sizes.
 nlohmann::json solve_result_json(const SolveResult& result);
 
-// A few lines for a human: costs, RMS px, iterations, time, termination.
+// How fast the cost still fell where a solve stopped: over its last `window` iterations (fewer
+// if it ran fewer), the decrease of the current iterate's cost (a rejected step's row holds its
+// candidate's cost, not the current one) per iteration, relative to the final cost. NaN when it
+// ran no iteration or the final cost is not positive and finite.
+double recent_relative_decrease(const ceres::Solver::Summary& summary, int window = 10);
+
+// A few lines for a human: costs, RMS px, iterations, time, termination; for a solve that
+// stopped at an iteration or time limit, how fast its cost was still falling.
 std::string human_summary(const SolveResult& result);
 
 // A finite double as is; non-finite as JSON null (JSON has no NaN).

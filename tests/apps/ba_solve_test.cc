@@ -352,6 +352,7 @@ TEST_F(BaSolveTest, IterationLimitWithUsableSolutionExitsZero) {
       solve({"--input=" + small_scene(), "--num_iterations=1", "--report=" + path("r.json")});
   ASSERT_EQ(r.exit_code, kExitOk) << r.output;
   EXPECT_EQ(read_json(path("r.json"))["termination"]["type"], "NO_CONVERGENCE");
+  EXPECT_THAT(r.output, HasSubstr("not converged: over its last iteration the cost fell by "));
 }
 
 TEST_F(BaSolveTest, WarnsOfNoObservationsAndOfPointsBehindTheirCamera) {
