@@ -27,6 +27,8 @@
 #include "se3ba/io/atomic_file.h"
 #include "se3ba/io/scene.h"
 
+DECLARE_bool(help);
+
 namespace se3ba {
 namespace {
 
@@ -189,6 +191,13 @@ void init_tool(const char* usage, int* argc, char*** argv) {
   g_parse_phase = ParsePhase::kFlags;
   gflags::ParseCommandLineNonHelpFlags(argc, argv, true);
   g_parse_phase = ParsePhase::kHelp;
+  if (FLAGS_help) {
+    // The tools' flags, their own and the shared ones, are all defined in this file's folder;
+    // --helpfull adds glog's and gflags'.
+    const std::string here = __FILE__;
+    gflags::ShowUsageWithFlagsRestrict((*argv)[0], here.substr(0, here.rfind('/') + 1).c_str());
+    std::exit(kExitOk);
+  }
   gflags::HandleCommandLineHelpFlags();
   g_parse_phase = ParsePhase::kNone;
   google::InitGoogleLogging((*argv)[0]);

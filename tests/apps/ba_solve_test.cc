@@ -28,6 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing::read_bytes;
 using testing::read_json;
 
@@ -567,6 +568,23 @@ TEST_F(BaSolveTest, HelpExitsZero) {
   const ProcessResult r = run_process({SE3BA_BA_SOLVE, "--helpshort"});
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_THAT(r.output, HasSubstr("--parameterization"));
+}
+
+// --help: the tool's flags and the shared ones it takes, not glog's and gflags' (--helpfull).
+TEST_F(BaSolveTest, HelpListsTheToolsFlagsAndHelpfullEveryFlag) {
+  const ProcessResult help = run_process({SE3BA_BA_SOLVE, "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_THAT(help.output, HasSubstr("solves a BAL bundle-adjustment problem"));
+  for (const char* flag : {"-input (", "-parameterization (", "-refine_focal_length (",
+                           "-rotation_sigma (", "-covariance ("}) {
+    EXPECT_THAT(help.output, HasSubstr(flag));
+  }
+  EXPECT_THAT(help.output, Not(HasSubstr("-alsologtoemail (")));
+  EXPECT_THAT(help.output, Not(HasSubstr("-flagfile (")));
+  const ProcessResult full = run_process({SE3BA_BA_SOLVE, "--helpfull"});
+  EXPECT_EQ(full.exit_code, 0);
+  EXPECT_THAT(full.output, HasSubstr("-parameterization ("));
+  EXPECT_THAT(full.output, HasSubstr("-alsologtoemail ("));
 }
 
 }  // namespace
