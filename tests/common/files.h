@@ -85,6 +85,20 @@ inline std::string process_scratch_dir(const std::string& prefix) {
   return owned->dir.string();
 }
 
+// <process_scratch_dir(prefix)>/<test name><suffix>, the name's characters but [A-Za-z0-9] → '_'
+// (a parameterized test's name holds '/'): emptied and created, and removed with the process's
+// scratch directory.
+inline std::string fresh_test_dir(const std::string& prefix, const std::string& suffix = "") {
+  std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name() + suffix;
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  const fs::path dir = fs::path(process_scratch_dir(prefix)) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
 // The whole file ("" when it cannot be read).
 inline std::string read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

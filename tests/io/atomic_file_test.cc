@@ -36,10 +36,7 @@ using testing::read_bytes;
 
 // A fresh empty directory per test, inside one the test process removes when it exits.
 std::string fresh_dir(const std::string& name) {
-  const std::string dir = testing::process_scratch_dir("se3ba_atomic_file_test_") + "/" + name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
+  return testing::fresh_test_dir("se3ba_atomic_file_test_", "_" + name);
 }
 
 std::set<std::string> listing(const std::string& dir) {

@@ -20,6 +20,7 @@
 
 #include "../fuzz/colmap_small_model.h"
 #include "common/colmap_command.h"
+#include "common/files.h"
 #include "le_bytes.h"
 #include "se3ba/io/colmap.h"
 
@@ -31,39 +32,13 @@ using ::testing::HasSubstr;
 
 const std::string kStatue40 = std::string(SE3BA_SOURCE_DIR) + "/../shared/data/colmap/statue40";
 
-// Removes the directories fresh_dir made when the test program exits.
-struct DirCleanup {
-  std::vector<fs::path> dirs;
-  ~DirCleanup() {
-    std::error_code ec;
-    for (const fs::path& d : dirs) fs::remove_all(d, ec);
-  }
-};
-
-// A fresh directory under the gtest temp dir, named after the running test.
+// A fresh directory named after the running test; the test process removes it when it exits.
 std::string fresh_dir(const std::string& suffix = "") {
-  static DirCleanup cleanup;
-  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::path(::testing::TempDir()) /
-                       ("se3ba_colmap_" + std::to_string(getpid()) + "_" + info->name() + suffix);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  cleanup.dirs.push_back(dir);
-  return dir.string();
+  return testing::fresh_test_dir("se3ba_colmap_io_", suffix);
 }
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  ASSERT_TRUE(out.good()) << path;
-}
+using testing::read_bytes;
+using testing::write_bytes;
 
 bool have_colmap() { return std::system("command -v colmap > /dev/null 2>&1") == 0; }
 bool have_statue40() { return fs::exists(kStatue40 + "/images.bin"); }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "../fuzz/colmap_small_model.h"
+#include "common/files.h"
 #include "le_bytes.h"
 #include "se3ba/io/colmap.h"
 
@@ -23,36 +24,13 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// Removes the directories fresh_dir made when the test program exits.
-struct DirCleanup {
-  std::vector<fs::path> dirs;
-  ~DirCleanup() {
-    std::error_code ec;
-    for (const fs::path& d : dirs) fs::remove_all(d, ec);
-  }
-};
-
-// A fresh directory under the gtest temp dir, named after the process and the running test.
+// A fresh directory named after the running test; the test process removes it when it exits.
 std::string fresh_dir(const std::string& name) {
-  static DirCleanup cleanup;
-  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::path(::testing::TempDir()) /
-                       ("se3ba_rigs_" + std::to_string(getpid()) + "_" + info->name() + "_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  cleanup.dirs.push_back(dir);
-  return dir.string();
+  return testing::fresh_test_dir("se3ba_colmap_rigs_", "_" + name);
 }
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
+using testing::read_bytes;
+using testing::write_bytes;
 
 using testing::Bytes;
 
