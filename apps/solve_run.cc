@@ -133,6 +133,7 @@ nlohmann::json solve_result_json(const SolveResult& result) {
         {"message", s.message},
         {"usable", solution_usable(result)},
         {"interrupted", result.interrupted},
+        {"recent_relative_decrease", finite_or_null(recent_relative_decrease(s))},
         {"stop_signal", result.interrupted && stop_signal_received()
                             ? nlohmann::json(stop_signal_name())
                             : nlohmann::json(nullptr)}}},

@@ -354,6 +354,11 @@ TEST_F(BaSolveTest, IterationLimitWithUsableSolutionExitsZero) {
   ASSERT_EQ(r.exit_code, kExitOk) << r.output;
   EXPECT_EQ(read_json(path("r.json"))["termination"]["type"], "NO_CONVERGENCE");
   EXPECT_THAT(r.output, HasSubstr("not converged: over its last iteration the cost fell by "));
+  // (initial − final) / final over the one iteration.
+  const nlohmann::json report = read_json(path("r.json"));
+  const double initial = report["initial_cost"], final_cost = report["final_cost"];
+  EXPECT_NEAR(report["termination"]["recent_relative_decrease"].get<double>(),
+              (initial - final_cost) / final_cost, 1e-12 * initial / final_cost);
 }
 
 TEST_F(BaSolveTest, WarnsOfNoObservationsAndOfPointsBehindTheirCamera) {
