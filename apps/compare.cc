@@ -31,16 +31,6 @@ std::string gnuplot_quote(const std::string& s) {
 
 }  // namespace
 
-std::vector<double> iterate_costs(const std::vector<TraceRow>& trace) {
-  std::vector<double> costs;
-  double current = trace.empty() ? 0.0 : trace.front().cost;
-  for (const TraceRow& row : trace) {
-    if (row.iteration == 0 || row.step_is_successful) current = row.cost;
-    costs.push_back(current);
-  }
-  return costs;
-}
-
 Reach first_reach(const std::vector<TraceRow>& trace, double target, double rel_tol) {
   Reach reach;
   if (!std::isfinite(target)) return reach;

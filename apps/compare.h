@@ -15,10 +15,6 @@ struct CompareRun {
   SolveResult result;
 };
 
-// The cost of the current iterate after each trace row: Ceres reports a rejected step's
-// candidate cost in its row, so such rows keep the previous accepted cost.
-std::vector<double> iterate_costs(const std::vector<TraceRow>& trace);
-
 // The first trace row whose current-iterate cost (iterate_costs) is within rel_tol of `target`:
 // cost <= target·(1 + rel_tol).
 struct Reach {

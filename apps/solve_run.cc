@@ -133,7 +133,7 @@ nlohmann::json solve_result_json(const SolveResult& result) {
         {"message", s.message},
         {"usable", solution_usable(result)},
         {"interrupted", result.interrupted},
-        {"recent_relative_decrease", finite_or_null(recent_relative_decrease(s))},
+        {"recent_relative_decrease", finite_or_null(recent_relative_decrease(result.trace))},
         {"stop_signal", result.interrupted && stop_signal_received()
                             ? nlohmann::json(stop_signal_name())
                             : nlohmann::json(nullptr)}}},
@@ -149,15 +149,18 @@ nlohmann::json solve_result_json(const SolveResult& result) {
         {"total", nonnegative_or_null(s.total_time_in_seconds)}}}};
 }
 
-double recent_relative_decrease(const ceres::Solver::Summary& summary, int window) {
-  std::vector<double> current;
-  for (const ceres::IterationSummary& it : summary.iterations) {
-    if (current.empty() || it.step_is_successful) {
-      current.push_back(it.cost);
-    } else {
-      current.push_back(current.back());
-    }
+std::vector<double> iterate_costs(const std::vector<TraceRow>& trace) {
+  std::vector<double> costs;
+  double current = trace.empty() ? 0.0 : trace.front().cost;
+  for (const TraceRow& row : trace) {
+    if (row.iteration == 0 || row.step_is_successful) current = row.cost;
+    costs.push_back(current);
   }
+  return costs;
+}
+
+double recent_relative_decrease(const std::vector<TraceRow>& trace, int window) {
+  const std::vector<double> current = iterate_costs(trace);
   const int n = static_cast<int>(current.size()) - 1;  // iterations after iteration 0
   const int w = std::min(window, n);
   if (w < 1) return std::numeric_limits<double>::quiet_NaN();
@@ -200,9 +203,9 @@ std::string human_summary(const SolveResult& result) {
       << (result.interrupted ? " (interrupted by " + stop_signal_name() + ")" : "") << ": "
       << s.message << "\n";
   if (s.termination_type == ceres::NO_CONVERGENCE && !result.interrupted) {
-    const double rate = recent_relative_decrease(s);
+    const double rate = recent_relative_decrease(result.trace);
     if (std::isfinite(rate)) {
-      const int window = std::min(10, static_cast<int>(s.iterations.size()) - 1);
+      const int window = std::min(kRecentDecreaseWindow, static_cast<int>(result.trace.size()) - 1);
       const std::string over =
           window == 1 ? "its last iteration" : "the last " + std::to_string(window) + " iterations";
       std::snprintf(buffer, sizeof(buffer),

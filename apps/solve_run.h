@@ -79,11 +79,17 @@ void write_trace_csv(const std::string& path, const std::vector<LabelledTrace>& 
 // termination, time split (residual / Jacobian evaluation, linear solver, total), problem sizes.
 nlohmann::json solve_result_json(const SolveResult& result);
 
+// The cost of the current iterate after each trace row: Ceres reports a rejected step's
+// candidate cost in its row, so such rows keep the previous accepted cost.
+std::vector<double> iterate_costs(const std::vector<TraceRow>& trace);
+
 // How fast the cost still fell where a solve stopped: over its last `window` iterations (fewer
-// if it ran fewer), the decrease of the current iterate's cost (a rejected step's row holds its
-// candidate's cost, not the current one) per iteration, relative to the final cost. NaN when it
-// ran no iteration or the final cost is not positive and finite.
-double recent_relative_decrease(const ceres::Solver::Summary& summary, int window = 10);
+// if it ran fewer), the decrease of the current iterate's cost (iterate_costs) per iteration,
+// relative to the final cost. NaN when it ran no iteration or the final cost is not positive and
+// finite.
+constexpr int kRecentDecreaseWindow = 10;
+double recent_relative_decrease(const std::vector<TraceRow>& trace,
+                                int window = kRecentDecreaseWindow);
 
 // A few lines for a human: costs, RMS px, iterations, time, termination; for a solve that
 // stopped at an iteration or time limit, how fast its cost was still falling.

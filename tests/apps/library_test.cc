@@ -295,36 +295,24 @@ TEST(TraceTest, CallbackRecordsIterations) {
   EXPECT_FALSE(callback.interrupted());
 }
 
-ceres::Solver::Summary summary_of(const std::vector<std::pair<double, bool>>& costs) {
-  ceres::Solver::Summary s;
-  for (const auto& [cost, successful] : costs) {
-    ceres::IterationSummary it;
-    it.iteration = static_cast<int>(s.iterations.size());
-    it.cost = cost;
-    it.step_is_successful = successful;
-    s.iterations.push_back(it);
-  }
-  return s;
-}
-
 TEST(SolveRunTest, RecentRelativeDecreaseFollowsTheCurrentIterate) {
   // Iteration 0 at 13, then 12, a rejected candidate at 50, 11, 10: over the last 3, (12 − 10) /
   // (3 · 10); over all 4, (13 − 10) / (4 · 10).
-  const ceres::Solver::Summary s =
-      summary_of({{13, false}, {12, true}, {50, false}, {11, true}, {10, true}});
+  const std::vector<TraceRow> s =
+      make_trace({{13, false}, {12, true}, {50, false}, {11, true}, {10, true}});
   EXPECT_DOUBLE_EQ(recent_relative_decrease(s, 3), 2.0 / 30);
   EXPECT_DOUBLE_EQ(recent_relative_decrease(s, 4), 3.0 / 40);
   EXPECT_DOUBLE_EQ(recent_relative_decrease(s, 10), 3.0 / 40);
   // A last step rejected keeps the current cost: over the last 1, nothing fell.
-  EXPECT_EQ(recent_relative_decrease(summary_of({{13, false}, {12, true}, {20, false}}), 1), 0.0);
-  EXPECT_TRUE(std::isnan(recent_relative_decrease(summary_of({{13, false}}))));
-  EXPECT_TRUE(std::isnan(recent_relative_decrease(summary_of({}))));
-  EXPECT_TRUE(std::isnan(recent_relative_decrease(summary_of({{1, false}, {0, true}}))));
+  EXPECT_EQ(recent_relative_decrease(make_trace({{13, false}, {12, true}, {20, false}}), 1), 0.0);
+  EXPECT_TRUE(std::isnan(recent_relative_decrease(make_trace({{13, false}}))));
+  EXPECT_TRUE(std::isnan(recent_relative_decrease(make_trace({}))));
+  EXPECT_TRUE(std::isnan(recent_relative_decrease(make_trace({{1, false}, {0, true}}))));
 }
 
 TEST(SolveRunTest, HumanSummarySaysHowFastAnUnconvergedCostStillFalls) {
   SolveResult result;
-  result.summary = summary_of({{13, false}, {12, true}, {11, true}});
+  result.trace = make_trace({{13, false}, {12, true}, {11, true}});
   result.summary.termination_type = ceres::NO_CONVERGENCE;
   EXPECT_THAT(human_summary(result),
               HasSubstr("not converged: over the last 2 iterations the cost fell by 0.091 of "

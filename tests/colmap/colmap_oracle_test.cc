@@ -35,6 +35,7 @@
 #include "apps/process.h"
 #include "common/colmap_command.h"
 #include "common/colmap_formulas.h"
+#include "common/files.h"
 #include "se3ba/io/colmap.h"
 #include "se3ba/problems/builder.h"
 #include "se3ba/problems/colmap_generator.h"
@@ -232,12 +233,9 @@ class ColmapOracleTest : public ::testing::Test {
  protected:
   void SetUp() override {
     if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap is not installed";
-    // A parameterized test's name holds '/': one directory per test, not a tree.
-    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    for (char& c : name) {
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    }
-    dir_ = ::testing::TempDir() + "se3ba_colmap_oracle_" + name;
+    // Kept when the test fails, so not a ScratchDir.
+    dir_ = ::testing::TempDir() + "se3ba_colmap_oracle_" +
+           testing::path_component(::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

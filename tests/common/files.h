@@ -22,16 +22,23 @@ namespace se3ba::testing {
 
 namespace fs = std::filesystem;
 
-// <tmp>/<prefix><suite>_<test>_<pid> of the running test (any character but [A-Za-z0-9] → '_'),
-// emptied, created (unless `create` is false) and removed with the object.
+// `name` with every character but [A-Za-z0-9] turned to '_': a test's name as one path component
+// (a parameterized test's name holds '/').
+inline std::string path_component(std::string name) {
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return name;
+}
+
+// <tmp>/<prefix><suite>_<test>_<pid> of the running test (path_component), emptied, created
+// (unless `create` is false) and removed with the object.
 class ScratchDir {
  public:
   explicit ScratchDir(const std::string& prefix, bool create = true) {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-    for (char& c : name) {
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    }
+    const std::string name =
+        path_component(std::string(info->test_suite_name()) + "_" + info->name());
     dir_ = fs::temp_directory_path() / (prefix + name + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     if (create) fs::create_directories(dir_);
@@ -85,15 +92,12 @@ inline std::string process_scratch_dir(const std::string& prefix) {
   return owned->dir.string();
 }
 
-// <process_scratch_dir(prefix)>/<test name><suffix>, the name's characters but [A-Za-z0-9] → '_'
-// (a parameterized test's name holds '/'): emptied and created, and removed with the process's
-// scratch directory.
+// <process_scratch_dir(prefix)>/<test name><suffix> (path_component): emptied and created, and
+// removed with the process's scratch directory.
 inline std::string fresh_test_dir(const std::string& prefix, const std::string& suffix = "") {
-  std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name() + suffix;
-  for (char& c : name) {
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  }
-  const fs::path dir = fs::path(process_scratch_dir(prefix)) / name;
+  const fs::path dir =
+      fs::path(process_scratch_dir(prefix)) /
+      path_component(::testing::UnitTest::GetInstance()->current_test_info()->name() + suffix);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
