@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <string>
 
 #include "apps/app_common.h"
 #include "apps/colmap_app.h"
@@ -24,6 +25,18 @@
 #include "se3ba/problems/parameterization.h"
 #include "se3ba/problems/stats.h"
 
+namespace se3ba {
+namespace {
+// --camera_model's help: COLMAP's models as camera_models.h lists them.
+const std::string& camera_model_flag_help() {
+  static const std::string help =
+      "generate --format=colmap: one of " + supported_colmap_camera_model_names() +
+      " (COLMAP's models; principal point at the image centre, mild distortion).";
+  return help;
+}
+}  // namespace
+}  // namespace se3ba
+
 DEFINE_string(input, "", "Input BAL scene or COLMAP model folder (perturb, convert, stats).");
 DEFINE_string(output, "",
               "Output (generate, perturb, convert): a BAL file .txt, .txt.bz2 (compressed) or, "
@@ -32,11 +45,7 @@ DEFINE_string(format, "",
               "generate: bal (default) or colmap. convert: colmap writes a COLMAP model folder, "
               "bal a BAL (or .ply) file; default: colmap when --output is an existing folder, "
               "ends in '/' or --output_format is given, else bal.");
-DEFINE_string(camera_model, "simple_radial",
-              "generate --format=colmap: simple_pinhole, pinhole, simple_radial, radial, opencv, "
-              "opencv_fisheye, full_opencv, fov, simple_radial_fisheye, radial_fisheye or "
-              "thin_prism_fisheye (COLMAP's models; principal point at the image centre, mild "
-              "distortion).");
+DEFINE_string(camera_model, "simple_radial", se3ba::camera_model_flag_help().c_str());
 DEFINE_bool(shared_camera, true,
             "generate --format=colmap: one camera shared by every image (true) or one camera per "
             "image (false).");
@@ -74,9 +83,7 @@ constexpr char kUsage[] =
     "BAL scene and COLMAP model utilities.\n"
     "  bal_tool generate --layout=ring|trajectory|nadir [--num_cameras=10 --num_points=500 ...]\n"
     "                    --output=scene.txt[.bz2]\n"
-    "  bal_tool generate --format=colmap --camera_model=simple_pinhole|pinhole|simple_radial|\n"
-    "                    radial|opencv|opencv_fisheye|full_opencv|fov|\n"
-    "                    simple_radial_fisheye|radial_fisheye|thin_prism_fisheye\n"
+    "  bal_tool generate --format=colmap --camera_model=MODEL (COLMAP's, see --help)\n"
     "                    [--shared_camera=true|false | --rig_cameras=N]\n"
     "                    [--output_format=bin|txt]\n"
     "                    --output=DIR\n"
@@ -212,10 +219,9 @@ int generate() {
       throw UsageError("--camera_model=" + FLAGS_camera_model + ": " + e.what());
     }
     if (camera_model_info(model).colmap_id < 0) {
-      throw UsageError("--camera_model=" + FLAGS_camera_model +
-                       " is not a COLMAP model; expected simple_pinhole, pinhole, simple_radial, "
-                       "radial, opencv, opencv_fisheye, full_opencv, fov, simple_radial_fisheye, "
-                       "radial_fisheye or thin_prism_fisheye");
+      throw UsageError(
+          "--camera_model=" + FLAGS_camera_model +
+          " is not a COLMAP model; expected one of: " + supported_colmap_camera_model_names());
     }
     const std::optional<ColmapFormat> format =
         parse_colmap_format_flag(FLAGS_output_format, "output_format");

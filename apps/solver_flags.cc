@@ -191,6 +191,11 @@ BuildOptions build_options_from_flags(Parameterization parameterization) {
   } catch (const InputError& e) {
     throw UsageError("--camera_model=" + FLAGS_camera_model + ": " + e.what());
   }
+  if (options.camera_model != CameraModel::kBal && options.camera_model != CameraModel::kPinhole) {
+    throw UsageError("--camera_model=" + FLAGS_camera_model +
+                     ": expected bal or pinhole, the models a BAL scene is solved with (a COLMAP "
+                     "model's cameras are those of its cameras file)");
+  }
   try {
     if (FLAGS_chart_pivot != "auto") options.chart_pivot = parse_chart_pivot(FLAGS_chart_pivot);
   } catch (const InputError& e) {

@@ -15,7 +15,7 @@ namespace colmap_detail {
 namespace {
 
 // Smallest record sizes, for checking counts against the bytes left before reserving.
-constexpr std::uint64_t kMinCameraBytes = 4 + 4 + 8 + 8 + 3 * 8;  // 3 params (SIMPLE_PINHOLE)
+constexpr std::uint64_t kMinCameraBytes = 4 + 4 + 8 + 8 + 2 * 8;  // 2 params (EQUIRECTANGULAR)
 constexpr std::uint64_t kMinImageBytes = 4 + 4 * 8 + 3 * 8 + 4 + 1 + 8;  // empty name: its NUL
 constexpr std::uint64_t kMinPointBytes = 8 + 3 * 8 + 3 + 8 + 8;
 constexpr std::uint64_t kPoint2DBytes = 8 + 8 + 8;

@@ -68,15 +68,29 @@ std::optional<CameraModel> camera_model_from_colmap_name(const std::string& name
   return std::nullopt;
 }
 
-std::string supported_colmap_camera_models() {
+namespace {
+
+// The COLMAP models se3ba supports, by COLMAP id, as "a, b, c" of name_of(info).
+template <class NameOf>
+std::string colmap_models_by_id(NameOf name_of) {
   std::vector<std::pair<int, const char*>> models;
   for (const CameraModelInfo& info : camera_model_infos()) {
-    if (info.colmap_name != nullptr) models.emplace_back(info.colmap_id, info.colmap_name);
+    if (info.colmap_name != nullptr) models.emplace_back(info.colmap_id, name_of(info));
   }
   std::sort(models.begin(), models.end());
   std::string s;
   for (const auto& [id, name] : models) s += (s.empty() ? "" : ", ") + std::string(name);
   return s;
+}
+
+}  // namespace
+
+std::string supported_colmap_camera_models() {
+  return colmap_models_by_id([](const CameraModelInfo& info) { return info.colmap_name; });
+}
+
+std::string supported_colmap_camera_model_names() {
+  return colmap_models_by_id([](const CameraModelInfo& info) { return info.name; });
 }
 
 void check_camera_params(CameraModel model, const double* params, int num_params,

@@ -15,7 +15,8 @@
 namespace se3ba {
 namespace {
 
-// The distortion ("extra params", camera_models.h order) of each COLMAP model: mild barrel.
+// The distortion ("extra params", camera_models.h order) of each COLMAP model: mild barrel
+// (SIMPLE_FISHEYE and FISHEYE have none but their equidistant warp).
 std::vector<double> mild_distortion(CameraModel model) {
   switch (model) {
     case CameraModel::kSimpleRadial:
@@ -36,6 +37,14 @@ std::vector<double> mild_distortion(CameraModel model) {
       return {0.02, -0.005};
     case CameraModel::kThinPrismFisheye:
       return {0.02, -0.005, 0.0005, -0.0003, 0.001, -0.0002, 0.0004, -0.0002};
+    case CameraModel::kRadTanThinPrismFisheye:
+      return {0.02,   -0.005,  0.001,  -0.0002, 0.00005, -0.00001,
+              0.0005, -0.0003, 0.0004, -0.0002, 0.0003,  0.0001};
+    case CameraModel::kSimpleDivision:
+    case CameraModel::kDivision:
+      return {-0.04};
+    case CameraModel::kEucm:
+      return {0.3, 1.0};
     default:
       return {};
   }

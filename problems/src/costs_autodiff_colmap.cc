@@ -25,4 +25,16 @@ template std::unique_ptr<ceres::CostFunction>
 make_angle_axis_autodiff_cost<RadialFisheyeCameraModel>(const CostArgs&);
 template std::unique_ptr<ceres::CostFunction>
 make_angle_axis_autodiff_cost<ThinPrismFisheyeCameraModel>(const CostArgs&);
+template std::unique_ptr<ceres::CostFunction>
+make_angle_axis_autodiff_cost<RadTanThinPrismFisheyeCameraModel>(const CostArgs&);
+template std::unique_ptr<ceres::CostFunction>
+make_angle_axis_autodiff_cost<SimpleDivisionCameraModel>(const CostArgs&);
+template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<DivisionCameraModel>(
+    const CostArgs&);
+template std::unique_ptr<ceres::CostFunction>
+make_angle_axis_autodiff_cost<SimpleFisheyeCameraModel>(const CostArgs&);
+template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<FisheyeCameraModel>(
+    const CostArgs&);
+template std::unique_ptr<ceres::CostFunction> make_angle_axis_autodiff_cost<EucmCameraModel>(
+    const CostArgs&);
 }  // namespace se3ba

@@ -201,17 +201,17 @@ TEST_F(ColmapAppTest, WriteOutputIntoNewAndEmptyDirectoriesLeavesNoTemporary) {
 
 TEST_F(ColmapAppTest, InputSceneNamesTheFileAndAnUnsupportedModel) {
   ColmapModel model = generate_colmap_model(ring(3, 20, 4), CameraModel::kRadial, true);
-  model.cameras[0].model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
-  model.cameras[0].params.resize(16, 0.0);
-  write_colmap_output(path("fisheye"), model, ColmapFormat::kText);
-  const ColmapInput input = read_colmap_input(path("fisheye"), std::nullopt);
+  model.cameras[0].model_id = find_colmap_camera_model("EQUIRECTANGULAR")->id;
+  model.cameras[0].params = {640.0, 480.0};
+  write_colmap_output(path("panorama"), model, ColmapFormat::kText);
+  const ColmapInput input = read_colmap_input(path("panorama"), std::nullopt);
   EXPECT_EQ(input.format, ColmapFormat::kText);
   try {
     colmap_input_scene(input);
     FAIL() << "no InvalidValueError";
   } catch (const InvalidValueError& e) {
     EXPECT_THAT(e.what(), HasSubstr("cameras.txt: camera 1 (record 1 of 1)"));
-    EXPECT_THAT(e.what(), HasSubstr("RAD_TAN_THIN_PRISM_FISHEYE"));
+    EXPECT_THAT(e.what(), HasSubstr("EQUIRECTANGULAR"));
     EXPECT_THAT(e.what(), HasSubstr(supported_colmap_camera_models()));
   }
   model.cameras[0].model_id = find_colmap_camera_model("RADIAL")->id;
@@ -229,13 +229,13 @@ TEST_F(ColmapAppTest, InputSceneNamesTheFileAndAnUnsupportedModel) {
 
 TEST_F(ColmapAppTest, AnUnusedCameraOfAnUnsupportedModelIsLeftOutAndKept) {
   ColmapModel model = generate_colmap_model(ring(4, 30, 4), CameraModel::kPinhole, false);
-  // Camera 2 becomes a fisheye that no image uses; image 2 moves to camera 3.
-  ColmapCamera& fisheye = model.cameras[1];
-  fisheye.model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
-  fisheye.params = {400, 410, 160, 120, 0.1, -0.01, 0.001, 0.0001, 0, 0, 0, 0, 0, 0, 0, 0};
+  // Camera 2 becomes an EQUIRECTANGULAR panorama that no image uses; image 2 moves to camera 3.
+  ColmapCamera& panorama = model.cameras[1];
+  panorama.model_id = find_colmap_camera_model("EQUIRECTANGULAR")->id;
+  panorama.params = {320, 240};
   model.images[1].camera_id = model.cameras[2].camera_id;
-  write_colmap_output(path("unused_fisheye"), model, ColmapFormat::kText);
-  const ColmapInput input = read_colmap_input(path("unused_fisheye"), std::nullopt);
+  write_colmap_output(path("unused_panorama"), model, ColmapFormat::kText);
+  const ColmapInput input = read_colmap_input(path("unused_panorama"), std::nullopt);
   const BaScene scene = colmap_input_scene(input);
   ASSERT_EQ(scene.intrinsics.size(), 3u);  // cameras 1, 3 and 4
   const std::vector<int> expected_block = {0, 1, 1, 2};
@@ -245,7 +245,7 @@ TEST_F(ColmapAppTest, AnUnusedCameraOfAnUnsupportedModelIsLeftOutAndKept) {
         input.model.camera_index(input.model.images[i].camera_id))];
     EXPECT_EQ(scene.intrinsics[static_cast<std::size_t>(expected_block[i])].params, camera.params);
   }
-  // The solution goes back to the supported cameras; the fisheye stays as it was.
+  // The solution goes back to the supported cameras; the panorama stays as it was.
   BaProblem problem(scene, BuildOptions{});
   double* block = problem.intrinsics_parameters(1);
   block[0] += 5.0;  // camera 3's fx
@@ -257,9 +257,9 @@ TEST_F(ColmapAppTest, AnUnusedCameraOfAnUnsupportedModelIsLeftOutAndKept) {
   EXPECT_EQ(written.cameras[0].params, input.model.cameras[0].params);
 
   // Used by an image, the same camera is refused.
-  model.images[1].camera_id = fisheye.camera_id;
-  write_colmap_output(path("used_fisheye"), model, ColmapFormat::kText);
-  EXPECT_THROW(colmap_input_scene(read_colmap_input(path("used_fisheye"), std::nullopt)),
+  model.images[1].camera_id = panorama.camera_id;
+  write_colmap_output(path("used_panorama"), model, ColmapFormat::kText);
+  EXPECT_THROW(colmap_input_scene(read_colmap_input(path("used_panorama"), std::nullopt)),
                InvalidValueError);
 }
 
@@ -278,14 +278,13 @@ TEST(ColmapScene, ChecksEveryCameraAndNamesItsRecordAndOrigin) {
   ASSERT_EQ(good.cameras.size(), 3u);
   EXPECT_NO_THROW(ba_scene_from_colmap(good, &origin));
 
-  ColmapModel unsupported = good;  // image 2's camera becomes RAD_TAN_THIN_PRISM_FISHEYE
-  unsupported.cameras[1].model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
-  unsupported.cameras[1].params.assign(16, 0.0);
-  unsupported.cameras[1].params[0] = unsupported.cameras[1].params[1] = 300;
+  ColmapModel unsupported = good;  // image 2's camera becomes EQUIRECTANGULAR
+  unsupported.cameras[1].model_id = find_colmap_camera_model("EQUIRECTANGULAR")->id;
+  unsupported.cameras[1].params = {640.0, 480.0};
   const std::string id = std::to_string(unsupported.cameras[1].camera_id);
   EXPECT_THAT(message(unsupported, nullptr),
               ::testing::StartsWith("camera " + id +
-                                    " (record 2 of 3): camera model RAD_TAN_THIN_PRISM_FISHEYE "
+                                    " (record 2 of 3): camera model EQUIRECTANGULAR "
                                     "is not supported; supported: " +
                                     supported_colmap_camera_models()));
   EXPECT_THAT(message(unsupported, &origin),
@@ -312,7 +311,7 @@ TEST(ColmapScene, ChecksEveryCameraAndNamesItsRecordAndOrigin) {
   // check_colmap_camera_params alone (ba_solve's check of the solved model) skips the cameras of
   // models se3ba does not support and names the record of the first bad one.
   EXPECT_NO_THROW(check_colmap_camera_params(good));
-  ColmapModel solved = unsupported;  // its RAD_TAN_THIN_PRISM_FISHEYE camera is skipped
+  ColmapModel solved = unsupported;  // its EQUIRECTANGULAR camera is skipped
   EXPECT_NO_THROW(check_colmap_camera_params(solved));
   solved.cameras[2].params[0] = -3.0;
   EXPECT_THROW(check_colmap_camera_params(solved), InvalidValueError);
@@ -508,11 +507,11 @@ TEST(ColmapStats, ModelAnalyzerFiguresAndTheRecomputedError) {
   EXPECT_THAT(text, HasSubstr("Mean track length: "));
   EXPECT_EQ(colmap_stats_json(s)["recomputed"]["cost"].get<double>(), s.cost);
 
-  model.cameras[0].model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
-  model.cameras[0].params.resize(16, 0.0);
+  model.cameras[0].model_id = find_colmap_camera_model("EQUIRECTANGULAR")->id;
+  model.cameras[0].params = {640.0, 480.0};
   const ColmapStats unsupported = compute_colmap_stats({"dir", model, ColmapFormat::kBinary});
   EXPECT_FALSE(unsupported.recomputed);
-  EXPECT_THAT(unsupported.not_recomputed_reason, HasSubstr("RAD_TAN_THIN_PRISM_FISHEYE"));
+  EXPECT_THAT(unsupported.not_recomputed_reason, HasSubstr("EQUIRECTANGULAR"));
   EXPECT_EQ(unsupported.num_points, 30);
   EXPECT_THAT(format_colmap_stats(unsupported), HasSubstr("n/a"));
 }

@@ -87,7 +87,7 @@ TEST_F(ColmapBalToolTest, GenerateRefusesFlagsThatDoNotApply) {
       {"generate", "--shared_camera=false", "--output=" + path("a.txt")},
       {"generate", "--output_format=txt", "--output=" + path("a.txt")},
       {"generate", "--format=colmap", "--camera_model=bal", "--output=" + path("d")},
-      {"generate", "--format=colmap", "--camera_model=fisheye", "--output=" + path("d")},
+      {"generate", "--format=colmap", "--camera_model=equirectangular", "--output=" + path("d")},
       {"generate", "--format=colmap", "--k1=0.1", "--output=" + path("d")},
       {"generate", "--format=nvm", "--output=" + path("d")},
       {"generate", "--format=colmap", "--output=" + path("full")},
@@ -101,6 +101,13 @@ TEST_F(ColmapBalToolTest, GenerateRefusesFlagsThatDoNotApply) {
     EXPECT_FALSE(fs::exists(path("d")));
   }
   EXPECT_THAT(list_dir(path("full")), ::testing::ElementsAre("x"));
+  // The refusal of a model COLMAP does not have lists those it has, from camera_models.h.
+  const ProcessResult bal =
+      tool({"generate", "--format=colmap", "--camera_model=bal", "--output=" + path("d")});
+  EXPECT_THAT(bal.output, HasSubstr("expected one of: " + supported_colmap_camera_model_names()));
+  const std::string help = tool({"--help"}).output;  // gflags wraps the list: two of its names
+  EXPECT_THAT(help, HasSubstr("rad_tan_thin_prism_fisheye"));
+  EXPECT_THAT(help, HasSubstr("eucm"));
 }
 
 // BAL → COLMAP (RADIAL, F-turned frames, shifted pixels) keeps the cost to rounding, and so does

@@ -29,7 +29,22 @@ inline const std::vector<CameraModel>& colmap_test_models() {
                                                   CameraModel::kFov,
                                                   CameraModel::kSimpleRadialFisheye,
                                                   CameraModel::kRadialFisheye,
-                                                  CameraModel::kThinPrismFisheye};
+                                                  CameraModel::kThinPrismFisheye,
+                                                  CameraModel::kRadTanThinPrismFisheye,
+                                                  CameraModel::kSimpleDivision,
+                                                  CameraModel::kDivision,
+                                                  CameraModel::kSimpleFisheye,
+                                                  CameraModel::kFisheye,
+                                                  CameraModel::kEucm};
+  return models;
+}
+
+// Those COLMAP 3.8 (Debian's colmap, the oracle) knows: ids 0..10.
+inline std::vector<CameraModel> colmap38_test_models() {
+  std::vector<CameraModel> models;
+  for (CameraModel m : colmap_test_models()) {
+    if (camera_model_info(m).colmap_id <= 10) models.push_back(m);
+  }
   return models;
 }
 

@@ -356,11 +356,11 @@ TEST_F(ColmapToolsTest, BadInputExitsTwoAndWritesNothing) {
   testing::write_bytes(path("full/keep.txt"), "mine");
   testing::write_bytes(path("file"), "mine");
 
-  ColmapModel fisheye = model;
-  fisheye.cameras[0].model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
-  fisheye.cameras[0].params.resize(16, 0.0);
-  const std::string fisheye_bin = write_model("fisheye_bin", fisheye, ColmapFormat::kBinary);
-  const std::string fisheye_txt = write_model("fisheye_txt", fisheye, ColmapFormat::kText);
+  ColmapModel panorama = model;
+  panorama.cameras[0].model_id = find_colmap_camera_model("EQUIRECTANGULAR")->id;
+  panorama.cameras[0].params = {640.0, 480.0};
+  const std::string panorama_bin = write_model("panorama_bin", panorama, ColmapFormat::kBinary);
+  const std::string panorama_txt = write_model("panorama_txt", panorama, ColmapFormat::kText);
   const std::string truncated = write_model("truncated", model, ColmapFormat::kBinary);
   const std::string points = truncated + "/points3D.bin";
   fs::resize_file(points, fs::file_size(points) - 13);
@@ -377,10 +377,10 @@ TEST_F(ColmapToolsTest, BadInputExitsTwoAndWritesNothing) {
   const std::vector<Case> cases = {
       {{"--input=" + in, "--output=" + path("full")}, {"--output=", "not empty"}},
       {{"--input=" + in, "--output=" + path("file")}, {"--output=", "not a directory"}},
-      {{"--input=" + fisheye_bin, "--output=" + path("o")},
-       {"cameras.bin", "camera 1", "RAD_TAN_THIN_PRISM_FISHEYE", supported_colmap_camera_models()}},
-      {{"--input=" + fisheye_txt, "--output=" + path("o")},
-       {"cameras.txt", "RAD_TAN_THIN_PRISM_FISHEYE", supported_colmap_camera_models()}},
+      {{"--input=" + panorama_bin, "--output=" + path("o")},
+       {"cameras.bin", "camera 1", "EQUIRECTANGULAR", supported_colmap_camera_models()}},
+      {{"--input=" + panorama_txt, "--output=" + path("o")},
+       {"cameras.txt", "EQUIRECTANGULAR", supported_colmap_camera_models()}},
       {{"--input=" + truncated, "--output=" + path("o")}, {"points3D.bin"}},
       {{"--input=" + truncated_txt, "--output=" + path("o")}, {"images.txt"}},
       {{"--input=" + in, "--covariance=" + path("c.json"), "--covariance_cameras=nope.jpg"},

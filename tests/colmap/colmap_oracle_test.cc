@@ -447,7 +447,7 @@ TEST_F(ColmapOracleTest, TwoSharedCamerasAndUnusedOnes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryCameraModel, ColmapOracleModelTest,
-                         ::testing::Combine(::testing::ValuesIn(testing::colmap_test_models()),
+                         ::testing::Combine(::testing::ValuesIn(testing::colmap38_test_models()),
                                             ::testing::Bool()),
                          [](const auto& info) {
                            return std::string(camera_model_info(std::get<0>(info.param)).name) +

@@ -26,6 +26,11 @@ std::vector<double> random_intrinsics(std::mt19937& rng) {
     double& omega = k[M::kExtra[0]];
     if (std::abs(std::abs(omega) - std::sqrt(M::kSeriesEpsilon)) < 0.005) omega *= 3.0;
   }
+  // EUCM near a real fisheye's: α around 0.5 (in [0, 1]), β around 1 (> 0).
+  if constexpr (M::kModel == CameraModel::kEucm) {
+    k[4] += 0.5;
+    k[5] += 1.0;
+  }
   return k;
 }
 

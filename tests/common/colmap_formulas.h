@@ -1,5 +1,6 @@
-// COLMAP's camera models written out as COLMAP 3.8's src/base/camera_models.h has them: the
-// independent oracle of se3ba's camera models (camera_models_test) and of its costs against
+// COLMAP's camera models written out as COLMAP 3.8's src/base/camera_models.h has them, and the
+// later ones (11..16) as later COLMAP's src/colmap/sensor/models.h has them: the independent
+// oracle of se3ba's camera models (camera_models_test) and of its costs against
 // COLMAP itself (colmap_oracle_test).
 #pragma once
 
@@ -116,6 +117,58 @@ void colmap_cam_to_img(int model_id, const T* k, const T* P, T* uv) {
       const T dv = vv * radial + T(2) * k[7] * uu * vv + k[6] * (w2 + T(2) * vv * vv) + k[11] * w2;
       uv[0] = k[0] * (uu + du) + k[2];
       uv[1] = k[1] * (vv + dv) + k[3];
+      return;
+    }
+    // The models later COLMAP versions add (src/colmap/sensor/models.h).
+    case 11: {  // RAD_TAN_THIN_PRISM_FISHEYE fx, fy, cx, cy, k0..k5, p0, p1, s0..s3
+      const T r = ceres::sqrt(r2);
+      T uu = u, vv = v;
+      if (r > T(std::numeric_limits<double>::epsilon())) {
+        const T theta = ceres::atan(r);
+        uu = theta * u / r;
+        vv = theta * v / r;
+      }
+      const T theta2 = uu * uu + vv * vv;
+      T th_radial = T(1), theta_power = T(1);
+      for (int i = 0; i < 6; ++i) {
+        theta_power *= theta2;
+        th_radial += k[4 + i] * theta_power;
+      }
+      const T x = th_radial * uu, y = th_radial * vv;
+      const T w2 = x * x + y * y, w4 = w2 * w2;
+      const T dx = T(2) * k[11] * x * y + k[10] * (w2 + T(2) * x * x) + k[12] * w2 + k[13] * w4;
+      const T dy = T(2) * k[10] * x * y + k[11] * (w2 + T(2) * y * y) + k[14] * w2 + k[15] * w4;
+      uv[0] = k[0] * (x + dx) + k[2];
+      uv[1] = k[1] * (y + dy) + k[3];
+      return;
+    }
+    case 12:    // SIMPLE_DIVISION f, cx, cy, k
+    case 13: {  // DIVISION fx, fy, cx, cy, k: on (X, Y, Z), r = 2 / (Z + √(Z² − 4k·ρ²))
+      const int n = model_id == 12 ? 1 : 2;
+      const T rho2 = P[0] * P[0] + P[1] * P[1];
+      const T r = T(2) / (P[2] + ceres::sqrt(P[2] * P[2] - T(4) * rho2 * k[n + 2]));
+      uv[0] = k[0] * r * P[0] + k[n];
+      uv[1] = k[n - 1] * r * P[1] + k[n + 1];
+      return;
+    }
+    case 14:    // SIMPLE_FISHEYE f, cx, cy
+    case 15: {  // FISHEYE fx, fy, cx, cy
+      const int n = model_id == 14 ? 1 : 2;
+      const T r = ceres::sqrt(r2);
+      T uu = u, vv = v;
+      if (r > T(std::numeric_limits<double>::epsilon())) {
+        uu = ceres::atan(r) * u / r;
+        vv = ceres::atan(r) * v / r;
+      }
+      uv[0] = k[0] * uu + k[n];
+      uv[1] = k[n - 1] * vv + k[n + 1];
+      return;
+    }
+    case 16: {  // EUCM fx, fy, cx, cy, alpha, beta: on (X, Y, Z)
+      const T rho = ceres::sqrt(k[5] * (P[0] * P[0] + P[1] * P[1]) + P[2] * P[2]);
+      const T den = k[4] * rho + (T(1) - k[4]) * P[2];
+      uv[0] = k[0] * (P[0] / den) + k[2];
+      uv[1] = k[1] * (P[1] / den) + k[3];
       return;
     }
   }

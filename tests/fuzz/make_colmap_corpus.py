@@ -215,6 +215,14 @@ SCENE_CAMERAS = [
     ("RADIAL_FISHEYE", 9, lambda f, c: [f, c, c, 0.02, -0.005]),
     ("THIN_PRISM_FISHEYE", 10, lambda f, c: [f, f * 0.99, c, c * 0.75, 0.02, -0.005, 1e-4, -2e-4,
                                             1e-3, -2e-4, 4e-4, -2e-4]),
+    ("RAD_TAN_THIN_PRISM_FISHEYE", 11, lambda f, c: [f, f * 0.99, c, c * 0.75, 0.02, -0.005, 1e-3,
+                                                    -2e-4, 5e-5, -1e-5, 5e-4, -3e-4, 4e-4,
+                                                    -2e-4, 3e-4, 1e-4]),
+    ("SIMPLE_DIVISION", 12, lambda f, c: [f, c, c, -0.04]),
+    ("DIVISION", 13, lambda f, c: [f, f * 0.99, c, c * 0.75, -0.04]),
+    ("SIMPLE_FISHEYE", 14, lambda f, c: [f, c, c]),
+    ("FISHEYE", 15, lambda f, c: [f, f * 0.99, c, c * 0.75]),
+    ("EUCM", 16, lambda f, c: [f, f * 0.99, c, c * 0.75, 0.3, 1.0]),
 ]
 
 
@@ -251,8 +259,7 @@ def scene_seeds():
             write("colmap_scene", "%s_%s" % (model[0].lower(), "shared" if shared else "per_image"),
                   text(*small_scene(model, shared)))
     cams, ims, pts = small_scene(SCENE_CAMERAS[2], False)
-    fisheye = lambda cid: (cid, 11, "RAD_TAN_THIN_PRISM_FISHEYE", 640, 480,
-                           [400, 400, 320, 240] + [0.0] * 12)
+    fisheye = lambda cid: (cid, 17, "EQUIRECTANGULAR", 640, 480, [640, 480])
     write("colmap_scene", "unsupported_used", text([fisheye(1)] + cams[1:], ims, pts))
     write("colmap_scene", "unsupported_unused", text(cams + [fisheye(9)], ims, pts))
     write("colmap_scene", "zero_focal_unused",
@@ -315,7 +322,8 @@ def rig_scene_seeds(bal_tool):
 
     for model in ("simple_pinhole", "pinhole", "simple_radial", "radial", "opencv",
                   "opencv_fisheye", "full_opencv", "fov", "simple_radial_fisheye",
-                  "radial_fisheye", "thin_prism_fisheye"):
+                  "radial_fisheye", "thin_prism_fisheye", "rad_tan_thin_prism_fisheye",
+                  "simple_division", "division", "simple_fisheye", "fisheye", "eucm"):
         for rig_cameras in (1, 2, 3):
             put("%s_rig%d" % (model, rig_cameras), generate(model, rig_cameras))
     c, i, p, r, f = generate("simple_radial", 1)

@@ -655,6 +655,25 @@ TEST(ColmapBinary, CameraModelsAfterColmap38ReadAndRoundTrip) {
   }
 }
 
+// EQUIRECTANGULAR has the fewest parameters (width, height): a cameras.bin of such cameras alone
+// holds records of 40 bytes, which the count check must accept.
+TEST(ColmapBinary, EquirectangularCamerasAloneReadAndRoundTripByteForByte) {
+  ColmapModel m = small_model();
+  for (ColmapCamera& camera : m.cameras) {
+    camera.model_id = find_colmap_camera_model("EQUIRECTANGULAR")->id;
+    camera.params = {static_cast<double>(camera.width), static_cast<double>(camera.height)};
+  }
+  const std::string dir = fresh_dir();
+  write_colmap_model(dir, m, ColmapFormat::kBinary);
+  EXPECT_EQ(fs::file_size(dir + "/cameras.bin"), 8u + 2u * 40u);
+  const ColmapModel back = read_colmap_model(dir, ColmapFormat::kBinary);
+  ASSERT_EQ(back.cameras.size(), 2u);
+  EXPECT_EQ(back.cameras[1].params, m.cameras[1].params);
+  const std::string again = fresh_dir("again");
+  write_colmap_model(again, back, ColmapFormat::kBinary);
+  EXPECT_EQ(testing::read_bytes(again + "/cameras.bin"), testing::read_bytes(dir + "/cameras.bin"));
+}
+
 // --- invalid models, in both formats and in memory ---------------------------------------------
 
 struct Broken {

@@ -52,6 +52,15 @@ Params<M> random_params(std::mt19937& rng, double distortion) {
   if constexpr (M::kModel == CameraModel::kFullOpenCV) {
     for (int i : {9, 10, 11}) k[i] = std::abs(k[i]);
   }
+  // The division models need 1 − 4k·r² > 0 on the whole square (r² ≤ 1.62): k ≤ 0.1.
+  if constexpr (M::kModel == CameraModel::kSimpleDivision || M::kModel == CameraModel::kDivision) {
+    if (k[M::kExtra[0]] > 0.0) k[M::kExtra[0]] *= 0.2;
+  }
+  // EUCM as COLMAP estimates it: α in [0, 1], β > 0 (here [0.5, 1.5] at distortion 0.5).
+  if constexpr (M::kModel == CameraModel::kEucm) {
+    k[4] = 0.5 + k[4];
+    k[5] = 1.0 + k[5];
+  }
   return k;
 }
 
@@ -107,11 +116,12 @@ Vec<3 + M::kNumParams> stacked(const Vec3& p_cam, const Params<M>& params) {
 template <class M>
 class CameraModelTest : public ::testing::Test {};
 
-using Models = ::testing::Types<BalCameraModel, PinholeCameraModel, SimplePinholeCameraModel,
-                                SimpleRadialCameraModel, RadialCameraModel, OpenCVCameraModel,
-                                OpenCVFisheyeCameraModel, FullOpenCVCameraModel, FovCameraModel,
-                                SimpleRadialFisheyeCameraModel, RadialFisheyeCameraModel,
-                                ThinPrismFisheyeCameraModel>;
+using Models = ::testing::Types<
+    BalCameraModel, PinholeCameraModel, SimplePinholeCameraModel, SimpleRadialCameraModel,
+    RadialCameraModel, OpenCVCameraModel, OpenCVFisheyeCameraModel, FullOpenCVCameraModel,
+    FovCameraModel, SimpleRadialFisheyeCameraModel, RadialFisheyeCameraModel,
+    ThinPrismFisheyeCameraModel, RadTanThinPrismFisheyeCameraModel, SimpleDivisionCameraModel,
+    DivisionCameraModel, SimpleFisheyeCameraModel, FisheyeCameraModel, EucmCameraModel>;
 
 class ModelNames {
  public:
@@ -303,6 +313,12 @@ TEST(ColmapCameraModels, MatchColmapsCamToImg) {
   expect_matches_colmap<SimpleRadialFisheyeCameraModel>(rng);
   expect_matches_colmap<RadialFisheyeCameraModel>(rng);
   expect_matches_colmap<ThinPrismFisheyeCameraModel>(rng);
+  expect_matches_colmap<RadTanThinPrismFisheyeCameraModel>(rng);
+  expect_matches_colmap<SimpleDivisionCameraModel>(rng);
+  expect_matches_colmap<DivisionCameraModel>(rng);
+  expect_matches_colmap<SimpleFisheyeCameraModel>(rng);
+  expect_matches_colmap<FisheyeCameraModel>(rng);
+  expect_matches_colmap<EucmCameraModel>(rng);
 }
 
 // uv of a point whose distorted normalized coordinates q_d were computed by hand:
@@ -529,6 +545,144 @@ TEST(ColmapCameraModels, ThinPrismFisheyeIsOpenCVAtTheWarpedPoint) {
                                     .finished());
 }
 
+// RAD_TAN_THIN_PRISM_FISHEYE with k4 = k5 = 0 and no tangential or thin-prism terms is
+// OPENCV_FISHEYE with k1..k4 = k0..k3 (both scale w = (θ/r)·q by 1 + Σ kᵢ·θ²⁽ⁱ⁺¹⁾); with no k and
+// s1 = s3 = 0 it is THIN_PRISM_FISHEYE with (p1, p2) = (p1, p0) and (sx1, sy1) = (s0, s2).
+TEST(ColmapCameraModels, RadTanThinPrismFisheyeReducesToOpenCVFisheyeAndThinPrismFisheye) {
+  using M = RadTanThinPrismFisheyeCameraModel;
+  std::mt19937 rng(kSeed + 10);
+  for (int i = 0; i < kTrials; ++i) {
+    const Vec3 p = random_point<M>(rng, i);
+    const Params<M> k = random_params<M>(rng, 0.5);
+    Params<M> radial = k;
+    radial.segment<8>(8).setZero();  // k4, k5, p0, p1, s0..s3
+    Params<OpenCVFisheyeCameraModel> fisheye = k.head<8>();
+    const Analytic<M> a = analytic<M>(p, radial);
+    const Analytic<OpenCVFisheyeCameraModel> b = analytic<OpenCVFisheyeCameraModel>(p, fisheye);
+    ASSERT_TRUE(a.ok && b.ok);
+    ASSERT_LT(relative_error(a.uv, b.uv), 1e-14);
+    ASSERT_LT(relative_error(a.J_uv_pcam, b.J_uv_pcam), 1e-13);
+    ASSERT_LT(relative_error(a.J_uv_params.leftCols<8>(), b.J_uv_params), 1e-13);
+
+    Params<M> prism = k;
+    prism.segment<6>(4).setZero();  // k0..k5
+    prism[13] = prism[15] = 0.0;    // s1, s3
+    Params<ThinPrismFisheyeCameraModel> thin = Params<ThinPrismFisheyeCameraModel>::Zero();
+    thin.head<4>() = k.head<4>();
+    thin[6] = k[11];   // p1
+    thin[7] = k[10];   // p2 = p0
+    thin[10] = k[12];  // sx1 = s0
+    thin[11] = k[14];  // sy1 = s2
+    const Analytic<M> c = analytic<M>(p, prism);
+    const Analytic<ThinPrismFisheyeCameraModel> d = analytic<ThinPrismFisheyeCameraModel>(p, thin);
+    ASSERT_TRUE(c.ok && d.ok);
+    ASSERT_LT(relative_error(c.uv, d.uv), 1e-14);
+    ASSERT_LT(relative_error(c.J_uv_pcam, d.J_uv_pcam), 1e-13);
+  }
+  expect_pinhole_on_the_axis<M>(random_params<M>(rng, 0.1));
+}
+
+// SIMPLE_FISHEYE [f, cx, cy] and FISHEYE [fx, fy, cx, cy] are OPENCV_FISHEYE without its k: the
+// same uv and J_uv_pcam, and the pinhole on the optical axis.
+template <class M>
+void expect_opencv_fisheye_without_distortion(std::mt19937& rng) {
+  using Full = OpenCVFisheyeCameraModel;
+  for (int i = 0; i < kTrials; ++i) {
+    const Vec3 p = random_point<M>(rng, i);
+    const Params<M> k = random_params<M>(rng, 0.0);
+    Params<Full> full = Params<Full>::Zero();
+    if constexpr (M::kFocal.size() == 1) {
+      full.head<4>() << k[0], k[0], k[1], k[2];
+    } else {
+      full.head<4>() = k;
+    }
+    const Analytic<M> a = analytic<M>(p, k);
+    const Analytic<Full> b = analytic<Full>(p, full);
+    ASSERT_TRUE(a.ok && b.ok);
+    ASSERT_LT(relative_error(a.uv, b.uv), 1e-15) << M::kName;
+    ASSERT_LT(relative_error(a.J_uv_pcam, b.J_uv_pcam), 1e-15) << M::kName;
+  }
+  expect_pinhole_on_the_axis<M>(random_params<M>(rng, 0.0));
+}
+
+TEST(ColmapCameraModels, EquidistantModelsAreOpenCVFisheyeWithoutDistortion) {
+  std::mt19937 rng(kSeed + 11);
+  expect_opencv_fisheye_without_distortion<SimpleFisheyeCameraModel>(rng);
+  expect_opencv_fisheye_without_distortion<FisheyeCameraModel>(rng);
+}
+
+// The division model is defined by its undistortion q = q_d / (1 + k·|q_d|²) (Fitzgibbon 2001,
+// COLMAP's closed-form CamFromImg): the projection inverts it.
+template <class M>
+void expect_division_inverts_its_undistortion(std::mt19937& rng) {
+  for (int i = 0; i < kTrials; ++i) {
+    const Vec3 p = random_point<M>(rng, i);
+    const Params<M> k = random_params<M>(rng, 0.5);
+    Vec2 uv;
+    ASSERT_TRUE(M::project(p, k.data(), &uv, nullptr, nullptr));
+    const double fx = k[M::kFocal.front()], fy = k[M::kFocal.back()];
+    const Vec2 q_d((uv.x() - k[M::kPrincipalPoint[0]]) / fx,
+                   (uv.y() - k[M::kPrincipalPoint[1]]) / fy);
+    const Vec2 q = q_d / (1.0 + k[M::kExtra[0]] * q_d.squaredNorm());
+    ASSERT_LT(relative_error(q, Vec2(p.x() / p.z(), p.y() / p.z())), 1e-14) << M::kName;
+  }
+}
+
+TEST(ColmapCameraModels, DivisionModelsInvertTheirUndistortion) {
+  std::mt19937 rng(kSeed + 12);
+  expect_division_inverts_its_undistortion<SimpleDivisionCameraModel>(rng);
+  expect_division_inverts_its_undistortion<DivisionCameraModel>(rng);
+}
+
+// A hand-computed DIVISION point: u = 0.3, v = 0.4, r² = 0.25, k = −0.1: D = 1.1, √D = 1.0488088,
+// s = 2 / 2.0488088 = 0.9761769, so (u, v)·s = (0.2928531, 0.3904708).
+TEST(ColmapCameraModels, DivisionMatchesAHandComputedPoint) {
+  expect_hand_computed<DivisionCameraModel>(
+      (Params<DivisionCameraModel>() << 400.0, 410.0, 320.0, 240.0, -0.1).finished(),
+      Vec3(0.6, 0.8, 2.0), Vec2(0.2928531, 0.3904708), 1e-4);
+  expect_hand_computed<SimpleDivisionCameraModel>(
+      (Params<SimpleDivisionCameraModel>() << 400.0, 320.0, 240.0, -0.1).finished(),
+      Vec3(0.6, 0.8, 2.0), Vec2(0.2928531, 0.3904708), 1e-4);
+}
+
+// A hand-computed EUCM point: u = 0.3, v = 0.4, α = 0.5, β = 1: ρ = √1.25 = 1.1180340,
+// d = 0.5590170 + 0.5 = 1.0590170, so (u, v) / d = (0.2832816, 0.3777088).
+TEST(ColmapCameraModels, EucmMatchesAHandComputedPoint) {
+  using M = EucmCameraModel;
+  expect_hand_computed<M>((Params<M>() << 400.0, 410.0, 320.0, 240.0, 0.5, 1.0).finished(),
+                          Vec3(0.6, 0.8, 2.0), Vec2(0.2832816, 0.3777088), 1e-4);
+}
+
+// Where the formula has no image (D = 1 − 4k·r² ≤ 0; β·r² + 1 ≤ 0 or α·ρ + 1 − α ≤ 0) project()
+// returns false and writes nothing, as on the focal plane.
+template <class M>
+void expect_no_image(const Params<M>& k, const Vec3& p) {
+  const Vec2 untouched(-7.0, 9.0);
+  Vec2 uv = untouched;
+  Mat<2, 3> J_uv_pcam = Mat<2, 3>::Constant(5.0);
+  ParamsJacobian<M> J_uv_params = ParamsJacobian<M>::Constant(5.0);
+  EXPECT_FALSE(M::project(p, k.data(), &uv, &J_uv_pcam, J_uv_params.data())) << p.transpose();
+  EXPECT_EQ(uv, untouched);
+  EXPECT_TRUE((J_uv_pcam.array() == 5.0).all());
+  EXPECT_TRUE((J_uv_params.array() == 5.0).all());
+  EXPECT_FALSE(M::project(p, k.data(), &uv));
+  EXPECT_EQ(uv, untouched);
+}
+
+TEST(ColmapCameraModels, DivisionAndEucmRefusePointsTheyCannotProject) {
+  using D = DivisionCameraModel;
+  const Params<D> division = (Params<D>() << 400.0, 410.0, 320.0, 240.0, 1.0).finished();
+  expect_no_image<D>(division, Vec3(0.6, 0.8, 1.0));  // D = 1 − 4 < 0
+  expect_no_image<D>(division, Vec3(0.5, 0.0, 1.0));  // D = 0: s is finite, ds/dr² is not
+  Vec2 uv;
+  EXPECT_TRUE(D::project(Vec3(0.49, 0.0, 1.0), division.data(), &uv, nullptr, nullptr));
+  using E = EucmCameraModel;
+  expect_no_image<E>((Params<E>() << 400.0, 410.0, 320.0, 240.0, 0.5, -1.0).finished(),
+                     Vec3(1.0, 1.0, 1.0));  // β·r² + 1 = −1
+  expect_no_image<E>((Params<E>() << 400.0, 410.0, 320.0, 240.0, -1.0, 1.0).finished(),
+                     Vec3(1.5, 1.5, 1.0));  // d = 2 − ρ < 0
+}
+
 // ---- BAL and the distortion-free models ------------------------------------------------------
 
 TEST(BalCameraModel, TemplatedIsBalProjectCameraPointBitForBitAndAnalyticAgrees) {
@@ -603,6 +757,9 @@ TEST(CameraModels, DistortionFreeModelsArePinholeWithEqualFocalLengths) {
   expect_pinhole_without_distortion<OpenCVCameraModel>(rng);
   expect_pinhole_without_distortion<FullOpenCVCameraModel>(rng);
   expect_pinhole_without_distortion<FovCameraModel>(rng);  // ω = 0: COLMAP's series, F = 1
+  expect_pinhole_without_distortion<SimpleDivisionCameraModel>(rng);  // k = 0: s = 1
+  expect_pinhole_without_distortion<DivisionCameraModel>(rng);
+  expect_pinhole_without_distortion<EucmCameraModel>(rng);  // α = 0: d = 1
 }
 
 // ---- the runtime table -----------------------------------------------------------------------
@@ -610,7 +767,7 @@ TEST(CameraModels, DistortionFreeModelsArePinholeWithEqualFocalLengths) {
 TEST(CameraModelInfos, ListEveryModelInEnumOrderWithUniqueNames) {
   const std::vector<CameraModelInfo>& infos = camera_model_infos();
   ASSERT_EQ(static_cast<int>(infos.size()), kNumCameraModels);
-  ASSERT_EQ(kNumCameraModels, 12);
+  ASSERT_EQ(kNumCameraModels, 18);
   std::set<std::string> names, colmap_names;
   std::set<int> colmap_ids;
   for (int i = 0; i < kNumCameraModels; ++i) {
@@ -622,15 +779,17 @@ TEST(CameraModelInfos, ListEveryModelInEnumOrderWithUniqueNames) {
       colmap_ids.insert(infos[i].colmap_id);
     }
   }
-  EXPECT_EQ(names, (std::set<std::string>{"bal", "pinhole", "simple_pinhole", "simple_radial",
-                                          "radial", "opencv", "opencv_fisheye", "full_opencv",
-                                          "fov", "simple_radial_fisheye", "radial_fisheye",
-                                          "thin_prism_fisheye"}));
-  EXPECT_EQ(colmap_names,
-            (std::set<std::string>{"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV",
-                                   "OPENCV_FISHEYE", "FULL_OPENCV", "FOV", "SIMPLE_RADIAL_FISHEYE",
-                                   "RADIAL_FISHEYE", "THIN_PRISM_FISHEYE"}));
-  EXPECT_EQ(colmap_ids, (std::set<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
+  EXPECT_EQ(names, (std::set<std::string>{
+                       "bal", "pinhole", "simple_pinhole", "simple_radial", "radial", "opencv",
+                       "opencv_fisheye", "full_opencv", "fov", "simple_radial_fisheye",
+                       "radial_fisheye", "thin_prism_fisheye", "rad_tan_thin_prism_fisheye",
+                       "simple_division", "division", "simple_fisheye", "fisheye", "eucm"}));
+  EXPECT_EQ(colmap_names, (std::set<std::string>{
+                              "SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV",
+                              "OPENCV_FISHEYE", "FULL_OPENCV", "FOV", "SIMPLE_RADIAL_FISHEYE",
+                              "RADIAL_FISHEYE", "THIN_PRISM_FISHEYE", "RAD_TAN_THIN_PRISM_FISHEYE",
+                              "SIMPLE_DIVISION", "DIVISION", "SIMPLE_FISHEYE", "FISHEYE", "EUCM"}));
+  EXPECT_EQ(colmap_ids, (std::set<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16}));
   EXPECT_EQ(camera_model_info(CameraModel::kBal).param_names,
             (std::vector<std::string>{"f", "k1", "k2"}));
   EXPECT_EQ(camera_model_info(CameraModel::kOpenCV).param_names,
@@ -640,8 +799,8 @@ TEST(CameraModelInfos, ListEveryModelInEnumOrderWithUniqueNames) {
   EXPECT_THROW(camera_model_info(static_cast<CameraModel>(-1)), std::invalid_argument);
 }
 
-// COLMAP's ids and names (camera_models.h): every model of COLMAP 3.8, 0..10, is supported; the
-// later RAD_TAN_THIN_PRISM_FISHEYE (11) is not.
+// COLMAP's ids and names (camera_models.h): every model of COLMAP 3.8, 0..10, and the later
+// 11..16 are supported; EQUIRECTANGULAR (17) is not.
 TEST(CameraModelInfos, ColmapIdsAndNamesMapToModels) {
   const std::vector<std::pair<const char*, std::optional<CameraModel>>> colmap = {
       {"SIMPLE_PINHOLE", CameraModel::kSimplePinhole},
@@ -655,7 +814,13 @@ TEST(CameraModelInfos, ColmapIdsAndNamesMapToModels) {
       {"SIMPLE_RADIAL_FISHEYE", CameraModel::kSimpleRadialFisheye},
       {"RADIAL_FISHEYE", CameraModel::kRadialFisheye},
       {"THIN_PRISM_FISHEYE", CameraModel::kThinPrismFisheye},
-      {"RAD_TAN_THIN_PRISM_FISHEYE", std::nullopt}};
+      {"RAD_TAN_THIN_PRISM_FISHEYE", CameraModel::kRadTanThinPrismFisheye},
+      {"SIMPLE_DIVISION", CameraModel::kSimpleDivision},
+      {"DIVISION", CameraModel::kDivision},
+      {"SIMPLE_FISHEYE", CameraModel::kSimpleFisheye},
+      {"FISHEYE", CameraModel::kFisheye},
+      {"EUCM", CameraModel::kEucm},
+      {"EQUIRECTANGULAR", std::nullopt}};
   for (int id = 0; id < static_cast<int>(colmap.size()); ++id) {
     EXPECT_EQ(camera_model_from_colmap_id(id), colmap[id].second) << id;
     EXPECT_EQ(camera_model_from_colmap_name(colmap[id].first), colmap[id].second)
@@ -665,13 +830,18 @@ TEST(CameraModelInfos, ColmapIdsAndNamesMapToModels) {
       EXPECT_STREQ(camera_model_info(*colmap[id].second).colmap_name, colmap[id].first);
     }
   }
-  for (int id : {-1, 12, 1000}) EXPECT_EQ(camera_model_from_colmap_id(id), std::nullopt) << id;
+  for (int id : {-1, 18, 1000}) EXPECT_EQ(camera_model_from_colmap_id(id), std::nullopt) << id;
   for (const char* name : {"", "bal", "pinhole", "simple_radial", "Pinhole", "PINHOLE ", "BAL"}) {
     EXPECT_EQ(camera_model_from_colmap_name(name), std::nullopt) << name;
   }
   EXPECT_EQ(supported_colmap_camera_models(),
             "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE, FULL_OPENCV, "
-            "FOV, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE, THIN_PRISM_FISHEYE");
+            "FOV, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE, THIN_PRISM_FISHEYE, "
+            "RAD_TAN_THIN_PRISM_FISHEYE, SIMPLE_DIVISION, DIVISION, SIMPLE_FISHEYE, FISHEYE, EUCM");
+  EXPECT_EQ(supported_colmap_camera_model_names(),
+            "simple_pinhole, pinhole, simple_radial, radial, opencv, opencv_fisheye, full_opencv, "
+            "fov, simple_radial_fisheye, radial_fisheye, thin_prism_fisheye, "
+            "rad_tan_thin_prism_fisheye, simple_division, division, simple_fisheye, fisheye, eucm");
 }
 
 // ---- check_camera_params ---------------------------------------------------------------------

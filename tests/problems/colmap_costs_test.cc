@@ -165,6 +165,18 @@ TEST(ColmapCameraModelCosts, RadialFisheyeMatchesBothOracles) {
 TEST(ColmapCameraModelCosts, ThinPrismFisheyeMatchesBothOracles) {
   check_model<ThinPrismFisheyeCameraModel>();
 }
+TEST(ColmapCameraModelCosts, RadTanThinPrismFisheyeMatchesBothOracles) {
+  check_model<RadTanThinPrismFisheyeCameraModel>();
+}
+TEST(ColmapCameraModelCosts, SimpleDivisionMatchesBothOracles) {
+  check_model<SimpleDivisionCameraModel>();
+}
+TEST(ColmapCameraModelCosts, DivisionMatchesBothOracles) { check_model<DivisionCameraModel>(); }
+TEST(ColmapCameraModelCosts, SimpleFisheyeMatchesBothOracles) {
+  check_model<SimpleFisheyeCameraModel>();
+}
+TEST(ColmapCameraModelCosts, FisheyeMatchesBothOracles) { check_model<FisheyeCameraModel>(); }
+TEST(ColmapCameraModelCosts, EucmMatchesBothOracles) { check_model<EucmCameraModel>(); }
 
 // The autodiff baseline with a COLMAP model is the same model: equal residuals to the analytic
 // cost of the angle-axis pose's matrix.

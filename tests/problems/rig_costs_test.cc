@@ -202,6 +202,14 @@ TEST(RigCosts, SimpleRadialFisheyeMatchesTheOracles) {
 }
 TEST(RigCosts, RadialFisheyeMatchesTheOracles) { check_model<RadialFisheyeCameraModel>(); }
 TEST(RigCosts, ThinPrismFisheyeMatchesTheOracles) { check_model<ThinPrismFisheyeCameraModel>(); }
+TEST(RigCosts, RadTanThinPrismFisheyeMatchesTheOracles) {
+  check_model<RadTanThinPrismFisheyeCameraModel>();
+}
+TEST(RigCosts, SimpleDivisionMatchesTheOracles) { check_model<SimpleDivisionCameraModel>(); }
+TEST(RigCosts, DivisionMatchesTheOracles) { check_model<DivisionCameraModel>(); }
+TEST(RigCosts, SimpleFisheyeMatchesTheOracles) { check_model<SimpleFisheyeCameraModel>(); }
+TEST(RigCosts, FisheyeMatchesTheOracles) { check_model<FisheyeCameraModel>(); }
+TEST(RigCosts, EucmMatchesTheOracles) { check_model<EucmCameraModel>(); }
 
 TEST(RigCosts, RefusesTheBalModel) {
   CostArgs args;

@@ -92,16 +92,14 @@ std::string mutate(ColmapModel* model, std::mt19937* rng) {
              std::to_string(model->images[i].camera_id);
     }
     case 3: {  // a camera no image uses, of a model se3ba does not support
-      ColmapCamera fisheye = model->cameras[0];
-      fisheye.camera_id = 1000 + static_cast<std::uint32_t>(model->cameras.size());
-      fisheye.model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
-      fisheye.params.assign(16, 0.0);
-      fisheye.params[0] = fisheye.params[1] = 300;
-      fisheye.params[2] = fisheye.params[3] = 100;
+      ColmapCamera panorama = model->cameras[0];
+      panorama.camera_id = 1000 + static_cast<std::uint32_t>(model->cameras.size());
+      panorama.model_id = find_colmap_camera_model("EQUIRECTANGULAR")->id;
+      panorama.params = {640.0, 480.0};  // width, height
       model->cameras.insert(model->cameras.begin() + static_cast<long>(pick(model->cameras.size())),
-                            fisheye);
+                            panorama);
       model->build_index();
-      return "unused RAD_TAN_THIN_PRISM_FISHEYE camera";
+      return "unused EQUIRECTANGULAR camera";
     }
     case 4: {  // a camera no image uses, of a supported model
       ColmapCamera copy = model->cameras[pick(model->cameras.size())];
@@ -123,10 +121,9 @@ std::string mutate(ColmapModel* model, std::mt19937* rng) {
     default: {  // an image's camera becomes unsupported (the scene must refuse it)
       ColmapCamera& camera =
           model->cameras[static_cast<std::size_t>(model->camera_index(model->images[i].camera_id))];
-      camera.model_id = find_colmap_camera_model("RAD_TAN_THIN_PRISM_FISHEYE")->id;
-      camera.params.assign(16, 0.0);
-      camera.params[0] = camera.params[1] = 300;
-      return "used RAD_TAN_THIN_PRISM_FISHEYE camera";
+      camera.model_id = find_colmap_camera_model("EQUIRECTANGULAR")->id;
+      camera.params = {640.0, 480.0};
+      return "used EQUIRECTANGULAR camera";
     }
   }
 }

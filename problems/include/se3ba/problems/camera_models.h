@@ -17,7 +17,8 @@
 //                          analytic: uv, J_uv_pcam (2×3) and J_uv_params (row-major
 //                          2×kNumParams inside a buffer of row stride kStride ≥ kNumParams, whose
 //                          other columns are left untouched); either Jacobian may be null
-// Both project()s return false, writing nothing, when P_z == 0.
+// Both project()s return false, writing nothing, when P_z == 0, and the division models and EUCM
+// also where their formula has no image of the point.
 //
 // BAL looks down −z (q = −P/P_z) [Agarwal10]; every other model looks down +z [Blanco10, Fig. A.1].
 // The COLMAP models are those of COLMAP's camera models (src/base/camera_models.h in COLMAP 3.8,
@@ -43,6 +44,16 @@
 //   THIN_PRISM_FISHEYE (10) [fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, sx1, sy1]
 //       OPENCV's distortion with k1..k4 on r²..r⁸ and a thin prism (sx1, sy1)·r², applied to
 //       (u, v)·θ / r instead of (u, v)
+// and the models later COLMAP versions add (src/colmap/sensor/models.h):
+//   RAD_TAN_THIN_PRISM_FISHEYE (11) [fx, fy, cx, cy, k0..k5, p0, p1, s0..s3]
+//       Fisheye624: a θ-polynomial on (u, v)·θ / r, then tangential and thin-prism terms
+//   SIMPLE_DIVISION (12) [f, cx, cy, k], DIVISION (13) [fx, fy, cx, cy, k]
+//       (u + du, v + dv) = (u, v)·2 / (1 + √(1 − 4k·r²))
+//   SIMPLE_FISHEYE (14) [f, cx, cy], FISHEYE (15) [fx, fy, cx, cy]
+//       the equidistant (u + du, v + dv) = (u, v)·θ / r alone
+//   EUCM (16) [fx, fy, cx, cy, alpha, beta]
+//       (u + du, v + dv) = (u, v) / (α·√(β·r² + 1) + 1 − α)
+// COLMAP's EQUIRECTANGULAR (17) is no projection of this kind; se3ba does not solve it.
 // Analytic Jacobians by the chain rule J_uv_pcam = J_uv_q·J_q_pcam, J_q_pcam = (1/Z)·[I₂ | −q]
 // with q = (u, v).
 #pragma once
@@ -77,7 +88,13 @@ enum class CameraModel {
   kFov,
   kSimpleRadialFisheye,
   kRadialFisheye,
-  kThinPrismFisheye
+  kThinPrismFisheye,
+  kRadTanThinPrismFisheye,
+  kSimpleDivision,
+  kDivision,
+  kSimpleFisheye,
+  kFisheye,
+  kEucm
 };
 
 // BAL projection of a point already in the camera frame:
@@ -872,12 +889,348 @@ struct ThinPrismFisheyeCameraModel {
   }
 };
 
+// COLMAP RAD_TAN_THIN_PRISM_FISHEYE: params [fx, fy, cx, cy, k0, k1, k2, k3, k4, k5, p0, p1, s0,
+// s1, s2, s3] (Project Aria's Fisheye624);  on the equidistant warp w = (θ/r)·q
+// (detail::fisheye_distort<0>), θ² = |w|²: a radial factor g = 1 + Σᵢ kᵢ·θ²⁽ⁱ⁺¹⁾, x = g·w, then
+// OPENCV's tangential terms with (p1, p2) = (p1, p0) and a thin prism (s0·ρ² + s1·ρ⁴, s2·ρ² +
+// s3·ρ⁴), ρ² = |x|²: q_d = x + t(x) + s(x), uv = diag(fx, fy)·q_d + (cx, cy).
+// J_qd_q = J_qd_x·(g·I₂ + 2g′·w·wᵀ)·J_w_q, g′ = dg/dθ², J_qd_x = I₂ + J_t(x) + J_s(x),
+// J_s = 2·[(s0 + 2s1·ρ²)·xᵀ; (s2 + 2s3·ρ²)·xᵀ];
+// J_uv_params: diag(fx, fy)·J_qd_x·w·θ²⁽ⁱ⁺¹⁾ for kᵢ, (ρ² + 2x², 2xy) for p0, (2xy, ρ² + 2y²) for
+// p1, (ρ², 0), (ρ⁴, 0), (0, ρ²), (0, ρ⁴) for s0..s3 (rows times fx, fy).
+struct RadTanThinPrismFisheyeCameraModel {
+  static constexpr CameraModel kModel = CameraModel::kRadTanThinPrismFisheye;
+  static constexpr int kNumParams = 16;
+  static constexpr const char* kName = "rad_tan_thin_prism_fisheye";
+  static constexpr int kColmapId = 11;
+  static constexpr const char* kColmapName = "RAD_TAN_THIN_PRISM_FISHEYE";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {
+      "fx", "fy", "cx", "cy", "k0", "k1", "k2", "k3",
+      "k4", "k5", "p0", "p1", "s0", "s1", "s2", "s3"};
+  static constexpr std::array<int, 2> kFocal = {0, 1};
+  static constexpr std::array<int, 2> kPrincipalPoint = {2, 3};
+  static constexpr std::array<int, 12> kExtra = {4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+
+  template <typename T>
+  static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
+    if (p_cam.z() == T(0.0)) return false;
+    const Vec2T<T> w =
+        detail::fisheye_distort<0>(T(p_cam.x() / p_cam.z()), T(p_cam.y() / p_cam.z()), params);
+    const T theta2 = w.x() * w.x() + w.y() * w.y();
+    T g(1.0), theta_power(1.0);
+    for (int i = 0; i < 6; ++i) {
+      theta_power *= theta2;
+      g += params[4 + i] * theta_power;
+    }
+    const T x = g * w.x(), y = g * w.y();
+    const T p0 = params[10], p1 = params[11];
+    const T rho2 = x * x + y * y, rho4 = rho2 * rho2;
+    const T x_d = x + T(2.0) * p1 * x * y + p0 * (rho2 + T(2.0) * x * x) + params[12] * rho2 +
+                  params[13] * rho4;
+    const T y_d = y + T(2.0) * p0 * x * y + p1 * (rho2 + T(2.0) * y * y) + params[14] * rho2 +
+                  params[15] * rho4;
+    *uv = Vec2T<T>(params[0] * x_d + params[2], params[1] * y_d + params[3]);
+    return true;
+  }
+
+  template <int kStride = kNumParams>
+  [[gnu::always_inline]] inline static bool project(const Vec3& p_cam, const double* params,
+                                                    Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                                                    double* J_uv_params) {
+    static_assert(kStride >= kNumParams);
+    if (p_cam.z() == 0.0) return false;
+    const double inv_z = 1.0 / p_cam.z();
+    const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
+    const double fx = params[0], fy = params[1];
+    const double p0 = params[10], p1 = params[11];
+    const double s0 = params[12], s1 = params[13], s2 = params[14], s3 = params[15];
+    const detail::FisheyeWarp<0> warp = detail::fisheye_warp<0>(q, nullptr, J_uv_pcam != nullptr);
+    const Vec2& w = warp.q_d;
+    const double theta2 = w.squaredNorm();
+    std::array<double, 6> theta_powers;  // θ², θ⁴, …, θ¹²
+    double g = 1.0, dg = 0.0, theta_power = 1.0;
+    for (int i = 0; i < 6; ++i) {
+      dg += (i + 1) * params[4 + i] * theta_power;
+      theta_power *= theta2;
+      theta_powers[i] = theta_power;
+      g += params[4 + i] * theta_power;
+    }
+    const Vec2 x = g * w;
+    const double xx = x.x() * x.x(), xy = x.x() * x.y(), yy = x.y() * x.y();
+    const double rho2 = xx + yy, rho4 = rho2 * rho2;
+    const double x_d = x.x() + 2.0 * p1 * xy + p0 * (rho2 + 2.0 * xx) + s0 * rho2 + s1 * rho4;
+    const double y_d = x.y() + 2.0 * p0 * xy + p1 * (rho2 + 2.0 * yy) + s2 * rho2 + s3 * rho4;
+    *uv = Vec2(fx * x_d + params[2], fy * y_d + params[3]);
+    if (J_uv_pcam == nullptr && J_uv_params == nullptr) return true;
+    Mat2 J_qd_x = Mat2::Identity();
+    detail::add_tangential_jacobian(p1, p0, x, &J_qd_x);
+    J_qd_x.row(0) += (2.0 * (s0 + 2.0 * s1 * rho2)) * x.transpose();
+    J_qd_x.row(1) += (2.0 * (s2 + 2.0 * s3 * rho2)) * x.transpose();
+    if (J_uv_pcam != nullptr) {
+      const Mat2 J_x_w = g * Mat2::Identity() + (2.0 * dg) * w * w.transpose();
+      Mat2 J_uv_q = J_qd_x * J_x_w * warp.J_qd_q;
+      J_uv_q.row(0) *= fx;
+      J_uv_q.row(1) *= fy;
+      detail::chain_normalized(J_uv_q, q, inv_z, J_uv_pcam);
+    }
+    if (J_uv_params != nullptr) {
+      detail::CameraJacobianMap<16, kStride> J(J_uv_params);
+      const Vec2 J_qd_w = J_qd_x * w;
+      J.template leftCols<4>() << x_d, 0.0, 1.0, 0.0,  //
+          0.0, y_d, 0.0, 1.0;
+      for (int i = 0; i < 6; ++i) {
+        J(0, 4 + i) = fx * J_qd_w.x() * theta_powers[i];
+        J(1, 4 + i) = fy * J_qd_w.y() * theta_powers[i];
+      }
+      J.template rightCols<6>() << fx * (rho2 + 2.0 * xx), fx * 2.0 * xy, fx * rho2, fx * rho4, 0.0,
+          0.0,  //
+          fy * 2.0 * xy, fy * (rho2 + 2.0 * yy), 0.0, 0.0, fy * rho2, fy * rho4;
+    }
+    return true;
+  }
+};
+
+// COLMAP SIMPLE_DIVISION (params [f, cx, cy, k]) and DIVISION ([fx, fy, cx, cy, k]): Fitzgibbon's
+// one-parameter division model (2001), q = x_d / (1 + k·|x_d|²) solved for x_d: with r² = |q|²,
+// D = 1 − 4k·r² > 0, s = 2 / (1 + √D): q_d = s·q, uv = diag(f_x, f_y)·q_d + (cx, cy). Later
+// COLMAP writes it on (X, Y, Z) as r = 2 / (Z + √(Z² − 4k·(X² + Y²))), which is s / Z
+// for Z > 0; se3ba divides by Z as for every model. D ≤ 0 (k > 0 far off the axis) does not
+// project: false, as P_z == 0 (COLMAP projects D = 0 and refuses D < 0).
+// ds/dr² = k·s² / √D, ds/dk = r²·s² / √D;  J_qd_q = s·I₂ + 2·(ds/dr²)·q·qᵀ;
+// J_uv_params = [x_d, (0,) 1, 0, f_x·u·ds/dk; (0,) y_d, 0, 1, f_y·v·ds/dk].
+template <int NumFocal>
+struct DivisionCameraModelN {
+  static_assert(NumFocal == 1 || NumFocal == 2);
+  static constexpr CameraModel kModel =
+      NumFocal == 1 ? CameraModel::kSimpleDivision : CameraModel::kDivision;
+  static constexpr int kNumParams = NumFocal + 3;
+  static constexpr const char* kName = NumFocal == 1 ? "simple_division" : "division";
+  static constexpr int kColmapId = NumFocal == 1 ? 12 : 13;
+  static constexpr const char* kColmapName = NumFocal == 1 ? "SIMPLE_DIVISION" : "DIVISION";
+  static constexpr std::array<const char*, kNumParams> param_names() {
+    if constexpr (NumFocal == 1) {
+      return {"f", "cx", "cy", "k"};
+    } else {
+      return {"fx", "fy", "cx", "cy", "k"};
+    }
+  }
+  static constexpr std::array<const char*, kNumParams> kParamNames = param_names();
+  static constexpr std::array<int, NumFocal> focal_indices() {
+    if constexpr (NumFocal == 1) {
+      return {0};
+    } else {
+      return {0, 1};
+    }
+  }
+  static constexpr std::array<int, NumFocal> kFocal = focal_indices();
+  static constexpr std::array<int, 2> kPrincipalPoint = {NumFocal, NumFocal + 1};
+  static constexpr std::array<int, 1> kExtra = {NumFocal + 2};
+
+  template <typename T>
+  static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
+    using std::sqrt;
+    if (p_cam.z() == T(0.0)) return false;
+    const T u = p_cam.x() / p_cam.z(), v = p_cam.y() / p_cam.z();
+    const T discriminant = T(1.0) - T(4.0) * params[NumFocal + 2] * (u * u + v * v);
+    if (!(discriminant > T(0.0))) return false;
+    const T s = T(2.0) / (T(1.0) + sqrt(discriminant));
+    *uv = Vec2T<T>(params[0] * (s * u) + params[NumFocal],
+                   params[NumFocal - 1] * (s * v) + params[NumFocal + 1]);
+    return true;
+  }
+
+  template <int kStride = kNumParams>
+  [[gnu::always_inline]] inline static bool project(const Vec3& p_cam, const double* params,
+                                                    Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                                                    double* J_uv_params) {
+    static_assert(kStride >= kNumParams);
+    if (p_cam.z() == 0.0) return false;
+    const double inv_z = 1.0 / p_cam.z();
+    const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
+    const double fx = params[0], fy = params[NumFocal - 1], k = params[NumFocal + 2];
+    const double r2 = q.squaredNorm();
+    const double discriminant = 1.0 - 4.0 * k * r2;
+    if (!(discriminant > 0.0)) return false;
+    const double root = std::sqrt(discriminant);
+    const double s = 2.0 / (1.0 + root);
+    const Vec2 q_d = s * q;
+    *uv = Vec2(fx * q_d.x() + params[NumFocal], fy * q_d.y() + params[NumFocal + 1]);
+    const double s2_over_root = s * s / root;
+    if (J_uv_pcam != nullptr) {
+      Mat2 J_uv_q = s * Mat2::Identity() + (2.0 * k * s2_over_root) * q * q.transpose();
+      J_uv_q.row(0) *= fx;
+      J_uv_q.row(1) *= fy;
+      detail::chain_normalized(J_uv_q, q, inv_z, J_uv_pcam);
+    }
+    if (J_uv_params != nullptr) {
+      detail::CameraJacobianMap<kNumParams, kStride> J(J_uv_params);
+      const double ds_dk = r2 * s2_over_root;
+      if constexpr (NumFocal == 1) {
+        J << q_d.x(), 1.0, 0.0, fx * q.x() * ds_dk,  //
+            q_d.y(), 0.0, 1.0, fy * q.y() * ds_dk;
+      } else {
+        J << q_d.x(), 0.0, 1.0, 0.0, fx * q.x() * ds_dk,  //
+            0.0, q_d.y(), 0.0, 1.0, fy * q.y() * ds_dk;
+      }
+    }
+    return true;
+  }
+};
+using SimpleDivisionCameraModel = DivisionCameraModelN<1>;
+using DivisionCameraModel = DivisionCameraModelN<2>;
+
+// COLMAP SIMPLE_FISHEYE (params [f, cx, cy]) and FISHEYE ([fx, fy, cx, cy]): the equidistant
+// projection without distortion, q_d = (θ/r)·q = detail::fisheye_distort<0>,
+// uv = diag(f_x, f_y)·q_d + (cx, cy);  J_uv_q = diag(f_x, f_y)·J_qd_q (detail::fisheye_warp);
+// J_uv_params = [x_d, (0,) 1, 0; (0,) y_d, 0, 1].
+template <int NumFocal>
+struct EquidistantCameraModelN {
+  static_assert(NumFocal == 1 || NumFocal == 2);
+  static constexpr CameraModel kModel =
+      NumFocal == 1 ? CameraModel::kSimpleFisheye : CameraModel::kFisheye;
+  static constexpr int kNumParams = NumFocal + 2;
+  static constexpr const char* kName = NumFocal == 1 ? "simple_fisheye" : "fisheye";
+  static constexpr int kColmapId = NumFocal == 1 ? 14 : 15;
+  static constexpr const char* kColmapName = NumFocal == 1 ? "SIMPLE_FISHEYE" : "FISHEYE";
+  static constexpr std::array<const char*, kNumParams> param_names() {
+    if constexpr (NumFocal == 1) {
+      return {"f", "cx", "cy"};
+    } else {
+      return {"fx", "fy", "cx", "cy"};
+    }
+  }
+  static constexpr std::array<const char*, kNumParams> kParamNames = param_names();
+  static constexpr std::array<int, NumFocal> focal_indices() {
+    if constexpr (NumFocal == 1) {
+      return {0};
+    } else {
+      return {0, 1};
+    }
+  }
+  static constexpr std::array<int, NumFocal> kFocal = focal_indices();
+  static constexpr std::array<int, 2> kPrincipalPoint = {NumFocal, NumFocal + 1};
+  static constexpr std::array<int, 0> kExtra = {};
+
+  template <typename T>
+  static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
+    if (p_cam.z() == T(0.0)) return false;
+    const Vec2T<T> q_d =
+        detail::fisheye_distort<0>(T(p_cam.x() / p_cam.z()), T(p_cam.y() / p_cam.z()), params);
+    *uv = Vec2T<T>(params[0] * q_d.x() + params[NumFocal],
+                   params[NumFocal - 1] * q_d.y() + params[NumFocal + 1]);
+    return true;
+  }
+
+  template <int kStride = kNumParams>
+  [[gnu::always_inline]] inline static bool project(const Vec3& p_cam, const double* params,
+                                                    Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                                                    double* J_uv_params) {
+    static_assert(kStride >= kNumParams);
+    if (p_cam.z() == 0.0) return false;
+    const double inv_z = 1.0 / p_cam.z();
+    const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
+    const double fx = params[0], fy = params[NumFocal - 1];
+    const detail::FisheyeWarp<0> w = detail::fisheye_warp<0>(q, nullptr, J_uv_pcam != nullptr);
+    *uv = Vec2(fx * w.q_d.x() + params[NumFocal], fy * w.q_d.y() + params[NumFocal + 1]);
+    if (J_uv_pcam != nullptr) {
+      Mat2 J_uv_q = w.J_qd_q;
+      J_uv_q.row(0) *= fx;
+      J_uv_q.row(1) *= fy;
+      detail::chain_normalized(J_uv_q, q, inv_z, J_uv_pcam);
+    }
+    if (J_uv_params != nullptr) {
+      detail::CameraJacobianMap<kNumParams, kStride> J(J_uv_params);
+      if constexpr (NumFocal == 1) {
+        J << w.q_d.x(), 1.0, 0.0,  //
+            w.q_d.y(), 0.0, 1.0;
+      } else {
+        J << w.q_d.x(), 0.0, 1.0, 0.0,  //
+            0.0, w.q_d.y(), 0.0, 1.0;
+      }
+    }
+    return true;
+  }
+};
+using SimpleFisheyeCameraModel = EquidistantCameraModelN<1>;
+using FisheyeCameraModel = EquidistantCameraModelN<2>;
+
+// COLMAP EUCM: params [fx, fy, cx, cy, alpha, beta];  the enhanced unified camera model
+// (Khomutenko, Garcia and Martinet, 2016): with r² = |q|², ρ = √(β·r² + 1) and
+// d = α·ρ + 1 − α > 0, q_d = q / d, uv = diag(fx, fy)·q_d + (cx, cy). COLMAP writes it on
+// (X, Y, Z) as (X, Y) / (α·√(β·(X² + Y²) + Z²) + (1 − α)·Z), the same for Z > 0; β·r² + 1 ≤ 0
+// or d ≤ 0 does not project (false). COLMAP keeps α in [0, 1] and β > 0 when it estimates them;
+// the projection needs neither.
+// J_qd_q = (1/d)·(I₂ − (α·β / (ρ·d))·q·qᵀ);  dq_d/dα = −q·(ρ − 1) / d², dq_d/dβ = −q·α·r² /
+// (2ρ·d²); J_uv_params = [x_d, 0, 1, 0, fx·u·(·), fx·u·(·); 0, y_d, 0, 1, fy·v·(·), fy·v·(·)].
+struct EucmCameraModel {
+  static constexpr CameraModel kModel = CameraModel::kEucm;
+  static constexpr int kNumParams = 6;
+  static constexpr const char* kName = "eucm";
+  static constexpr int kColmapId = 16;
+  static constexpr const char* kColmapName = "EUCM";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fx", "fy",    "cx",
+                                                                      "cy", "alpha", "beta"};
+  static constexpr std::array<int, 2> kFocal = {0, 1};
+  static constexpr std::array<int, 2> kPrincipalPoint = {2, 3};
+  static constexpr std::array<int, 2> kExtra = {4, 5};
+
+  template <typename T>
+  static bool project(const Vec3T<T>& p_cam, const T* params, Vec2T<T>* uv) {
+    using std::sqrt;
+    if (p_cam.z() == T(0.0)) return false;
+    const T u = p_cam.x() / p_cam.z(), v = p_cam.y() / p_cam.z();
+    const T alpha = params[4], beta = params[5];
+    const T rho2 = beta * (u * u + v * v) + T(1.0);
+    if (!(rho2 > T(0.0))) return false;
+    const T d = alpha * sqrt(rho2) + (T(1.0) - alpha);
+    if (!(d > T(0.0))) return false;
+    *uv = Vec2T<T>(params[0] * (u / d) + params[2], params[1] * (v / d) + params[3]);
+    return true;
+  }
+
+  template <int kStride = kNumParams>
+  [[gnu::always_inline]] inline static bool project(const Vec3& p_cam, const double* params,
+                                                    Vec2* uv, Mat<2, 3>* J_uv_pcam,
+                                                    double* J_uv_params) {
+    static_assert(kStride >= kNumParams);
+    if (p_cam.z() == 0.0) return false;
+    const double inv_z = 1.0 / p_cam.z();
+    const Vec2 q(p_cam.x() * inv_z, p_cam.y() * inv_z);
+    const double fx = params[0], fy = params[1], alpha = params[4], beta = params[5];
+    const double r2 = q.squaredNorm();
+    const double rho2 = beta * r2 + 1.0;
+    if (!(rho2 > 0.0)) return false;
+    const double rho = std::sqrt(rho2);
+    const double d = alpha * rho + (1.0 - alpha);
+    if (!(d > 0.0)) return false;
+    const double inv_d = 1.0 / d;
+    const Vec2 q_d = inv_d * q;
+    *uv = Vec2(fx * q_d.x() + params[2], fy * q_d.y() + params[3]);
+    if (J_uv_pcam != nullptr) {
+      Mat2 J_uv_q = inv_d * (Mat2::Identity() - (alpha * beta * inv_d / rho) * q * q.transpose());
+      J_uv_q.row(0) *= fx;
+      J_uv_q.row(1) *= fy;
+      detail::chain_normalized(J_uv_q, q, inv_z, J_uv_pcam);
+    }
+    if (J_uv_params != nullptr) {
+      detail::CameraJacobianMap<6, kStride> J(J_uv_params);
+      const double inv_d2 = inv_d * inv_d;
+      const double dqd_dalpha_per_q = -(rho - 1.0) * inv_d2;
+      const double dqd_dbeta_per_q = -alpha * r2 * inv_d2 / (2.0 * rho);
+      J << q_d.x(), 0.0, 1.0, 0.0, fx * q.x() * dqd_dalpha_per_q, fx * q.x() * dqd_dbeta_per_q,  //
+          0.0, q_d.y(), 0.0, 1.0, fy * q.y() * dqd_dalpha_per_q, fy * q.y() * dqd_dbeta_per_q;
+    }
+    return true;
+  }
+};
+
 // Every model's struct, in CameraModel order.
-using CameraModelTypes = std::tuple<BalCameraModel, PinholeCameraModel, SimplePinholeCameraModel,
-                                    SimpleRadialCameraModel, RadialCameraModel, OpenCVCameraModel,
-                                    OpenCVFisheyeCameraModel, FullOpenCVCameraModel, FovCameraModel,
-                                    SimpleRadialFisheyeCameraModel, RadialFisheyeCameraModel,
-                                    ThinPrismFisheyeCameraModel>;
+using CameraModelTypes = std::tuple<
+    BalCameraModel, PinholeCameraModel, SimplePinholeCameraModel, SimpleRadialCameraModel,
+    RadialCameraModel, OpenCVCameraModel, OpenCVFisheyeCameraModel, FullOpenCVCameraModel,
+    FovCameraModel, SimpleRadialFisheyeCameraModel, RadialFisheyeCameraModel,
+    ThinPrismFisheyeCameraModel, RadTanThinPrismFisheyeCameraModel, SimpleDivisionCameraModel,
+    DivisionCameraModel, SimpleFisheyeCameraModel, FisheyeCameraModel, EucmCameraModel>;
 constexpr int kNumCameraModels = std::tuple_size_v<CameraModelTypes>;
 
 namespace detail {
@@ -919,6 +1272,18 @@ decltype(auto) visit_camera_model(CameraModel model, F&& f) {
       return f(RadialFisheyeCameraModel{});
     case CameraModel::kThinPrismFisheye:
       return f(ThinPrismFisheyeCameraModel{});
+    case CameraModel::kRadTanThinPrismFisheye:
+      return f(RadTanThinPrismFisheyeCameraModel{});
+    case CameraModel::kSimpleDivision:
+      return f(SimpleDivisionCameraModel{});
+    case CameraModel::kDivision:
+      return f(DivisionCameraModel{});
+    case CameraModel::kSimpleFisheye:
+      return f(SimpleFisheyeCameraModel{});
+    case CameraModel::kFisheye:
+      return f(FisheyeCameraModel{});
+    case CameraModel::kEucm:
+      return f(EucmCameraModel{});
   }
   throw std::invalid_argument("visit_camera_model: not a CameraModel value " +
                               std::to_string(static_cast<int>(model)));
@@ -944,9 +1309,11 @@ const std::vector<CameraModelInfo>& camera_model_infos();
 std::optional<CameraModel> camera_model_from_colmap_id(int id);
 std::optional<CameraModel> camera_model_from_colmap_name(const std::string& name);
 // The COLMAP models se3ba supports, by COLMAP id, for error messages:
-// "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE, FULL_OPENCV, FOV,
-// SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE, THIN_PRISM_FISHEYE".
+// "SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, ..., FISHEYE, EUCM".
 std::string supported_colmap_camera_models();
+// The same models by se3ba's names (flags, files), for help texts and messages:
+// "simple_pinhole, pinhole, ..., eucm".
+std::string supported_colmap_camera_model_names();
 // Throws InvalidValueError("<what>: ...") unless params holds the model's num_params finite
 // values and every focal length is > 0.
 void check_camera_params(CameraModel model, const double* params, int num_params,
