@@ -3,6 +3,7 @@
 // request.
 #include <gflags/gflags.h>
 
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <iostream>
@@ -321,6 +322,11 @@ int run_colmap() {
               << " observations are behind their camera (P_z <= 0) at the start\n";
   }
   if (perturbs(perturb)) perturb_ba_scene(&scene, perturb);
+  if (const int k = first_unprojectable_observation(scene); k >= 0) {
+    std::cerr << "ba_solve: warning: " << FLAGS_input << ": "
+              << describe_unprojectable_observation(input.model, scene, k)
+              << "; its residual cannot be evaluated, so the solve will fail\n";
+  }
   if (stop_signal_received()) {
     std::cerr << "ba_solve: interrupted by " << stop_signal_name() << " before solving\n";
     return kExitInterrupted;
@@ -366,7 +372,7 @@ int run_colmap() {
                 initial_cost_px, final_cost_px, num_residuals, initial_means.per_observation_px,
                 final_means.per_observation_px, initial_means.per_point_px,
                 final_means.per_point_px);
-  std::cout << line;
+  if (std::isfinite(initial_cost_px)) std::cout << line;  // a solve that failed at the start: none
   int exit_code = solve_exit_code(result);
   ColmapModel solved = input.model;
   update_colmap_model(problem, &solved);

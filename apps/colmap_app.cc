@@ -210,6 +210,43 @@ int count_behind_camera(const BaScene& scene) {
   return behind;
 }
 
+int first_unprojectable_observation(const BaScene& scene) {
+  for (std::size_t k = 0; k < scene.observations.size(); ++k) {
+    const BalObservation& o = scene.observations[k];
+    const BaImage& image = scene.images[static_cast<std::size_t>(o.camera)];
+    const BaIntrinsics& camera = scene.intrinsics[static_cast<std::size_t>(image.intrinsics)];
+    const Vec3 p_cam =
+        image.T_cam_world.leftCols<3>() * scene.points[static_cast<std::size_t>(o.point)] +
+        image.T_cam_world.col(3);
+    Vec2 uv;
+    const bool projects = visit_camera_model(camera.model, [&](auto m) {
+      return decltype(m)::project(p_cam, camera.params.data(), &uv, nullptr, nullptr);
+    });
+    if (!projects) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+std::string describe_unprojectable_observation(const ColmapModel& model, const BaScene& scene,
+                                               int observation) {
+  const BalObservation& o = scene.observations[static_cast<std::size_t>(observation)];
+  const ColmapImage& image = model.images[static_cast<std::size_t>(o.camera)];
+  const ColmapCamera& camera =
+      model.cameras[static_cast<std::size_t>(model.camera_index(image.camera_id))];
+  const PoseMat& T = scene.images[static_cast<std::size_t>(o.camera)].T_cam_world;
+  const Vec3 p_cam = T.leftCols<3>() * scene.points[static_cast<std::size_t>(o.point)] + T.col(3);
+  std::ostringstream out;
+  out.precision(6);
+  out << "image " << image.image_id << " (" << image.name << "), its keypoint of 3D point "
+      << model.points3D[static_cast<std::size_t>(o.point)].point3D_id << ": camera "
+      << camera.camera_id << " (" << find_colmap_camera_model(camera.model_id)->name
+      << ") has no image of the point at P_cam = (" << p_cam.x() << ", " << p_cam.y() << ", "
+      << p_cam.z() << ")"
+      << (p_cam.z() == 0.0 ? ", on the camera's focal plane"
+                           : ", outside the camera model's domain (camera_models.h)");
+  return out.str();
+}
+
 nlohmann::json colmap_input_json(const ColmapInput& input) {
   nlohmann::json json = {{"path", input.dir},
                          {"format", "colmap"},
@@ -316,7 +353,12 @@ ColmapStats compute_colmap_stats(const ColmapInput& input) {
     s.cost_px =
         scene.observations.empty() ? 0.0 : colmap_cost_px(s.cost, 2 * problem.num_observations());
     s.recomputed = std::isfinite(s.cost) && std::isfinite(s.recomputed_rms_px);
-    if (!s.recomputed) s.not_recomputed_reason = "a residual cannot be evaluated (P_z = 0)";
+    if (!s.recomputed) {
+      const int k = first_unprojectable_observation(scene);
+      s.not_recomputed_reason =
+          "a residual cannot be evaluated" +
+          (k >= 0 ? ": " + describe_unprojectable_observation(model, scene, k) : std::string());
+    }
   } catch (const InvalidValueError& e) {
     s.not_recomputed_reason = e.what();
   }

@@ -76,6 +76,15 @@ std::vector<Vec3> camera_centers(const BaScene& scene);
 // Observations whose point is at P_z <= 0 in its image's camera (COLMAP cameras look down +z).
 int count_behind_camera(const BaScene& scene);
 
+// The first observation (index into scene.observations) whose camera model has no image of its
+// point at the scene's values, so that its residual cannot be evaluated: P_z = 0, or outside the
+// domain of the division models and EUCM (camera_models.h); −1 if every one projects.
+int first_unprojectable_observation(const BaScene& scene);
+// "image 3 (name.jpg), its keypoint of 3D point 17: camera 1 (DIVISION) has no image of the
+// point (...)" for that observation of a scene read from `model` (colmap_input_scene).
+std::string describe_unprojectable_observation(const ColmapModel& model, const BaScene& scene,
+                                               int observation);
+
 // The "input" object of a report: path, format "colmap", colmap_format, and the counts
 // (num_cameras: COLMAP cameras; num_images; num_points; num_observations; num_points2D; with
 // rigs and frames num_rigs and num_frames).

@@ -187,9 +187,15 @@ std::string human_summary(const SolveResult& result) {
   const int unsuccessful = std::max(0, s.num_unsuccessful_steps);
   char buffer[512];
   std::ostringstream out;
-  std::snprintf(buffer, sizeof(buffer), "  cost %s -> %s   RMS %.4g px -> %.4g px\n",
-                cost(s.initial_cost).c_str(), cost(s.final_cost).c_str(), result.initial_rms_px,
-                result.final_rms_px);
+  const auto px = [](double e) {
+    char b[32];
+    if (!std::isfinite(e)) return std::string("n/a");
+    std::snprintf(b, sizeof(b), "%.4g px", e);
+    return std::string(b);
+  };
+  std::snprintf(buffer, sizeof(buffer), "  cost %s -> %s   RMS %s -> %s\n",
+                cost(s.initial_cost).c_str(), cost(s.final_cost).c_str(),
+                px(result.initial_rms_px).c_str(), px(result.final_rms_px).c_str());
   out << buffer;
   std::snprintf(buffer, sizeof(buffer),
                 "  %d iterations (%d successful, %d unsuccessful) in %.3f s "

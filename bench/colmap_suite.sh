@@ -4,7 +4,7 @@
 # each as given and with its points moved by 1 % of their depth (--perturb_depth=0.01).
 #   bench/colmap_suite.sh [OUT_DIR] [compare_colmap.py flags, e.g. --one_core --reps 3]
 # Environment: BA_SOLVE, BAL_TOOL (default build/apps/...), LAYOUTS (default "ring trajectory
-# nadir"), MODELS (default every COLMAP camera model se3ba supports). Writes OUT_DIR/<layout>_<start>.md and .json (the tables and every run's figures).
+# nadir"), MODELS (default every camera model of COLMAP 3.8, the one compared against). Writes OUT_DIR/<layout>_<start>.md and .json (the tables and every run's figures).
 #   ring        40 images around an object, one camera shared by all (as statue40)
 #   trajectory  50 images moving forward, one camera per image
 #   nadir       64 images straight down on a flat ground, one shared camera: focal length and

@@ -516,6 +516,41 @@ TEST(ColmapStats, ModelAnalyzerFiguresAndTheRecomputedError) {
   EXPECT_THAT(format_colmap_stats(unsupported), HasSubstr("n/a"));
 }
 
+// A division camera with a large positive k has no image of points far off its axis
+// (1 − 4k·r² ≤ 0), and a point at a camera's centre has none in any model: the first such
+// observation is found and named, and the stats say why they cannot recompute the error.
+TEST_F(ColmapAppTest, FindsAndNamesTheFirstObservationItsCameraCannotProject) {
+  ColmapModel model = generate_colmap_model(ring(4, 30, 8), CameraModel::kDivision, true);
+  EXPECT_EQ(first_unprojectable_observation(ba_scene_from_colmap(model)), -1);
+  model.cameras[0].params[4] = 1e4;  // k: only points within r < 0.005 of the axis project
+  const BaScene scene = ba_scene_from_colmap(model);
+  const int k = first_unprojectable_observation(scene);
+  ASSERT_EQ(k, 0);
+  const std::string what = describe_unprojectable_observation(model, scene, k);
+  EXPECT_THAT(what,
+              ::testing::StartsWith("image " + std::to_string(model.images[0].image_id) + " (" +
+                                    model.images[0].name + "), its keypoint of 3D point "));
+  EXPECT_THAT(what, HasSubstr("camera 1 (DIVISION) has no image of the point"));
+  EXPECT_THAT(what, HasSubstr("outside the camera model's domain"));
+  const ColmapStats stats = compute_colmap_stats({"dir", model, ColmapFormat::kBinary});
+  EXPECT_FALSE(stats.recomputed);
+  EXPECT_THAT(stats.not_recomputed_reason, HasSubstr("a residual cannot be evaluated: " + what));
+
+  ColmapModel centre = generate_colmap_model(ring(4, 30, 8), CameraModel::kPinhole, true);
+  // An image at the identity pose and a point it sees at the origin, its centre: P_cam = 0.
+  const ColmapTrackElement& seen = centre.points3D[4].track[0];
+  ColmapImage& image = centre.images[static_cast<std::size_t>(centre.image_index(seen.image_id))];
+  image.qvec = Vec4(1.0, 0.0, 0.0, 0.0);
+  image.tvec.setZero();
+  centre.points3D[4].xyz.setZero();
+  const BaScene at_centre = ba_scene_from_colmap(centre);
+  const int c = first_unprojectable_observation(at_centre);
+  ASSERT_GE(c, 0);
+  EXPECT_EQ(at_centre.observations[static_cast<std::size_t>(c)].point, 4);
+  EXPECT_THAT(describe_unprojectable_observation(centre, at_centre, c),
+              HasSubstr("on the camera's focal plane"));
+}
+
 TEST_F(ColmapAppTest, PlyOfCentresAndPoints) {
   write_ply(path("a.ply"), {Vec3(1, 2, 3)}, {Vec3(4, 5, 6), Vec3(7, 8, 9)});
   const std::string text = read_bytes(path("a.ply"));

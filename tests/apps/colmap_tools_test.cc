@@ -440,6 +440,25 @@ TEST_F(ColmapToolsTest, ColmapFlagsAreRefusedOrKeptForBalInput) {
   }
 }
 
+// A camera whose model has no image of a point it sees (here DIVISION's 1 − 4k·r² ≤ 0): ba_solve
+// names the observation before solving, the solve fails (exit 3) and nothing is written.
+TEST_F(ColmapToolsTest, AnObservationTheCameraCannotProjectIsNamedAndTheSolveFails) {
+  ColmapModel model = small_colmap_model(CameraModel::kDivision, true);
+  model.cameras[0].params[4] = 1e4;  // k
+  const std::string in = write_model("in", model);
+  const ProcessResult r =
+      solve({"--input=" + in, "--output=" + path("out"), "--report=" + path("report.json")});
+  EXPECT_EQ(r.exit_code, kExitSolverFailure) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("ba_solve: warning: " + in + ": image " +
+                                  std::to_string(model.images[0].image_id) + " (" +
+                                  model.images[0].name + "), its keypoint of 3D point "));
+  EXPECT_THAT(r.output, HasSubstr("camera 1 (DIVISION) has no image of the point"));
+  EXPECT_THAT(r.output, HasSubstr("so the solve will fail"));
+  EXPECT_THAT(r.output, ::testing::Not(HasSubstr("nan")));
+  EXPECT_FALSE(fs::exists(path("out")));
+  EXPECT_EQ(read_json(path("report.json"))["termination"]["type"], "FAILURE");
+}
+
 TEST_F(ColmapToolsTest, BaCompareComparesParameterizationsOnAColmapModel) {
   const std::string in = write_model("in", small_colmap_model(CameraModel::kSimpleRadial, false));
   const ProcessResult r = testing::run_tool_process(
