@@ -210,19 +210,41 @@ int count_behind_camera(const BaScene& scene) {
   return behind;
 }
 
-int first_unprojectable_observation(const BaScene& scene) {
+namespace {
+
+// uv of observation o's point in its image (false where its camera model has no image of it).
+bool project_observation(const BaScene& scene, const BalObservation& o, Vec2* uv) {
+  const BaImage& image = scene.images[static_cast<std::size_t>(o.camera)];
+  const BaIntrinsics& camera = scene.intrinsics[static_cast<std::size_t>(image.intrinsics)];
+  const Vec3 p_cam =
+      image.T_cam_world.leftCols<3>() * scene.points[static_cast<std::size_t>(o.point)] +
+      image.T_cam_world.col(3);
+  return visit_camera_model(camera.model, [&](auto m) {
+    return decltype(m)::project(p_cam, camera.params.data(), uv, nullptr, nullptr);
+  });
+}
+
+}  // namespace
+
+SceneResiduals scene_residuals(const BaScene& scene) {
+  SceneResiduals out;
+  out.residuals.assign(scene.observations.size(), Vec2::Zero());
   for (std::size_t k = 0; k < scene.observations.size(); ++k) {
     const BalObservation& o = scene.observations[k];
-    const BaImage& image = scene.images[static_cast<std::size_t>(o.camera)];
-    const BaIntrinsics& camera = scene.intrinsics[static_cast<std::size_t>(image.intrinsics)];
-    const Vec3 p_cam =
-        image.T_cam_world.leftCols<3>() * scene.points[static_cast<std::size_t>(o.point)] +
-        image.T_cam_world.col(3);
     Vec2 uv;
-    const bool projects = visit_camera_model(camera.model, [&](auto m) {
-      return decltype(m)::project(p_cam, camera.params.data(), &uv, nullptr, nullptr);
-    });
-    if (!projects) return static_cast<int>(k);
+    if (project_observation(scene, o, &uv)) {
+      out.residuals[k] = uv - o.uv;
+    } else if (out.first_unprojectable < 0) {
+      out.first_unprojectable = static_cast<int>(k);
+    }
+  }
+  return out;
+}
+
+int first_unprojectable_observation(const BaScene& scene) {
+  for (std::size_t k = 0; k < scene.observations.size(); ++k) {
+    Vec2 uv;
+    if (!project_observation(scene, scene.observations[k], &uv)) return static_cast<int>(k);
   }
   return -1;
 }
@@ -343,22 +365,30 @@ ColmapStats compute_colmap_stats(const ColmapInput& input) {
     s.camera_models.push_back(info != nullptr ? info->name : "unknown");
   }
   try {
+    // The residuals from the camera models directly: a BaProblem (a Ceres problem) would hold
+    // several times the model's memory for one evaluation.
     const BaScene scene = colmap_input_scene(input);
     s.num_behind_camera = count_behind_camera(scene);
-    const BaProblem problem(scene, BuildOptions{});
-    const double mean = mean_reprojection_error_px(problem);
-    s.recomputed_mean_px = std::isfinite(mean) ? mean : 0.0;
-    s.recomputed_rms_px = scene.observations.empty() ? 0.0 : problem.rms_reprojection_error_px();
-    s.cost = problem.cost();
-    s.cost_px =
-        scene.observations.empty() ? 0.0 : colmap_cost_px(s.cost, 2 * problem.num_observations());
-    s.recomputed = std::isfinite(s.cost) && std::isfinite(s.recomputed_rms_px);
-    if (!s.recomputed) {
-      const int k = first_unprojectable_observation(scene);
-      s.not_recomputed_reason =
-          "a residual cannot be evaluated" +
-          (k >= 0 ? ": " + describe_unprojectable_observation(model, scene, k) : std::string());
+    const SceneResiduals r = scene_residuals(scene);
+    double sum_norm = 0.0, sum_squared = 0.0;
+    for (const Vec2& e : r.residuals) {
+      sum_norm += e.norm();
+      sum_squared += e.squaredNorm();
     }
+    const auto n = static_cast<double>(r.residuals.size());
+    s.recomputed_mean_px = n > 0 ? sum_norm / n : 0.0;
+    s.recomputed_rms_px = n > 0 ? std::sqrt(sum_squared / n) : 0.0;
+    s.cost = 0.5 * sum_squared;
+    s.cost_px = n > 0 ? colmap_cost_px(s.cost, 2 * scene.num_observations()) : 0.0;
+    s.recomputed = r.first_unprojectable < 0 && std::isfinite(s.cost);
+    if (r.first_unprojectable >= 0) {
+      s.not_recomputed_reason =
+          "a residual cannot be evaluated: " +
+          describe_unprojectable_observation(model, scene, r.first_unprojectable);
+    } else if (!s.recomputed) {
+      s.not_recomputed_reason = "a residual is not finite";
+    }
+    if (!s.recomputed) s.cost = s.cost_px = s.recomputed_mean_px = s.recomputed_rms_px = 0.0;
   } catch (const InvalidValueError& e) {
     s.not_recomputed_reason = e.what();
   }

@@ -76,6 +76,17 @@ std::vector<Vec3> camera_centers(const BaScene& scene);
 // Observations whose point is at P_z <= 0 in its image's camera (COLMAP cameras look down +z).
 int count_behind_camera(const BaScene& scene);
 
+// The reprojection residual r = π(T_cam_world·X) − uv of every observation of `scene`, in its
+// order, from the camera models of camera_models.h directly: what BaProblem's costs evaluate at
+// the scene's values (to rounding), without building a problem. `first_unprojectable` is the
+// first observation whose camera model has no image of its point (its residual is left 0), −1 if
+// none.
+struct SceneResiduals {
+  std::vector<Vec2> residuals;
+  int first_unprojectable = -1;
+};
+SceneResiduals scene_residuals(const BaScene& scene);
+
 // The first observation (index into scene.observations) whose camera model has no image of its
 // point at the scene's values, so that its residual cannot be evaluated: P_z = 0, or outside the
 // domain of the division models and EUCM (camera_models.h); −1 if every one projects.

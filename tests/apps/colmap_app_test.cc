@@ -499,8 +499,8 @@ TEST(ColmapStats, ModelAnalyzerFiguresAndTheRecomputedError) {
   EXPECT_NEAR(s.mean_reprojection_error_px, sum / 29, 1e-12);
   ASSERT_TRUE(s.recomputed);
   const BaProblem problem(ba_scene_from_colmap(model), BuildOptions{});
-  EXPECT_DOUBLE_EQ(s.cost, problem.cost());
-  EXPECT_DOUBLE_EQ(s.recomputed_rms_px, problem.rms_reprojection_error_px());
+  EXPECT_NEAR(s.cost, problem.cost(), 1e-12 * problem.cost());
+  EXPECT_NEAR(s.recomputed_rms_px, problem.rms_reprojection_error_px(), 1e-12);
   EXPECT_DOUBLE_EQ(s.cost_px, std::sqrt(s.cost / (2.0 * model.num_observations())));
   const std::string text = format_colmap_stats(s);
   EXPECT_THAT(text, HasSubstr("Registered images: 4\n"));
@@ -514,6 +514,27 @@ TEST(ColmapStats, ModelAnalyzerFiguresAndTheRecomputedError) {
   EXPECT_THAT(unsupported.not_recomputed_reason, HasSubstr("EQUIRECTANGULAR"));
   EXPECT_EQ(unsupported.num_points, 30);
   EXPECT_THAT(format_colmap_stats(unsupported), HasSubstr("n/a"));
+}
+
+// scene_residuals, from the camera models alone, is what the problem's costs evaluate: |r| per
+// observation to rounding, for every COLMAP model, shared and per image, and with rigs.
+TEST_F(ColmapAppTest, SceneResidualsAreTheProblemsResiduals) {
+  std::vector<ColmapModel> models;
+  for (CameraModel m : colmap_test_models()) {
+    for (bool shared : {true, false}) models.push_back(testing::small_colmap_model(m, shared));
+  }
+  models.push_back(generate_colmap_rig_model(ring(6, 40, 3), CameraModel::kOpenCV, 3));
+  for (const ColmapModel& model : models) {
+    const BaScene scene = ba_scene_from_colmap(model);
+    const SceneResiduals r = scene_residuals(scene);
+    EXPECT_EQ(r.first_unprojectable, -1);
+    const std::vector<double> expected = BaProblem(scene, BuildOptions{}).reprojection_errors_px();
+    ASSERT_EQ(r.residuals.size(), expected.size());
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      ASSERT_NEAR(r.residuals[k].norm(), expected[k], 1e-9 * (1.0 + expected[k]))
+          << model.cameras[0].model_id << " observation " << k;
+    }
+  }
 }
 
 // A division camera with a large positive k has no image of points far off its axis
