@@ -27,6 +27,20 @@ void colmap_fisheye_distortion(const T& u, const T& v, const T* k, int n, T* du,
   *dv = v * thetad / r - v;
 }
 
+// COLMAP's FisheyeFromNormal: (uu, vv) = (u, v)·θ / r off the axis (r > DBL_EPSILON), θ = atan(r);
+// (u, v) on it.
+template <typename T>
+void colmap_fisheye_from_normal(const T& u, const T& v, T* uu, T* vv) {
+  const T r = ceres::sqrt(u * u + v * v);
+  *uu = u;
+  *vv = v;
+  if (r > T(std::numeric_limits<double>::epsilon())) {
+    const T theta = ceres::atan(r);
+    *uu = theta * u / r;
+    *vv = theta * v / r;
+  }
+}
+
 // uv of a camera-frame point as COLMAP's camera_models.h defines it: (u, v) = (X/Z, Y/Z), the
 // distortion added to (u, v), then focal length and principal point.
 template <typename T>
@@ -104,13 +118,8 @@ void colmap_cam_to_img(int model_id, const T* k, const T* P, T* uv) {
       return;
     }
     case 10: {  // THIN_PRISM_FISHEYE fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, sx1, sy1
-      const T r = ceres::sqrt(r2);
-      T uu = u, vv = v;
-      if (r > T(std::numeric_limits<double>::epsilon())) {
-        const T theta = ceres::atan(r);
-        uu = theta * u / r;
-        vv = theta * v / r;
-      }
+      T uu, vv;
+      colmap_fisheye_from_normal(u, v, &uu, &vv);
       const T w2 = uu * uu + vv * vv, w4 = w2 * w2, w6 = w4 * w2, w8 = w6 * w2;
       const T radial = k[4] * w2 + k[5] * w4 + k[8] * w6 + k[9] * w8;
       const T du = uu * radial + T(2) * k[6] * uu * vv + k[7] * (w2 + T(2) * uu * uu) + k[10] * w2;
@@ -121,13 +130,8 @@ void colmap_cam_to_img(int model_id, const T* k, const T* P, T* uv) {
     }
     // The models later COLMAP versions add (src/colmap/sensor/models.h).
     case 11: {  // RAD_TAN_THIN_PRISM_FISHEYE fx, fy, cx, cy, k0..k5, p0, p1, s0..s3
-      const T r = ceres::sqrt(r2);
-      T uu = u, vv = v;
-      if (r > T(std::numeric_limits<double>::epsilon())) {
-        const T theta = ceres::atan(r);
-        uu = theta * u / r;
-        vv = theta * v / r;
-      }
+      T uu, vv;
+      colmap_fisheye_from_normal(u, v, &uu, &vv);
       const T theta2 = uu * uu + vv * vv;
       T th_radial = T(1), theta_power = T(1);
       for (int i = 0; i < 6; ++i) {
@@ -154,12 +158,8 @@ void colmap_cam_to_img(int model_id, const T* k, const T* P, T* uv) {
     case 14:    // SIMPLE_FISHEYE f, cx, cy
     case 15: {  // FISHEYE fx, fy, cx, cy
       const int n = model_id == 14 ? 1 : 2;
-      const T r = ceres::sqrt(r2);
-      T uu = u, vv = v;
-      if (r > T(std::numeric_limits<double>::epsilon())) {
-        uu = ceres::atan(r) * u / r;
-        vv = ceres::atan(r) * v / r;
-      }
+      T uu, vv;
+      colmap_fisheye_from_normal(u, v, &uu, &vv);
       uv[0] = k[0] * uu + k[n];
       uv[1] = k[n - 1] * vv + k[n + 1];
       return;

@@ -143,7 +143,8 @@ inline void chain_normalized(const Mat2& J_uv_q, const Vec2& q, double inv_z,
 }
 
 // The θ-polynomial fisheye of COLMAP's SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE and OPENCV_FISHEYE
-// (with N = 0, THIN_PRISM_FISHEYE's equidistant warp): for r = |q| > ε (DBL_EPSILON, COLMAP's
+// (with N = 0 the equidistant warp of THIN_PRISM_FISHEYE, RAD_TAN_THIN_PRISM_FISHEYE,
+// SIMPLE_FISHEYE and FISHEYE): for r = |q| > ε (DBL_EPSILON, COLMAP's
 // branch), θ = atan(r), θ_d = θ·(1 + Σᵢ kᵢ·θ²ⁱ), q_d = s·q with s = θ_d / r; for r ≤ ε, q_d = q.
 constexpr double kFisheyeAxisRadius = std::numeric_limits<double>::epsilon();
 
@@ -200,6 +201,17 @@ FisheyeWarp<N> fisheye_warp(const Vec2& q, const double* k, bool jacobians) {
   double theta_odd = theta * t2 / r;  // θ³ / r
   for (int i = 0; i < N; ++i, theta_odd *= t2) w.dqd_dk_per_q[i] = theta_odd;
   return w;
+}
+
+// The focal lengths' indices of a model with NumFocal (1: f, 2: fx, fy) of them first.
+template <int NumFocal>
+constexpr std::array<int, NumFocal> focal_indices() {
+  static_assert(NumFocal == 1 || NumFocal == 2);
+  if constexpr (NumFocal == 1) {
+    return {0};
+  } else {
+    return {0, 1};
+  }
 }
 
 }  // namespace detail
@@ -1015,14 +1027,7 @@ struct DivisionCameraModelN {
     }
   }
   static constexpr std::array<const char*, kNumParams> kParamNames = param_names();
-  static constexpr std::array<int, NumFocal> focal_indices() {
-    if constexpr (NumFocal == 1) {
-      return {0};
-    } else {
-      return {0, 1};
-    }
-  }
-  static constexpr std::array<int, NumFocal> kFocal = focal_indices();
+  static constexpr std::array<int, NumFocal> kFocal = detail::focal_indices<NumFocal>();
   static constexpr std::array<int, 2> kPrincipalPoint = {NumFocal, NumFocal + 1};
   static constexpr std::array<int, 1> kExtra = {NumFocal + 2};
 
@@ -1100,14 +1105,7 @@ struct EquidistantCameraModelN {
     }
   }
   static constexpr std::array<const char*, kNumParams> kParamNames = param_names();
-  static constexpr std::array<int, NumFocal> focal_indices() {
-    if constexpr (NumFocal == 1) {
-      return {0};
-    } else {
-      return {0, 1};
-    }
-  }
-  static constexpr std::array<int, NumFocal> kFocal = focal_indices();
+  static constexpr std::array<int, NumFocal> kFocal = detail::focal_indices<NumFocal>();
   static constexpr std::array<int, 2> kPrincipalPoint = {NumFocal, NumFocal + 1};
   static constexpr std::array<int, 0> kExtra = {};
 
