@@ -457,6 +457,12 @@ TEST_F(ColmapToolsTest, AnObservationTheCameraCannotProjectIsNamedAndTheSolveFai
   EXPECT_THAT(r.output, ::testing::Not(HasSubstr("nan")));
   EXPECT_FALSE(fs::exists(path("out")));
   EXPECT_EQ(read_json(path("report.json"))["termination"]["type"], "FAILURE");
+  // ba_compare warns the same way.
+  const ProcessResult c = testing::run_tool_process(
+      SE3BA_BA_COMPARE, {"--input=" + in, "--out_dir=" + path("cmp"),
+                         "--gnuplot=", "--parameterizations=se3_chart,quat"});
+  EXPECT_THAT(c.output, HasSubstr("ba_compare: warning: " + in + ": image "));
+  EXPECT_THAT(c.output, HasSubstr("so every run will fail"));
 }
 
 TEST_F(ColmapToolsTest, BaCompareComparesParameterizationsOnAColmapModel) {
