@@ -106,11 +106,8 @@ int run() {
               << " model\n";
     colmap_scene = colmap_input_scene(*colmap_input);
     if (perturbs(perturb)) perturb_ba_scene(&colmap_scene, perturb);
-    if (const int k = first_unprojectable_observation(colmap_scene); k >= 0) {
-      std::cerr << "ba_compare: warning: " << FLAGS_input << ": "
-                << describe_unprojectable_observation(colmap_input->model, colmap_scene, k)
-                << "; its residual cannot be evaluated, so every run will fail\n";
-    }
+    warn_if_unprojectable("ba_compare", FLAGS_input, colmap_input->model, colmap_scene,
+                          "every run will fail");
     for (BuildOptions& build : builds)
       apply_colmap_flags(colmap_input->model, colmap_scene, &build);
   } else {

@@ -322,11 +322,7 @@ int run_colmap() {
               << " observations are behind their camera (P_z <= 0) at the start\n";
   }
   if (perturbs(perturb)) perturb_ba_scene(&scene, perturb);
-  if (const int k = first_unprojectable_observation(scene); k >= 0) {
-    std::cerr << "ba_solve: warning: " << FLAGS_input << ": "
-              << describe_unprojectable_observation(input.model, scene, k)
-              << "; its residual cannot be evaluated, so the solve will fail\n";
-  }
+  warn_if_unprojectable("ba_solve", FLAGS_input, input.model, scene, "the solve will fail");
   if (stop_signal_received()) {
     std::cerr << "ba_solve: interrupted by " << stop_signal_name() << " before solving\n";
     return kExitInterrupted;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <iostream>
 #include <limits>
 #include <sstream>
 
@@ -200,31 +201,33 @@ std::vector<Vec3> camera_centers(const BaScene& scene) {
   return centers;
 }
 
-int count_behind_camera(const BaScene& scene) {
-  int behind = 0;
-  for (const BalObservation& o : scene.observations) {
-    const PoseMat& T = scene.images[static_cast<std::size_t>(o.camera)].T_cam_world;
-    const Vec3 p_cam = T.leftCols<3>() * scene.points[static_cast<std::size_t>(o.point)] + T.col(3);
-    if (!(p_cam.z() > 0)) ++behind;
-  }
-  return behind;
-}
-
 namespace {
+
+// Observation o's point in its image's camera frame: T_cam_world·X.
+Vec3 point_in_camera(const BaScene& scene, const BalObservation& o) {
+  const PoseMat& T = scene.images[static_cast<std::size_t>(o.camera)].T_cam_world;
+  return T.leftCols<3>() * scene.points[static_cast<std::size_t>(o.point)] + T.col(3);
+}
 
 // uv of observation o's point in its image (false where its camera model has no image of it).
 bool project_observation(const BaScene& scene, const BalObservation& o, Vec2* uv) {
   const BaImage& image = scene.images[static_cast<std::size_t>(o.camera)];
   const BaIntrinsics& camera = scene.intrinsics[static_cast<std::size_t>(image.intrinsics)];
-  const Vec3 p_cam =
-      image.T_cam_world.leftCols<3>() * scene.points[static_cast<std::size_t>(o.point)] +
-      image.T_cam_world.col(3);
+  const Vec3 p_cam = point_in_camera(scene, o);
   return visit_camera_model(camera.model, [&](auto m) {
     return decltype(m)::project(p_cam, camera.params.data(), uv, nullptr, nullptr);
   });
 }
 
 }  // namespace
+
+int count_behind_camera(const BaScene& scene) {
+  int behind = 0;
+  for (const BalObservation& o : scene.observations) {
+    if (!(point_in_camera(scene, o).z() > 0)) ++behind;
+  }
+  return behind;
+}
 
 SceneResiduals scene_residuals(const BaScene& scene) {
   SceneResiduals out;
@@ -255,8 +258,7 @@ std::string describe_unprojectable_observation(const ColmapModel& model, const B
   const ColmapImage& image = model.images[static_cast<std::size_t>(o.camera)];
   const ColmapCamera& camera =
       model.cameras[static_cast<std::size_t>(model.camera_index(image.camera_id))];
-  const PoseMat& T = scene.images[static_cast<std::size_t>(o.camera)].T_cam_world;
-  const Vec3 p_cam = T.leftCols<3>() * scene.points[static_cast<std::size_t>(o.point)] + T.col(3);
+  const Vec3 p_cam = point_in_camera(scene, o);
   std::ostringstream out;
   out.precision(6);
   out << "image " << image.image_id << " (" << image.name << "), its keypoint of 3D point "
@@ -267,6 +269,15 @@ std::string describe_unprojectable_observation(const ColmapModel& model, const B
       << (p_cam.z() == 0.0 ? ", on the camera's focal plane"
                            : ", outside the camera model's domain (camera_models.h)");
   return out.str();
+}
+
+void warn_if_unprojectable(const char* tool, const std::string& input, const ColmapModel& model,
+                           const BaScene& scene, const char* what_fails) {
+  const int k = first_unprojectable_observation(scene);
+  if (k < 0) return;
+  std::cerr << tool << ": warning: " << input << ": "
+            << describe_unprojectable_observation(model, scene, k)
+            << "; its residual cannot be evaluated, so " << what_fails << "\n";
 }
 
 nlohmann::json colmap_input_json(const ColmapInput& input) {
@@ -295,10 +306,6 @@ double mean_or_nan(const std::vector<double>& values) {
 }
 
 }  // namespace
-
-double mean_reprojection_error_px(const BaProblem& problem) {
-  return mean_or_nan(problem.reprojection_errors_px());
-}
 
 ReprojectionErrorMeans reprojection_error_means_px(const BaProblem& problem, const BaScene& scene) {
   const std::vector<double> errors = problem.reprojection_errors_px();

@@ -95,18 +95,18 @@ int first_unprojectable_observation(const BaScene& scene);
 // point (...)" for that observation of a scene read from `model` (colmap_input_scene).
 std::string describe_unprojectable_observation(const ColmapModel& model, const BaScene& scene,
                                                int observation);
+// If an observation cannot be projected, writes "<tool>: warning: <input>: <its description>; its
+// residual cannot be evaluated, so <what_fails>" to stderr.
+void warn_if_unprojectable(const char* tool, const std::string& input, const ColmapModel& model,
+                           const BaScene& scene, const char* what_fails);
 
 // The "input" object of a report: path, format "colmap", colmap_format, and the counts
 // (num_cameras: COLMAP cameras; num_images; num_points; num_observations; num_points2D; with
 // rigs and frames num_rigs and num_frames).
 nlohmann::json colmap_input_json(const ColmapInput& input);
 
-// mean |r| over the observations at the problem's current values (NaN without any, or where a
-// residual cannot be evaluated).
-double mean_reprojection_error_px(const BaProblem& problem);
-
 // Two means of |r| at the problem's current values, from one evaluation of its residuals: over
-// the observations (mean_reprojection_error_px), and over the points of each point's mean over its
+// the observations, and over the points of each point's mean over its
 // track (what `colmap model_analyzer` reports as "Mean reprojection error" for a model written
 // now: the mean of the points' ERROR). `scene` is the one the problem was built from. NaN without
 // observations, or where a residual cannot be evaluated.

@@ -397,7 +397,9 @@ TEST(ColmapFigures, CostUnitCentresBehindAndMeanError) {
   const std::vector<double> errors = problem.reprojection_errors_px();
   double sum = 0;
   for (double e : errors) sum += e;
-  EXPECT_DOUBLE_EQ(mean_reprojection_error_px(problem), sum / errors.size());
+  EXPECT_DOUBLE_EQ(
+      reprojection_error_means_px(problem, ba_scene_from_colmap(model)).per_observation_px,
+      sum / errors.size());
   const std::vector<Vec3> centers = camera_centers(ba_scene_from_colmap(model));
   ASSERT_EQ(centers.size(), 4u);
   EXPECT_NEAR(centers[0].head<2>().norm(), 10.0, 0.5);  // the ring's radius
@@ -432,7 +434,9 @@ TEST(ColmapFigures, MeanPointErrorIsTheMeanOfTheWrittenErrors) {
   by_hand /= static_cast<double>(per_point.size());
   const ReprojectionErrorMeans means = reprojection_error_means_px(problem, scene);
   const double mean_point = means.per_point_px;
-  EXPECT_DOUBLE_EQ(means.per_observation_px, mean_reprojection_error_px(problem));
+  double sum = 0;
+  for (double e : errors) sum += e;
+  EXPECT_DOUBLE_EQ(means.per_observation_px, sum / errors.size());
   EXPECT_NEAR(mean_point, by_hand, 1e-12 * by_hand);
   // The same as model_analyzer's figure for the model ba_solve writes: the mean stored ERROR.
   ColmapModel written = model;
@@ -440,7 +444,7 @@ TEST(ColmapFigures, MeanPointErrorIsTheMeanOfTheWrittenErrors) {
   const ColmapStats stats = compute_colmap_stats({"dir", written, ColmapFormat::kBinary});
   EXPECT_NEAR(mean_point, stats.mean_reprojection_error_px, 1e-12 * mean_point);
   // Tracks of different lengths weigh differently than in the mean over the observations.
-  EXPECT_GT(std::abs(mean_point - mean_reprojection_error_px(problem)), 1e-6 * mean_point);
+  EXPECT_GT(std::abs(mean_point - means.per_observation_px), 1e-6 * mean_point);
   // The per-point means themselves; a point without observations has none.
   const std::vector<std::optional<double>> point_means = mean_point_errors_px(scene, errors);
   ASSERT_EQ(point_means.size(), scene.points.size());

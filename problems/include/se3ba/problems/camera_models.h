@@ -214,6 +214,21 @@ constexpr std::array<int, NumFocal> focal_indices() {
   }
 }
 
+// Writes the focal and principal-point columns of J_uv_params for a model whose params start
+// [f, cx, cy] (NumFocal = 1) or [fx, fy, cx, cy] (2): uv = diag(f_x, f_y)·q_d + (cx, cy) gives
+// [x_d, 1, 0; y_d, 0, 1] or [x_d, 0, 1, 0; 0, y_d, 0, 1].
+template <int NumFocal, class JacobianMap>
+void set_focal_principal_point_columns(const Vec2& q_d, JacobianMap* J) {
+  static_assert(NumFocal == 1 || NumFocal == 2);
+  if constexpr (NumFocal == 1) {
+    J->template leftCols<3>() << q_d.x(), 1.0, 0.0,  //
+        q_d.y(), 0.0, 1.0;
+  } else {
+    J->template leftCols<4>() << q_d.x(), 0.0, 1.0, 0.0,  //
+        0.0, q_d.y(), 0.0, 1.0;
+  }
+}
+
 }  // namespace detail
 
 // BAL: params [f, k1, k2];  q = −P/P_z, r = 1 + k1·|q|² + k2·|q|⁴, uv = f·r·q.   [Agarwal10]
@@ -565,8 +580,7 @@ struct OpenCVFisheyeCameraModel {
     }
     if (J_uv_params != nullptr) {
       detail::CameraJacobianMap<8, kStride> J(J_uv_params);
-      J.template leftCols<4>() << w.q_d.x(), 0.0, 1.0, 0.0,  //
-          0.0, w.q_d.y(), 0.0, 1.0;
+      detail::set_focal_principal_point_columns<2>(w.q_d, &J);
       for (int i = 0; i < 4; ++i) {
         J(0, 4 + i) = fx * q.x() * w.dqd_dk_per_q[i];
         J(1, 4 + i) = fy * q.y() * w.dqd_dk_per_q[i];
@@ -810,8 +824,7 @@ struct RadialFisheyeCameraModelN {
     }
     if (J_uv_params != nullptr) {
       detail::CameraJacobianMap<kNumParams, kStride> J(J_uv_params);
-      J.template leftCols<3>() << w.q_d.x(), 1.0, 0.0,  //
-          w.q_d.y(), 0.0, 1.0;
+      detail::set_focal_principal_point_columns<1>(w.q_d, &J);
       for (int i = 0; i < N; ++i) {
         J(0, 3 + i) = f * q.x() * w.dqd_dk_per_q[i];
         J(1, 3 + i) = f * q.y() * w.dqd_dk_per_q[i];
@@ -988,8 +1001,7 @@ struct RadTanThinPrismFisheyeCameraModel {
     if (J_uv_params != nullptr) {
       detail::CameraJacobianMap<16, kStride> J(J_uv_params);
       const Vec2 J_qd_w = J_qd_x * w;
-      J.template leftCols<4>() << x_d, 0.0, 1.0, 0.0,  //
-          0.0, y_d, 0.0, 1.0;
+      detail::set_focal_principal_point_columns<2>(Vec2(x_d, y_d), &J);
       for (int i = 0; i < 6; ++i) {
         J(0, 4 + i) = fx * J_qd_w.x() * theta_powers[i];
         J(1, 4 + i) = fy * J_qd_w.y() * theta_powers[i];
@@ -1070,13 +1082,9 @@ struct DivisionCameraModelN {
     if (J_uv_params != nullptr) {
       detail::CameraJacobianMap<kNumParams, kStride> J(J_uv_params);
       const double ds_dk = r2 * s2_over_root;
-      if constexpr (NumFocal == 1) {
-        J << q_d.x(), 1.0, 0.0, fx * q.x() * ds_dk,  //
-            q_d.y(), 0.0, 1.0, fy * q.y() * ds_dk;
-      } else {
-        J << q_d.x(), 0.0, 1.0, 0.0, fx * q.x() * ds_dk,  //
-            0.0, q_d.y(), 0.0, 1.0, fy * q.y() * ds_dk;
-      }
+      detail::set_focal_principal_point_columns<NumFocal>(q_d, &J);
+      J(0, NumFocal + 2) = fx * q.x() * ds_dk;
+      J(1, NumFocal + 2) = fy * q.y() * ds_dk;
     }
     return true;
   }
@@ -1138,13 +1146,7 @@ struct EquidistantCameraModelN {
     }
     if (J_uv_params != nullptr) {
       detail::CameraJacobianMap<kNumParams, kStride> J(J_uv_params);
-      if constexpr (NumFocal == 1) {
-        J << w.q_d.x(), 1.0, 0.0,  //
-            w.q_d.y(), 0.0, 1.0;
-      } else {
-        J << w.q_d.x(), 0.0, 1.0, 0.0,  //
-            0.0, w.q_d.y(), 0.0, 1.0;
-      }
+      detail::set_focal_principal_point_columns<NumFocal>(w.q_d, &J);
     }
     return true;
   }
